@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.18)
+
+# The version lives in pyproject.toml only; a plain CMake build reads it from there.
+if(NOT DEFINED SKBUILD_PROJECT_VERSION)
+  file(READ "${CMAKE_CURRENT_SOURCE_DIR}/pyproject.toml" _pyproject)
+  string(REGEX MATCH "\nversion = \"([0-9.]+)\"" _ "${_pyproject}")
+  set(SKBUILD_PROJECT_VERSION "${CMAKE_MATCH_1}")
+endif()
+project(qsscontrol VERSION ${SKBUILD_PROJECT_VERSION} LANGUAGES CXX)
+
+option(QSSCONTROL_BUILD_PYTHON "Build the Python module qsscontrol._core" ON)
+option(QSSCONTROL_BUILD_TESTS "Build the C++ test executable and register it with ctest" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+find_package(Eigen3 3.3 CONFIG REQUIRED)
+
+add_library(qsscontrol_core STATIC
+  cpp/executor.cpp
+  cpp/plant.cpp
+  cpp/qss2.cpp
+  cpp/simulation.cpp
+  cpp/plants/basic.cpp
+  cpp/plants/npsauv.cpp
+)
+target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
+target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)
+target_compile_options(qsscontrol_core PRIVATE -Wall -Wextra)
+
+if(QSSCONTROL_BUILD_PYTHON)
+  find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 CONFIG REQUIRED)
+  pybind11_add_module(_core MODULE
+    bindings/module.cpp
+    bindings/plants.cpp
+    bindings/qss2.cpp
+    bindings/python_plant.cpp
+    bindings/npsauv.cpp
+  )
+  target_include_directories(_core PRIVATE bindings)
+  target_link_libraries(_core PRIVATE qsscontrol_core)
+  target_compile_definitions(_core PRIVATE QSSCONTROL_VERSION="${PROJECT_VERSION}")
+  install(TARGETS _core DESTINATION qsscontrol)
+endif()
+
+if(QSSCONTROL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()

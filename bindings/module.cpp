@@ -1,0 +1,22 @@
+// The private compiled module qsscontrol._core; the public API is the Python package.
+#include <pybind11/pybind11.h>
+
+#include "plant.hpp"
+
+namespace py = pybind11;
+
+void bind_executor(py::module_& m);
+void bind_plants(py::module_& m);
+void bind_npsauv(py::module_& m);
+void bind_qss2(py::module_& m);
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "qsscontrol C++ core: executor, QSS2, plants, controller";
+  m.attr("__version__") = QSSCONTROL_VERSION;
+  py::register_exception<qsscontrol::ModelDomainError>(m, "ModelDomainError", PyExc_ValueError);
+  py::register_exception<qsscontrol::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  bind_executor(m);
+  bind_plants(m);
+  bind_npsauv(m);
+  bind_qss2(m);
+}

@@ -1,0 +1,269 @@
+#include "qss2.hpp"
+
+#include <cmath>
+#include <sstream>
+
+namespace qsscontrol {
+
+namespace {
+
+// Smallest positive root of c tau^2 + b tau + a = 0, or kNever.
+double min_positive_root(double c, double b, double a) {
+  if (c == 0.0) {
+    if (b == 0.0) return kNever;
+    const double tau = -a / b;
+    return tau > 0.0 ? tau : kNever;
+  }
+  const double discriminant = b * b - 4.0 * c * a;
+  if (discriminant < 0.0) return kNever;
+  // q has the sign of b, so b + sign(b) sqrt(...) never cancels.
+  const double q = -0.5 * (b + std::copysign(std::sqrt(discriminant), b));
+  double best = kNever;
+  const double r1 = q / c;
+  if (r1 > 0.0) best = r1;
+  if (q != 0.0) {
+    const double r2 = a / q;
+    if (r2 > 0.0 && r2 < best) best = r2;
+  }
+  return best;
+}
+
+// Requantise when the band is reached up to rounding in the band test itself.
+constexpr double kBandTolerance = 1.0 - 1e-9;
+
+}  // namespace
+
+double time_to_band(double a, double b, double c, double dq) {
+  if (std::abs(a) >= dq * kBandTolerance) return 0.0;
+  return std::min(min_positive_root(c, b, a - dq), min_positive_root(c, b, a + dq));
+}
+
+Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector& x0,
+           const Vector& u0, const Qss2Options& options)
+    : plant_(std::move(plant)), executor_(executor) {
+  if (!plant_) throw std::invalid_argument("Qss2: plant is null");
+  n_ = plant_->n_states();
+  m_ = plant_->n_inputs();
+  plant_->check_sizes(x0, u0);
+  if (options.dq_rel.size() != n_ || options.dq_min.size() != n_)
+    throw std::invalid_argument("Qss2: dq_rel and dq_min need one value per state (" +
+                                std::to_string(n_) + ")");
+  for (int i = 0; i < n_; ++i) {
+    if (!(options.dq_min[i] > 0.0) || !std::isfinite(options.dq_min[i]))
+      throw std::invalid_argument("Qss2: dq_min[" + std::to_string(i) + "] (" +
+                                  plant_->state_names()[i] + ") must be a finite value > 0");
+    if (!(options.dq_rel[i] >= 0.0) || !std::isfinite(options.dq_rel[i]))
+      throw std::invalid_argument("Qss2: dq_rel[" + std::to_string(i) + "] (" +
+                                  plant_->state_names()[i] + ") must be a finite value >= 0");
+  }
+  exact_jacobian_ = options.jacobian == JacobianMode::Plant && plant_->has_jacobian();
+  second_derivative_ = options.second_derivative;
+  log_events_ = options.log_events;
+  id_ = executor_.attach(*this, EventKind::Integrator, n_);
+
+  pattern_ = plant_->dependency_pattern();
+  if (pattern_.size() == 0) pattern_ = probe_dependency_pattern(*plant_, x0, u0);
+  if (pattern_.rows() != n_ || pattern_.cols() != n_ + m_)
+    throw std::invalid_argument(plant_->name() + ": dependency pattern has the wrong shape");
+  dependents_.assign(n_ + m_, {});
+  dependencies_.assign(n_, {});
+  for (int k = 0; k < n_ + m_; ++k)
+    for (int j = 0; j < n_; ++j)
+      if (pattern_(j, k)) {
+        dependents_[k].push_back(j);
+        dependencies_[j].push_back(k);
+      }
+
+  const double t0 = executor_.now();
+  tx_.assign(n_, t0);
+  tq_.assign(n_, t0);
+  tu_.assign(m_, t0);
+  x0_.assign(x0.data(), x0.data() + n_);
+  x1_.assign(n_, 0.0);
+  x2_.assign(n_, 0.0);
+  q0_ = x0_;
+  q1_.assign(n_, 0.0);  // the quantised trajectories start flat, as in qss-solver
+  u0_.assign(u0.data(), u0.data() + m_);
+  u1_.assign(m_, 0.0);
+  dq_rel_.assign(options.dq_rel.data(), options.dq_rel.data() + n_);
+  dq_min_.assign(options.dq_min.data(), options.dq_min.data() + n_);
+  dq_.resize(n_);
+  for (int i = 0; i < n_; ++i) dq_[i] = std::max(dq_min_[i], dq_rel_[i] * std::abs(x0_[i]));
+
+  jacobian_ = Matrix::Zero(n_, n_ + m_);
+  jacobian_points_ = Matrix::Zero(n_ + m_, n_ + m_);
+  z_.resize(n_ + m_);
+  z_shifted_.resize(n_ + m_);
+  zdot_.resize(n_ + m_);
+  f_.resize(n_);
+  f_step_.resize(n_);
+  second_.resize(n_);
+  changed_.reserve(n_ + m_);
+  affected_.reserve(n_);
+  is_affected_.assign(n_, 0);
+  events_per_state_.assign(n_, 0);
+
+  // The first evaluation fills every column and schedules every integrator.
+  for (int k = 0; k < n_ + m_; ++k) changed_.push_back(k);
+  refresh(t0);
+}
+
+void Qss2::states(double t, double* out) const {
+  for (int i = 0; i < n_; ++i) out[i] = state(i, t);
+}
+
+void Qss2::advance_state(int i, double time) {
+  const double tau = time - tx_[i];
+  if (tau != 0.0) {
+    x0_[i] += (x1_[i] + x2_[i] * tau) * tau;
+    x1_[i] += 2.0 * x2_[i] * tau;
+    tx_[i] = time;
+  }
+}
+
+void Qss2::on_event(int i, double time) {
+  advance_state(i, time);
+  dq_[i] = std::max(dq_min_[i], dq_rel_[i] * std::abs(x0_[i]));
+  q0_[i] = x0_[i];
+  q1_[i] = x1_[i];
+  tq_[i] = time;
+  ++events_per_state_[i];
+  if (log_events_) event_log_.push_back({time, EventKind::Integrator, i});
+  changed_.push_back(i);
+  refresh(time);
+  for (auto* observer : observers_) observer->after_event(*this, EventKind::Integrator, i, time);
+}
+
+void Qss2::set_inputs(double time, const std::vector<int>& inputs, const double* values,
+                      const double* slopes) {
+  for (std::size_t r = 0; r < inputs.size(); ++r) {
+    const int k = inputs[r];
+    if (k < 0 || k >= m_) throw std::out_of_range("Qss2::set_inputs: no input " + std::to_string(k));
+    if (!std::isfinite(values[r]) || !std::isfinite(slopes[r]))
+      fail("input " + plant_->input_names()[k] + " set to a non-finite value or slope", time);
+    u0_[k] = values[r];
+    u1_[k] = slopes[r];
+    tu_[k] = time;
+    changed_.push_back(n_ + k);
+    if (log_events_) event_log_.push_back({time, EventKind::Input, k});
+  }
+  if (changed_.empty()) return;
+  ++input_events_;
+  refresh(time);
+  for (auto* observer : observers_)
+    observer->after_event(*this, EventKind::Input, inputs.empty() ? -1 : inputs.front(), time);
+}
+
+void Qss2::set_input_slope(double time, int input, double slope) {
+  const double value = this->input(input, time);
+  set_inputs(time, {input}, &value, &slope);
+}
+
+void Qss2::evaluate_f(const double* z, double* out) {
+  ++f_evaluations_;
+  try {
+    plant_->derivatives(z, z + n_, out);
+  } catch (const ModelDomainError& error) {
+    std::ostringstream msg;
+    msg << "at t = " << executor_.now() << " s: " << error.what() << "; state:";
+    for (int i = 0; i < n_; ++i) msg << ' ' << plant_->state_names()[i] << '=' << z[i];
+    throw ModelDomainError(msg.str());
+  }
+}
+
+void Qss2::update_jacobian_column(int k) {
+  jacobian_points_.col(k) = z_;
+  if (exact_jacobian_) {
+    plant_->jacobian_column(z_.data(), z_.data() + n_, k, f_step_.data());
+    for (int j : dependents_[k]) jacobian_(j, k) = f_step_[j];
+    return;
+  }
+  const double saved = z_[k];
+  const double h = difference_step(saved);
+  z_[k] = saved + h;
+  const double step = z_[k] - saved;  // the step actually taken, after rounding
+  evaluate_f(z_.data(), f_step_.data());
+  z_[k] = saved;
+  for (int j : dependents_[k]) jacobian_(j, k) = (f_step_[j] - f_[j]) / step;
+}
+
+void Qss2::evaluate_second_derivative() {
+  if (exact_jacobian_) {
+    plant_->directional_derivative(z_.data(), z_.data() + n_, zdot_.data(), zdot_.data() + n_,
+                                   second_.data());
+    return;
+  }
+  // A forward difference along the slopes, in time units: z(t + delta) = z + zdot delta, with
+  // delta sized so that the largest component moves by a square-root-epsilon step.
+  const double speed = zdot_.lpNorm<Eigen::Infinity>();
+  if (speed == 0.0) {
+    second_.setZero();
+    return;
+  }
+  const double delta = difference_step(z_.lpNorm<Eigen::Infinity>()) / speed;
+  z_shifted_ = z_ + delta * zdot_;
+  evaluate_f(z_shifted_.data(), second_.data());
+  second_ = (second_ - f_) / delta;
+}
+
+void Qss2::refresh(double time) {
+  for (int i = 0; i < n_; ++i) {
+    z_[i] = quantised(i, time);
+    zdot_[i] = q1_[i];
+  }
+  for (int k = 0; k < m_; ++k) {
+    z_[n_ + k] = input(k, time);
+    zdot_[n_ + k] = u1_[k];
+  }
+  evaluate_f(z_.data(), f_.data());
+  for (int j = 0; j < n_; ++j)
+    if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
+
+  for (int k : changed_) {
+    update_jacobian_column(k);
+    for (int j : dependents_[k])
+      if (!is_affected_[j]) {
+        is_affected_[j] = 1;
+        affected_.push_back(j);
+      }
+  }
+  if (second_derivative_ == SecondDerivative::Directional) evaluate_second_derivative();
+  for (int j : affected_) {
+    advance_state(j, time);
+    x1_[j] = f_[j];
+    double second = 0.0;
+    if (second_derivative_ == SecondDerivative::Directional) {
+      second = second_[j];
+    } else {
+      for (int k : dependencies_[j]) second += jacobian_(j, k) * zdot_[k];
+    }
+    if (!std::isfinite(second)) fail("the second derivative of " + plant_->state_names()[j] + " is not finite", time);
+    x2_[j] = 0.5 * second;
+    q0_[j] = z_[j];
+    tq_[j] = time;
+    reschedule(j, time);
+    is_affected_[j] = 0;
+  }
+  // A requantised state that f does not feed back to still needs its own next event.
+  for (int k : changed_)
+    if (k < n_ && !pattern_(k, k)) reschedule(k, time);
+  changed_.clear();
+  affected_.clear();
+}
+
+void Qss2::reschedule(int i, double time) {
+  const double tau = time_to_band(x0_[i] - q0_[i], x1_[i] - q1_[i], x2_[i], dq_[i]);
+  double next = time + tau;
+  if (tau > 0.0 && !(next > time)) next = std::nextafter(time, kNever);
+  executor_.schedule(id_, i, next);
+}
+
+void Qss2::fail(const std::string& what, double time) const {
+  std::ostringstream msg;
+  msg.precision(10);
+  msg << plant_->name() << ": simulation stopped at t = " << time << " s: " << what << "; state:";
+  for (int i = 0; i < n_; ++i) msg << ' ' << plant_->state_names()[i] << '=' << state(i, time);
+  throw SimulationError(msg.str());
+}
+
+}  // namespace qsscontrol

@@ -1,0 +1,148 @@
+// QSS2 (Kofman 2002) as section 2 of the paper describes it: per state a second-order state
+// trajectory and a first-order quantised trajectory; a function block that evaluates f at the
+// quantised trajectories and keeps df/dz up to date one column per event.
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "executor.hpp"
+#include "plant.hpp"
+
+namespace qsscontrol {
+
+enum class JacobianMode {
+  Plant,      // the plant's exact columns when it has them, otherwise Numerical
+  Numerical,  // forward differences of f, as eq. (6) of the paper
+};
+
+// Where the second derivative of the state trajectories comes from.
+enum class SecondDerivative {
+  // d/dt f(z(t)) = (df/dz)(z(t)) zdot at the current operating point, in one pass (the
+  // plant's directional derivative, or a forward difference along zdot). As accurate as
+  // qss-solver's QSS2.
+  Directional,
+  // The held Jacobian times the slopes, literally eq. (6): columns are only as fresh as
+  // their variable's last event, which costs about 1.5x in global error.
+  HeldJacobian,
+};
+
+struct Qss2Options {
+  Vector dq_rel;  // per state; the quantum is max(dq_min, dq_rel |x|) at each requantisation
+  Vector dq_min;  // per state, > 0
+  JacobianMode jacobian = JacobianMode::Plant;
+  SecondDerivative second_derivative = SecondDerivative::Directional;
+  bool log_events = false;
+};
+
+struct EventRecord {
+  double time;
+  EventKind kind;
+  int index;  // the state for integrator events, the input for input events
+};
+
+class Qss2;
+
+// Told after every integrator or input event, once the model has been updated. The
+// controller (section 3.3) is one; output sampling at every requantisation is another.
+class Qss2Observer {
+ public:
+  virtual ~Qss2Observer() = default;
+  virtual void after_event(Qss2& qss, EventKind kind, int index, double time) = 0;
+};
+
+class Qss2 : public Component {
+ public:
+  Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector& x0,
+       const Vector& u0, const Qss2Options& options);
+
+  // Integrator i is due: requantise it and update everything that depends on it.
+  void on_event(int state, double time) override;
+
+  // Input event at `time` (the executor's now): inputs[i] takes `values[i]` and ramps with
+  // `slopes[i]` from there. Re-evaluates the function block once for all of them.
+  void set_inputs(double time, const std::vector<int>& inputs, const double* values,
+                  const double* slopes);
+  void set_input_slope(double time, int input, double slope);
+
+  void add_observer(Qss2Observer* observer) { observers_.push_back(observer); }
+
+  const Plant& plant() const { return *plant_; }
+  int n_states() const { return n_; }
+  int n_inputs() const { return m_; }
+  int component_id() const { return id_; }
+  Executor& executor() { return executor_; }
+
+  // The second-order state trajectory at time t >= the state's last update (exact).
+  double state(int i, double t) const {
+    const double tau = t - tx_[i];
+    return x0_[i] + (x1_[i] + x2_[i] * tau) * tau;
+  }
+  void states(double t, double* out) const;
+  double quantised(int i, double t) const { return q0_[i] + q1_[i] * (t - tq_[i]); }
+  double quantised_slope(int i) const { return q1_[i]; }
+  double input(int k, double t) const { return u0_[k] + u1_[k] * (t - tu_[k]); }
+  double input_slope(int k) const { return u1_[k]; }
+  double quantum(int i) const { return dq_[i]; }
+  // The time of the next scheduled integrator event (for the controller's horizon).
+  double next_integrator_time() const { return executor_.next_time(id_); }
+
+  // df/dz, z = [x; u], as the function block holds it: A = leftCols(n), B = rightCols(m).
+  const Matrix& jacobian() const { return jacobian_; }
+  // Column k: the operating point z at which Jacobian column k was last evaluated.
+  const Matrix& jacobian_points() const { return jacobian_points_; }
+  const std::vector<std::int64_t>& events_per_state() const { return events_per_state_; }
+  std::int64_t input_events() const { return input_events_; }
+  std::int64_t f_evaluations() const { return f_evaluations_; }
+  const std::vector<EventRecord>& event_log() const { return event_log_; }
+  const DependencyPattern& pattern() const { return pattern_; }
+
+ private:
+  // Re-evaluates the function block at `time` after the variables in changed_ (indices into
+  // z) moved, updates their Jacobian columns and reschedules every affected integrator.
+  void refresh(double time);
+  void evaluate_f(const double* z, double* out);
+  void update_jacobian_column(int k);
+  void evaluate_second_derivative();
+  void reschedule(int i, double time);
+  void advance_state(int i, double time);
+  [[noreturn]] void fail(const std::string& what, double time) const;
+
+  std::shared_ptr<const Plant> plant_;
+  Executor& executor_;
+  int id_ = -1;
+  int n_ = 0, m_ = 0;
+  bool exact_jacobian_ = false;
+  SecondDerivative second_derivative_ = SecondDerivative::Directional;
+  bool log_events_ = false;
+
+  // Flat per-variable arrays, qss-solver style. x(t) = x0 + x1 (t - tx) + x2 (t - tx)^2,
+  // so x2 holds half the second derivative.
+  std::vector<double> tx_, x0_, x1_, x2_;
+  std::vector<double> tq_, q0_, q1_;
+  std::vector<double> tu_, u0_, u1_;
+  std::vector<double> dq_, dq_rel_, dq_min_;
+
+  DependencyPattern pattern_;
+  std::vector<std::vector<int>> dependents_;    // per z_k: the f_j that depend on it
+  std::vector<std::vector<int>> dependencies_;  // per f_j: the z_k it depends on
+  Matrix jacobian_;
+  Matrix jacobian_points_;
+
+  // Scratch space, sized once: the hot loop never allocates.
+  Vector z_, z_shifted_, zdot_, f_, f_step_, second_;
+  std::vector<int> changed_, affected_;
+  std::vector<char> is_affected_;
+
+  std::vector<Qss2Observer*> observers_;
+  std::vector<std::int64_t> events_per_state_;
+  std::int64_t input_events_ = 0;
+  std::int64_t f_evaluations_ = 0;
+  std::vector<EventRecord> event_log_;
+};
+
+// The smallest tau > 0 at which |a + b tau + c tau^2| reaches dq, given |a| < dq; kNever if
+// the band is never reached. Uses the cancellation-free form of the quadratic roots.
+double time_to_band(double a, double b, double c, double dq);
+
+}  // namespace qsscontrol

@@ -1,0 +1,89 @@
+// One QSS2 run: an executor, the QSS2 model, time events and output sampling, wired together.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <vector>
+
+#include "executor.hpp"
+#include "qss2.hpp"
+
+namespace qsscontrol {
+
+struct SimulationOptions {
+  double t_end = 1.0;
+  Qss2Options qss;
+  // Sample the state at these times (sorted, within [0, t_end]); when empty, sample at t = 0,
+  // after every requantisation and at t_end.
+  std::vector<double> sample_times;
+};
+
+// Actions at given times (reference switches, faults, input schedules), one executor slot.
+class TimeEvents : public Component {
+ public:
+  using Action = std::function<void(double time)>;
+  void attach(Executor& executor);
+  // Ties run in the order they were added.
+  void add(double time, Action action);
+  void on_event(int slot, double time) override;
+
+ private:
+  void schedule_next();
+  struct Entry {
+    double time;
+    std::size_t order;
+    Action action;
+  };
+  std::vector<Entry> pending_;  // a heap ordered by (time, order)
+  Executor* executor_ = nullptr;
+  int id_ = -1;
+  std::size_t added_ = 0;
+};
+
+// Records the exact QSS2 state trajectory at the requested times.
+class Sampler : public Component, public Qss2Observer {
+ public:
+  Sampler(Qss2& qss, Executor& executor, std::vector<double> times, double t_end);
+  void on_event(int slot, double time) override;
+  void after_event(Qss2& qss, EventKind kind, int index, double time) override;
+  void finish(double t_end);
+  const std::vector<double>& times() const { return t_; }
+  const std::vector<double>& values() const { return x_; }  // row-major (len(t), n)
+
+ private:
+  void record(double time);
+  Qss2& qss_;
+  Executor& executor_;
+  int id_ = -1;
+  std::vector<double> requested_;
+  std::size_t next_ = 0;
+  bool every_event_ = false;
+  std::vector<double> t_, x_;
+};
+
+class Simulation {
+ public:
+  Simulation(std::shared_ptr<const Plant> plant, const Vector& x0, const Vector& u0,
+             SimulationOptions options);
+  Simulation(const Simulation&) = delete;
+  Simulation& operator=(const Simulation&) = delete;
+
+  Qss2& qss() { return *qss_; }
+  Executor& executor() { return executor_; }
+  TimeEvents& time_events() { return time_events_; }
+  void run();
+
+  const Sampler& sampler() const { return *sampler_; }
+  double wall_time() const { return wall_time_; }
+  double t_end() const { return options_.t_end; }
+
+ private:
+  SimulationOptions options_;
+  Executor executor_;
+  std::unique_ptr<Qss2> qss_;
+  TimeEvents time_events_;
+  std::unique_ptr<Sampler> sampler_;
+  double wall_time_ = 0.0;
+};
+
+}  // namespace qsscontrol

@@ -1,0 +1,119 @@
+"""Open-loop QSS2 simulation of a plant: `simulate` and its result."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import _core
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """What one QSS2 run produced.
+
+    `x[k]` is the exact QSS2 state trajectory at `t[k]` (the polynomials evaluated, not
+    interpolated). `requantizations` counts integrator events over all states.
+    `jacobian` is df/dz, z = [x; u], as the function block held it at t_end; column k of
+    `jacobian_points` is the operating point z at which its column k was last evaluated.
+    """
+
+    t: NDArray[np.float64]
+    x: NDArray[np.float64]
+    state_names: list[str]
+    requantizations: int
+    events_per_state: NDArray[np.int64]
+    event_counts: dict[str, int]
+    f_evaluations: int
+    wall_time: float
+    jacobian: NDArray[np.float64]
+    jacobian_points: NDArray[np.float64]
+    quantised_state: NDArray[np.float64]
+    event_log: tuple[NDArray[np.float64], NDArray[np.int32], NDArray[np.int32]] | None = field(
+        default=None, repr=False
+    )
+
+    @property
+    def A(self) -> NDArray[np.float64]:
+        """df/dx held by the function block at the end of the run."""
+        return self.jacobian[:, : len(self.state_names)]
+
+    @property
+    def B(self) -> NDArray[np.float64]:
+        """df/du held by the function block at the end of the run."""
+        return self.jacobian[:, len(self.state_names) :]
+
+
+def _per_state(value: float | ArrayLike, n: int, name: str) -> NDArray[np.float64]:
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        array = np.full(n, float(array))
+    if array.shape != (n,):
+        raise ValueError(f"{name} must be a float or {n} values (one per state), got shape {array.shape}")
+    return array
+
+
+def simulate(
+    plant: _core.Plant,
+    x0: ArrayLike,
+    t_end: float,
+    *,
+    dq_rel: float | ArrayLike,
+    dq_min: float | ArrayLike,
+    u0: ArrayLike | None = None,
+    sample_times: Sequence[float] | ArrayLike | None = None,
+    jacobian: str = "plant",
+    second_derivative: str = "directional",
+    log_events: bool = False,
+) -> SimulationResult:
+    """Simulate `plant` with QSS2 from `x0` over [0, t_end] with constant inputs `u0`.
+
+    The quantum of state i is max(dq_min[i], dq_rel[i] * |x_i|), taken at each of its
+    requantisations. `jacobian="plant"` uses the plant's exact Jacobian when it has one;
+    `"numerical"` updates df/dz by forward differences, one column per event (eq. 6).
+    `second_derivative="directional"` takes the state trajectories' curvature from the
+    Jacobian at the current operating point along the slopes; `"held_jacobian"` from the
+    held, column-by-column Jacobian (the paper's literal eq. 6, about 1.5x less accurate).
+    Without `sample_times` the state is sampled at t = 0, at every requantisation and at t_end.
+    """
+    n = plant.n_states
+    x0_array = np.asarray(x0, dtype=float)
+    if x0_array.shape != (n,):
+        raise ValueError(f"x0 must have shape ({n},) for {plant.name}, got {x0_array.shape}")
+    if u0 is None:
+        u0_array = np.zeros(plant.n_inputs)
+    else:
+        u0_array = np.asarray(u0, dtype=float)
+        if u0_array.shape != (plant.n_inputs,):
+            raise ValueError(f"u0 must have shape ({plant.n_inputs},) for {plant.name}, got {u0_array.shape}")
+    times = [] if sample_times is None else [float(t) for t in np.asarray(sample_times, dtype=float).ravel()]
+    raw = _core.simulate(
+        plant,
+        x0_array,
+        float(t_end),
+        _per_state(dq_rel, n, "dq_rel"),
+        _per_state(dq_min, n, "dq_min"),
+        u0_array,
+        times,
+        jacobian,
+        second_derivative,
+        log_events,
+    )
+    events_per_state = np.asarray(raw["events_per_state"])
+    return SimulationResult(
+        t=np.asarray(raw["t"]),
+        x=np.asarray(raw["x"]),
+        state_names=list(plant.state_names),
+        requantizations=int(events_per_state.sum()),
+        events_per_state=events_per_state,
+        event_counts=dict(raw["event_counts"]),
+        f_evaluations=int(raw["f_evaluations"]),
+        wall_time=float(raw["wall_time"]),
+        jacobian=np.asarray(raw["jacobian"]),
+        jacobian_points=np.asarray(raw["jacobian_points"]),
+        quantised_state=np.asarray(raw["quantised_state"]),
+        event_log=raw.get("event_log"),
+    )
