@@ -25,6 +25,8 @@ add_library(qsscontrol_core STATIC
   cpp/plant.cpp
   cpp/qss2.cpp
   cpp/simulation.cpp
+  cpp/controller.cpp
+  cpp/scenario.cpp
   cpp/plants/basic.cpp
   cpp/plants/npsauv.cpp
 )
@@ -52,3 +54,7 @@ if(QSSCONTROL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests/cpp)
 endif()
+
+# The paper's manoeuvre as a standalone program (no Python); ctest runs it with --check.
+add_executable(qsscontrol_paper cpp/paper_main.cpp)
+target_link_libraries(qsscontrol_paper PRIVATE qsscontrol_core)

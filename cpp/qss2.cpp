@@ -1,5 +1,6 @@
 #include "qss2.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <sstream>
 
@@ -32,6 +33,10 @@ double min_positive_root(double c, double b, double a) {
 constexpr double kBandTolerance = 1.0 - 1e-9;
 
 }  // namespace
+
+double Profile::now() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
 
 double time_to_band(double a, double b, double c, double dq) {
   if (std::abs(a) >= dq * kBandTolerance) return 0.0;
@@ -122,6 +127,7 @@ void Qss2::advance_state(int i, double time) {
 }
 
 void Qss2::on_event(int i, double time) {
+  const double started = profile_ ? Profile::now() : 0.0;
   advance_state(i, time);
   dq_[i] = std::max(dq_min_[i], dq_rel_[i] * std::abs(x0_[i]));
   q0_[i] = x0_[i];
@@ -131,11 +137,13 @@ void Qss2::on_event(int i, double time) {
   if (log_events_) event_log_.push_back({time, EventKind::Integrator, i});
   changed_.push_back(i);
   refresh(time);
+  if (profile_) profile_->qss2 += Profile::now() - started;
   for (auto* observer : observers_) observer->after_event(*this, EventKind::Integrator, i, time);
 }
 
 void Qss2::set_inputs(double time, const std::vector<int>& inputs, const double* values,
                       const double* slopes) {
+  const double started = profile_ ? Profile::now() : 0.0;
   for (std::size_t r = 0; r < inputs.size(); ++r) {
     const int k = inputs[r];
     if (k < 0 || k >= m_) throw std::out_of_range("Qss2::set_inputs: no input " + std::to_string(k));
@@ -150,6 +158,7 @@ void Qss2::set_inputs(double time, const std::vector<int>& inputs, const double*
   if (changed_.empty()) return;
   ++input_events_;
   refresh(time);
+  if (profile_) profile_->qss2 += Profile::now() - started;
   for (auto* observer : observers_)
     observer->after_event(*this, EventKind::Input, inputs.empty() ? -1 : inputs.front(), time);
 }

@@ -43,6 +43,14 @@ struct EventRecord {
 
 class Qss2;
 
+// Wall time spent in QSS2 model updates and in control calculations; the executor's share is
+// what remains of a run's wall time.
+struct Profile {
+  double qss2 = 0.0;
+  double control = 0.0;
+  static double now();
+};
+
 // Told after every integrator or input event, once the model has been updated. The
 // controller (section 3.3) is one; output sampling at every requantisation is another.
 class Qss2Observer {
@@ -66,6 +74,8 @@ class Qss2 : public Component {
   void set_input_slope(double time, int input, double slope);
 
   void add_observer(Qss2Observer* observer) { observers_.push_back(observer); }
+  void set_profile(Profile* profile) { profile_ = profile; }
+  Profile* profile() const { return profile_; }
 
   const Plant& plant() const { return *plant_; }
   int n_states() const { return n_; }
@@ -135,6 +145,7 @@ class Qss2 : public Component {
   std::vector<char> is_affected_;
 
   std::vector<Qss2Observer*> observers_;
+  Profile* profile_ = nullptr;
   std::vector<std::int64_t> events_per_state_;
   std::int64_t input_events_ = 0;
   std::int64_t f_evaluations_ = 0;

@@ -9,3 +9,4 @@ target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTes
 target_compile_definitions(qsscontrol_tests PRIVATE
   QSSCONTROL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_test(NAME qsscontrol_tests COMMAND qsscontrol_tests)
+add_test(NAME paper_manoeuvre COMMAND qsscontrol_paper --check)

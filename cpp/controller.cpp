@@ -1,0 +1,258 @@
+#include "controller.hpp"
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace qsscontrol {
+
+QuadraticObjective::QuadraticObjective(std::string name, std::vector<int> states,
+                                       std::vector<double> weights, std::vector<double> references)
+    : name_(std::move(name)), states_(std::move(states)), weights_(std::move(weights)),
+      references_(std::move(references)) {
+  if (states_.empty()) throw std::invalid_argument("objective '" + name_ + "' has no states");
+  if (weights_.size() != states_.size() || references_.size() != states_.size())
+    throw std::invalid_argument("objective '" + name_ + "': states, weights and references differ in length");
+  for (std::size_t i = 0; i < weights_.size(); ++i) {
+    if (!(weights_[i] > 0.0) || !std::isfinite(weights_[i]))
+      throw std::invalid_argument("objective '" + name_ + "': weight " + std::to_string(i) +
+                                  " must be finite and > 0 (convexity)");
+    if (!std::isfinite(references_[i]))
+      throw std::invalid_argument("objective '" + name_ + "': reference " + std::to_string(i) + " is not finite");
+  }
+}
+
+double QuadraticObjective::value(const double* x) const {
+  double v = 0.0;
+  for (std::size_t i = 0; i < states_.size(); ++i) {
+    const double e = x[states_[i]] - references_[i];
+    v += weights_[i] * e * e;
+  }
+  return v;
+}
+
+void QuadraticObjective::gradient(const double* x, double* E) const {
+  for (std::size_t i = 0; i < states_.size(); ++i)
+    E[states_[i]] += 2.0 * weights_[i] * (x[states_[i]] - references_[i]);
+}
+
+void QuadraticObjective::set_reference(int state, double reference) {
+  if (!std::isfinite(reference)) throw std::invalid_argument("objective '" + name_ + "': reference is not finite");
+  for (std::size_t i = 0; i < states_.size(); ++i)
+    if (states_[i] == state) {
+      references_[i] = reference;
+      return;
+    }
+  throw std::invalid_argument("objective '" + name_ + "' has no term in state " + std::to_string(state));
+}
+
+Horizon::Policy horizon_policy(const std::string& name) {
+  if (name == "literal") return Horizon::Policy::Literal;
+  if (name == "fixed") return Horizon::Policy::Fixed;
+  if (name == "at_least") return Horizon::Policy::AtLeast;
+  throw std::invalid_argument("horizon policy must be 'literal', 'fixed' or 'at_least', got '" + name + "'");
+}
+
+const char* horizon_policy_name(Horizon::Policy policy) {
+  switch (policy) {
+    case Horizon::Policy::Literal: return "literal";
+    case Horizon::Policy::Fixed: return "fixed";
+    case Horizon::Policy::AtLeast: return "at_least";
+  }
+  return "unknown";
+}
+
+Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(std::move(config)) {
+  n_ = qss.n_states();
+  m_ = qss.n_inputs();
+  if (config_.series_terms == 0) config_.series_terms = n_;
+  validate();
+  failed_.assign(m_, 0);
+  gradient_.resize(n_);
+  term_.resize(n_);
+  weighted_.resize(n_);
+  x_bar_.resize(n_);
+  new_slope_.resize(m_);
+  values_.resize(m_);
+  changed_.reserve(m_);
+  changed_values_.reserve(m_);
+  changed_slopes_.reserve(m_);
+  last_c_.resize(config_.objectives.size());
+  id_ = qss.executor().attach(*this, EventKind::Controller, m_ + 1);
+  qss.add_observer(this);
+  qss.executor().schedule(id_, m_, qss.executor().now());
+}
+
+void Controller::validate() {
+  const auto& input_names = qss_.plant().input_names();
+  auto fail = [](const std::string& what) { throw std::invalid_argument("controller: " + what); };
+  if (config_.objectives.empty()) fail("no objectives");
+  if (config_.actuator_sets.size() != config_.objectives.size())
+    fail("one actuator set per objective needed (" + std::to_string(config_.objectives.size()) + ")");
+  for (auto& objective : config_.objectives)
+    if (!objective) fail("an objective is null");
+  set_actuator_sets(config_.actuator_sets);
+  auto check_vector = [&](const Vector& v, const char* what) {
+    if (v.size() != m_) fail(std::string(what) + " needs " + std::to_string(m_) + " values, got " + std::to_string(v.size()));
+    if (!v.allFinite()) fail(std::string(what) + " has non-finite values");
+  };
+  check_vector(config_.rate_limit, "rate_limit");
+  check_vector(config_.lower, "lower");
+  check_vector(config_.upper, "upper");
+  check_vector(config_.u_f, "u_f");
+  for (int i = 0; i < m_; ++i) {
+    if (!(config_.rate_limit[i] > 0.0)) fail("rate limit of " + input_names[i] + " must be > 0");
+    if (!(config_.lower[i] < config_.upper[i])) fail("lower limit of " + input_names[i] + " must lie below its upper limit");
+    const double u = qss_.input(i, qss_.executor().now());
+    if (u < config_.lower[i] || u > config_.upper[i]) {
+      std::ostringstream msg;
+      msg << "initial " << input_names[i] << " = " << u << " lies outside its limits [" << config_.lower[i]
+          << ", " << config_.upper[i] << "]";
+      fail(msg.str());
+    }
+  }
+  if (config_.P.rows() != m_ || config_.P.cols() != m_) fail("P must be " + std::to_string(m_) + "x" + std::to_string(m_));
+  if (!config_.P.allFinite()) fail("P has non-finite entries");
+  if (!config_.P.isApprox(config_.P.transpose(), 1e-12)) fail("P must be symmetric");
+  Eigen::LLT<Matrix> cholesky(config_.P);
+  if (cholesky.info() != Eigen::Success) fail("P must be positive definite");
+  if (config_.series_terms < 1 || config_.series_terms > 200) fail("series_terms must lie in 1..200");
+  const Horizon& h = config_.horizon;
+  if (!(h.length > 0.0) || !std::isfinite(h.length)) fail("horizon length must be finite and > 0");
+  if (!(h.max_length >= h.length) || !std::isfinite(h.max_length))
+    fail("horizon max_length must be finite and >= the horizon length");
+}
+
+void Controller::set_actuator_sets(std::vector<std::vector<int>> sets) {
+  const auto& input_names = qss_.plant().input_names();
+  if (sets.size() != config_.objectives.size())
+    throw std::invalid_argument("controller: one actuator set per objective needed");
+  std::vector<int> owner(m_, -1);
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    if (sets[k].empty())
+      throw std::invalid_argument("controller: objective '" + config_.objectives[k]->name() + "' has no actuator");
+    for (int i : sets[k]) {
+      if (i < 0 || i >= m_) throw std::invalid_argument("controller: no input " + std::to_string(i));
+      if (owner[i] >= 0)
+        throw std::invalid_argument("controller: actuator sets overlap (eq. 19): " + input_names[i] +
+                                    " is in the sets of '" + config_.objectives[owner[i]]->name() + "' and '" +
+                                    config_.objectives[k]->name() + "'");
+      if (!failed_.empty() && failed_[i])
+        throw std::invalid_argument("controller: " + input_names[i] + " has failed and cannot be allocated");
+      owner[i] = static_cast<int>(k);
+    }
+  }
+  config_.actuator_sets = std::move(sets);
+}
+
+void Controller::fail_input(double time, int input, double value) {
+  if (input < 0 || input >= m_) throw std::invalid_argument("controller: no input " + std::to_string(input));
+  failed_[input] = 1;
+  for (auto& set : config_.actuator_sets) set.erase(std::remove(set.begin(), set.end(), input), set.end());
+  qss_.executor().cancel(id_, input);
+  const double slope = 0.0;
+  qss_.set_inputs(time, {input}, &value, &slope);
+}
+
+double Controller::horizon(double time) const {
+  const Horizon& h = config_.horizon;
+  if (h.policy == Horizon::Policy::Fixed) return h.length;
+  const double to_next = std::min(qss_.next_integrator_time() - time, h.max_length);
+  if (h.policy == Horizon::Policy::Literal) return to_next > 0.0 ? to_next : h.length;
+  return std::max(to_next, h.length);
+}
+
+Matrix Controller::gamma(const Matrix& A, const Matrix& B, double tau, int terms) {
+  Matrix sum = Matrix::Zero(A.rows(), B.cols());
+  Matrix term = tau * B;  // A^k tau^(k+1)/(k+1)! B for k = 0
+  for (int k = 0; k < terms; ++k) {
+    sum += term;
+    term = (A * term) * (tau / (k + 2));
+  }
+  return sum;
+}
+
+void Controller::after_event(Qss2&, EventKind kind, int, double time) {
+  if (kind == EventKind::Integrator) solve(time);
+}
+
+void Controller::on_event(int slot, double time) {
+  if (slot == m_) {
+    qss_.executor().cancel(id_, m_);
+    solve(time);
+    return;
+  }
+  // The ramp reached its limit: stop exactly there.
+  const int input = slot;
+  const double limit = qss_.input_slope(input) > 0.0 ? config_.upper[input] : config_.lower[input];
+  const double slope = 0.0;
+  qss_.executor().cancel(id_, input);
+  qss_.set_inputs(time, {input}, &limit, &slope);
+}
+
+void Controller::schedule_limit(int input, double time) {
+  const double slope = qss_.input_slope(input);
+  double when = kNever;
+  if (slope > 0.0) when = time + (config_.upper[input] - qss_.input(input, time)) / slope;
+  if (slope < 0.0) when = time + (config_.lower[input] - qss_.input(input, time)) / slope;
+  qss_.executor().schedule(id_, input, std::max(when, time));
+}
+
+void Controller::solve(double time) {
+  Profile* profile = qss_.profile();
+  const double started = profile ? Profile::now() : 0.0;
+  const double qss2_before = profile ? profile->qss2 : 0.0;
+  ++calculations_;
+  const double tau = horizon(time);
+  last_horizon_ = tau;
+  const Matrix& J = qss_.jacobian();
+  const auto A = J.leftCols(n_);
+  const auto B = J.rightCols(m_);
+  for (int i = 0; i < n_; ++i) x_bar_[i] = qss_.quantised(i, time);
+  for (int i = 0; i < m_; ++i) values_[i] = qss_.input(i, time);
+  new_slope_.setZero();
+
+  for (std::size_t k = 0; k < config_.objectives.size(); ++k) {
+    const auto& set = config_.actuator_sets[k];
+    gradient_.setZero();
+    config_.objectives[k]->gradient(x_bar_.data(), gradient_.data());
+    // E Gamma = sum_j (E A^j) tau^(j+1)/(j+1)! B: only row vectors times A, no matrix powers.
+    term_ = tau * gradient_;
+    weighted_ = term_;
+    for (int j = 1; j < config_.series_terms; ++j) {
+      term_ = (term_ * A) * (tau / (j + 1));
+      weighted_ += term_;
+    }
+    Vector& c = last_c_[k];
+    c.resize(static_cast<Eigen::Index>(set.size()));
+    for (std::size_t a = 0; a < set.size(); ++a) {
+      const int i = set[a];
+      double penalty = 0.0;
+      for (int b : set) penalty += (values_[b] - config_.u_f[b]) * config_.P(b, i);
+      c[a] = weighted_.dot(B.col(i)) + tau * penalty;
+      // Bounds that respect the rate limit and keep the ramp inside the limits over tau.
+      const double up = std::min(config_.rate_limit[i], (config_.upper[i] - values_[i]) / tau);
+      const double down = std::max(-config_.rate_limit[i], (config_.lower[i] - values_[i]) / tau);
+      new_slope_[i] = c[a] > 0.0 ? down : (c[a] < 0.0 ? up : 0.0);
+    }
+  }
+
+  changed_.clear();
+  changed_values_.clear();
+  changed_slopes_.clear();
+  for (int i = 0; i < m_; ++i)
+    if (new_slope_[i] != qss_.input_slope(i)) {
+      changed_.push_back(i);
+      changed_values_.push_back(values_[i]);
+      changed_slopes_.push_back(new_slope_[i]);
+    }
+  if (!changed_.empty()) {
+    qss_.set_inputs(time, changed_, changed_values_.data(), changed_slopes_.data());
+    for (int i : changed_) schedule_limit(i, time);
+  }
+  // The model update that the new slopes cause counts as QSS2 time, not control time.
+  if (profile) profile->control += (Profile::now() - started) - (profile->qss2 - qss2_before);
+}
+
+}  // namespace qsscontrol

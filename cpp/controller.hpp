@@ -1,0 +1,110 @@
+// Objective directed control (section 3 of the paper): at every QSS2 event, for each
+// objective k with actuator set a_k, c = E_k Gamma(tau)[:, a_k] + tau (u - u_f)[a_k]^T P[a_k, a_k],
+// and each input slope goes bang-bang to the bound that decreases the objective fastest.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "executor.hpp"
+#include "qss2.hpp"
+
+namespace qsscontrol {
+
+// A convex scalar function of the state and its gradient E = dv/dx.
+class Objective {
+ public:
+  virtual ~Objective() = default;
+  virtual std::string name() const = 0;
+  virtual double value(const double* x) const = 0;
+  virtual void gradient(const double* x, double* E) const = 0;
+};
+
+// v(x) = sum_i w_i (x_{s_i} - r_i)^2 over chosen states s_i.
+class QuadraticObjective final : public Objective {
+ public:
+  QuadraticObjective(std::string name, std::vector<int> states, std::vector<double> weights,
+                     std::vector<double> references);
+  std::string name() const override { return name_; }
+  double value(const double* x) const override;
+  void gradient(const double* x, double* E) const override;
+  const std::vector<int>& states() const { return states_; }
+  const std::vector<double>& references() const { return references_; }
+  void set_reference(int state, double reference);  // state: index into x
+
+ private:
+  std::string name_;
+  std::vector<int> states_;
+  std::vector<double> weights_, references_;
+};
+
+struct Horizon {
+  enum class Policy { Literal, Fixed, AtLeast };
+  Policy policy = Policy::AtLeast;
+  // Fixed: tau = length. AtLeast: tau = max(time to next integrator event, length).
+  double length = 1.8;
+  // Caps the literal and at-least horizons when no integrator event is scheduled (or one is
+  // very far), since Gamma grows without bound with tau.
+  double max_length = 60.0;
+};
+Horizon::Policy horizon_policy(const std::string& name);
+const char* horizon_policy_name(Horizon::Policy policy);
+
+struct ControllerConfig {
+  std::vector<std::shared_ptr<Objective>> objectives;
+  std::vector<std::vector<int>> actuator_sets;  // one per objective, disjoint (eq. 19)
+  Vector rate_limit;  // |u_dot_i| <= rate_limit_i, > 0
+  Vector lower, upper;  // saturation limits the controller keeps the inputs within
+  Matrix P;  // symmetric positive definite, m x m
+  Vector u_f;  // preset input levels
+  int series_terms = 0;  // N terms of the Gamma series; 0 means n (the number of states)
+  Horizon horizon;
+};
+
+class Controller : public Component, public Qss2Observer {
+ public:
+  Controller(Qss2& qss, ControllerConfig config);
+
+  // Integrator events trigger a control calculation; the controller's own input events do not.
+  void after_event(Qss2& qss, EventKind kind, int index, double time) override;
+  // Slot 0..m-1: input i reaches its limit and stops there; slot m: the first calculation.
+  void on_event(int slot, double time) override;
+
+  // One control calculation at `time`: solves eq. (17) per objective and applies the slopes.
+  void solve(double time);
+
+  // Changes the allocation (e.g. an actuator failed); takes effect at the next calculation.
+  void set_actuator_sets(std::vector<std::vector<int>> sets);
+  // An input that failed: held at `value` with zero slope, in no actuator set.
+  void fail_input(double time, int input, double value);
+
+  double horizon(double time) const;
+  // c_k for objective k at the current operating point, over its actuator set (in order).
+  const std::vector<Vector>& last_c() const { return last_c_; }
+  const ControllerConfig& config() const { return config_; }
+  std::int64_t control_calculations() const { return calculations_; }
+  double last_horizon() const { return last_horizon_; }
+  // Gamma(tau) = sum_{k<N} A^k tau^(k+1)/(k+1)! B, formed explicitly (for tests and plots).
+  static Matrix gamma(const Matrix& A, const Matrix& B, double tau, int terms);
+
+ private:
+  void validate();
+  void schedule_limit(int input, double time);
+
+  Qss2& qss_;
+  ControllerConfig config_;
+  int id_ = -1;
+  int n_ = 0, m_ = 0;
+  std::vector<char> failed_;
+  std::int64_t calculations_ = 0;
+  double last_horizon_ = 0.0;
+  std::vector<Vector> last_c_;
+  // Scratch, sized once.
+  Eigen::RowVectorXd gradient_, term_, weighted_;
+  Vector x_bar_, new_slope_, values_;
+  std::vector<int> changed_;
+  std::vector<double> changed_values_, changed_slopes_;
+};
+
+}  // namespace qsscontrol

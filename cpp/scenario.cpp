@@ -1,0 +1,202 @@
+#include "scenario.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <sstream>
+
+#include "plants/npsauv.hpp"
+#include "simulation.hpp"
+
+namespace qsscontrol {
+
+int index_of(const std::vector<std::string>& names, const std::string& name, const char* what) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  std::ostringstream msg;
+  msg << "unknown " << what << " '" << name << "'; known: ";
+  for (std::size_t i = 0; i < names.size(); ++i) msg << (i ? ", " : "") << names[i];
+  throw std::invalid_argument(msg.str());
+}
+
+Scenario paper_scenario() {
+  Scenario s;
+  const double u_start = 1.1, u_ref = 1.5, z_start = 10.0;
+  s.x0 = Vector::Zero(12);
+  s.x0[NpsAuv::kU] = u_start;
+  s.x0[NpsAuv::kZ] = z_start;
+  s.u0 = Vector::Zero(6);
+  s.u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(u_start);
+  s.objectives = {
+      {"speed", {"u"}, {10.0}, {u_ref}, {"n"}},
+      {"heading", {"psi"}, {2.0}, {0.9}, {"delta_r", "delta_b"}},
+      {"depth", {"z", "q"}, {1.0, 3.0}, {z_start + 20.0, 0.0}, {"delta_s", "delta_bs", "delta_bp"}},
+  };
+  s.rate_limit = (Vector(6) << 0.2, 0.4, 0.2, 0.4, 0.4, 1.2).finished();
+  s.lower = NpsAuv::input_lower();
+  s.upper = NpsAuv::input_upper();
+  s.P = (Vector(6) << 0.2, 0.1, 0.2, 0.1, 0.1, 0.001).finished().asDiagonal();
+  s.u_f = Vector::Zero(6);
+  s.u_f[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(u_ref);
+  s.dq_rel = 1e-3;
+  s.dq_min = (Vector(12) << 1e-3, 1e-3, 1e-3, 1e-4, 1e-4, 1e-4, 1e-2, 1e-2, 1e-2, 1e-3, 1e-3, 1e-3).finished();
+  s.horizon.policy = Horizon::Policy::AtLeast;
+  s.horizon.length = 1.8;
+  s.t_end = 300.0;
+  s.sample_period = 0.1;
+  return s;
+}
+
+namespace {
+
+// Records the closed loop at fixed times: the exact state polynomials, the input ramps.
+class ScenarioSampler : public Component {
+ public:
+  ScenarioSampler(Executor& executor, Qss2& qss, Controller& controller,
+                  const std::vector<std::shared_ptr<Objective>>& objectives, double period, double t_end,
+                  ScenarioResult& out)
+      : executor_(executor), qss_(qss), controller_(controller), objectives_(objectives), period_(period),
+        t_end_(t_end), out_(out) {
+    id_ = executor.attach(*this, EventKind::Sample, 1);
+    const std::size_t count = static_cast<std::size_t>(std::floor(t_end / period + 1e-9)) + 2;
+    out_.t.reserve(count);
+    out_.x.reserve(count * qss.n_states());
+    out_.u.reserve(count * qss.n_inputs());
+    out_.u_dot.reserve(count * qss.n_inputs());
+    executor.schedule(id_, 0, executor.now());
+  }
+
+  void on_event(int, double time) override {
+    record(time);
+    ++samples_;
+    const double next = samples_ * period_;
+    executor_.schedule(id_, 0, next <= t_end_ * (1 + 1e-12) ? std::min(next, t_end_) : kNever);
+  }
+
+ private:
+  void record(double time) {
+    out_.t.push_back(time);
+    const std::size_t row = out_.x.size();
+    for (int i = 0; i < qss_.n_states(); ++i) out_.x.push_back(qss_.state(i, time));
+    for (int k = 0; k < qss_.n_inputs(); ++k) {
+      out_.u.push_back(qss_.input(k, time));
+      out_.u_dot.push_back(qss_.input_slope(k));
+    }
+    out_.horizon.push_back(controller_.last_horizon());
+    for (const auto& objective : objectives_) out_.objective_values.push_back(objective->value(out_.x.data() + row));
+  }
+
+  Executor& executor_;
+  Qss2& qss_;
+  Controller& controller_;
+  const std::vector<std::shared_ptr<Objective>>& objectives_;
+  double period_, t_end_;
+  ScenarioResult& out_;
+  int id_ = -1;
+  std::int64_t samples_ = 0;
+};
+
+}  // namespace
+
+ScenarioResult run_scenario(const Scenario& s) {
+  auto plant = std::make_shared<NpsAuv>(s.plant_variant);
+  const auto state_names = plant->state_names();
+  const auto input_names = plant->input_names();
+  const int n = plant->n_states();
+  if (!(s.t_end > 0.0) || !std::isfinite(s.t_end)) throw std::invalid_argument("scenario: t_end must be finite and > 0");
+  if (!(s.sample_period > 0.0) || !std::isfinite(s.sample_period))
+    throw std::invalid_argument("scenario: sample_period must be finite and > 0");
+  if (s.dq_min.size() != n) throw std::invalid_argument("scenario: dq_min needs one value per state (12)");
+
+  Executor executor;
+  Qss2Options qss_options;
+  qss_options.dq_rel = Vector::Constant(n, s.dq_rel);
+  qss_options.dq_min = s.dq_min;
+  Qss2 qss(plant, executor, s.x0, s.u0, qss_options);
+  Profile profile;
+  if (s.profile) qss.set_profile(&profile);
+
+  ControllerConfig config;
+  std::map<std::string, int> objective_index;
+  std::vector<std::shared_ptr<QuadraticObjective>> quadratic;
+  for (const auto& spec : s.objectives) {
+    if (objective_index.count(spec.name)) throw std::invalid_argument("scenario: two objectives named '" + spec.name + "'");
+    std::vector<int> states;
+    for (const auto& name : spec.states) states.push_back(index_of(state_names, name, "state"));
+    std::vector<int> actuators;
+    for (const auto& name : spec.actuators) actuators.push_back(index_of(input_names, name, "input"));
+    objective_index[spec.name] = static_cast<int>(quadratic.size());
+    quadratic.push_back(std::make_shared<QuadraticObjective>(spec.name, states, spec.weights, spec.references));
+    config.objectives.push_back(quadratic.back());
+    config.actuator_sets.push_back(actuators);
+  }
+  config.rate_limit = s.rate_limit;
+  config.lower = s.lower;
+  config.upper = s.upper;
+  config.P = s.P;
+  config.u_f = s.u_f;
+  config.series_terms = s.series_terms;
+  config.horizon = s.horizon;
+  Controller controller(qss, config);
+
+  TimeEvents time_events;
+  time_events.attach(executor);
+  auto objective_named = [&](const std::string& name) {
+    auto found = objective_index.find(name);
+    if (found == objective_index.end()) throw std::invalid_argument("scenario: unknown objective '" + name + "'");
+    return found->second;
+  };
+  for (const auto& change : s.reference_changes) {
+    const int k = objective_named(change.objective);
+    const int state = index_of(state_names, change.state, "state");
+    const auto& terms = s.objectives[k].states;
+    if (std::find(terms.begin(), terms.end(), change.state) == terms.end())
+      throw std::invalid_argument("scenario: objective '" + change.objective + "' has no term in " + change.state);
+    if (!std::isfinite(change.value)) throw std::invalid_argument("scenario: reference change to a non-finite value");
+    time_events.add(change.time, [&, k, state, value = change.value](double t) {
+      quadratic[k]->set_reference(state, value);
+      controller.solve(t);
+    });
+  }
+  for (const auto& fault : s.faults) {
+    const int input = index_of(input_names, fault.input, "input");
+    time_events.add(fault.time, [&, input, value = fault.value](double t) {
+      controller.fail_input(t, input, value);
+      controller.solve(t);
+    });
+  }
+  for (const auto& change : s.reallocations) {
+    const int k = objective_named(change.objective);
+    std::vector<int> actuators;
+    for (const auto& name : change.actuators) actuators.push_back(index_of(input_names, name, "input"));
+    time_events.add(change.time, [&, k, actuators](double t) {
+      auto sets = controller.config().actuator_sets;
+      sets[k] = actuators;
+      controller.set_actuator_sets(sets);
+      controller.solve(t);
+    });
+  }
+
+  ScenarioResult result;
+  result.t_end = s.t_end;
+  ScenarioSampler sampler(executor, qss, controller, config.objectives, s.sample_period, s.t_end, result);
+
+  const auto started = std::chrono::steady_clock::now();
+  while (executor.step(s.t_end)) {
+  }
+  result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+
+  result.control_calculations = controller.control_calculations();
+  result.integrator_events = executor.counters().per_kind[static_cast<int>(EventKind::Integrator)];
+  result.input_events = qss.input_events();
+  result.f_evaluations = qss.f_evaluations();
+  result.events_per_state = qss.events_per_state();
+  if (s.profile && result.wall_time > 0.0) {
+    result.qss2_fraction = profile.qss2 / result.wall_time;
+    result.control_fraction = profile.control / result.wall_time;
+    result.executor_fraction = std::max(0.0, 1.0 - result.qss2_fraction - result.control_fraction);
+  }
+  return result;
+}
+
+}  // namespace qsscontrol
