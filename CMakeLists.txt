@@ -43,6 +43,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/qss2.cpp
     bindings/python_plant.cpp
     bindings/npsauv.cpp
+    bindings/controller.cpp
   )
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)

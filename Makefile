@@ -8,7 +8,7 @@ CPP_BUILD := build/cpp
 .PHONY: demo test test-python test-cpp install system-deps bench clean
 
 demo: install
-	$(VENV)/bin/qsscontrol demo --out out/demo
+	$(VENV)/bin/qsscontrol run paper --out $(OUT)
 
 test: install test-python test-cpp
 

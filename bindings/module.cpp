@@ -9,6 +9,7 @@ void bind_executor(py::module_& m);
 void bind_plants(py::module_& m);
 void bind_npsauv(py::module_& m);
 void bind_qss2(py::module_& m);
+void bind_controller(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "qsscontrol C++ core: executor, QSS2, plants, controller";
@@ -19,4 +20,5 @@ PYBIND11_MODULE(_core, m) {
   bind_plants(m);
   bind_npsauv(m);
   bind_qss2(m);
+  bind_controller(m);
 }

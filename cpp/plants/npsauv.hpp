@@ -1,0 +1,104 @@
+// NPS AUV II (Healey and Lienard 1993) exactly as the classic 12-state, 6-input MSS toolbox
+// function npsauv.m computes it, quirks included; see docs/npsauv.md and
+// /work/shared/docs/npsauv-model.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "plant.hpp"
+
+namespace qsscontrol {
+
+class NpsAuv : public Plant {
+ public:
+  // Toolbox: npsauv.m as it is. CorrectedCrossFlow: heave and pitch cross-flow drag oppose the
+  // local flow like the sway and yaw terms do; everything else identical.
+  enum class Variant { Toolbox, CorrectedCrossFlow };
+
+  static constexpr int kStates = 12;
+  static constexpr int kInputs = 6;
+
+  enum StateIndex : int { kU, kV, kW, kP, kQ, kR, kX, kY, kZ, kPhi, kTheta, kPsi };
+  // The paper's order. npsauv.m takes the port bow plane BEFORE the starboard one; see
+  // inputs_to_toolbox_order().
+  enum InputIndex : int { kRudder, kSternPlanes, kBowPlanesTopBottom, kBowPlaneStarboard,
+                          kBowPlanePort, kShaftSpeed };
+
+  using StateVector = Eigen::Matrix<double, kStates, 1>;
+  using InputVector = Eigen::Matrix<double, kInputs, 1>;
+  // [X, Y, Z, K, M, N]: body-axis forces (N) and moments (N m).
+  using ForceVector = Eigen::Matrix<double, 6, 1>;
+  // [Y, Z, M, N]: the cross-flow drag parts of those, with the sign they enter with.
+  using CrossFlowVector = Eigen::Matrix<double, 4, 1>;
+  using MassMatrix = Eigen::Matrix<double, 6, 6>;
+
+  // What npsauv.m clips every input to before using it (planes +-20 deg, n +-1500 rpm).
+  static constexpr double kPlaneLimit = 0.3490658503988659;  // rad
+  static constexpr double kShaftSpeedLimit = 1500.0;         // rpm
+  // Straight level flight with planes at zero is an equilibrium for u = 0.012 n 2 pi/60.
+  static constexpr double kTrimRpmPerSpeed = 2500.0 / 3.14159265358979323846;  // rpm per m/s
+
+  // Domain thresholds (ModelDomainError below them).
+  static constexpr double kMinSurgeSpeed = 1e-6;  // m/s, |u|
+  static constexpr double kMinCosPitch = 1e-6;    // |cos(theta)|
+
+  explicit NpsAuv(Variant variant = Variant::Toolbox);
+  // "toolbox" or "corrected_crossflow"; std::invalid_argument listing them otherwise.
+  explicit NpsAuv(const std::string& variant_name);
+
+  Variant variant() const { return variant_; }
+  std::string variant_name() const { return variant_name(variant_); }
+  static std::string variant_name(Variant variant);
+  static Variant variant_from_name(const std::string& name);
+  static std::vector<std::string> variant_names();
+
+  int n_states() const override { return kStates; }
+  int n_inputs() const override { return kInputs; }
+  std::string name() const override { return "NpsAuv"; }
+  std::vector<std::string> state_names() const override;
+  std::vector<std::string> input_names() const override;
+  std::vector<std::string> state_units() const;
+  std::vector<std::string> input_units() const;
+
+  // Controller limits (the paper): planes +-20 deg, n in [0, 1500] rpm.
+  static InputVector input_lower();
+  static InputVector input_upper();
+  // The symmetric clip applied inside f (npsauv.m): n may be negative there.
+  static InputVector saturation_lower();
+  static InputVector saturation_upper();
+
+  // Shaft speed (rpm) at which surge speed u (m/s) is an equilibrium of straight level flight.
+  // Evaluated as 2500 u / pi, not kTrimRpmPerSpeed * u: for u = 1.1 that rounds to the same
+  // double as 2750/pi, for which eta == 1 and the accelerations vanish exactly.
+  static double trim_rpm(double u) { return 2500.0 * u / 3.14159265358979323846; }
+
+  // Swap delta_bs and delta_bp between the paper's order and npsauv.m's [r, s, b, bp, bs, n].
+  static InputVector inputs_to_toolbox_order(const InputVector& paper_order);
+  static InputVector inputs_from_toolbox_order(const InputVector& toolbox_order);
+
+  // The rounded inverse mass matrix hard-coded in npsauv.m: nudot = Minv [X Y Z K M N].
+  static const MassMatrix& inverse_mass_matrix();
+
+  void derivatives(const double* x, const double* u, double* xdot) const override;
+
+  bool has_jacobian() const override { return true; }
+  // Exact: one forward-mode dual evaluation seeded with dz_k = 1.
+  void jacobian_column(const double* x, const double* u, int k, double* column) const override;
+  // df/dx dx + df/du du in one dual evaluation seeded with (dx, du).
+  void directional_derivative(const double* x, const double* u, const double* dx,
+                              const double* du, double* out) const override;
+
+  DependencyPattern dependency_pattern() const override;
+
+  // Diagnostics for tests and users (not on the hot path).
+  ForceVector generalized_forces(const double* x, const double* u) const;
+  // Depends on v, w, q, r only.
+  CrossFlowVector crossflow_forces(const double* x) const;
+
+ private:
+  Variant variant_;
+};
+
+}  // namespace qsscontrol

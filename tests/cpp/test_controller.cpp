@@ -1,0 +1,124 @@
+// The control law on a case checked by hand, and Gamma's series against the exact integral.
+#include <gtest/gtest.h>
+
+#include <unsupported/Eigen/MatrixFunctions>
+#include <memory>
+
+#include "controller.hpp"
+#include "plants/basic.hpp"
+
+using namespace qsscontrol;
+
+namespace {
+// Double integrator x1' = x2, x2' = u; objective v = (x1 - 1)^2 on {u}.
+struct DoubleIntegrator {
+  Executor executor;
+  std::unique_ptr<Qss2> qss;
+  std::unique_ptr<Controller> controller;
+  DoubleIntegrator(double u0, double lower, double upper, double horizon, double p = 0.5, double x2 = 0.0) {
+    Matrix A(2, 2), B(2, 1);
+    A << 0, 1, 0, 0;
+    B << 0, 1;
+    Qss2Options options;
+    options.dq_rel = Vector::Zero(2);
+    options.dq_min = Vector::Constant(2, 1e-3);
+    qss = std::make_unique<Qss2>(std::make_shared<LinearPlant>(A, B), executor, Vector2d(0.0, x2), Vector::Constant(1, u0), options);
+    ControllerConfig config;
+    config.objectives = {std::make_shared<QuadraticObjective>("position", std::vector<int>{0}, std::vector<double>{1.0}, std::vector<double>{1.0})};
+    config.actuator_sets = {{0}};
+    config.rate_limit = Vector::Constant(1, 2.0);
+    config.lower = Vector::Constant(1, lower);
+    config.upper = Vector::Constant(1, upper);
+    config.P = Matrix::Constant(1, 1, p);
+    config.u_f = Vector::Zero(1);
+    config.horizon.policy = Horizon::Policy::Fixed;
+    config.horizon.length = horizon;
+    controller = std::make_unique<Controller>(*qss, config);
+  }
+  using Vector2d = Eigen::Vector2d;
+};
+}  // namespace
+
+TEST(Controller, LawOnADoubleIntegratorByHand) {
+  // E = dv/dx = (2 (0 - 1), 0) = (-2, 0). Gamma(tau) = [tau^2/2; tau] (A^2 = 0).
+  // c = E Gamma + tau (u - u_f) P = -2 tau^2/2 + tau * 0.3 * 0.5 = -tau^2 + 0.15 tau.
+  DoubleIntegrator plant(0.3, -1.0, 1.0, 0.5);
+  plant.controller->solve(0.0);
+  const double tau = 0.5;
+  ASSERT_EQ(plant.controller->last_c()[0].size(), 1);
+  EXPECT_NEAR(plant.controller->last_c()[0][0], -tau * tau + 0.15 * tau, 1e-12);
+  // c < 0: the slope goes to its upper bound: min(rate 2, (1 - 0.3)/0.5 = 1.4) = 1.4.
+  EXPECT_NEAR(plant.qss->input_slope(0), 1.4, 1e-12);
+}
+
+TEST(Controller, PenaltyWinsForShortHorizonsAndTheSlopeGoesDown) {
+  // tau = 0.1: c = -0.01 + 0.015 > 0, so the lower bound max(-2, (-1 - 0.3)/0.1) = -2.
+  DoubleIntegrator plant(0.3, -1.0, 1.0, 0.1);
+  plant.controller->solve(0.0);
+  EXPECT_NEAR(plant.controller->last_c()[0][0], -0.01 + 0.015, 1e-12);
+  EXPECT_NEAR(plant.qss->input_slope(0), -2.0, 1e-12);
+}
+
+TEST(Controller, BoundsNearSaturationStopTheRampExactlyAtTheLimit) {
+  // u = 0.9, upper 1, tau = 0.5: the upper bound is (1 - 0.9)/0.5 = 0.2, not the rate 2.
+  DoubleIntegrator plant(0.9, -1.0, 1.0, 0.5, 0.01);
+  plant.controller->solve(0.0);
+  EXPECT_NEAR(plant.qss->input_slope(0), 0.2, 1e-12);
+  // If no event re-solves earlier, the limit event stops the ramp exactly at 1.
+  while (plant.executor.step(5.0)) {
+    ASSERT_LE(plant.qss->input(0, plant.executor.now()), 1.0 + 1e-12);
+  }
+  EXPECT_LE(plant.qss->input(0, 5.0), 1.0 + 1e-12);
+}
+
+TEST(Controller, GammaSeriesMatchesTheExactIntegralForLargeN) {
+  Matrix A(3, 3), B(3, 2);
+  A << -0.5, 1.0, 0.0, -1.0, -0.3, 0.2, 0.1, 0.0, -0.8;
+  B << 1.0, 0.0, 0.0, 0.5, 0.3, 1.0;
+  for (double tau : {0.01, 0.5, 2.0, 5.0}) {
+    // exp([[A, B], [0, 0]] tau) holds int_0^tau exp(A s) ds B in its upper right block.
+    Matrix augmented = Matrix::Zero(5, 5);
+    augmented.topLeftCorner(3, 3) = A;
+    augmented.topRightCorner(3, 2) = B;
+    const Matrix exact = (augmented * tau).exp().topRightCorner(3, 2);
+    EXPECT_LT((Controller::gamma(A, B, tau, 60) - exact).norm(), 1e-12 * std::max(1.0, exact.norm())) << tau;
+  }
+}
+
+TEST(Controller, BadConfigurationIsRejectedWithAClearMessage) {
+  auto expect_error = [](auto configure, const char* needle) {
+    Matrix A(2, 2), B(2, 2);
+    A << 0, 1, 0, 0;
+    B << 0, 0, 1, 1;
+    Executor executor;
+    Qss2Options options;
+    options.dq_rel = Vector::Zero(2);
+    options.dq_min = Vector::Constant(2, 1e-3);
+    Qss2 qss(std::make_shared<LinearPlant>(A, B), executor, Vector::Zero(2), Vector::Zero(2), options);
+    ControllerConfig config;
+    auto objective = std::make_shared<QuadraticObjective>("a", std::vector<int>{0}, std::vector<double>{1.0}, std::vector<double>{1.0});
+    auto other = std::make_shared<QuadraticObjective>("b", std::vector<int>{1}, std::vector<double>{1.0}, std::vector<double>{0.0});
+    config.objectives = {objective, other};
+    config.actuator_sets = {{0}, {1}};
+    config.rate_limit = Vector::Ones(2);
+    config.lower = -Vector::Ones(2);
+    config.upper = Vector::Ones(2);
+    config.P = Matrix::Identity(2, 2);
+    config.u_f = Vector::Zero(2);
+    configure(config);
+    try {
+      Controller controller(qss, config);
+      ADD_FAILURE() << "no error for " << needle;
+    } catch (const std::invalid_argument& error) {
+      EXPECT_NE(std::string(error.what()).find(needle), std::string::npos) << error.what();
+    }
+  };
+  expect_error([](ControllerConfig& c) { c.actuator_sets = {{0, 1}, {1}}; }, "overlap");
+  expect_error([](ControllerConfig& c) { c.actuator_sets = {{0}, {}}; }, "has no actuator");
+  expect_error([](ControllerConfig& c) { c.P(0, 1) = 0.5; }, "symmetric");
+  expect_error([](ControllerConfig& c) { c.P(1, 1) = -1.0; }, "positive definite");
+  expect_error([](ControllerConfig& c) { c.rate_limit[0] = 0.0; }, "rate limit");
+  expect_error([](ControllerConfig& c) { c.lower[0] = 0.5; }, "outside its limits");
+  expect_error([](ControllerConfig& c) { c.horizon.length = -1.0; }, "horizon");
+  expect_error([](ControllerConfig& c) { c.horizon.max_length = 0.1; }, "max_length");
+}
