@@ -1,0 +1,239 @@
+"""
+qsscontrol C++ core: executor, QSS2, plants, controller
+"""
+from __future__ import annotations
+import collections.abc
+import numpy
+import numpy.typing
+import typing
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'SimulationError', 'VanDerPol', 'gamma', 'paper_scenario', 'run_scenario', 'simulate']
+class ModelDomainError(ValueError):
+    pass
+class SimulationError(RuntimeError):
+    pass
+class EventKind:
+    """
+    The kinds of executor events, each with its own counter.
+    
+    Members:
+    
+      integrator
+    
+      input
+    
+      time
+    
+      controller
+    
+      sample
+    """
+    __members__: typing.ClassVar[dict[str, EventKind]]
+    controller: typing.ClassVar[EventKind]
+    input: typing.ClassVar[EventKind]
+    integrator: typing.ClassVar[EventKind]
+    sample: typing.ClassVar[EventKind]
+    time: typing.ClassVar[EventKind]
+    @typing.overload
+    def __eq__(self, other: EventKind) -> bool:
+        ...
+    @typing.overload
+    def __eq__(self, other: typing.Any) -> bool:
+        ...
+    def __getstate__(self) -> int:
+        ...
+    def __hash__(self) -> int:
+        ...
+    def __index__(self) -> int:
+        ...
+    def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __int__(self) -> int:
+        ...
+    @typing.overload
+    def __ne__(self, other: EventKind) -> bool:
+        ...
+    @typing.overload
+    def __ne__(self, other: typing.Any) -> bool:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    def __str__(self) -> str:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def value(self) -> int:
+        ...
+class Plant:
+    """
+    A model xdot = f(x, u).
+    """
+    def dependency_pattern(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ...) -> typing.Annotated[numpy.typing.NDArray[numpy.bool], "[m, n]"]:
+        """
+        Boolean (n, n + m) matrix: entry (j, k) is True when f_j depends on z_k, z = [x; u]. Declared by the plant, or probed around (x, u).
+        """
+    def derivatives(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] = ...) -> numpy.ndarray:
+        """
+        f(x, u) for one point (1-D arrays) or many (arrays of shape (N, n) and (N, m) or (m,)).
+        """
+    def jacobian(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ...) -> tuple:
+        """
+        (A, B) = (df/dx, df/du) at (x, u): exact where the plant has a Jacobian, central differences otherwise.
+        """
+    @property
+    def has_jacobian(self) -> bool:
+        ...
+    @property
+    def input_names(self) -> list[str]:
+        ...
+    @property
+    def n_inputs(self) -> int:
+        ...
+    @property
+    def n_states(self) -> int:
+        ...
+    @property
+    def name(self) -> str:
+        ...
+    @property
+    def state_names(self) -> list[str]:
+        ...
+class VanDerPol(Plant):
+    """
+    Van der Pol oscillator: x1' = x2, x2' = mu (1 - x1^2) x2 - x1.
+    """
+    def __init__(self, mu: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:
+        ...
+    @property
+    def mu(self) -> float:
+        ...
+class LotkaVolterra(Plant):
+    """
+    Lotka-Volterra: x1' = a x1 - b x1 x2, x2' = c x1 x2 - d x2.
+    """
+    def __init__(self, a: typing.SupportsFloat | typing.SupportsIndex = 0.1, b: typing.SupportsFloat | typing.SupportsIndex = 0.1, c: typing.SupportsFloat | typing.SupportsIndex = 0.1, d: typing.SupportsFloat | typing.SupportsIndex = 0.1) -> None:
+        ...
+class LinearPlant(Plant):
+    """
+    x' = A x + B u.
+    """
+    def __init__(self, A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None) -> None:
+        ...
+    @property
+    def A(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def B(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+class PythonPlant(Plant):
+    """
+    A plant whose f(x, u) -> xdot (and optionally jacobian(x, u) -> (A, B)) are Python callables on numpy arrays. Slow, for prototyping.
+    """
+    def __init__(self, f: collections.abc.Callable, n_states: typing.SupportsInt | typing.SupportsIndex, n_inputs: typing.SupportsInt | typing.SupportsIndex = 0, jacobian: collections.abc.Callable | None = None, state_names: collections.abc.Sequence[str] | None = None, input_names: collections.abc.Sequence[str] | None = None, name: str = 'PythonPlant') -> None:
+        ...
+class NpsAuv(Plant):
+    """
+    NPS AUV II (Healey and Lienard 1993) exactly as the classic MSS toolbox function npsauv.m
+    computes it (12 states, 6 inputs).
+    
+    States: [u, v, w, p, q, r, x, y, z, phi, theta, psi] in m/s, rad/s, m (NED, z down), rad.
+    Inputs, in the paper's order: [delta_r, delta_s, delta_b, delta_bs, delta_bp, n] in rad and rpm.
+    npsauv.m itself takes delta_bp BEFORE delta_bs; see inputs_from_toolbox_order().
+    
+    f clips the planes to +-20 deg and n to +-1500 rpm (saturation_lower/upper); the controller
+    limits are planes +-20 deg and n in [0, 1500] rpm (input_lower/upper). The Jacobian is exact
+    (forward-mode dual numbers). Outside the model's domain (u = 0, theta = +-pi/2, a strongly
+    reversed propeller, zero cross-flow speed at a strip) evaluation raises ModelDomainError.
+    
+    variant: "toolbox" (default, npsauv.m as it is) or "corrected_crossflow" (heave and pitch
+    cross-flow drag oppose the local flow, like sway and yaw). See docs/npsauv.md.
+    """
+    PLANE_LIMIT: typing.ClassVar[float] = 0.3490658503988659
+    SHAFT_SPEED_LIMIT: typing.ClassVar[float] = 1500.0
+    TRIM_RPM_PER_SPEED: typing.ClassVar[float] = 795.7747154594767
+    inverse_mass_matrix: typing.ClassVar[numpy.ndarray]
+    variant_names: typing.ClassVar[list] = ['toolbox', 'corrected_crossflow']
+    @staticmethod
+    def inputs_from_toolbox_order(ui: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        [r, s, b, bp, bs, n] (npsauv.m) -> [r, s, b, bs, bp, n] (this class).
+        """
+    @staticmethod
+    def inputs_to_toolbox_order(u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        [r, s, b, bs, bp, n] (this class) -> [r, s, b, bp, bs, n] (npsauv.m).
+        """
+    @staticmethod
+    def trim_rpm(u: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Shaft speed (rpm) for which surge speed u (m/s) is straight level trim: 2500 u / pi.
+        """
+    def __init__(self, variant: str = 'toolbox') -> None:
+        """
+        NpsAuv(variant='toolbox'); ValueError for an unknown variant name.
+        """
+    def __repr__(self) -> str:
+        ...
+    def crossflow_forces(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 1]"]:
+        """
+        The cross-flow drag parts [Y, Z, M, N] of the generalized forces, with the sign they enter with in this variant.
+        """
+    def generalized_forces(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        Body-axis forces and moments [X, Y, Z, K, M, N] (N, N m); udot..rdot = inverse_mass_matrix @ these.
+        """
+    @property
+    def input_lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        Controller lower limits: planes -20 deg, n 0 rpm.
+        """
+    @property
+    def input_units(self) -> list[str]:
+        """
+        Units of the inputs: rad for the planes, rpm for n.
+        """
+    @property
+    def input_upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        Controller upper limits: planes +20 deg, n 1500 rpm.
+        """
+    @property
+    def saturation_lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        Lower clip applied inside f: planes -20 deg, n -1500 rpm.
+        """
+    @property
+    def saturation_upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        Upper clip applied inside f: planes +20 deg, n +1500 rpm.
+        """
+    @property
+    def state_units(self) -> list[str]:
+        """
+        Units of the states: m/s, rad/s, m, rad.
+        """
+    @property
+    def variant(self) -> str:
+        """
+        'toolbox' or 'corrected_crossflow'.
+        """
+def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, terms: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.
+    """
+def paper_scenario() -> dict:
+    """
+    The paper's manoeuvre as a dict of plain values (the C++ definition).
+    """
+def run_scenario(scenario: dict) -> dict:
+    """
+    Runs a closed-loop scenario given as a dict.
+    """
+def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False) -> dict:
+    """
+    Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
+    """
+__version__: str = '0.1.0'
