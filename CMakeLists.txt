@@ -27,6 +27,7 @@ add_library(qsscontrol_core STATIC
   cpp/simulation.cpp
   cpp/controller.cpp
   cpp/scenario.cpp
+  cpp/guidance.cpp
   cpp/plants/basic.cpp
   cpp/plants/npsauv.cpp
 )
@@ -59,3 +60,12 @@ endif()
 # The paper's manoeuvre as a standalone program (no Python); ctest runs it with --check.
 add_executable(qsscontrol_paper cpp/paper_main.cpp)
 target_link_libraries(qsscontrol_paper PRIVATE qsscontrol_core)
+
+# Benchmark of the NPS AUV II plant (not a test, not registered with ctest; bench/bench_npsauv.py
+# runs it). Left out of the wheel build.
+if(NOT SKBUILD)
+  add_executable(qsscontrol_bench_npsauv bench/bench_npsauv.cpp)
+  target_link_libraries(qsscontrol_bench_npsauv PRIVATE qsscontrol_core)
+  target_compile_definitions(qsscontrol_bench_npsauv PRIVATE
+    QSSCONTROL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()

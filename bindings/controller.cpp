@@ -5,19 +5,16 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "arrays.hpp"
+
 #include "scenario.hpp"
 
 namespace py = pybind11;
 using namespace qsscontrol;
+using qsscontrol::bindings::rows;
 
 namespace {
 
-py::array_t<double> rows(const std::vector<double>& flat, py::ssize_t width) {
-  const py::ssize_t count = width ? static_cast<py::ssize_t>(flat.size()) / width : 0;
-  py::array_t<double> out({count, width});
-  std::copy(flat.begin(), flat.end(), out.mutable_data());
-  return out;
-}
 
 template <class T>
 T required(const py::dict& d, const char* key) {
@@ -67,6 +64,14 @@ Scenario scenario_from_dict(const py::dict& d) {
     s.reallocations.push_back({required<double>(e, "time"), required<std::string>(e, "objective"),
                                required<std::vector<std::string>>(e, "actuators")});
   }
+  for (const auto& item : required<py::list>(d, "waypoints")) {
+    const py::dict w = item.cast<py::dict>();
+    s.guidance.waypoints.push_back({required<double>(w, "x"), required<double>(w, "y"), required<double>(w, "z"),
+                                    required<double>(w, "speed")});
+  }
+  s.guidance.acceptance_radius = required<double>(d, "acceptance_radius");
+  s.guidance.lookahead = required<double>(d, "lookahead");
+  s.guidance.period = required<double>(d, "guidance_period");
   s.profile = required<bool>(d, "profile");
   return s;
 }
@@ -103,24 +108,27 @@ py::dict scenario_to_dict(const Scenario& s) {
   d["reference_changes"] = py::list();
   d["faults"] = py::list();
   d["reallocations"] = py::list();
+  d["waypoints"] = py::list();
+  d["acceptance_radius"] = s.guidance.acceptance_radius;
+  d["lookahead"] = s.guidance.lookahead;
+  d["guidance_period"] = s.guidance.period;
   d["profile"] = s.profile;
   return d;
 }
 
-py::dict run(const py::dict& scenario_dict) {
-  const Scenario scenario = scenario_from_dict(scenario_dict);
-  ScenarioResult r;
-  {
-    py::gil_scoped_release release;
-    r = run_scenario(scenario);
-  }
+py::dict result_to_dict(const ScenarioResult& r) {
   py::dict out;
   out["t"] = py::array_t<double>(r.t.size(), r.t.data());
   out["x"] = rows(r.x, 12);
   out["u"] = rows(r.u, 6);
   out["u_dot"] = rows(r.u_dot, 6);
   out["horizon"] = py::array_t<double>(r.horizon.size(), r.horizon.data());
-  out["objective_values"] = rows(r.objective_values, static_cast<py::ssize_t>(scenario.objectives.size()));
+  out["objective_values"] = rows(r.objective_values, r.n_objectives);
+  out["reference_labels"] = r.reference_labels;
+  out["references"] = rows(r.references, static_cast<py::ssize_t>(r.reference_labels.size()));
+  out["waypoint_index"] = py::array_t<int>(r.waypoint_index.size(), r.waypoint_index.data());
+  out["waypoint_reached_times"] = r.waypoint_reached_times;
+  out["waypoint_reached_distances"] = r.waypoint_reached_distances;
   out["control_calculations"] = r.control_calculations;
   out["integrator_events"] = r.integrator_events;
   out["input_events"] = r.input_events;
@@ -133,9 +141,27 @@ py::dict run(const py::dict& scenario_dict) {
   return out;
 }
 
+py::dict run(const py::dict& scenario_dict) {
+  const Scenario scenario = scenario_from_dict(scenario_dict);
+  ScenarioResult r;
+  {
+    py::gil_scoped_release release;
+    r = run_scenario(scenario);
+  }
+  return result_to_dict(r);
+}
+
 }  // namespace
 
 void bind_controller(py::module_& m) {
+  py::class_<ScenarioRun>(m, "ScenarioRun", "A closed-loop run advanced in pieces (for progress reports).")
+      .def(py::init([](const py::dict& d) { return std::make_unique<ScenarioRun>(scenario_from_dict(d)); }),
+           py::arg("scenario"))
+      .def("advance", &ScenarioRun::advance, py::arg("until"), py::call_guard<py::gil_scoped_release>(),
+           "Runs every event up to min(until, t_end); returns the time reached.")
+      .def_property_readonly("now", &ScenarioRun::now)
+      .def_property_readonly("t_end", &ScenarioRun::t_end)
+      .def("result", [](const ScenarioRun& run) { return result_to_dict(run.result()); });
   m.def("paper_scenario", [] { return scenario_to_dict(paper_scenario()); },
         "The paper's manoeuvre as a dict of plain values (the C++ definition).");
   m.def("run_scenario", &run, py::arg("scenario"), "Runs a closed-loop scenario given as a dict.");

@@ -4,11 +4,14 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include "arrays.hpp"
+
 #include "python_plant.hpp"
 #include "simulation.hpp"
 
 namespace py = pybind11;
 using namespace qsscontrol;
+using qsscontrol::bindings::rows;
 
 namespace {
 
@@ -24,12 +27,6 @@ SecondDerivative second_derivative_mode(const std::string& name) {
   throw std::invalid_argument("second_derivative must be 'directional' or 'held_jacobian', got '" + name + "'");
 }
 
-py::array_t<double> rows(const std::vector<double>& flat, py::ssize_t width) {
-  const py::ssize_t count = width ? static_cast<py::ssize_t>(flat.size()) / width : 0;
-  py::array_t<double> out({count, width});
-  std::copy(flat.begin(), flat.end(), out.mutable_data());
-  return out;
-}
 
 py::dict counters_dict(const Executor::Counters& counters) {
   py::dict out;

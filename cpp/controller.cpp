@@ -155,6 +155,12 @@ void Controller::fail_input(double time, int input, double value) {
   qss_.set_inputs(time, {input}, &value, &slope);
 }
 
+void Controller::set_preset(int input, double value) {
+  if (input < 0 || input >= m_) throw std::invalid_argument("controller: no input " + std::to_string(input));
+  if (!std::isfinite(value)) throw std::invalid_argument("controller: preset level is not finite");
+  config_.u_f[input] = value;
+}
+
 double Controller::horizon(double time) const {
   const Horizon& h = config_.horizon;
   if (h.policy == Horizon::Policy::Fixed) return h.length;

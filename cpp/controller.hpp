@@ -79,6 +79,9 @@ class Controller : public Component, public Qss2Observer {
   // An input that failed: held at `value` with zero slope, in no actuator set.
   void fail_input(double time, int input, double value);
 
+  // The preset level u_f of one input (e.g. the trim rpm for a new speed reference).
+  void set_preset(int input, double value);
+
   double horizon(double time) const;
   // c_k for objective k at the current operating point, over its actuator set (in order).
   const std::vector<Vector>& last_c() const { return last_c_; }

@@ -55,10 +55,10 @@ namespace {
 class ScenarioSampler : public Component {
  public:
   ScenarioSampler(Executor& executor, Qss2& qss, Controller& controller,
-                  const std::vector<std::shared_ptr<Objective>>& objectives, double period, double t_end,
-                  ScenarioResult& out)
-      : executor_(executor), qss_(qss), controller_(controller), objectives_(objectives), period_(period),
-        t_end_(t_end), out_(out) {
+                  const std::vector<std::shared_ptr<QuadraticObjective>>& objectives, const Guidance* guidance,
+                  double period, double t_end, ScenarioResult& out)
+      : executor_(executor), qss_(qss), controller_(controller), objectives_(objectives), guidance_(guidance),
+        period_(period), t_end_(t_end), out_(out) {
     id_ = executor.attach(*this, EventKind::Sample, 1);
     const std::size_t count = static_cast<std::size_t>(std::floor(t_end / period + 1e-9)) + 2;
     out_.t.reserve(count);
@@ -85,13 +85,18 @@ class ScenarioSampler : public Component {
       out_.u_dot.push_back(qss_.input_slope(k));
     }
     out_.horizon.push_back(controller_.last_horizon());
-    for (const auto& objective : objectives_) out_.objective_values.push_back(objective->value(out_.x.data() + row));
+    for (const auto& objective : objectives_) {
+      out_.objective_values.push_back(objective->value(out_.x.data() + row));
+      for (double reference : objective->references()) out_.references.push_back(reference);
+    }
+    out_.waypoint_index.push_back(guidance_ ? guidance_->active_waypoint() : -1);
   }
 
   Executor& executor_;
   Qss2& qss_;
   Controller& controller_;
-  const std::vector<std::shared_ptr<Objective>>& objectives_;
+  const std::vector<std::shared_ptr<QuadraticObjective>>& objectives_;
+  const Guidance* guidance_;
   double period_, t_end_;
   ScenarioResult& out_;
   int id_ = -1;
@@ -100,8 +105,37 @@ class ScenarioSampler : public Component {
 
 }  // namespace
 
-ScenarioResult run_scenario(const Scenario& s) {
-  auto plant = std::make_shared<NpsAuv>(s.plant_variant);
+struct ScenarioRun::State {
+  Scenario scenario;
+  std::shared_ptr<NpsAuv> plant;
+  Executor executor;
+  std::unique_ptr<Qss2> qss;
+  Profile profile;
+  std::vector<std::shared_ptr<QuadraticObjective>> quadratic;
+  std::map<std::string, int> objective_index;
+  std::unique_ptr<Controller> controller;
+  TimeEvents time_events;
+  std::unique_ptr<Guidance> guidance;
+  ScenarioResult result;
+  std::unique_ptr<ScenarioSampler> sampler;
+  double wall_time = 0.0;
+
+  explicit State(const Scenario& s);
+  int objective_named(const std::string& name) const {
+    auto found = objective_index.find(name);
+    if (found == objective_index.end()) throw std::invalid_argument("scenario: unknown objective '" + name + "'");
+    return found->second;
+  }
+  QuadraticObjective* term_in(int state) const {
+    for (const auto& objective : quadratic)
+      if (std::find(objective->states().begin(), objective->states().end(), state) != objective->states().end())
+        return objective.get();
+    return nullptr;
+  }
+};
+
+ScenarioRun::State::State(const Scenario& s) : scenario(s) {
+  plant = std::make_shared<NpsAuv>(s.plant_variant);
   const auto state_names = plant->state_names();
   const auto input_names = plant->input_names();
   const int n = plant->n_states();
@@ -110,17 +144,13 @@ ScenarioResult run_scenario(const Scenario& s) {
     throw std::invalid_argument("scenario: sample_period must be finite and > 0");
   if (s.dq_min.size() != n) throw std::invalid_argument("scenario: dq_min needs one value per state (12)");
 
-  Executor executor;
   Qss2Options qss_options;
   qss_options.dq_rel = Vector::Constant(n, s.dq_rel);
   qss_options.dq_min = s.dq_min;
-  Qss2 qss(plant, executor, s.x0, s.u0, qss_options);
-  Profile profile;
-  if (s.profile) qss.set_profile(&profile);
+  qss = std::make_unique<Qss2>(plant, executor, s.x0, s.u0, qss_options);
+  if (s.profile) qss->set_profile(&profile);
 
   ControllerConfig config;
-  std::map<std::string, int> objective_index;
-  std::vector<std::shared_ptr<QuadraticObjective>> quadratic;
   for (const auto& spec : s.objectives) {
     if (objective_index.count(spec.name)) throw std::invalid_argument("scenario: two objectives named '" + spec.name + "'");
     std::vector<int> states;
@@ -139,15 +169,9 @@ ScenarioResult run_scenario(const Scenario& s) {
   config.u_f = s.u_f;
   config.series_terms = s.series_terms;
   config.horizon = s.horizon;
-  Controller controller(qss, config);
+  controller = std::make_unique<Controller>(*qss, config);
 
-  TimeEvents time_events;
   time_events.attach(executor);
-  auto objective_named = [&](const std::string& name) {
-    auto found = objective_index.find(name);
-    if (found == objective_index.end()) throw std::invalid_argument("scenario: unknown objective '" + name + "'");
-    return found->second;
-  };
   for (const auto& change : s.reference_changes) {
     const int k = objective_named(change.objective);
     const int state = index_of(state_names, change.state, "state");
@@ -155,50 +179,84 @@ ScenarioResult run_scenario(const Scenario& s) {
     if (std::find(terms.begin(), terms.end(), change.state) == terms.end())
       throw std::invalid_argument("scenario: objective '" + change.objective + "' has no term in " + change.state);
     if (!std::isfinite(change.value)) throw std::invalid_argument("scenario: reference change to a non-finite value");
-    time_events.add(change.time, [&, k, state, value = change.value](double t) {
+    time_events.add(change.time, [this, k, state, value = change.value](double t) {
       quadratic[k]->set_reference(state, value);
-      controller.solve(t);
+      controller->solve(t);
     });
   }
   for (const auto& fault : s.faults) {
     const int input = index_of(input_names, fault.input, "input");
-    time_events.add(fault.time, [&, input, value = fault.value](double t) {
-      controller.fail_input(t, input, value);
-      controller.solve(t);
+    time_events.add(fault.time, [this, input, value = fault.value](double t) {
+      controller->fail_input(t, input, value);
+      controller->solve(t);
     });
   }
   for (const auto& change : s.reallocations) {
     const int k = objective_named(change.objective);
     std::vector<int> actuators;
     for (const auto& name : change.actuators) actuators.push_back(index_of(input_names, name, "input"));
-    time_events.add(change.time, [&, k, actuators](double t) {
-      auto sets = controller.config().actuator_sets;
+    time_events.add(change.time, [this, k, actuators](double t) {
+      auto sets = controller->config().actuator_sets;
       sets[k] = actuators;
-      controller.set_actuator_sets(sets);
-      controller.solve(t);
+      controller->set_actuator_sets(sets);
+      controller->solve(t);
     });
   }
-
-  ScenarioResult result;
-  result.t_end = s.t_end;
-  ScenarioSampler sampler(executor, qss, controller, config.objectives, s.sample_period, s.t_end, result);
-
-  const auto started = std::chrono::steady_clock::now();
-  while (executor.step(s.t_end)) {
+  if (!s.guidance.waypoints.empty()) {
+    GuidanceTargets targets{term_in(NpsAuv::kU), term_in(NpsAuv::kPsi), term_in(NpsAuv::kZ)};
+    guidance = std::make_unique<Guidance>(*qss, *controller, targets, s.guidance);
   }
-  result.wall_time = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
 
-  result.control_calculations = controller.control_calculations();
-  result.integrator_events = executor.counters().per_kind[static_cast<int>(EventKind::Integrator)];
-  result.input_events = qss.input_events();
-  result.f_evaluations = qss.f_evaluations();
-  result.events_per_state = qss.events_per_state();
-  if (s.profile && result.wall_time > 0.0) {
-    result.qss2_fraction = profile.qss2 / result.wall_time;
-    result.control_fraction = profile.control / result.wall_time;
+  result.t_end = s.t_end;
+  result.n_objectives = static_cast<int>(s.objectives.size());
+  for (const auto& spec : s.objectives)
+    for (const auto& state : spec.states) result.reference_labels.push_back(spec.name + "." + state);
+  sampler = std::make_unique<ScenarioSampler>(executor, *qss, *controller, quadratic, guidance.get(), s.sample_period,
+                                              s.t_end, result);
+}
+
+ScenarioRun::ScenarioRun(const Scenario& scenario) : state_(std::make_unique<State>(scenario)) {}
+ScenarioRun::~ScenarioRun() = default;
+
+double ScenarioRun::now() const { return state_->executor.now(); }
+double ScenarioRun::t_end() const { return state_->scenario.t_end; }
+
+double ScenarioRun::advance(double until) {
+  State& st = *state_;
+  const double stop = std::min(until, st.scenario.t_end);
+  const auto started = std::chrono::steady_clock::now();
+  while (st.executor.step(stop)) {
+  }
+  st.executor.set_now(std::max(st.executor.now(), stop));
+  st.wall_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  return stop;
+}
+
+ScenarioResult ScenarioRun::result() const {
+  const State& st = *state_;
+  ScenarioResult result = st.result;
+  result.wall_time = st.wall_time;
+  result.control_calculations = st.controller->control_calculations();
+  result.integrator_events = st.executor.counters().per_kind[static_cast<int>(EventKind::Integrator)];
+  result.input_events = st.qss->input_events();
+  result.f_evaluations = st.qss->f_evaluations();
+  result.events_per_state = st.qss->events_per_state();
+  if (st.guidance) {
+    result.waypoint_reached_times = st.guidance->reached_times();
+    result.waypoint_reached_distances = st.guidance->reached_distances();
+  }
+  if (st.scenario.profile && result.wall_time > 0.0) {
+    result.qss2_fraction = st.profile.qss2 / result.wall_time;
+    result.control_fraction = st.profile.control / result.wall_time;
     result.executor_fraction = std::max(0.0, 1.0 - result.qss2_fraction - result.control_fraction);
   }
   return result;
+}
+
+ScenarioResult run_scenario(const Scenario& scenario) {
+  ScenarioRun run(scenario);
+  run.advance(scenario.t_end);
+  return run.result();
 }
 
 }  // namespace qsscontrol

@@ -3,10 +3,12 @@
 #pragma once
 
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "controller.hpp"
+#include "guidance.hpp"
 
 namespace qsscontrol {
 
@@ -53,6 +55,8 @@ struct Scenario {
   std::vector<ReferenceChange> reference_changes;
   std::vector<InputFault> faults;
   std::vector<Reallocation> reallocations;
+  // Waypoint guidance; none when empty. It sets the references of the terms in u, psi and z.
+  GuidanceConfig guidance;
   bool profile = true;
 };
 
@@ -63,7 +67,13 @@ struct ScenarioResult {
   std::vector<double> t;
   std::vector<double> x, u, u_dot;  // row-major (len(t), n) / (len(t), m)
   std::vector<double> horizon;      // tau of the last control calculation before each sample
-  std::vector<double> objective_values;  // (len(t), number of objectives)
+  int n_objectives = 0;
+  std::vector<double> objective_values;  // (len(t), n_objectives)
+  std::vector<std::string> reference_labels;  // "objective.state", one per objective term
+  std::vector<double> references;        // (len(t), number of terms)
+  std::vector<int> waypoint_index;       // the active waypoint at each sample (-1: no guidance)
+  std::vector<double> waypoint_reached_times;
+  std::vector<double> waypoint_reached_distances;
   std::int64_t control_calculations = 0;
   std::int64_t integrator_events = 0;
   std::int64_t input_events = 0;
@@ -73,6 +83,24 @@ struct ScenarioResult {
   double t_end = 0.0;
   // Share of the wall time in QSS2 model updates, control calculations and the executor.
   double qss2_fraction = 0.0, control_fraction = 0.0, executor_fraction = 0.0;
+};
+
+// A run that can be advanced in pieces (for progress reports); the pieces change nothing.
+class ScenarioRun {
+ public:
+  explicit ScenarioRun(const Scenario& scenario);
+  ~ScenarioRun();
+  ScenarioRun(const ScenarioRun&) = delete;
+  ScenarioRun& operator=(const ScenarioRun&) = delete;
+  // Runs every event up to min(until, t_end); returns the time reached.
+  double advance(double until);
+  double now() const;
+  double t_end() const;
+  ScenarioResult result() const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
 };
 
 ScenarioResult run_scenario(const Scenario& scenario);

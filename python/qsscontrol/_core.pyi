@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'SimulationError', 'VanDerPol', 'gamma', 'paper_scenario', 'run_scenario', 'simulate']
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'gamma', 'paper_scenario', 'run_scenario', 'simulate']
 class ModelDomainError(ValueError):
     pass
 class SimulationError(RuntimeError):
@@ -220,6 +220,24 @@ class NpsAuv(Plant):
         """
         'toolbox' or 'corrected_crossflow'.
         """
+class ScenarioRun:
+    """
+    A closed-loop run advanced in pieces (for progress reports).
+    """
+    def __init__(self, scenario: dict) -> None:
+        ...
+    def advance(self, until: typing.SupportsFloat | typing.SupportsIndex) -> float:
+        """
+        Runs every event up to min(until, t_end); returns the time reached.
+        """
+    def result(self) -> dict:
+        ...
+    @property
+    def now(self) -> float:
+        ...
+    @property
+    def t_end(self) -> float:
+        ...
 def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, terms: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.

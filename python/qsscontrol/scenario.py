@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -57,6 +58,16 @@ class Reallocation:
 
 
 @dataclass
+class Waypoint:
+    """A point to pass within the acceptance radius; `speed` is u_r on the leg towards it."""
+
+    x: float
+    y: float
+    z: float
+    speed: float
+
+
+@dataclass
 class Scenario:
     """Everything that defines a run; every field may be changed before `run`.
 
@@ -85,6 +96,10 @@ class Scenario:
     reference_changes: list[ReferenceChange] = field(default_factory=list)
     faults: list[InputFault] = field(default_factory=list)
     reallocations: list[Reallocation] = field(default_factory=list)
+    waypoints: list[Waypoint] = field(default_factory=list)
+    acceptance_radius: float = 5.0
+    lookahead: float = 20.0
+    guidance_period: float = 0.5
     profile: bool = True
 
     def objective(self, name: str) -> Objective:
@@ -127,6 +142,10 @@ class Scenario:
             "reference_changes": [vars(e) for e in self.reference_changes],
             "faults": [vars(e) for e in self.faults],
             "reallocations": [vars(e) for e in self.reallocations],
+            "waypoints": [{k: float(v) for k, v in vars(w).items()} for w in self.waypoints],
+            "acceptance_radius": float(self.acceptance_radius),
+            "lookahead": float(self.lookahead),
+            "guidance_period": float(self.guidance_period),
             "profile": bool(self.profile),
         }
 
@@ -153,6 +172,10 @@ class Scenario:
             reference_changes=[ReferenceChange(**e) for e in d["reference_changes"]],
             faults=[InputFault(**e) for e in d["faults"]],
             reallocations=[Reallocation(**e) for e in d["reallocations"]],
+            waypoints=[Waypoint(**w) for w in d["waypoints"]],
+            acceptance_radius=float(d["acceptance_radius"]),
+            lookahead=float(d["lookahead"]),
+            guidance_period=float(d["guidance_period"]),
             profile=bool(d["profile"]),
         )
 
@@ -183,6 +206,11 @@ class RunResult:
     u_dot: NDArray[np.float64]
     horizon: NDArray[np.float64]
     objective_values: NDArray[np.float64]
+    references: NDArray[np.float64]
+    reference_labels: list[str]
+    waypoint_index: NDArray[np.int32]
+    waypoint_reached_times: list[float]
+    waypoint_reached_distances: list[float]
     state_names: list[str]
     input_names: list[str]
     stats: dict[str, float]
@@ -194,10 +222,28 @@ class RunResult:
     def input(self, name: str) -> NDArray[np.float64]:
         return self.u[:, self.input_names.index(name)]
 
+    def reference(self, label: str) -> NDArray[np.float64]:
+        """The reference of an objective term over time, e.g. reference("depth.z")."""
+        return self.references[:, self.reference_labels.index(label)]
 
-def run(scenario: Scenario) -> RunResult:
-    """Runs the scenario in C++ (the hot loop never calls into Python)."""
-    raw = _core.run_scenario(scenario.to_core())
+
+ProgressCallback = Callable[[float, float], None]
+
+
+def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: int = 100) -> RunResult:
+    """Runs the scenario in C++ (the hot loop never calls into Python).
+
+    With `progress`, the run advances in `chunks` pieces and calls progress(t, t_end) after
+    each; the pieces do not change the result.
+    """
+    if progress is None:
+        raw = _core.run_scenario(scenario.to_core())
+    else:
+        runner = _core.ScenarioRun(scenario.to_core())
+        for k in range(1, chunks + 1):
+            reached = runner.advance(scenario.t_end * k / chunks)
+            progress(reached, scenario.t_end)
+        raw = runner.result()
     wall = float(raw["wall_time"])
     calculations = int(raw["control_calculations"])
     stats = {
@@ -220,6 +266,11 @@ def run(scenario: Scenario) -> RunResult:
         u_dot=np.asarray(raw["u_dot"]),
         horizon=np.asarray(raw["horizon"]),
         objective_values=np.asarray(raw["objective_values"]),
+        references=np.asarray(raw["references"]),
+        reference_labels=list(raw["reference_labels"]),
+        waypoint_index=np.asarray(raw["waypoint_index"]),
+        waypoint_reached_times=list(raw["waypoint_reached_times"]),
+        waypoint_reached_distances=list(raw["waypoint_reached_distances"]),
         state_names=list(STATE_NAMES),
         input_names=list(INPUT_NAMES),
         stats=stats,
