@@ -69,9 +69,9 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   if (config_.series_terms == 0) config_.series_terms = n_;
   validate();
   failed_.assign(m_, 0);
-  gradient_.resize(n_);
-  term_.resize(n_);
-  weighted_.resize(n_);
+  const auto objectives = static_cast<Eigen::Index>(config_.objectives.size());
+  gradients_.resize(objectives, n_);
+  sums_.resize(objectives, n_);
   x_bar_.resize(n_);
   new_slope_.resize(m_);
   values_.resize(m_);
@@ -205,6 +205,26 @@ void Controller::schedule_limit(int input, double time) {
   qss_.executor().schedule(id_, input, std::max(when, time));
 }
 
+template <int N>
+void Controller::accumulate_series(const double* a, double tau) {
+  // Each next term is a sum of rows of A weighted by the current term: with a fixed N those
+  // rows are whole SIMD packets, and no blocked-GEMM packing is spent on products this small.
+  using Row = Eigen::Matrix<double, 1, N>;
+  const Eigen::Matrix<double, N, N, (N == 1 ? Eigen::ColMajor : Eigen::RowMajor)> A =
+      Eigen::Map<const Eigen::Matrix<double, N, N>>(a, n_, n_);
+  for (Eigen::Index r = 0; r < gradients_.rows(); ++r) {
+    Row term = tau * Eigen::Map<const Row>(gradients_.row(r).data(), n_);
+    Row sum = term;
+    for (int j = 1; j < config_.series_terms; ++j) {
+      Row next = term[0] * A.row(0);
+      for (int k = 1; k < n_; ++k) next += term[k] * A.row(k);
+      term = next * (tau / (j + 1));
+      sum += term;
+    }
+    Eigen::Map<Row>(sums_.row(r).data(), n_) = sum;
+  }
+}
+
 void Controller::solve(double time) {
   Profile* profile = qss_.profile();
   const double started = profile ? Profile::now() : 0.0;
@@ -219,24 +239,25 @@ void Controller::solve(double time) {
   for (int i = 0; i < m_; ++i) values_[i] = qss_.input(i, time);
   new_slope_.setZero();
 
+  gradients_.setZero();
+  for (std::size_t k = 0; k < config_.objectives.size(); ++k)
+    config_.objectives[k]->gradient(x_bar_.data(), gradients_.row(static_cast<Eigen::Index>(k)).data());
+  // E Gamma = sum_j (E A^j) tau^(j+1)/(j+1)! B: row vectors times A, never matrix powers.
+  // A is the first n columns of the column-major Jacobian, so it is one contiguous block.
+  if (n_ == 12)
+    accumulate_series<12>(J.data(), tau);
+  else
+    accumulate_series<Eigen::Dynamic>(J.data(), tau);
+
   for (std::size_t k = 0; k < config_.objectives.size(); ++k) {
     const auto& set = config_.actuator_sets[k];
-    gradient_.setZero();
-    config_.objectives[k]->gradient(x_bar_.data(), gradient_.data());
-    // E Gamma = sum_j (E A^j) tau^(j+1)/(j+1)! B: only row vectors times A, no matrix powers.
-    term_ = tau * gradient_;
-    weighted_ = term_;
-    for (int j = 1; j < config_.series_terms; ++j) {
-      term_ = (term_ * A) * (tau / (j + 1));
-      weighted_ += term_;
-    }
     Vector& c = last_c_[k];
     c.resize(static_cast<Eigen::Index>(set.size()));
     for (std::size_t a = 0; a < set.size(); ++a) {
       const int i = set[a];
       double penalty = 0.0;
       for (int b : set) penalty += (values_[b] - config_.u_f[b]) * config_.P(b, i);
-      c[a] = weighted_.dot(B.col(i)) + tau * penalty;
+      c[a] = sums_.row(static_cast<Eigen::Index>(k)).dot(B.col(i)) + tau * penalty;
       // Bounds that respect the rate limit and keep the ramp inside the limits over tau.
       const double up = std::min(config_.rate_limit[i], (config_.upper[i] - values_[i]) / tau);
       const double down = std::max(-config_.rate_limit[i], (config_.lower[i] - values_[i]) / tau);

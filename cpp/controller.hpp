@@ -93,6 +93,9 @@ class Controller : public Component, public Qss2Observer {
 
  private:
   void validate();
+  // sums_ = sum_{j<N} gradients_ A^j tau^(j+1)/(j+1)!, with A the n x n block at `a`.
+  template <int N>
+  void accumulate_series(const double* a, double tau);
   void schedule_limit(int input, double time);
 
   Qss2& qss_;
@@ -103,8 +106,10 @@ class Controller : public Component, public Qss2Observer {
   std::int64_t calculations_ = 0;
   double last_horizon_ = 0.0;
   std::vector<Vector> last_c_;
-  // Scratch, sized once.
-  Eigen::RowVectorXd gradient_, term_, weighted_;
+  // Scratch, sized once. One row per objective, so that all objectives share each product
+  // with A; row-major so that a row is the contiguous gradient an objective writes.
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajorMatrix gradients_, sums_;
   Vector x_bar_, new_slope_, values_;
   std::vector<int> changed_;
   std::vector<double> changed_values_, changed_slopes_;

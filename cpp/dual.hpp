@@ -1,110 +1,132 @@
-// Forward-mode dual numbers: a value and one directional derivative. A model written once as
-// a template over its scalar type gives, evaluated with Dual, the exact directional derivative
-// J * seed in a single pass (no step size, no truncation error).
+// Forward-mode dual numbers: a value and K directional derivatives. A model written once as a
+// template over its scalar type gives, evaluated with Duals<K>, the exact products J s_1 ..
+// J s_K with K seed directions in a single pass (no step size, no truncation error), the value
+// part being f itself.
 #pragma once
 
+#include <array>
+#include <type_traits>
 #include <cmath>
 
 namespace qsscontrol {
 
-struct Dual {
+template <int K>
+struct Duals {
+  using Tangents = std::array<double, K>;
   double value = 0.0;
-  double deriv = 0.0;
+  Tangents d{};
 
-  constexpr Dual() = default;
-  // Implicit from double: constants in a templated model become Duals with zero derivative.
-  constexpr Dual(double v) : value(v) {}  // NOLINT(google-explicit-constructor)
-  constexpr Dual(double v, double d) : value(v), deriv(d) {}
+  constexpr Duals() = default;
+  // Implicit from double: constants in a templated model become Duals with zero derivatives.
+  constexpr Duals(double v) : value(v) {}  // NOLINT(google-explicit-constructor)
+  constexpr Duals(double v, const Tangents& t) : value(v), d(t) {}
 
-  constexpr Dual& operator+=(const Dual& b) {
+  // The derivative along the only direction, for K = 1.
+  constexpr double deriv() const { return d[0]; }
+  constexpr bool is_constant() const {
+    for (double t : d)
+      if (t != 0.0) return false;
+    return true;
+  }
+  // value v and tangents factor * a.d: the chain rule for a function with derivative factor.
+  static constexpr Duals chain(double v, double factor, const Duals& a) {
+    Duals out(v);
+    for (int k = 0; k < K; ++k) out.d[k] = factor * a.d[k];
+    return out;
+  }
+
+  constexpr Duals& operator+=(const Duals& b) {
     value += b.value;
-    deriv += b.deriv;
+    for (int k = 0; k < K; ++k) d[k] += b.d[k];
     return *this;
   }
-  constexpr Dual& operator-=(const Dual& b) {
+  constexpr Duals& operator-=(const Duals& b) {
     value -= b.value;
-    deriv -= b.deriv;
+    for (int k = 0; k < K; ++k) d[k] -= b.d[k];
     return *this;
   }
-  constexpr Dual& operator*=(const Dual& b) {
-    deriv = deriv * b.value + value * b.deriv;
+  constexpr Duals& operator*=(const Duals& b) {
+    for (int k = 0; k < K; ++k) d[k] = d[k] * b.value + value * b.d[k];
     value *= b.value;
     return *this;
   }
-  constexpr Dual& operator/=(const Dual& b) {
+  constexpr Duals& operator/=(const Duals& b) {
     // (a/b)' = (a' - (a/b) b') / b: one division fewer than the quotient rule, and the value
     // part is the very same IEEE division as the double code path.
     value /= b.value;
-    deriv = (deriv - value * b.deriv) / b.value;
+    for (int k = 0; k < K; ++k) d[k] = (d[k] - value * b.d[k]) / b.value;
     return *this;
   }
 };
 
-constexpr Dual operator+(const Dual& a) { return a; }
-constexpr Dual operator-(const Dual& a) { return {-a.value, -a.deriv}; }
+using Dual = Duals<1>;
 
-constexpr Dual operator+(Dual a, const Dual& b) { return a += b; }
-constexpr Dual operator-(Dual a, const Dual& b) { return a -= b; }
-constexpr Dual operator*(Dual a, const Dual& b) { return a *= b; }
-constexpr Dual operator/(Dual a, const Dual& b) { return a /= b; }
+template <int K> constexpr Duals<K> operator+(const Duals<K>& a) { return a; }
+template <int K> constexpr Duals<K> operator-(const Duals<K>& a) { return Duals<K>::chain(-a.value, -1.0, a); }
+
+template <int K> constexpr Duals<K> operator+(Duals<K> a, const Duals<K>& b) { return a += b; }
+template <int K> constexpr Duals<K> operator-(Duals<K> a, const Duals<K>& b) { return a -= b; }
+template <int K> constexpr Duals<K> operator*(Duals<K> a, const Duals<K>& b) { return a *= b; }
+template <int K> constexpr Duals<K> operator/(Duals<K> a, const Duals<K>& b) { return a /= b; }
 
 // Mixed forms skip the zero-derivative arithmetic of an implicit conversion.
-constexpr Dual operator+(const Dual& a, double b) { return {a.value + b, a.deriv}; }
-constexpr Dual operator+(double a, const Dual& b) { return {a + b.value, b.deriv}; }
-constexpr Dual operator-(const Dual& a, double b) { return {a.value - b, a.deriv}; }
-constexpr Dual operator-(double a, const Dual& b) { return {a - b.value, -b.deriv}; }
-constexpr Dual operator*(const Dual& a, double b) { return {a.value * b, a.deriv * b}; }
-constexpr Dual operator*(double a, const Dual& b) { return {a * b.value, a * b.deriv}; }
-constexpr Dual operator/(const Dual& a, double b) { return {a.value / b, a.deriv / b}; }
-constexpr Dual operator/(double a, const Dual& b) {
+template <int K> constexpr Duals<K> operator+(Duals<K> a, double b) { a.value += b; return a; }
+template <int K> constexpr Duals<K> operator+(double a, Duals<K> b) { b.value += a; return b; }
+template <int K> constexpr Duals<K> operator-(Duals<K> a, double b) { a.value -= b; return a; }
+template <int K> constexpr Duals<K> operator-(double a, const Duals<K>& b) { return Duals<K>::chain(a - b.value, -1.0, b); }
+template <int K> constexpr Duals<K> operator*(const Duals<K>& a, double b) { return Duals<K>::chain(a.value * b, b, a); }
+template <int K> constexpr Duals<K> operator*(double a, const Duals<K>& b) { return Duals<K>::chain(a * b.value, a, b); }
+template <int K> constexpr Duals<K> operator/(Duals<K> a, double b) {
+  a.value /= b;
+  for (double& t : a.d) t /= b;
+  return a;
+}
+template <int K> constexpr Duals<K> operator/(double a, const Duals<K>& b) {
   const double q = a / b.value;
-  return {q, -q * b.deriv / b.value};
+  return Duals<K>::chain(q, -q / b.value, b);
 }
 
-// Comparisons look at the value only, so branches in a templated model take the same path for
-// Dual as for double and the derivative is that of the branch taken.
-constexpr bool operator==(const Dual& a, const Dual& b) { return a.value == b.value; }
-constexpr bool operator!=(const Dual& a, const Dual& b) { return a.value != b.value; }
-constexpr bool operator<(const Dual& a, const Dual& b) { return a.value < b.value; }
-constexpr bool operator>(const Dual& a, const Dual& b) { return a.value > b.value; }
-constexpr bool operator<=(const Dual& a, const Dual& b) { return a.value <= b.value; }
-constexpr bool operator>=(const Dual& a, const Dual& b) { return a.value >= b.value; }
-constexpr bool operator==(const Dual& a, double b) { return a.value == b; }
-constexpr bool operator!=(const Dual& a, double b) { return a.value != b; }
-constexpr bool operator<(const Dual& a, double b) { return a.value < b; }
-constexpr bool operator>(const Dual& a, double b) { return a.value > b; }
-constexpr bool operator<=(const Dual& a, double b) { return a.value <= b; }
-constexpr bool operator>=(const Dual& a, double b) { return a.value >= b; }
-constexpr bool operator==(double a, const Dual& b) { return a == b.value; }
-constexpr bool operator!=(double a, const Dual& b) { return a != b.value; }
-constexpr bool operator<(double a, const Dual& b) { return a < b.value; }
-constexpr bool operator>(double a, const Dual& b) { return a > b.value; }
-constexpr bool operator<=(double a, const Dual& b) { return a <= b.value; }
-constexpr bool operator>=(double a, const Dual& b) { return a >= b.value; }
+// Comparisons look at the value only, so branches in a templated model take the same path as
+// for double and the derivatives are those of the branch taken.
+#define QSSCONTROL_DUAL_COMPARISON(op)                                                                      \
+  template <int K> constexpr bool operator op(const Duals<K>& a, const Duals<K>& b) { return a.value op b.value; } \
+  template <int K> constexpr bool operator op(const Duals<K>& a, double b) { return a.value op b; }                \
+  template <int K> constexpr bool operator op(double a, const Duals<K>& b) { return a op b.value; }
+QSSCONTROL_DUAL_COMPARISON(==)
+QSSCONTROL_DUAL_COMPARISON(!=)
+QSSCONTROL_DUAL_COMPARISON(<)
+QSSCONTROL_DUAL_COMPARISON(>)
+QSSCONTROL_DUAL_COMPARISON(<=)
+QSSCONTROL_DUAL_COMPARISON(>=)
+#undef QSSCONTROL_DUAL_COMPARISON
 
-inline Dual sqrt(const Dual& a) {
+template <int K>
+inline Duals<K> sqrt(const Duals<K>& a) {
   const double s = std::sqrt(a.value);
   // A zero direction stays zero even at sqrt(0), where d/2s would give 0/0 = NaN for an
   // expression that does not depend on the seeded variable at all.
-  return {s, a.deriv == 0.0 ? 0.0 : a.deriv / (2.0 * s)};
+  Duals<K> out(s);
+  for (int k = 0; k < K; ++k) out.d[k] = a.d[k] == 0.0 ? 0.0 : a.d[k] / (2.0 * s);
+  return out;
 }
-inline Dual sin(const Dual& a) { return {std::sin(a.value), std::cos(a.value) * a.deriv}; }
-inline Dual cos(const Dual& a) { return {std::cos(a.value), -std::sin(a.value) * a.deriv}; }
-inline Dual tan(const Dual& a) {
+template <int K> inline Duals<K> sin(const Duals<K>& a) { return Duals<K>::chain(std::sin(a.value), std::cos(a.value), a); }
+template <int K> inline Duals<K> cos(const Duals<K>& a) { return Duals<K>::chain(std::cos(a.value), -std::sin(a.value), a); }
+template <int K> inline Duals<K> tan(const Duals<K>& a) {
   const double t = std::tan(a.value);
-  return {t, (1.0 + t * t) * a.deriv};
+  return Duals<K>::chain(t, 1.0 + t * t, a);
 }
 // At 0 the subgradient 0 is used: |a| has no derivative there.
-inline Dual abs(const Dual& a) {
+template <int K> inline Duals<K> abs(const Duals<K>& a) {
   if (a.value > 0.0) return a;
   if (a.value < 0.0) return -a;
-  return {0.0, 0.0};
+  return Duals<K>(0.0);
 }
 
-// The value of a scalar that may be a Dual, for branches and error messages in templated code.
+// The value of a scalar that may be a dual number, for branches and error messages.
 constexpr double value_of(double a) { return a; }
-constexpr double value_of(const Dual& a) { return a.value; }
-constexpr double deriv_of(double) { return 0.0; }
-constexpr double deriv_of(const Dual& a) { return a.deriv; }
+template <int K> constexpr double value_of(const Duals<K>& a) { return a.value; }
+
+template <class T> struct is_dual : std::false_type {};
+template <int K> struct is_dual<Duals<K>> : std::true_type {};
 
 }  // namespace qsscontrol

@@ -36,6 +36,14 @@ void Plant::directional_derivative(const double* x, const double* u, const doubl
   }
 }
 
+void Plant::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
+                                     double* xdot, double* tangents) const {
+  const int n = n_states(), z = n + n_inputs();
+  derivatives(x, u, xdot);
+  for (int j = 0; j < count; ++j)
+    directional_derivative(x, u, seeds + j * z, seeds + j * z + n, tangents + j * n);
+}
+
 void Plant::check_sizes(const Vector& x, const Vector& u) const {
   if (x.size() != n_states()) {
     std::ostringstream msg;

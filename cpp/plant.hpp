@@ -49,6 +49,12 @@ class Plant {
   // sums the columns; plants that can do it in one pass (dual numbers) override it.
   virtual void directional_derivative(const double* x, const double* u, const double* dx,
                                       const double* du, double* out) const;
+  // f(x, u) and the products (df/dz) s_j with `count` seed directions s_j, z = [x; u], in as
+  // few passes as the plant can (dual numbers carry f as their value part). `seeds` holds the
+  // s_j as columns of an (n + m) x count column-major array; `tangents` receives n x count.
+  // Only called when has_jacobian(). The default evaluates f and each product separately.
+  virtual void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
+                                        double* xdot, double* tangents) const;
 
   // The structural pattern of df/dz, n_states x (n_states + n_inputs). An empty matrix
   // means "not declared": the simulator then finds it by probing.

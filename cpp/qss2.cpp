@@ -103,6 +103,8 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   f_.resize(n_);
   f_step_.resize(n_);
   second_.resize(n_);
+  seeds_.resize(n_ + m_, n_ + m_ + 1);
+  tangents_.resize(n_, n_ + m_ + 1);
   changed_.reserve(n_ + m_);
   affected_.reserve(n_);
   is_affected_.assign(n_, 0);
@@ -168,10 +170,10 @@ void Qss2::set_input_slope(double time, int input, double slope) {
   set_inputs(time, {input}, &value, &slope);
 }
 
-void Qss2::evaluate_f(const double* z, double* out) {
-  ++f_evaluations_;
+template <class Call>
+void Qss2::call_plant(const double* z, Call&& call) {
   try {
-    plant_->derivatives(z, z + n_, out);
+    call();
   } catch (const ModelDomainError& error) {
     std::ostringstream msg;
     msg << "at t = " << executor_.now() << " s: " << error.what() << "; state:";
@@ -180,13 +182,13 @@ void Qss2::evaluate_f(const double* z, double* out) {
   }
 }
 
-void Qss2::update_jacobian_column(int k) {
+void Qss2::evaluate_f(const double* z, double* out) {
+  ++f_evaluations_;
+  call_plant(z, [&] { plant_->derivatives(z, z + n_, out); });
+}
+
+void Qss2::update_numerical_column(int k) {
   jacobian_points_.col(k) = z_;
-  if (exact_jacobian_) {
-    plant_->jacobian_column(z_.data(), z_.data() + n_, k, f_step_.data());
-    for (int j : dependents_[k]) jacobian_(j, k) = f_step_[j];
-    return;
-  }
   const double saved = z_[k];
   const double h = difference_step(saved);
   z_[k] = saved + h;
@@ -196,12 +198,36 @@ void Qss2::update_jacobian_column(int k) {
   for (int j : dependents_[k]) jacobian_(j, k) = (f_step_[j] - f_[j]) / step;
 }
 
-void Qss2::evaluate_second_derivative() {
-  if (exact_jacobian_) {
-    plant_->directional_derivative(z_.data(), z_.data() + n_, zdot_.data(), zdot_.data() + n_,
-                                   second_.data());
-    return;
+void Qss2::evaluate_exact() {
+  // One plant call gives f, the columns of the variables that changed and, for the
+  // directional second derivative, (df/dz) zdot: dual numbers share the value part.
+  int count = 0;
+  for (int k : changed_) {
+    seeds_.col(count).setZero();
+    seeds_(k, count) = 1.0;
+    ++count;
   }
+  const bool directional = second_derivative_ == SecondDerivative::Directional;
+  if (directional) seeds_.col(count++) = zdot_;
+  ++f_evaluations_;
+  call_plant(z_.data(), [&] {
+    plant_->derivatives_and_tangents(z_.data(), z_.data() + n_, count, seeds_.data(), f_.data(), tangents_.data());
+  });
+  for (std::size_t r = 0; r < changed_.size(); ++r) {
+    const int k = changed_[r];
+    jacobian_points_.col(k) = z_;
+    for (int j : dependents_[k]) jacobian_(j, k) = tangents_(j, static_cast<Eigen::Index>(r));
+  }
+  if (directional) second_ = tangents_.col(count - 1);
+}
+
+void Qss2::evaluate_numerical() {
+  evaluate_f(z_.data(), f_.data());
+  for (int k : changed_) update_numerical_column(k);
+  if (second_derivative_ == SecondDerivative::Directional) evaluate_numerical_second_derivative();
+}
+
+void Qss2::evaluate_numerical_second_derivative() {
   // A forward difference along the slopes, in time units: z(t + delta) = z + zdot delta, with
   // delta sized so that the largest component moves by a square-root-epsilon step.
   const double speed = zdot_.lpNorm<Eigen::Infinity>();
@@ -224,19 +250,20 @@ void Qss2::refresh(double time) {
     z_[n_ + k] = input(k, time);
     zdot_[n_ + k] = u1_[k];
   }
-  evaluate_f(z_.data(), f_.data());
+  if (exact_jacobian_)
+    evaluate_exact();
+  else
+    evaluate_numerical();
   for (int j = 0; j < n_; ++j)
     if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
 
   for (int k : changed_) {
-    update_jacobian_column(k);
     for (int j : dependents_[k])
       if (!is_affected_[j]) {
         is_affected_[j] = 1;
         affected_.push_back(j);
       }
   }
-  if (second_derivative_ == SecondDerivative::Directional) evaluate_second_derivative();
   for (int j : affected_) {
     advance_state(j, time);
     x1_[j] = f_[j];

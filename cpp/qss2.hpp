@@ -112,8 +112,14 @@ class Qss2 : public Component {
   // z) moved, updates their Jacobian columns and reschedules every affected integrator.
   void refresh(double time);
   void evaluate_f(const double* z, double* out);
-  void update_jacobian_column(int k);
-  void evaluate_second_derivative();
+  // Runs a plant call, adding the time and the state to a ModelDomainError.
+  template <class Call>
+  void call_plant(const double* z, Call&& call);
+  // Fill f_, the Jacobian columns of changed_ and (if directional) second_.
+  void evaluate_exact();
+  void evaluate_numerical();
+  void update_numerical_column(int k);
+  void evaluate_numerical_second_derivative();
   void reschedule(int i, double time);
   void advance_state(int i, double time);
   [[noreturn]] void fail(const std::string& what, double time) const;
@@ -141,6 +147,7 @@ class Qss2 : public Component {
 
   // Scratch space, sized once: the hot loop never allocates.
   Vector z_, z_shifted_, zdot_, f_, f_step_, second_;
+  Matrix seeds_, tangents_;  // unit seeds for the changed columns, then zdot
   std::vector<int> changed_, affected_;
   std::vector<char> is_affected_;
 

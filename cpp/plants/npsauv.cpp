@@ -1,11 +1,13 @@
 #include "plants/npsauv.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <initializer_list>
 #include <iomanip>
 #include <iterator>
 #include <sstream>
 #include <stdexcept>
+#include <tuple>
 #include <type_traits>
 #include <utility>
 
@@ -237,16 +239,36 @@ CrossFlow<T> crossflow(Variant variant, const T& v, const T& w, const T& q, cons
 
 template <class T>
 CrossFlow<T> crossflow_of(Variant variant, const T& v, const T& w, const T& q, const T& r) {
-  if constexpr (std::is_same_v<T, Dual>) {
+  if constexpr (is_dual<T>::value) {
     // Most Jacobian columns seed neither v, w, q nor r; the strip loop (11 square roots and
     // divisions) then runs on plain doubles, with the same values.
-    if (v.deriv == 0.0 && w.deriv == 0.0 && q.deriv == 0.0 && r.deriv == 0.0) {
+    if (v.is_constant() && w.is_constant() && q.is_constant() && r.is_constant()) {
       const CrossFlow<double> c = crossflow(variant, v.value, w.value, q.value, r.value);
-      CrossFlow<Dual> out;
+      CrossFlow<T> out;
       out.Y = c.Y;
       out.Z = c.Z;
       out.M = c.M;
       out.N = c.N;
+      return out;
+    }
+    constexpr int K = static_cast<int>(std::tuple_size<typename T::Tangents>::value);
+    if constexpr (K > 4) {
+      // The sums depend on four variables only: differentiate the strip loop along those four
+      // and chain into the K seeds, so its cost does not grow with K.
+      using D4 = Duals<4>;
+      const CrossFlow<D4> c = crossflow(variant, D4(v.value, {1, 0, 0, 0}), D4(w.value, {0, 1, 0, 0}),
+                                        D4(q.value, {0, 0, 1, 0}), D4(r.value, {0, 0, 0, 1}));
+      auto chain = [&](const D4& part) {
+        T out(part.value);
+        for (int j = 0; j < K; ++j)
+          out.d[j] = part.d[0] * v.d[j] + part.d[1] * w.d[j] + part.d[2] * q.d[j] + part.d[3] * r.d[j];
+        return out;
+      };
+      CrossFlow<T> out;
+      out.Y = chain(c.Y);
+      out.Z = chain(c.Z);
+      out.M = chain(c.M);
+      out.N = chain(c.N);
       return out;
     }
   }
@@ -269,18 +291,20 @@ inline Attitude<double> attitude(const double* x) {
 
 // Same values as for double; each sine and cosine is computed once and reused for the
 // derivatives (Dual's sin and cos would each call both).
-inline Attitude<Dual> attitude(const Dual* x) {
-  const Dual& phi = x[NpsAuv::kPhi];
-  const Dual& theta = x[NpsAuv::kTheta];
-  const Dual& psi = x[NpsAuv::kPsi];
+template <int K>
+inline Attitude<Duals<K>> attitude(const Duals<K>* x) {
+  using D = Duals<K>;
+  const D& phi = x[NpsAuv::kPhi];
+  const D& theta = x[NpsAuv::kTheta];
+  const D& psi = x[NpsAuv::kPsi];
   const Attitude<double> a = attitude(phi.value, theta.value, psi.value);
-  return {{a.s_phi, a.c_phi * phi.deriv},
-          {a.c_phi, -a.s_phi * phi.deriv},
-          {a.s_theta, a.c_theta * theta.deriv},
-          {a.c_theta, -a.s_theta * theta.deriv},
-          {a.t_theta, (1.0 + a.t_theta * a.t_theta) * theta.deriv},
-          {a.s_psi, a.c_psi * psi.deriv},
-          {a.c_psi, -a.s_psi * psi.deriv}};
+  return {D::chain(a.s_phi, a.c_phi, phi),
+          D::chain(a.c_phi, -a.s_phi, phi),
+          D::chain(a.s_theta, a.c_theta, theta),
+          D::chain(a.c_theta, -a.s_theta, theta),
+          D::chain(a.t_theta, 1.0 + a.t_theta * a.t_theta, theta),
+          D::chain(a.s_psi, a.c_psi, psi),
+          D::chain(a.c_psi, -a.s_psi, psi)};
 }
 
 // tau = [X, Y, Z, K, M, N]; ui in the paper's order.
@@ -496,15 +520,64 @@ void NpsAuv::derivatives(const double* x, const double* u, double* xdot) const {
 
 void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
                                     const double* du, double* out) const {
-  Dual xd[kStates], ud[kInputs], fd[kStates];
-  for (int i = 0; i < kStates; ++i) xd[i] = Dual(x[i], dx[i]);
-  for (int i = 0; i < kInputs; ++i) ud[i] = Dual(u[i], du[i]);
-  evaluate_model(variant_, xd, ud, fd);
-  for (int i = 0; i < kStates; ++i) out[i] = fd[i].deriv;
-  for (int i = 0; i < kStates; ++i) {
-    if (!std::isfinite(fd[i].value)) throw_non_finite(x, u, rate_name(i), fd[i].value);
-    if (!std::isfinite(out[i]))
-      throw_non_finite(x, u, "d" + rate_name(i) + " along (dx, du)", out[i]);
+  double seed[kStates + kInputs], value[kStates];
+  std::copy(dx, dx + kStates, seed);
+  std::copy(du, du + kInputs, seed + kStates);
+  derivatives_and_tangents(x, u, 1, seed, value, out);
+}
+
+namespace {
+
+// One pass with `count` <= K seeds; unused tangent slots stay zero.
+template <int K>
+void tangent_pass(Variant variant, const double* x, const double* u, int count, const double* seeds,
+                  double* xdot, double* tangents) {
+  constexpr int n = NpsAuv::kStates, z = NpsAuv::kStates + NpsAuv::kInputs;
+  Duals<K> xd[n], ud[NpsAuv::kInputs], fd[n];
+  for (int i = 0; i < n; ++i) xd[i] = Duals<K>(x[i]);
+  for (int i = 0; i < NpsAuv::kInputs; ++i) ud[i] = Duals<K>(u[i]);
+  for (int j = 0; j < count; ++j) {
+    for (int i = 0; i < n; ++i) xd[i].d[j] = seeds[j * z + i];
+    for (int i = 0; i < NpsAuv::kInputs; ++i) ud[i].d[j] = seeds[j * z + n + i];
+  }
+  evaluate_model(variant, xd, ud, fd);
+  for (int i = 0; i < n; ++i) {
+    xdot[i] = fd[i].value;
+    if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
+    for (int j = 0; j < count; ++j) {
+      tangents[j * n + i] = fd[i].d[j];
+      if (!std::isfinite(fd[i].d[j]))
+        throw_non_finite(x, u, "d" + rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
+    }
+  }
+}
+
+}  // namespace
+
+void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
+                                      double* xdot, double* tangents) const {
+  // Widths 1, 2, 4, 6 and 8: the value part is computed once per pass, so fewer, wider passes
+  // are cheaper than one pass per seed.
+  constexpr int z = kStates + kInputs;
+  if (count <= 0) {
+    derivatives(x, u, xdot);
+    return;
+  }
+  for (int done = 0; done < count;) {
+    const int width = std::min(count - done, 8);
+    const double* s = seeds + done * z;
+    double* t = tangents + done * kStates;
+    if (width == 1)
+      tangent_pass<1>(variant_, x, u, width, s, xdot, t);
+    else if (width == 2)
+      tangent_pass<2>(variant_, x, u, width, s, xdot, t);
+    else if (width <= 4)
+      tangent_pass<4>(variant_, x, u, width, s, xdot, t);
+    else if (width <= 6)
+      tangent_pass<6>(variant_, x, u, width, s, xdot, t);
+    else
+      tangent_pass<8>(variant_, x, u, width, s, xdot, t);
+    done += width;
   }
 }
 
@@ -516,11 +589,11 @@ void NpsAuv::jacobian_column(const double* x, const double* u, int k, double* co
   for (int i = 0; i < kStates; ++i) xd[i] = Dual(x[i]);
   for (int i = 0; i < kInputs; ++i) ud[i] = Dual(u[i]);
   if (k < kStates)
-    xd[k].deriv = 1.0;
+    xd[k].d[0] = 1.0;
   else
-    ud[k - kStates].deriv = 1.0;
+    ud[k - kStates].d[0] = 1.0;
   evaluate_model(variant_, xd, ud, fd);
-  for (int i = 0; i < kStates; ++i) column[i] = fd[i].deriv;
+  for (int i = 0; i < kStates; ++i) column[i] = fd[i].deriv();
   for (int i = 0; i < kStates; ++i) {
     if (!std::isfinite(fd[i].value)) throw_non_finite(x, u, rate_name(i), fd[i].value);
     if (!std::isfinite(column[i]))

@@ -89,6 +89,8 @@ class NpsAuv : public Plant {
   // df/dx dx + df/du du in one dual evaluation seeded with (dx, du).
   void directional_derivative(const double* x, const double* u, const double* dx,
                               const double* du, double* out) const override;
+  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
+                                double* tangents) const override;
 
   DependencyPattern dependency_pattern() const override;
 
