@@ -334,6 +334,40 @@ TEST(NpsAuvJacobian, DirectionalDerivativeIsJacobianTimesDirection) {
   }
 }
 
+TEST(NpsAuvJacobian, ManySeedsInOnePassMatchTheSingleColumns) {
+  // The QSS2 engine asks for f, several columns and J zdot at once; every pass width (1, 2,
+  // 4, 6, 8, and chunks beyond 8) and the cross-flow chain rule used for wide passes must
+  // give what one-column passes give.
+  REQUIRE_REFERENCE(rows);
+  const NpsAuv auv;
+  constexpr int kZ = kN + kM;
+  for (const ReferenceRow& row : rows) {
+    const Jacobian J = exact_jacobian(auv, row.x, row.u);
+    NpsAuv::StateVector f;
+    auv.derivatives(row.x.data(), row.u.data(), f.data());
+    for (int count : {1, 2, 3, 5, 6, 7, 8, 11, 19}) {
+      Eigen::Matrix<double, kZ, Eigen::Dynamic> seeds = Eigen::Matrix<double, kZ, Eigen::Dynamic>::Zero(kZ, count);
+      for (int j = 0; j < count; ++j) {
+        if (j % 3 == 2) {
+          for (int k = 0; k < kZ; ++k) seeds(k, j) = std::cos(0.3 * k + j + row.line);  // a general direction
+        } else {
+          seeds((5 * j + row.line) % kZ, j) = 1.0;  // a unit column
+        }
+      }
+      Eigen::Matrix<double, kN, Eigen::Dynamic> tangents(kN, count);
+      NpsAuv::StateVector value;
+      auv.derivatives_and_tangents(row.x.data(), row.u.data(), count, seeds.data(), value.data(), tangents.data());
+      for (int i = 0; i < kN; ++i) ASSERT_EQ(value[i], f[i]) << "row " << row.line << " count " << count;
+      for (int j = 0; j < count; ++j) {
+        const NpsAuv::StateVector expected = J * seeds.col(j);
+        for (int i = 0; i < kN; ++i)
+          ASSERT_NEAR(tangents(i, j), expected[i], 1e-12 * (J.row(i).cwiseAbs() * seeds.col(j).cwiseAbs())(0) + 1e-300)
+              << "row " << row.line << " count " << count << " seed " << j << " component " << i;
+      }
+    }
+  }
+}
+
 TEST(NpsAuvJacobian, SaturatedInputsHaveNoAuthorityButLimitsDo) {
   const NpsAuv auv;
   NpsAuv::StateVector x = trim_state(1.1);
