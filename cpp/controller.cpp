@@ -72,6 +72,9 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   const auto objectives = static_cast<Eigen::Index>(config_.objectives.size());
   gradients_.resize(objectives, n_);
   sums_.resize(objectives, n_);
+  a_rows_.resize(n_, n_);
+  term_.resize(n_);
+  next_term_.resize(n_);
   x_bar_.resize(n_);
   new_slope_.resize(m_);
   values_.resize(m_);
@@ -205,25 +208,54 @@ void Controller::schedule_limit(int input, double time) {
   qss_.executor().schedule(id_, input, std::max(when, time));
 }
 
+namespace {
+
+// On x86-64 with GCC, compile the kernel below twice, for Haswell (AVX2, FMA) and for the
+// baseline, and pick at load time: the same binary runs everywhere and uses wide vectors where
+// they exist.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define QSSCONTROL_SIMD_CLONES __attribute__((target_clones("arch=haswell", "default")))
+#else
+#define QSSCONTROL_SIMD_CLONES
+#endif
+
+// sum = sum_{j<terms} e A^j tau^(j+1)/(j+1)! for one row vector e, with A given row-major
+// (n x n). Each next term is a sum of rows of A weighted by the current term: contiguous, no
+// reduction, so it vectorises without reassociating anything. N > 0 fixes n at compile time
+// (fully unrolled for the 12-state AUV); N = 0 takes it from the argument.
 template <int N>
-void Controller::accumulate_series(const double* a, double tau) {
-  // Each next term is a sum of rows of A weighted by the current term: with a fixed N those
-  // rows are whole SIMD packets, and no blocked-GEMM packing is spent on products this small.
-  using Row = Eigen::Matrix<double, 1, N>;
-  const Eigen::Matrix<double, N, N, (N == 1 ? Eigen::ColMajor : Eigen::RowMajor)> A =
-      Eigen::Map<const Eigen::Matrix<double, N, N>>(a, n_, n_);
-  for (Eigen::Index r = 0; r < gradients_.rows(); ++r) {
-    Row term = tau * Eigen::Map<const Row>(gradients_.row(r).data(), n_);
-    Row sum = term;
-    for (int j = 1; j < config_.series_terms; ++j) {
-      Row next = term[0] * A.row(0);
-      for (int k = 1; k < n_; ++k) next += term[k] * A.row(k);
-      term = next * (tau / (j + 1));
-      sum += term;
+__attribute__((always_inline)) inline void series_row_kernel(const double* a_rows, int n_dynamic, const double* e, double tau, int terms,
+                              double* sum, double* term, double* next) {
+  const int n = N > 0 ? N : n_dynamic;
+  for (int c = 0; c < n; ++c) sum[c] = term[c] = tau * e[c];
+  for (int j = 1; j < terms; ++j) {
+    for (int c = 0; c < n; ++c) next[c] = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double weight = term[k];
+      const double* row = a_rows + k * n;
+      for (int c = 0; c < n; ++c) next[c] += weight * row[c];
     }
-    Eigen::Map<Row>(sums_.row(r).data(), n_) = sum;
+    const double scale = tau / (j + 1);
+    for (int c = 0; c < n; ++c) {
+      term[c] = next[c] * scale;
+      sum[c] += term[c];
+    }
   }
 }
+
+QSSCONTROL_SIMD_CLONES
+void series_row_12(const double* a_rows, const double* e, double tau, int terms, double* sum) {
+  alignas(64) double term[12], next[12];
+  series_row_kernel<12>(a_rows, 12, e, tau, terms, sum, term, next);
+}
+
+QSSCONTROL_SIMD_CLONES
+void series_row(const double* a_rows, int n, const double* e, double tau, int terms, double* sum, double* term,
+                double* next) {
+  series_row_kernel<0>(a_rows, n, e, tau, terms, sum, term, next);
+}
+
+}  // namespace
 
 void Controller::solve(double time) {
   Profile* profile = qss_.profile();
@@ -243,11 +275,13 @@ void Controller::solve(double time) {
   for (std::size_t k = 0; k < config_.objectives.size(); ++k)
     config_.objectives[k]->gradient(x_bar_.data(), gradients_.row(static_cast<Eigen::Index>(k)).data());
   // E Gamma = sum_j (E A^j) tau^(j+1)/(j+1)! B: row vectors times A, never matrix powers.
-  // A is the first n columns of the column-major Jacobian, so it is one contiguous block.
-  if (n_ == 12)
-    accumulate_series<12>(J.data(), tau);
-  else
-    accumulate_series<Eigen::Dynamic>(J.data(), tau);
+  a_rows_ = A;  // row-major copy, see series_row
+  for (Eigen::Index r = 0; r < gradients_.rows(); ++r)
+    if (n_ == 12)
+      series_row_12(a_rows_.data(), gradients_.row(r).data(), tau, config_.series_terms, sums_.row(r).data());
+    else
+      series_row(a_rows_.data(), n_, gradients_.row(r).data(), tau, config_.series_terms, sums_.row(r).data(),
+                 term_.data(), next_term_.data());
 
   for (std::size_t k = 0; k < config_.objectives.size(); ++k) {
     const auto& set = config_.actuator_sets[k];

@@ -93,9 +93,6 @@ class Controller : public Component, public Qss2Observer {
 
  private:
   void validate();
-  // sums_ = sum_{j<N} gradients_ A^j tau^(j+1)/(j+1)!, with A the n x n block at `a`.
-  template <int N>
-  void accumulate_series(const double* a, double tau);
   void schedule_limit(int input, double time);
 
   Qss2& qss_;
@@ -109,8 +106,8 @@ class Controller : public Component, public Qss2Observer {
   // Scratch, sized once. One row per objective, so that all objectives share each product
   // with A; row-major so that a row is the contiguous gradient an objective writes.
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  RowMajorMatrix gradients_, sums_;
-  Vector x_bar_, new_slope_, values_;
+  RowMajorMatrix gradients_, sums_, a_rows_;
+  Vector x_bar_, new_slope_, values_, term_, next_term_;
   std::vector<int> changed_;
   std::vector<double> changed_values_, changed_slopes_;
 };

@@ -1,9 +1,13 @@
 // The paper's manoeuvre without Python: runs it, prints the statistics next to the paper's
 // and, with --check, exits non-zero unless the outcome meets the acceptance criteria.
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "plants/npsauv.hpp"
 #include "scenario.hpp"
@@ -20,19 +24,75 @@ struct Checks {
   }
 };
 
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Real-time factor over repeated runs, and the cost of an event measured against the cost of
+// one f evaluation at the states the run visited, both in this process.
+int bench(int runs) {
+  Scenario scenario = paper_scenario();
+  std::vector<double> profiled, unprofiled;
+  ScenarioResult last;
+  for (int r = 0; r < runs; ++r) {
+    scenario.profile = true;
+    last = run_scenario(scenario);
+    profiled.push_back(last.t_end / last.wall_time);
+    scenario.profile = false;
+    const ScenarioResult plain = run_scenario(scenario);
+    unprofiled.push_back(plain.t_end / plain.wall_time);
+  }
+  const NpsAuv plant;
+  const std::size_t samples = last.t.size();
+  std::vector<double> f(12);
+  double sink = 0.0;
+  int repeats = 0;
+  const auto started = std::chrono::steady_clock::now();
+  double elapsed = 0.0;
+  while (elapsed < 0.2) {
+    for (std::size_t s = 0; s < samples; ++s) {
+      plant.derivatives(&last.x[s * 12], &last.u[s * 6], f.data());
+      sink += f[0];
+    }
+    ++repeats;
+    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+  const double per_f = elapsed / (static_cast<double>(repeats) * samples);
+  const double events = static_cast<double>(last.integrator_events + last.input_events);
+  const double per_event = (last.t_end / median(unprofiled)) / events;
+  std::printf("paper manoeuvre, %d runs (median, min..max)\n", runs);
+  std::printf("  real-time factor, profiled    %8.0f  (%.0f..%.0f)\n", median(profiled),
+              *std::min_element(profiled.begin(), profiled.end()), *std::max_element(profiled.begin(), profiled.end()));
+  std::printf("  real-time factor, unprofiled  %8.0f  (%.0f..%.0f)\n", median(unprofiled),
+              *std::min_element(unprofiled.begin(), unprofiled.end()), *std::max_element(unprofiled.begin(), unprofiled.end()));
+  std::printf("  split qss2/control/executor   %.0f/%.0f/%.0f %%\n", 100 * last.qss2_fraction, 100 * last.control_fraction,
+              100 * last.executor_fraction);
+  std::printf("  events (integrator + input)   %.0f, control calculations %lld\n", events,
+              static_cast<long long>(last.control_calculations));
+  std::printf("  time per event                %8.0f ns\n", 1e9 * per_event);
+  std::printf("  time per f evaluation         %8.0f ns\n", 1e9 * per_f);
+  std::printf("  event / f evaluation          %8.1f\n", per_event / per_f);
+  return sink == 12345.0 ? 1 : 0;  // keeps the timed loop from being optimised away
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   bool check = false;
+  int bench_runs = 0;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--check") == 0) {
       check = true;
+    } else if (std::strcmp(argv[a], "--bench") == 0 && a + 1 < argc && std::atoi(argv[a + 1]) > 0) {
+      bench_runs = std::atoi(argv[++a]);
     } else {
-      std::fprintf(stderr, "usage: %s [--check]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--check] [--bench RUNS]\n", argv[0]);
       return 2;
     }
   }
   try {
+    if (bench_runs > 0) return bench(bench_runs);
     const Scenario scenario = paper_scenario();
     const ScenarioResult r = run_scenario(scenario);
     const double rate = r.control_calculations / r.t_end;
