@@ -1,5 +1,7 @@
 #include "controller.hpp"
 
+#include "simd.hpp"
+
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
@@ -210,21 +212,13 @@ void Controller::schedule_limit(int input, double time) {
 
 namespace {
 
-// On x86-64 with GCC, compile the kernel below twice, for Haswell (AVX2, FMA) and for the
-// baseline, and pick at load time: the same binary runs everywhere and uses wide vectors where
-// they exist.
-#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
-#define QSSCONTROL_SIMD_CLONES __attribute__((target_clones("arch=haswell", "default")))
-#else
-#define QSSCONTROL_SIMD_CLONES
-#endif
 
 // sum = sum_{j<terms} e A^j tau^(j+1)/(j+1)! for one row vector e, with A given row-major
 // (n x n). Each next term is a sum of rows of A weighted by the current term: contiguous, no
 // reduction, so it vectorises without reassociating anything. N > 0 fixes n at compile time
 // (fully unrolled for the 12-state AUV); N = 0 takes it from the argument.
 template <int N>
-__attribute__((always_inline)) inline void series_row_kernel(const double* a_rows, int n_dynamic, const double* e, double tau, int terms,
+QSSCONTROL_INLINE void series_row_kernel(const double* a_rows, int n_dynamic, const double* e, double tau, int terms,
                               double* sum, double* term, double* next) {
   const int n = N > 0 ? N : n_dynamic;
   for (int c = 0; c < n; ++c) sum[c] = term[c] = tau * e[c];
