@@ -64,6 +64,11 @@ cross-flow drag oppose the local flow, like sway and yaw). See docs/npsauv.md.
       .def_property_readonly("saturation_upper",
                              [](const NpsAuv&) { return NpsAuv::saturation_upper(); },
                              "Upper clip applied inside f: planes +20 deg, n +1500 rpm.")
+      .def_static("state_scales", &NpsAuv::state_scales,
+                  "Typical state magnitudes in their own units (1 m/s, 0.1 rad/s, 10 m, 1 rad).")
+      .def_static("default_dq_min", &NpsAuv::default_dq_min, py::arg("dq_rel"),
+                  "Per-state quantum floor 1e-3 * dq_rel * state_scales(): the relative quantum "
+                  "vanishes where a state crosses zero.")
       .def_static("trim_rpm", &NpsAuv::trim_rpm, py::arg("u"),
                   "Shaft speed (rpm) for which surge speed u (m/s) is straight level trim: "
                   "2500 u / pi.")

@@ -39,9 +39,10 @@ Scenario paper_scenario() {
   s.u_f = Vector::Zero(6);
   s.u_f[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(u_ref);
   s.dq_rel = 1e-3;
-  // Velocities 0.3 mm/s, rates 3e-5 rad/s, positions 3 mm, angles 3e-4 rad: small against
-  // the tolerances of the manoeuvre, and an update rate of the paper's order (tens of Hz).
-  s.dq_min = (Vector(12) << 3e-4, 3e-4, 3e-4, 3e-5, 3e-5, 3e-5, 3e-3, 3e-3, 3e-3, 3e-4, 3e-4, 3e-4).finished();
+  // 0.3 dq_rel times the state scales: velocities 0.3 mm/s, rates 3e-5 rad/s, positions 3 mm,
+  // angles 3e-4 rad. Small against the manoeuvre's tolerances, and an update rate of the
+  // paper's order (tens of Hz); the rate grows as dQ^(-1/2).
+  s.dq_min = 0.3 * s.dq_rel * NpsAuv::state_scales();
   s.horizon.policy = Horizon::Policy::AtLeast;
   s.horizon.length = 1.8;
   s.t_end = 300.0;

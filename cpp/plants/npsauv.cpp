@@ -512,6 +512,12 @@ const NpsAuv::MassMatrix& NpsAuv::inverse_mass_matrix() {
   return minv;
 }
 
+NpsAuv::StateVector NpsAuv::state_scales() {
+  StateVector scales;
+  scales << 1, 1, 1, 0.1, 0.1, 0.1, 10, 10, 10, 1, 1, 1;
+  return scales;
+}
+
 void NpsAuv::derivatives(const double* x, const double* u, double* xdot) const {
   evaluate_model(variant_, x, u, xdot);
   for (int i = 0; i < kStates; ++i)

@@ -74,6 +74,13 @@ class NpsAuv : public Plant {
   // double as 2750/pi, for which eta == 1 and the accelerations vanish exactly.
   static double trim_rpm(double u) { return 2500.0 * u / 3.14159265358979323846; }
 
+  // Typical magnitudes of the states in their own units: 1 m/s, 0.1 rad/s, 10 m, 1 rad. The
+  // relative quantum dq_rel |x| vanishes where a state crosses zero (v, w, the rates, the
+  // angles all do), so each state needs an absolute floor in its own units.
+  static StateVector state_scales();
+  // The default floor: dq_min_i = 1e-3 dq_rel scale_i, as for the Van der Pol checks.
+  static StateVector default_dq_min(double dq_rel) { return 1e-3 * dq_rel * state_scales(); }
+
   // Swap delta_bs and delta_bp between the paper's order and npsauv.m's [r, s, b, bp, bs, n].
   static InputVector inputs_to_toolbox_order(const InputVector& paper_order);
   static InputVector inputs_from_toolbox_order(const InputVector& toolbox_order);
