@@ -123,6 +123,7 @@ py::dict result_to_dict(const ScenarioResult& r) {
   out["u"] = rows(r.u, 6);
   out["u_dot"] = rows(r.u_dot, 6);
   out["horizon"] = py::array_t<double>(r.horizon.size(), r.horizon.data());
+  out["control_counts"] = py::array_t<std::int64_t>(r.control_counts.size(), r.control_counts.data());
   out["objective_values"] = rows(r.objective_values, r.n_objectives);
   out["reference_labels"] = r.reference_labels;
   out["references"] = rows(r.references, static_cast<py::ssize_t>(r.reference_labels.size()));

@@ -42,7 +42,8 @@ Scenario paper_scenario() {
   // 0.3 dq_rel times the state scales: velocities 0.3 mm/s, rates 3e-5 rad/s, positions 3 mm,
   // angles 3e-4 rad. Small against the manoeuvre's tolerances, and an update rate of the
   // paper's order (tens of Hz); the rate grows as dQ^(-1/2).
-  s.dq_min = 0.3 * s.dq_rel * NpsAuv::state_scales();
+  // Written out, not computed, so that scenario files show round numbers.
+  s.dq_min = (Vector(12) << 3e-4, 3e-4, 3e-4, 3e-5, 3e-5, 3e-5, 3e-3, 3e-3, 3e-3, 3e-4, 3e-4, 3e-4).finished();
   s.horizon.policy = Horizon::Policy::AtLeast;
   s.horizon.length = 1.8;
   s.t_end = 300.0;
@@ -86,6 +87,7 @@ class ScenarioSampler : public Component {
       out_.u_dot.push_back(qss_.input_slope(k));
     }
     out_.horizon.push_back(controller_.last_horizon());
+    out_.control_counts.push_back(controller_.control_calculations());
     for (const auto& objective : objectives_) {
       out_.objective_values.push_back(objective->value(out_.x.data() + row));
       for (double reference : objective->references()) out_.references.push_back(reference);

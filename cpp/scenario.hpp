@@ -67,6 +67,7 @@ struct ScenarioResult {
   std::vector<double> t;
   std::vector<double> x, u, u_dot;  // row-major (len(t), n) / (len(t), m)
   std::vector<double> horizon;      // tau of the last control calculation before each sample
+  std::vector<std::int64_t> control_counts;  // control calculations so far, at each sample
   int n_objectives = 0;
   std::vector<double> objective_values;  // (len(t), n_objectives)
   std::vector<std::string> reference_labels;  // "objective.state", one per objective term

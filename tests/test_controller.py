@@ -88,10 +88,13 @@ def test_reallocation_after_stern_plane_failure(paper_run: qc.RunResult) -> None
     assert depth_error[r.t >= 200].max() < 1.25
     assert depth_error[-1] < 0.8
     assert depth_error[-1] < depth_error[r.t >= 200][0]
-    # The reallocation is a change of sets, not extra work per event.
-    per_event = r.stats["wall_time_s"] / r.stats["events"]
-    baseline = paper_run.stats["wall_time_s"] / paper_run.stats["events"]
-    assert per_event < 3 * baseline  # a loose sanity bound; the benchmark reports the ratio
+    # The reallocation is a change of sets, not extra work: the model passes per event and the
+    # control calculations per integrator event are those of the run without the fault (the
+    # wall time per event is in bench/bench_paper.py, not asserted in a test).
+    passes = r.stats["f_evaluations"] / r.stats["events"]
+    baseline_passes = paper_run.stats["f_evaluations"] / paper_run.stats["events"]
+    assert passes <= baseline_passes * 1.02
+    assert r.stats["control_calculations"] <= r.stats["integrator_events"] + 1 + 2  # + start, fault, reallocation
 
 
 @pytest.mark.parametrize(

@@ -13,19 +13,20 @@ from ._core import (
     VanDerPol,
     __version__,
 )
+from .analysis import gamma
+from .results import RunResult
+from .runner import PAPER_STATS, run
 from .scenario import (
     InputFault,
     Objective,
     Reallocation,
     ReferenceChange,
-    RunResult,
     Scenario,
     Waypoint,
-    gamma,
     paper_scenario,
-    run,
 )
 from .simulation import SimulationResult, simulate
+from .validation import ScenarioError
 
 __all__ = [
     "LinearPlant",
@@ -34,10 +35,12 @@ __all__ = [
     "ModelDomainError",
     "NpsAuv",
     "Objective",
+    "PAPER_STATS",
     "Reallocation",
     "ReferenceChange",
     "RunResult",
     "Scenario",
+    "ScenarioError",
     "Waypoint",
     "gamma",
     "paper_scenario",

@@ -157,6 +157,11 @@ class NpsAuv(Plant):
     inverse_mass_matrix: typing.ClassVar[numpy.ndarray]
     variant_names: typing.ClassVar[list] = ['toolbox', 'corrected_crossflow']
     @staticmethod
+    def default_dq_min(dq_rel: typing.SupportsFloat | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+        """
+        Per-state quantum floor 1e-3 * dq_rel * state_scales(): the relative quantum vanishes where a state crosses zero.
+        """
+    @staticmethod
     def inputs_from_toolbox_order(ui: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         """
         [r, s, b, bp, bs, n] (npsauv.m) -> [r, s, b, bs, bp, n] (this class).
@@ -165,6 +170,11 @@ class NpsAuv(Plant):
     def inputs_to_toolbox_order(u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
         """
         [r, s, b, bs, bp, n] (this class) -> [r, s, b, bp, bs, n] (npsauv.m).
+        """
+    @staticmethod
+    def state_scales() -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[12, 1]"]:
+        """
+        Typical state magnitudes in their own units (1 m/s, 0.1 rad/s, 10 m, 1 rad).
         """
     @staticmethod
     def trim_rpm(u: typing.SupportsFloat | typing.SupportsIndex) -> float:

@@ -1,12 +1,24 @@
-"""Analysis helpers: the trim linearisation and Gamma[z, delta_s](tau)."""
+"""Analysis: the trim linearisation, Gamma[z, delta_s](tau), and the figures of merit of a run.
+
+The run metrics work on the samples (every `sample_period`); where that loses something (an
+actuator reversing between two samples) the docstring says so.
+"""
 
 from __future__ import annotations
 
+from dataclasses import asdict, dataclass
+from typing import Any
+
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from . import _core
-from .scenario import gamma
+from .results import RunResult
+
+
+def gamma(A: NDArray[np.float64], B: NDArray[np.float64], tau: float, terms: int | None = None) -> NDArray[np.float64]:
+    """Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B (eq. 13 truncated); terms defaults to n."""
+    return np.asarray(_core.gamma(A, B, tau, A.shape[0] if terms is None else terms))
 
 
 def trim_point(u: float = 1.1, z: float = 10.0) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
@@ -37,3 +49,188 @@ def gamma_z_stern(taus: NDArray[np.float64], u: float = 1.1) -> tuple[NDArray[np
                 hi = mid
         crossing = 0.5 * (lo + hi)
     return values, crossing
+
+
+# ------------------------------------------------------------------------------ signals
+
+
+def settling_time(t: ArrayLike, y: ArrayLike, target: ArrayLike, band: float) -> float | None:
+    """The time from which |y - target| <= band holds to the end of the record; None if never.
+
+    `target` may be a number or an array (a reference that moves).
+    """
+    t, error = np.asarray(t, dtype=float), np.abs(np.asarray(y, dtype=float) - np.asarray(target, dtype=float))
+    outside = np.nonzero(error > band)[0]
+    if len(outside) == 0:
+        return float(t[0])
+    if outside[-1] == len(t) - 1:
+        return None
+    return float(t[outside[-1] + 1])
+
+
+def overshoot(y: ArrayLike, start: float, target: float) -> float:
+    """How far y goes beyond `target` in the direction of the step from `start` (>= 0)."""
+    y = np.asarray(y, dtype=float)
+    direction = np.sign(target - start)
+    if direction == 0:
+        return 0.0
+    return float(max(0.0, np.max(direction * (y - target))))
+
+
+def integrated_absolute_error(t: ArrayLike, y: ArrayLike, target: ArrayLike) -> float:
+    """Integral of |y - target| dt over the record (trapezoidal rule on the samples)."""
+    t = np.asarray(t, dtype=float)
+    error = np.abs(np.asarray(y, dtype=float) - np.asarray(target, dtype=float))
+    return float(np.sum(0.5 * (error[1:] + error[:-1]) * np.diff(t)))
+
+
+# Bands for a step of zero size (the term only regulates), by unit.
+_BAND_FLOOR = {"m/s": 0.01, "rad/s": 0.001, "m": 0.1, "rad": 0.01}
+
+
+@dataclass
+class TermResponse:
+    """How one objective term (a state and its reference) answered the last step of its reference.
+
+    With a constant reference the step is the whole run; with reference changes or waypoints
+    it is the part after the last change (`step_time`), from the state there to the new value.
+    """
+
+    label: str
+    unit: str
+    step_time: float  # [s] when the reference took its final value
+    start: float  # the state at step_time
+    target: float  # the final reference
+    band: float
+    settling_time: float | None  # [s] (absolute) from which |error| <= band to the end; None if never
+    overshoot: float  # [unit] past the target, in the direction of the step
+    overshoot_percent: float | None  # of the step size; None for a zero step
+    final_error: float  # state - reference at the end
+    iae: float  # [unit s] over the whole run
+
+
+def term_response(result: RunResult, label: str, band: float | None = None) -> TermResponse:
+    """Settling time (to `band`, default 2 % of the step or a small floor), overshoot and IAE."""
+    state = label.rsplit(".", 1)[1]
+    y, r = result.state(state), result.reference(label)
+    changes = np.nonzero(r[1:] != r[:-1])[0]
+    k = int(changes[-1]) + 1 if len(changes) else 0
+    start, target = float(y[k]), float(r[-1])
+    unit = result.state_unit(state)
+    step = abs(target - start)
+    if band is None:
+        band = max(0.02 * step, _BAND_FLOOR.get(unit, 0.0))
+    over = overshoot(y[k:], start, target)
+    return TermResponse(
+        label=label,
+        unit=unit,
+        step_time=float(result.t[k]),
+        start=start,
+        target=target,
+        band=float(band),
+        settling_time=settling_time(result.t, y, r, band),
+        overshoot=over,
+        overshoot_percent=100.0 * over / step if step > 0 else None,
+        final_error=float(y[-1] - r[-1]),
+        iae=integrated_absolute_error(result.t, y, r),
+    )
+
+
+def iae_per_term(result: RunResult) -> dict[str, float]:
+    """Integrated absolute error of every objective term, by label ("depth.z": m s, ...)."""
+    return {
+        label: integrated_absolute_error(result.t, result.state(label.rsplit(".", 1)[1]), result.reference(label))
+        for label in result.reference_labels
+    }
+
+
+@dataclass
+class ActuatorUsage:
+    """How hard one input worked. From the samples: `travel` (sum of |change| between samples)
+    is a lower bound, since a bang-bang slope may reverse between two samples."""
+
+    input: str
+    unit: str
+    time_at_limit: float  # [s] on its lower or upper limit
+    fraction_at_limit: float
+    travel: float  # [unit]
+    max_abs: float  # [unit]
+    min: float
+    max: float
+
+
+def actuator_usage(result: RunResult, tolerance: float = 1e-9) -> dict[str, ActuatorUsage]:
+    """Per input: time at a limit (within tolerance x range), total travel, extremes."""
+    s = result.scenario
+    dt = np.diff(result.t)
+    usage = {}
+    for i, name in enumerate(result.input_names):
+        u = result.u[:, i]
+        lower, upper = float(s.lower[i]), float(s.upper[i])
+        slack = tolerance * (upper - lower)
+        at_limit = (u <= lower + slack) | (u >= upper - slack)
+        # Sample-and-hold: a sample at a limit counts for the interval after it.
+        time = float(np.sum(dt[at_limit[:-1]])) if len(dt) else 0.0
+        span = float(result.t[-1] - result.t[0]) if len(dt) else 0.0
+        usage[name] = ActuatorUsage(
+            input=name,
+            unit=result.input_unit(name),
+            time_at_limit=time,
+            fraction_at_limit=time / span if span > 0 else 0.0,
+            travel=float(np.sum(np.abs(np.diff(u)))),
+            max_abs=float(np.max(np.abs(u))),
+            min=float(np.min(u)),
+            max=float(np.max(u)),
+        )
+    return usage
+
+
+def control_update_stats(result: RunResult) -> dict[str, Any]:
+    """Control calculations: counts and rates (from stats), the horizon tau over the samples."""
+    stats, s = result.stats, result.scenario
+    calculations = int(stats["control_calculations"])
+    tau = result.horizon[result.horizon > 0]  # 0 before the first calculation
+    out: dict[str, Any] = {
+        "control_calculations": calculations,
+        "mean_update_rate_hz": calculations / s.t_end,
+        "mean_interval_s": s.t_end / calculations if calculations else None,
+        "calculations_per_integrator_event": calculations / stats["integrator_events"] if stats["integrator_events"] else None,
+        "tau_min_s": float(tau.min()) if len(tau) else None,
+        "tau_median_s": float(np.median(tau)) if len(tau) else None,
+        "tau_max_s": float(tau.max()) if len(tau) else None,
+        # With "at_least", how often the floor T (not the time to the next event) set tau.
+        "tau_at_floor_fraction": float(np.mean(tau == s.horizon_length)) if len(tau) else None,
+    }
+    out["max_local_update_rate_hz"] = float(np.max(local_update_rate(result)))
+    return out
+
+
+def local_update_rate(result: RunResult) -> NDArray[np.float64]:
+    """Control calculations per second in each sample interval."""
+    return np.diff(result.control_counts) / np.diff(result.t)
+
+
+def waypoint_report(result: RunResult) -> list[dict[str, Any]]:
+    """Per waypoint: where it is, when it was reached and how close the vehicle came."""
+    s = result.scenario
+    rows = []
+    for k, w in enumerate(s.waypoints):
+        reached = k < len(result.waypoint_reached_times)
+        rows.append({
+            "index": k, "x": w.x, "y": w.y, "z": w.z, "speed": w.speed,
+            "reached": reached,
+            "time_s": result.waypoint_reached_times[k] if reached else None,
+            "distance_m": result.waypoint_reached_distances[k] if reached else None,
+        })
+    return rows
+
+
+def summarize(result: RunResult) -> dict[str, Any]:
+    """The figures of merit of a run as plain values (for summary.json)."""
+    return {
+        "terms": {label: asdict(term_response(result, label)) for label in result.reference_labels},
+        "iae": iae_per_term(result),
+        "actuators": {name: asdict(u) for name, u in actuator_usage(result).items()},
+        "control_updates": control_update_stats(result),
+        "waypoints": waypoint_report(result),
+    }

@@ -1,20 +1,211 @@
-"""The `qsscontrol` command line."""
+"""The `qsscontrol` command line: run, bench, plot and show scenarios; demo the QSS2 engine.
+
+A scenario is `paper` (the built-in preset, the paper's manoeuvre) or a TOML file.
+"""
 
 from __future__ import annotations
 
 import argparse
 import json
+import statistics
 import sys
+import time
 from pathlib import Path
+from typing import Any, NoReturn
 
 import numpy as np
 
-from . import VanDerPol, __version__, simulate
+from . import __version__
+from .scenario import Scenario
+
+EXIT_BAD_INPUT = 2
 
 
-def _demo(args: argparse.Namespace) -> int:
+class _Parser(argparse.ArgumentParser):
+    """Bad arguments: one line naming the command and the problem, no usage dump."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
+
+
+def _scenario(name: str) -> tuple[Scenario, str]:
+    """The scenario an argument names, and a short label for it."""
+    from .scenario import paper_scenario
+
+    if name == "paper":
+        return paper_scenario(), "paper"
+    path = Path(name)
+    if not path.is_file():
+        problem = "no such file" if not path.exists() else "not a file"
+        raise ValueError(f"unknown scenario {name!r}: {problem} (give 'paper' or a scenario .toml file)")
+    return Scenario.from_toml(path), path.stem
+
+
+def _table(rows: list[tuple[str, str, str]], head: tuple[str, str, str]) -> str:
+    width = max(len(r[0]) for r in rows + [head]) + 2
+    a = max(len(r[1]) for r in rows + [head]) + 2
+    b = max(len(r[2]) for r in rows + [head]) + 2
+    return "\n".join(f"{n:{width}s}{x:>{a}s}{y:>{b}s}" for n, x, y in [head, *rows])
+
+
+def _split(stats: dict[str, Any]) -> str:
+    return f"{100 * stats['qss2']:.0f}/{100 * stats['control']:.0f}/{100 * stats['executor']:.0f}"
+
+
+def _statistics_table(stats: dict[str, Any]) -> str:
+    return _table([
+        ("control calculations", f"{stats['control_calculations']:d}", "15334"),
+        ("mean update rate [Hz]", f"{stats['mean_update_rate_hz']:.1f}", "51"),
+        ("real-time factor", f"{stats['real_time_factor']:.0f}x", "35x"),
+        ("split qss2/control/executor [%]", _split(stats), "36/52/12"),
+    ], ("", "ours", "paper"))
+
+
+def _run_with_progress(scenario: Scenario, label: str) -> Any:
+    from .progress import progress_bar
+    from .runner import run
+
+    with progress_bar(scenario.t_end, label) as progress:
+        return run(scenario, progress=progress)
+
+
+# ------------------------------------------------------------------------------ commands
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .analysis import gamma_z_stern, summarize
+    from .plots import all_figures, gamma_plot
+    from .runner import PAPER_STATS
+
+    scenario, label = _scenario(args.scenario)
+    out = Path(args.out) if args.out else Path("out") / label
+    result = _run_with_progress(scenario, label)
+    out.mkdir(parents=True, exist_ok=True)
+    files = [p.name for p in result.save(out / "result")]
+    files.append(scenario.to_toml(out / "scenario.toml").name)
+    crossing = None
+    if not args.no_figures:
+        files += [p.name for p in all_figures(result, out)]
+        taus = np.logspace(-2, 1.5, 200)
+        values, crossing = gamma_z_stern(taus)
+        files.append(gamma_plot(taus, values, crossing, out / "gamma_z_stern.png").name)
+    summary = {
+        "scenario": label,
+        "source": "built-in preset" if args.scenario == "paper" else str(Path(args.scenario)),
+        "stats": result.stats,
+        "paper": PAPER_STATS,
+        "gamma_z_stern_sign_change_s": crossing,
+        "analysis": summarize(result),
+        "files": sorted(files + ["summary.json"]),
+    }
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    print(f"{label}: {scenario.t_end:g} s simulated in {result.stats['wall_time_s'] * 1e3:.1f} ms")
+    print(_statistics_table(result.stats))
+    if scenario.waypoints:
+        reached = result.waypoint_reached_times
+        last = f", the last at {reached[-1]:.1f} s" if reached else ""
+        print(f"waypoints reached: {len(reached)} of {len(scenario.waypoints)}{last}")
+    print(f"results, figures and summary.json written to {out}")
+    return 0
+
+
+def _per_f_alone(points: int = 20000, repeat: int = 5) -> float:
+    """Seconds per NpsAuv f evaluation, vectorised over points near trim (best of `repeat`)."""
+    from ._core import NpsAuv
+
+    rng = np.random.default_rng(1)
+    x = np.zeros((points, 12))
+    x[:, 0] = rng.uniform(1.0, 1.6, points)
+    x[:, 1:6] = rng.normal(0.0, 0.02, (points, 5))
+    x[:, 8] = rng.uniform(10.0, 30.0, points)
+    x[:, 9:12] = rng.normal(0.0, 0.1, (points, 3))
+    u = np.zeros((points, 6))
+    u[:, :5] = rng.uniform(-0.3, 0.3, (points, 5))
+    u[:, 5] = rng.uniform(800.0, 1200.0, points)
+    auv = NpsAuv()
+    best = np.inf
+    for _ in range(repeat):
+        started = time.perf_counter()
+        auv.derivatives(x, u)
+        best = min(best, time.perf_counter() - started)
+    return best / points
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from .runner import run
+
+    if args.repeat < 1:
+        raise ValueError(f"--repeat must be >= 1, got {args.repeat}")
+    scenario, label = _scenario(args.scenario)
+    scenario.profile = True  # the split needs it
+    run(scenario)  # warm-up: page in the code, fill the caches
+    results = [run(scenario) for _ in range(args.repeat)]
+    stats = [r.stats for r in results]
+
+    def median(key: str) -> float:
+        return statistics.median(s[key] for s in stats)
+
+    rtf = [s["real_time_factor"] for s in stats]
+    wall = [s["wall_time_s"] for s in stats]
+    s0 = stats[0]  # the counts are the same in every run
+    rtf_median = statistics.median(rtf)
+    spread = (max(rtf) - min(rtf)) / rtf_median if rtf_median else 0.0
+    per_event = median("wall_time_s") / s0["events"]
+    per_f_run = statistics.median(s["wall_time_s"] * s["qss2"] / s["f_evaluations"] for s in stats)
+    per_control = statistics.median(s["wall_time_s"] * s["control"] / s["control_calculations"] for s in stats)
+    per_f_alone = _per_f_alone()
+    split = {key: median(key) for key in ("qss2", "control", "executor")}
+    print(f"{label}: {args.repeat} runs of {scenario.t_end:g} s simulated (after one warm-up run)")
+    print(_table([
+        ("real-time factor (median)", f"{rtf_median:.0f}x", "35x"),
+        ("  spread min .. max", f"{min(rtf):.0f} .. {max(rtf):.0f}x", ""),
+        ("  spread (max - min) / median", f"{100 * spread:.1f} %", ""),
+        ("wall time per run [ms]", f"{1e3 * statistics.median(wall):.2f}", ""),
+        ("split qss2/control/executor [%]", _split(split), "36/52/12"),
+        ("control calculations", f"{s0['control_calculations']:d}", "15334"),
+        ("events (integrator + input)", f"{s0['events']:d}", ""),
+        ("time per event [us]", f"{1e6 * per_event:.2f}", ""),
+        ("time per control calculation [us]", f"{1e6 * per_control:.2f}", ""),
+        ("time per f evaluation, in the run [us]", f"{1e6 * per_f_run:.3f}", ""),
+        ("time per f evaluation, alone [us]", f"{1e6 * per_f_alone:.3f}", ""),
+    ], ("", "ours", "paper")))
+    print("per event: wall time / events. per f, in the run: the QSS2 share of the wall time / "
+          f"{s0['f_evaluations']} f evaluations\n(so with the Jacobian columns, second derivatives and "
+          "scheduling); alone: NpsAuv.derivatives vectorised over 20000 points.")
+    return 0
+
+
+def _cmd_plot(args: argparse.Namespace) -> int:
+    from .plots import all_figures
+    from .results import RunResult, result_paths
+
+    npz, summary = result_paths(args.result)
+    if not npz.is_file() or not summary.is_file():
+        raise ValueError(f"no result at {args.result}: expected {npz} and {summary} (as `qsscontrol run` writes them)")
+    result = RunResult.load(args.result)
+    out = Path(args.out)
+    paths = all_figures(result, out)
+    print(f"{len(paths)} figures written to {out}: {', '.join(p.name for p in paths)}")
+    return 0
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    scenario, _ = _scenario(args.scenario)
+    source = "the built-in preset" if args.scenario == "paper" else args.scenario
+    header = (f"{source}, resolved: every field, the preset's values where the file says nothing.\n"
+              f"Units: m, s, rad, rpm (qsscontrol {__version__}).")
+    from .scenario_files import dumps_scenario
+
+    sys.stdout.write(dumps_scenario(scenario, header=header))
+    return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
     """The built-in QSS2 example: Van der Pol, mu = 1, from (2, 0) over 20 s."""
     import matplotlib
+
+    from ._core import VanDerPol
+    from .simulation import simulate
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -46,51 +237,58 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run(args: argparse.Namespace) -> int:
-    """Runs a scenario (only the built-in `paper` for now) and writes figures and summary.json."""
-    from .analysis import gamma_z_stern
-    from .plots import gamma_plot, paper_figures
-    from .scenario import PAPER_STATS, paper_scenario, run
+def parser() -> argparse.ArgumentParser:
+    top = _Parser(prog="qsscontrol", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    top.add_argument("--version", action="version", version=f"qsscontrol {__version__}")
+    commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    scenario_help = "'paper' (the built-in preset) or a scenario .toml file"
 
-    if args.scenario != "paper":
-        raise ValueError(f"unknown scenario {args.scenario!r}; available: paper")
-    out = Path(args.out)
-    result = run(paper_scenario())
-    paper_figures(result, out)
-    taus = np.logspace(-2, 1.5, 200)
-    values, crossing = gamma_z_stern(taus)
-    gamma_plot(taus, values, crossing, out / "gamma_z_stern.png")
-    stats = result.stats
-    summary = {"scenario": "paper", "stats": stats, "paper": PAPER_STATS, "gamma_z_stern_sign_change_s": crossing}
-    (out / "summary.json").write_text(json.dumps(summary, indent=2))
-    rows = [
-        ("control calculations", f"{stats['control_calculations']:d}", "15334"),
-        ("mean update rate [Hz]", f"{stats['mean_update_rate_hz']:.1f}", "51"),
-        ("real-time factor", f"{stats['real_time_factor']:.0f}x", "35x"),
-        ("split qss2/control/executor [%]",
-         f"{100 * stats['qss2']:.0f}/{100 * stats['control']:.0f}/{100 * stats['executor']:.0f}", "36/52/12"),
-    ]
-    print(f"{'':34s}{'ours':>14s}{'paper':>12s}")
-    for name, ours, theirs in rows:
-        print(f"{name:34s}{ours:>14s}{theirs:>12s}")
-    print(f"figures and summary.json written to {out}")
-    return 0
+    p = commands.add_parser("run", help="run a scenario; write results, figures and summary.json",
+                            description="Runs a scenario and writes result.npz / result.json (RunResult.load reads "
+                                        "them), scenario.toml (resolved), the figures and summary.json into DIR; "
+                                        "prints the statistics next to the paper's.")
+    p.add_argument("scenario", help=scenario_help)
+    p.add_argument("--out", metavar="DIR", help="output directory (default: out/NAME, NAME the scenario's)")
+    p.add_argument("--no-figures", action="store_true", help="write results and summary only")
+    p.set_defaults(handler=_cmd_run)
+
+    p = commands.add_parser("bench", help="time a scenario over several runs",
+                            description="Runs a scenario N times (--repeat) after a warm-up run and prints the real-time "
+                                        "factor (median and spread), the profile split, time per event, per control "
+                                        "calculation and per f evaluation.")
+    p.add_argument("scenario", nargs="?", default="paper", help=scenario_help + " (default: paper)")
+    p.add_argument("--repeat", type=int, default=5, metavar="N", help="timed runs (default: 5)")
+    p.set_defaults(handler=_cmd_bench)
+
+    p = commands.add_parser("plot", help="draw the figures of a saved result",
+                            description="Reads a result written by `qsscontrol run` (its directory, or "
+                                        "PATH.npz / PATH.json) and writes every figure into DIR.")
+    p.add_argument("result", help="a run's output directory, or the path of its result.npz / result.json")
+    p.add_argument("--out", metavar="DIR", required=True, help="where the figures go")
+    p.set_defaults(handler=_cmd_plot)
+
+    p = commands.add_parser("show", help="print a scenario with every default filled in (TOML)",
+                            description="Prints the resolved scenario as TOML: what the file gives, and the "
+                                        "paper preset's values for everything it leaves out.")
+    p.add_argument("scenario", help=scenario_help)
+    p.set_defaults(handler=_cmd_show)
+
+    p = commands.add_parser("demo", help="run the built-in QSS2 example (Van der Pol) and write its plot",
+                            description="Van der Pol, mu = 1, from (2, 0) over 20 s, with QSS2.")
+    p.add_argument("--out", default="out/demo", metavar="DIR", help="output directory (default: out/demo)")
+    p.set_defaults(handler=_cmd_demo)
+    return top
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="qsscontrol", description=__doc__)
-    parser.add_argument("--version", action="version", version=f"qsscontrol {__version__}")
-    commands = parser.add_subparsers(dest="command", required=True)
-    demo = commands.add_parser("demo", help="run the built-in QSS2 example and write its plot and summary")
-    demo.add_argument("--out", default="out/demo", help="output directory (default: out/demo)")
-    demo.set_defaults(handler=_demo)
-    run_parser = commands.add_parser("run", help="run a scenario, write its figures and summary.json")
-    run_parser.add_argument("scenario", help="'paper' (the paper's manoeuvre)")
-    run_parser.add_argument("--out", default="out/paper", help="output directory (default: out/paper)")
-    run_parser.set_defaults(handler=_run)
-    args = parser.parse_args(argv)
+    args = parser().parse_args(argv)
     try:
-        return args.handler(args)
-    except (ValueError, OSError) as error:
-        print(f"qsscontrol: error: {error}", file=sys.stderr)
-        return 2
+        return int(args.handler(args))
+    except KeyboardInterrupt:
+        print("qsscontrol: interrupted", file=sys.stderr)
+        return 130
+    except (ValueError, OSError, RuntimeError) as error:
+        # ScenarioError (a ValueError) already names the file and the key.
+        message = " ".join(str(error).split()) or type(error).__name__
+        print(f"qsscontrol {args.command}: error: {message}", file=sys.stderr)
+        return EXIT_BAD_INPUT

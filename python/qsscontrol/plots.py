@@ -1,50 +1,87 @@
-"""Figures like the paper's figs 5-7, the propeller speed and Gamma[z, delta_s](tau) at trim."""
+"""Figures of a run: the paper's figs 5-7 and the propeller, the path, the horizon and the
+objectives; and Gamma[z, delta_s](tau) at trim. One figure per file, units on every axis,
+references dashed. Uses the Agg backend, so no display is needed.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.patches import Circle  # noqa: E402
+from numpy.typing import NDArray  # noqa: E402
 
-from .scenario import RunResult  # noqa: E402
+from . import _core  # noqa: E402
+from .analysis import local_update_rate  # noqa: E402
+from .auv import INPUT_INDEX, STATE_INDEX  # noqa: E402
+from .results import RunResult  # noqa: E402
+
+REFERENCE: dict[str, Any] = {"ls": "--", "color": "k", "lw": 0.9}
+LIMIT: dict[str, Any] = {"ls": ":", "color": "0.5", "lw": 0.8}
+DPI = 120
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def _save(fig: plt.Figure, path: Path, dpi: int = DPI) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=dpi)
     plt.close(fig)
     return path
 
 
+def _reference_of(result: RunResult, state: str) -> NDArray[np.float64] | None:
+    """The reference series of the first objective term in `state`, if any."""
+    for label in result.reference_labels:
+        if label.rsplit(".", 1)[1] == state:
+            return result.reference(label)
+    return None
+
+
 def paper_figures(result: RunResult, out: Path) -> list[Path]:
     """Writes fig5_speed_depth.png, fig6_attitude.png, fig7_planes.png, propeller.png."""
-    out.mkdir(parents=True, exist_ok=True)
+    out = Path(out)
     s = result.scenario
     t = result.t
     paths = []
 
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     ax1.plot(t, result.state("u"), label="u")
-    ax1.axhline(s.objective("speed").reference("u"), ls="--", color="k", lw=0.8, label="u_r")
+    u_ref = _reference_of(result, "u")
+    if u_ref is not None:
+        ax1.plot(t, u_ref, **REFERENCE, label="u_r")
     ax1.set_ylabel("surge speed u [m/s]")
     ax1.legend()
-    z0, zr = s.x0[STATE_INDEX["z"]], s.objective("depth").reference("z")
-    ax2.plot(t, (result.state("z") - z0) / (zr - z0), label="(z - z0)/(z_r - z0)")
-    ax2.axhline(1.0, ls="--", color="k", lw=0.8, label="reference")
-    ax2.set_ylabel("normalised depth [-]")
+    z, z_ref = result.state("z"), _reference_of(result, "z")
+    z0 = float(s.x0[STATE_INDEX["z"]])
+    # The paper normalises a single depth step; a moving reference is shown as it is.
+    if z_ref is not None and np.all(z_ref == z_ref[0]) and z_ref[0] != z0:
+        ax2.plot(t, (z - z0) / (z_ref[0] - z0), label="(z - z0)/(z_r - z0)")
+        ax2.axhline(1.0, **REFERENCE, label="reference")
+        ax2.set_ylabel("normalised depth [-]")
+        title = "Fig. 5: surge speed and normalised depth"
+    else:
+        ax2.plot(t, z, label="z")
+        if z_ref is not None:
+            ax2.plot(t, z_ref, **REFERENCE, label="z_r")
+        ax2.invert_yaxis()
+        ax2.set_ylabel("depth z [m]")
+        title = "Fig. 5: surge speed and depth"
     ax2.set_xlabel("time [s]")
     ax2.legend()
-    fig.suptitle("Fig. 5: surge speed and normalised depth")
+    fig.suptitle(title)
     paths.append(_save(fig, out / "fig5_speed_depth.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, label in [("phi", "roll phi"), ("theta", "pitch theta"), ("psi", "yaw psi")]:
-        ax.plot(t, result.state(name), label=label)
-    ax.axhline(s.objective("heading").reference("psi"), ls="--", color="k", lw=0.8, label="psi_r")
+        line = ax.plot(t, result.state(name), label=label)[0]
+        reference = _reference_of(result, name)
+        if reference is not None:
+            ax.plot(t, reference, ls="--", lw=0.9, color=line.get_color(), label=f"{name}_r")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle [rad]")
     ax.legend()
@@ -54,21 +91,108 @@ def paper_figures(result: RunResult, out: Path) -> list[Path]:
     fig, ax = plt.subplots(figsize=(7, 4))
     for name in ["delta_r", "delta_s", "delta_b", "delta_bs", "delta_bp"]:
         ax.plot(t, np.degrees(result.input(name)), label=name)
+    i = INPUT_INDEX["delta_s"]
+    for limit in (s.lower[i], s.upper[i]):
+        ax.axhline(np.degrees(limit), **LIMIT)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("deflection [deg]")
     ax.legend(ncol=3)
-    ax.set_title("Fig. 7: control surface deflections")
+    ax.set_title("Fig. 7: control surface deflections (limits dotted)")
     paths.append(_save(fig, out / "fig7_planes.png"))
 
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.plot(t, result.input("n"), label="n")
-    ax.axhline(s.u_f[INPUT_INDEX["n"]], ls="--", color="k", lw=0.8, label="u_f (trim rpm for u_r)")
+    if s.waypoints and u_ref is not None:
+        # The guidance presets n to the trim rpm of each leg's speed.
+        ax.plot(t, _core.NpsAuv.TRIM_RPM_PER_SPEED * u_ref, **REFERENCE, label="u_f (trim rpm for u_r)")
+    else:
+        ax.axhline(s.u_f[INPUT_INDEX["n"]], **REFERENCE, label="u_f (preset level)")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("propeller speed n [rpm]")
     ax.legend()
     ax.set_title("Propeller speed")
     paths.append(_save(fig, out / "propeller.png"))
     return paths
+
+
+def path_plot(result: RunResult, path: Path, dpi: int = DPI) -> Path:
+    """North-east plan view with waypoints and acceptance circles, and depth over time."""
+    s = result.scenario
+    north, east, depth = result.state("x"), result.state("y"), result.state("z")
+    fig, (plan, side) = plt.subplots(1, 2, figsize=(10, 4.5), gridspec_kw={"width_ratios": [1, 1.2]})
+    plan.plot(east, north, label="path")
+    for k, w in enumerate(s.waypoints):
+        plan.add_patch(Circle((w.y, w.x), s.acceptance_radius, fill=False, **REFERENCE))
+        plan.plot(w.y, w.x, "s", color="C3", ms=5, label="waypoint" if k == 0 else None)
+        plan.annotate(f"{k + 1}", (w.y, w.x), textcoords="offset points", xytext=(6, 6))
+    reached = np.searchsorted(result.t, result.waypoint_reached_times)
+    if len(reached):
+        reached = np.minimum(reached, len(result.t) - 1)
+        plan.plot(east[reached], north[reached], "x", color="k", label="reached")
+    plan.plot(east[0], north[0], "^", color="C2", zorder=3, label="start")
+    plan.set_aspect("equal", adjustable="datalim")
+    plan.set_xlabel("east y [m]")
+    plan.set_ylabel("north x [m]")
+    title = f"acceptance radius {s.acceptance_radius:g} m (dashed)" if s.waypoints else "no waypoints"
+    plan.set_title(f"Plan view, {title}")
+    plan.legend(fontsize="small")
+
+    side.plot(result.t, depth, label="z")
+    z_ref = _reference_of(result, "z")
+    if z_ref is not None:
+        side.plot(result.t, z_ref, **REFERENCE, label="z_r")
+    for k, time in enumerate(result.waypoint_reached_times):
+        side.axvline(time, **LIMIT, label="waypoint reached" if k == 0 else None)
+    side.invert_yaxis()
+    side.set_xlabel("time [s]")
+    side.set_ylabel("depth z [m]")
+    side.set_title("Depth")
+    side.legend(fontsize="small")
+    return _save(fig, path, dpi)
+
+
+def horizon_plot(result: RunResult, path: Path) -> Path:
+    """The horizon tau of each sample and the control-update rate.
+
+    The core reports the total number of control calculations, so the rate is drawn as its
+    mean over the run; 1/tau is not the update rate (tau is a look-ahead, and with "at_least"
+    it is mostly the floor T). When the core counts calculations per sample, the rate per
+    sample interval is drawn too.
+    """
+    s = result.scenario
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
+    top.step(result.t, result.horizon, where="post", label="tau")
+    if s.horizon_policy in ("fixed", "at_least"):
+        top.axhline(s.horizon_length, **REFERENCE, label=f"T = {s.horizon_length:g} s ({s.horizon_policy})")
+    tau = result.horizon[result.horizon > 0]
+    if len(tau) and tau.max() > 20 * tau.min():  # literal horizons span decades
+        top.set_yscale("log")
+    else:
+        top.set_ylim(0, 1.25 * (tau.max() if len(tau) else 1.0))
+    top.set_ylabel("horizon tau [s]")
+    top.legend()
+    top.set_title(f"Horizon ({s.horizon_policy}) and control updates")
+    bottom.step(result.t[1:], local_update_rate(result), where="pre", lw=0.8, label="per sample interval")
+    mean = result.stats["mean_update_rate_hz"]
+    bottom.axhline(mean, color="C1", label=f"mean {mean:.1f} Hz ({result.stats['control_calculations']} calculations)")
+    bottom.set_xlabel("time [s]")
+    bottom.set_ylabel("control-update rate [Hz]")
+    bottom.legend()
+    return _save(fig, path)
+
+
+def objectives_plot(result: RunResult, path: Path) -> Path:
+    """Every objective's value v(x(t)) on a log scale (they fall by decades)."""
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for k, name in enumerate(result.objective_names):
+        values = result.objective_values[:, k]
+        ax.plot(result.t, np.where(values > 0, values, np.nan), label=name)
+    ax.set_yscale("log")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("objective value v [-]")
+    ax.set_title("Objectives v = sum w (x - r)^2")
+    ax.legend()
+    return _save(fig, path)
 
 
 def gamma_plot(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None, out: Path) -> Path:
@@ -83,8 +207,14 @@ def gamma_plot(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None,
     ax.set_xlabel("horizon tau [s]")
     ax.set_ylabel("Gamma[z, delta_s] [m s / rad]")
     ax.set_title("Depth response to a stern-plane ramp at trim (u = 1.1 m/s)")
-    return _save(fig, out)
+    return _save(fig, Path(out))
 
 
-STATE_INDEX = {name: i for i, name in enumerate(["u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi"])}
-INPUT_INDEX = {name: i for i, name in enumerate(["delta_r", "delta_s", "delta_b", "delta_bs", "delta_bp", "n"])}
+def all_figures(result: RunResult, out: Path) -> list[Path]:
+    """Every figure of a run into `out`: figs 5-7, propeller, path, horizon, objectives."""
+    out = Path(out)
+    paths = paper_figures(result, out)
+    paths.append(path_plot(result, out / "path.png"))
+    paths.append(horizon_plot(result, out / "horizon.png"))
+    paths.append(objectives_plot(result, out / "objectives.png"))
+    return paths

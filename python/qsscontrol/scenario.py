@@ -3,18 +3,16 @@
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import _core
-
-STATE_NAMES = ["u", "v", "w", "p", "q", "r", "x", "y", "z", "phi", "theta", "psi"]
-INPUT_NAMES = ["delta_r", "delta_s", "delta_b", "delta_bs", "delta_bp", "n"]
-HORIZON_POLICIES = ("literal", "fixed", "at_least")
+from .auv import INPUT_NAMES, STATE_NAMES  # noqa: F401  (re-exported: older imports use them from here)
+from .validation import HORIZON_POLICIES, validate  # noqa: F401
 
 
 @dataclass
@@ -111,6 +109,40 @@ class Scenario:
     def copy(self) -> Scenario:
         return copy.deepcopy(self)
 
+    def __eq__(self, other: object) -> bool:
+        # Field by field, arrays exactly: the dataclass default would ask numpy for one bool.
+        if not isinstance(other, Scenario):
+            return NotImplemented
+        return _same(self.to_core(), other.to_core())
+
+    def validate(self, source: str = "scenario") -> None:
+        """Raises ScenarioError naming `source` and the TOML key of the first problem."""
+        validate(self, source)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Scenario:
+        """Reads a scenario file: what it leaves out is the paper preset's (see scenarios/paper.toml)."""
+        from .scenario_files import load_scenario
+
+        return load_scenario(path)
+
+    @classmethod
+    def from_toml_string(cls, text: str, source: str = "<string>") -> Scenario:
+        from .scenario_files import loads_scenario
+
+        return loads_scenario(text, source)
+
+    def to_toml_string(self) -> str:
+        """Every field, commented; reading it back gives an equal scenario."""
+        from .scenario_files import dumps_scenario
+
+        return dumps_scenario(self)
+
+    def to_toml(self, path: str | Path) -> Path:
+        path = Path(path)
+        path.write_text(self.to_toml_string(), encoding="utf-8")
+        return path
+
     def to_core(self) -> dict[str, Any]:
         return {
             "plant_variant": self.plant_variant,
@@ -185,99 +217,11 @@ def paper_scenario() -> Scenario:
     return Scenario.from_core(_core.paper_scenario())
 
 
-# The paper's own statistics (section 4.2), shown next to ours.
-PAPER_STATS = {
-    "control_calculations": 15334,
-    "mean_update_rate_hz": 51.0,
-    "real_time_factor": 35.0,
-    "qss2": 0.36,
-    "control": 0.52,
-    "executor": 0.12,
-}
-
-
-@dataclass
-class RunResult:
-    """A closed-loop run sampled every `scenario.sample_period` (exact QSS2 polynomials)."""
-
-    t: NDArray[np.float64]
-    x: NDArray[np.float64]
-    u: NDArray[np.float64]
-    u_dot: NDArray[np.float64]
-    horizon: NDArray[np.float64]
-    objective_values: NDArray[np.float64]
-    references: NDArray[np.float64]
-    reference_labels: list[str]
-    waypoint_index: NDArray[np.int32]
-    waypoint_reached_times: list[float]
-    waypoint_reached_distances: list[float]
-    state_names: list[str]
-    input_names: list[str]
-    stats: dict[str, float]
-    scenario: Scenario
-
-    def state(self, name: str) -> NDArray[np.float64]:
-        return self.x[:, self.state_names.index(name)]
-
-    def input(self, name: str) -> NDArray[np.float64]:
-        return self.u[:, self.input_names.index(name)]
-
-    def reference(self, label: str) -> NDArray[np.float64]:
-        """The reference of an objective term over time, e.g. reference("depth.z")."""
-        return self.references[:, self.reference_labels.index(label)]
-
-
-ProgressCallback = Callable[[float, float], None]
-
-
-def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: int = 100) -> RunResult:
-    """Runs the scenario in C++ (the hot loop never calls into Python).
-
-    With `progress`, the run advances in `chunks` pieces and calls progress(t, t_end) after
-    each; the pieces do not change the result.
-    """
-    if progress is None:
-        raw = _core.run_scenario(scenario.to_core())
-    else:
-        runner = _core.ScenarioRun(scenario.to_core())
-        for k in range(1, chunks + 1):
-            reached = runner.advance(scenario.t_end * k / chunks)
-            progress(reached, scenario.t_end)
-        raw = runner.result()
-    wall = float(raw["wall_time"])
-    calculations = int(raw["control_calculations"])
-    stats = {
-        "control_calculations": calculations,
-        "events": int(raw["integrator_events"]) + int(raw["input_events"]),
-        "integrator_events": int(raw["integrator_events"]),
-        "input_events": int(raw["input_events"]),
-        "f_evaluations": int(raw["f_evaluations"]),
-        "mean_update_rate_hz": calculations / scenario.t_end,
-        "wall_time_s": wall,
-        "real_time_factor": scenario.t_end / wall if wall > 0 else float("inf"),
-        "qss2": float(raw["qss2_fraction"]),
-        "control": float(raw["control_fraction"]),
-        "executor": float(raw["executor_fraction"]),
-    }
-    return RunResult(
-        t=np.asarray(raw["t"]),
-        x=np.asarray(raw["x"]),
-        u=np.asarray(raw["u"]),
-        u_dot=np.asarray(raw["u_dot"]),
-        horizon=np.asarray(raw["horizon"]),
-        objective_values=np.asarray(raw["objective_values"]),
-        references=np.asarray(raw["references"]),
-        reference_labels=list(raw["reference_labels"]),
-        waypoint_index=np.asarray(raw["waypoint_index"]),
-        waypoint_reached_times=list(raw["waypoint_reached_times"]),
-        waypoint_reached_distances=list(raw["waypoint_reached_distances"]),
-        state_names=list(STATE_NAMES),
-        input_names=list(INPUT_NAMES),
-        stats=stats,
-        scenario=scenario.copy(),
-    )
-
-
-def gamma(A: NDArray[np.float64], B: NDArray[np.float64], tau: float, terms: int | None = None) -> NDArray[np.float64]:
-    """Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B (eq. 13 truncated); terms defaults to n."""
-    return np.asarray(_core.gamma(A, B, tau, A.shape[0] if terms is None else terms))
+def _same(a: Any, b: Any) -> bool:
+    if isinstance(a, dict):
+        return isinstance(b, dict) and a.keys() == b.keys() and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)):
+        return isinstance(b, (list, tuple)) and len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b))
+    if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+        return np.shape(a) == np.shape(b) and bool(np.array_equal(a, b, equal_nan=True))
+    return bool(a == b) or (isinstance(a, float) and isinstance(b, float) and a != a and b != b)

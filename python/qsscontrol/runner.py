@@ -1,0 +1,75 @@
+"""Running a scenario in the C++ core and collecting its result."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from . import _core
+from .auv import INPUT_NAMES, STATE_NAMES
+from .results import RunResult
+from .scenario import Scenario
+
+# The paper's own statistics (section 4.2), shown next to ours.
+PAPER_STATS = {
+    "control_calculations": 15334,
+    "mean_update_rate_hz": 51.0,
+    "real_time_factor": 35.0,
+    "qss2": 0.36,
+    "control": 0.52,
+    "executor": 0.12,
+}
+
+ProgressCallback = Callable[[float, float], None]
+
+
+def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: int = 100) -> RunResult:
+    """Runs the scenario in C++ (the hot loop never calls into Python).
+
+    The scenario is validated first (ScenarioError names the key of a problem). With
+    `progress`, the run advances in `chunks` pieces and calls progress(t, t_end) after each;
+    the pieces do not change the result.
+    """
+    scenario.validate()
+    if progress is None:
+        raw = _core.run_scenario(scenario.to_core())
+    else:
+        runner = _core.ScenarioRun(scenario.to_core())
+        for k in range(1, chunks + 1):
+            reached = runner.advance(scenario.t_end * k / chunks)
+            progress(reached, scenario.t_end)
+        raw = runner.result()
+    wall = float(raw["wall_time"])
+    calculations = int(raw["control_calculations"])
+    stats = {
+        "control_calculations": calculations,
+        "events": int(raw["integrator_events"]) + int(raw["input_events"]),
+        "integrator_events": int(raw["integrator_events"]),
+        "input_events": int(raw["input_events"]),
+        "f_evaluations": int(raw["f_evaluations"]),
+        "mean_update_rate_hz": calculations / scenario.t_end,
+        "wall_time_s": wall,
+        "real_time_factor": scenario.t_end / wall if wall > 0 else float("inf"),
+        "qss2": float(raw["qss2_fraction"]),
+        "control": float(raw["control_fraction"]),
+        "executor": float(raw["executor_fraction"]),
+    }
+    return RunResult(
+        t=np.asarray(raw["t"]),
+        x=np.asarray(raw["x"]),
+        u=np.asarray(raw["u"]),
+        u_dot=np.asarray(raw["u_dot"]),
+        horizon=np.asarray(raw["horizon"]),
+        control_counts=np.asarray(raw["control_counts"], dtype=np.int64),
+        objective_values=np.asarray(raw["objective_values"]),
+        references=np.asarray(raw["references"]),
+        reference_labels=list(raw["reference_labels"]),
+        waypoint_index=np.asarray(raw["waypoint_index"]),
+        waypoint_reached_times=list(raw["waypoint_reached_times"]),
+        waypoint_reached_distances=list(raw["waypoint_reached_distances"]),
+        state_names=list(STATE_NAMES),
+        input_names=list(INPUT_NAMES),
+        stats=stats,
+        scenario=scenario.copy(),
+    )

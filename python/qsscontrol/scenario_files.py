@@ -1,0 +1,384 @@
+"""Scenario files in TOML: read with the standard library, written by a small writer of our own.
+
+A file states only what differs from the paper preset (`paper_scenario()`): scalars and the
+per-state / per-input entries override one by one, an array of tables ([[objectives]],
+[[waypoints]], ...) replaces the preset's list. The layout is in `schema.py`; the writer puts
+every field out, so reading its output gives back an equal scenario.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import tomllib
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import __version__
+from .auv import (
+    INPUT_INDEX,
+    INPUT_MEANINGS,
+    INPUT_NAMES,
+    INPUT_UNITS,
+    STATE_INDEX,
+    STATE_MEANINGS,
+    STATE_NAMES,
+    STATE_UNITS,
+)
+from .scenario import InputFault, Objective, Reallocation, ReferenceChange, Scenario, Waypoint, paper_scenario
+from .schema import FULL_P_PATH, INPUT_KEYS, LISTS, SCALARS, SECTIONS, STATE_KEYS, TOP_LEVEL_KEYS, ItemKey
+from .validation import ScenarioError, unknown
+
+# ---------------------------------------------------------------------------------- reading
+
+
+def _describe(value: Any) -> str:
+    if isinstance(value, bool):
+        return f"the boolean {str(value).lower()}"
+    if isinstance(value, (int, float)):
+        return f"the number {value}"
+    if isinstance(value, str):
+        return f"the string {json.dumps(value)}"
+    if isinstance(value, dict):
+        return "a table"
+    if isinstance(value, list):
+        return "an array"
+    if isinstance(value, (datetime.date, datetime.time)):
+        return f"the date/time {value}"
+    return type(value).__name__
+
+
+class _Reader:
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, key: str | None, problem: str) -> None:
+        raise ScenarioError(self.source, key, problem)
+
+    # -- typed values --
+
+    def number(self, value: Any, key: str) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            self.fail(key, f"expected a number, got {_describe(value)}")
+        return float(value)
+
+    def integer(self, value: Any, key: str) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.fail(key, f"expected an integer, got {_describe(value)}")
+        return int(value)
+
+    def string(self, value: Any, key: str) -> str:
+        if not isinstance(value, str):
+            self.fail(key, f"expected a string, got {_describe(value)}")
+        return value
+
+    def boolean(self, value: Any, key: str) -> bool:
+        if not isinstance(value, bool):
+            self.fail(key, f"expected true or false, got {_describe(value)}")
+        return value
+
+    def strings(self, value: Any, key: str) -> list[str]:
+        if not isinstance(value, list):
+            self.fail(key, f'expected an array of strings like ["a", "b"], got {_describe(value)}')
+        return [self.string(v, f"{key}[{i}]") for i, v in enumerate(value)]
+
+    def numbers(self, value: Any, key: str) -> list[float]:
+        if not isinstance(value, list):
+            self.fail(key, f"expected an array of numbers like [1.0, 2.0], got {_describe(value)}")
+        return [self.number(v, f"{key}[{i}]") for i, v in enumerate(value)]
+
+    def typed(self, value: Any, kind: type | str, key: str) -> Any:
+        readers = {float: self.number, int: self.integer, str: self.string, bool: self.boolean,
+                   "float": self.number, "str": self.string, "str_list": self.strings, "float_list": self.numbers}
+        return readers[kind](value, key)
+
+    def table(self, value: Any, key: str, example: str) -> dict[str, Any]:
+        if not isinstance(value, dict):
+            self.fail(key, f"expected a table ({example}), got {_describe(value)}")
+        return value
+
+    def known_keys(self, table: dict[str, Any], known: Iterable[str], prefix: str, what: str = "key") -> None:
+        known = list(known)
+        for name in table:
+            if name not in known:
+                self.fail(f"{prefix}{name}", unknown(what, name, known))
+
+    # -- the file --
+
+    def scenario(self, data: dict[str, Any]) -> Scenario:
+        s = paper_scenario()
+        self.known_keys(data, TOP_LEVEL_KEYS, "")
+        section_keys = {name: [x.key for x in SCALARS if x.section == name] for name in SECTIONS}
+        section_keys["controller"].append("P")
+        for name in ("plant", "quantum", "horizon", "controller", "guidance"):
+            if name in data:
+                table = self.table(data[name], name, f"[{name}] with keys {', '.join(section_keys[name])}")
+                self.known_keys(table, section_keys[name], f"{name}.")
+        for scalar in SCALARS:
+            table = data if scalar.section is None else data.get(scalar.section, {})
+            if scalar.key in table:
+                setattr(s, scalar.attr, self.typed(table[scalar.key], scalar.kind, scalar.path))
+        self.states(data.get("states"), s)
+        self.inputs(data.get("inputs"), data.get("controller", {}).get("P"), s)
+        self.lists(data, s)
+        return s
+
+    def per_name(
+        self, value: Any, section: str, names: list[str], keys: dict[str, tuple[str, str]], what: str
+    ) -> dict[str, dict[str, float]]:
+        """[states] / [inputs]: name = { key = number, ... } for known names and keys only."""
+        if value is None:
+            return {}
+        example = "name = { " + ", ".join(f"{k} = ..." for k in keys) + " }"
+        table = self.table(value, section, example)
+        self.known_keys(table, names, f"{section}.", what)
+        out: dict[str, dict[str, float]] = {}
+        for name, entry in table.items():
+            entry = self.table(entry, f"{section}.{name}", "{ " + ", ".join(f"{k} = ..." for k in keys) + " }")
+            self.known_keys(entry, keys, f"{section}.{name}.")
+            out[name] = {k: self.number(v, f"{section}.{name}.{k}") for k, v in entry.items()}
+        return out
+
+    def states(self, value: Any, s: Scenario) -> None:
+        x0, dq_min = np.array(s.x0, dtype=float), np.array(s.dq_min, dtype=float)
+        for name, entry in self.per_name(value, "states", STATE_NAMES, STATE_KEYS, "state").items():
+            i = STATE_INDEX[name]
+            x0[i] = entry.get("initial", x0[i])
+            dq_min[i] = entry.get("dq_min", dq_min[i])
+        s.x0, s.dq_min = x0, dq_min
+
+    def inputs(self, value: Any, full_P: Any, s: Scenario) -> None:
+        vectors = {attr: np.array(getattr(s, attr), dtype=float) for attr in ("u0", "lower", "upper", "rate_limit", "u_f")}
+        P = np.array(s.P, dtype=float)
+        entries = self.per_name(value, "inputs", INPUT_NAMES, INPUT_KEYS, "input")
+        if full_P is not None:
+            m = len(INPUT_NAMES)
+            if not isinstance(full_P, list) or len(full_P) != m:
+                self.fail(FULL_P_PATH, f"expected {m} rows of {m} numbers, got {_describe(full_P)}")
+            rows = [self.numbers(row, f"{FULL_P_PATH}[{i}]") for i, row in enumerate(full_P)]
+            if any(len(row) != m for row in rows):
+                self.fail(FULL_P_PATH, f"expected {m} rows of {m} numbers")
+            P = np.array(rows, dtype=float)
+            for name, entry in entries.items():
+                if "P" in entry:
+                    self.fail(f"inputs.{name}.P", f"give P either per input or as the full matrix {FULL_P_PATH}, not both")
+        for name, entry in entries.items():
+            i = INPUT_INDEX[name]
+            for key, value_ in entry.items():
+                attr = INPUT_KEYS[key][0]
+                if attr == "P":
+                    P[i, i] = value_
+                else:
+                    vectors[attr][i] = value_
+        for attr, vector in vectors.items():
+            setattr(s, attr, vector)
+        s.P = P
+
+    def items(self, data: dict[str, Any], name: str) -> list[dict[str, Any]]:
+        """An array of tables, each with known keys of the right type and its required ones."""
+        value = data[name]
+        if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
+            self.fail(name, f"expected an array of tables ([[{name}]] sections), got {_describe(value)}")
+        spec: dict[str, ItemKey] = LISTS[name]
+        out = []
+        for k, item in enumerate(value):
+            prefix = f"{name}[{k}]"
+            self.known_keys(item, spec, f"{prefix}.")
+            for key, info in spec.items():
+                if info.required and key not in item:
+                    self.fail(prefix, f"missing key {key!r} ({info.help})")
+            out.append({key: self.typed(v, spec[key].kind, f"{prefix}.{key}") for key, v in item.items()})
+        return out
+
+    def lists(self, data: dict[str, Any], s: Scenario) -> None:
+        if "objectives" in data:
+            s.objectives = []
+            for item in self.items(data, "objectives"):
+                states = item["states"]
+                # Unknown states get a placeholder; the validator names them.
+                initial = [float(s.x0[STATE_INDEX[x]]) if x in STATE_INDEX else 0.0 for x in states]
+                s.objectives.append(Objective(
+                    name=item["name"], states=states,
+                    weights=item.get("weights", [1.0] * len(states)),
+                    references=item.get("references", initial),
+                    actuators=item["actuators"],
+                ))
+        if "reference_changes" in data:
+            s.reference_changes = [ReferenceChange(**item) for item in self.items(data, "reference_changes")]
+        if "faults" in data:
+            s.faults = [InputFault(**item) for item in self.items(data, "faults")]
+        if "reallocations" in data:
+            s.reallocations = [Reallocation(**item) for item in self.items(data, "reallocations")]
+        if "waypoints" in data:
+            speed = _speed_reference(s)
+            s.waypoints = [Waypoint(**{"speed": speed, **item}) for item in self.items(data, "waypoints")]
+
+
+def _speed_reference(s: Scenario) -> float:
+    for o in s.objectives:
+        if "u" in o.states:
+            return float(o.references[o.states.index("u")])
+    return float(s.x0[STATE_INDEX["u"]])
+
+
+def loads_scenario(text: str, source: str = "<string>") -> Scenario:
+    """Parses and validates TOML text; errors are ScenarioError naming `source` and the key."""
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(source, None, f"not valid TOML: {error}") from None
+    scenario = _Reader(source).scenario(data)
+    scenario.validate(source)
+    return scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    return loads_scenario(path.read_text(encoding="utf-8"), str(path))
+
+
+# ---------------------------------------------------------------------------------- writing
+
+
+def _toml(value: Any) -> str:
+    """One TOML value: floats exactly (shortest repr), strings JSON-escaped (valid TOML)."""
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    if isinstance(value, (float, np.floating)):
+        x = float(value)
+        if math.isnan(x):
+            return "nan"
+        if math.isinf(x):
+            return "inf" if x > 0 else "-inf"
+        return repr(x)
+    if isinstance(value, str):
+        return json.dumps(value, ensure_ascii=False)
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return "[" + ", ".join(_toml(v) for v in value) + "]"
+    raise TypeError(f"cannot write {type(value).__name__} as TOML")
+
+
+def _aligned(rows: list[tuple[str, str, str]]) -> list[str]:
+    """key = value  # comment, with the '=' and the '#' in columns."""
+    width = max(len(k) for k, _, _ in rows)
+    lines = [f"{k.ljust(width)} = {v}" for k, v, _ in rows]
+    comment_at = max(len(line) for line in lines) + 2
+    return [f"{line.ljust(comment_at)}# {c}" if c else line for line, (_, _, c) in zip(lines, rows)]
+
+
+def _unit(unit: str) -> str:
+    return f" [{unit}]" if unit and unit != "-" else ""
+
+
+def dumps_scenario(s: Scenario, header: str | None = None) -> str:
+    out: list[str] = []
+    if header is None:
+        header = (f"qsscontrol {__version__} scenario. Units: m, s, rad, rpm. Every field is written;\n"
+                  "a file needs only what differs from the paper preset (see scenarios/paper.toml).")
+    out += [f"# {line}".rstrip() for line in header.splitlines()]
+
+    def scalars(section: str | None) -> None:
+        rows = [(x.key, _toml(getattr(s, x.attr)), f"{x.help}{_unit(x.unit)}") for x in SCALARS if x.section == section]
+        out.extend(_aligned(rows))
+
+    out.append("")
+    scalars(None)
+    for section in ("plant", "quantum", "horizon", "controller", "guidance"):
+        out += ["", f"[{section}]"]
+        scalars(section)
+        if section == "controller":
+            P = np.asarray(s.P, dtype=float)
+            if np.count_nonzero(P - np.diag(np.diag(P))):
+                out.append("# P is not diagonal, so it is given in full (rows and columns in [inputs] order)")
+                out.append("P = [")
+                out += [f"  {_toml(row)}," for row in P]
+                out.append("]")
+            else:
+                out.append("# P is diagonal: its entries are the P of each input in [inputs]")
+
+    out += ["", "[states]  # name = { initial = x0, dq_min = minimum quantum (> 0) }, in the state's unit"]
+    rows = []
+    for i, name in enumerate(STATE_NAMES):
+        entry = {"initial": s.x0[i], "dq_min": s.dq_min[i]}
+        rows.append((name, "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in entry.items()) + " }",
+                     f"{STATE_MEANINGS[name]}{_unit(STATE_UNITS[i])}"))
+    out += _aligned(rows)
+
+    diagonal_P = not np.count_nonzero(np.asarray(s.P) - np.diag(np.diag(s.P)))
+    out += ["", "[inputs]  # name = { initial = u0, lower, upper limits, rate_limit (per s), u_f preset level, P penalty }"]
+    rows = []
+    for i, name in enumerate(INPUT_NAMES):
+        fields: dict[str, Any] = {"initial": s.u0[i], "lower": s.lower[i], "upper": s.upper[i],
+                                  "rate_limit": s.rate_limit[i], "u_f": s.u_f[i]}
+        if diagonal_P:
+            fields["P"] = s.P[i][i]
+        rows.append((name, "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in fields.items()) + " }",
+                     f"{INPUT_MEANINGS[name]}{_unit(INPUT_UNITS[i])}"))
+    out += _aligned(rows)
+
+    def tables(name: str, items: list[Any], note: str) -> None:
+        out.append("")
+        if not items:
+            out.append(f"# no {name.replace('_', ' ')}: {note}")
+            return
+        for item in items:
+            out.append(f"[[{name}]]")
+            out.extend(_aligned([(key, _toml(getattr(item, key)), "") for key in LISTS[name]]))
+            out.append("")
+        out.pop()
+
+    out += ["", "# Objectives v = sum_i w_i (x_i - r_i)^2, each served by a disjoint set of actuators."]
+    tables("objectives", s.objectives, "at least one is needed")
+    tables("reference_changes", s.reference_changes, "add [[reference_changes]] with time, objective, state, value")
+    tables("faults", s.faults, "add [[faults]] with time, input, value (the input sticks and leaves every set)")
+    tables("reallocations", s.reallocations, "add [[reallocations]] with time, objective, actuators")
+    tables("waypoints", s.waypoints, "add [[waypoints]] with x, y, z, speed to follow them")
+    return "\n".join(out).rstrip() + "\n"
+
+
+PAPER_TOML_HEADER = """\
+The paper's manoeuvre (section 4): from 1.1 m/s straight and level at 10 m depth, dive
+20 m, turn to 0.9 rad and speed up to 1.5 m/s, over 300 s. This file is the built-in preset
+`qsscontrol.paper_scenario()`, field for field (a test keeps the two equal), so it also
+documents every key a scenario file may have and its default.
+
+How a file is read (Scenario.from_toml, `qsscontrol show FILE` prints the outcome):
+- Anything a file leaves out takes the value below. A file can be as short as `t_end = 600.0`.
+- Scalars and the entries of [states] and [inputs] override one by one: under [inputs],
+  `n = { rate_limit = 2.0 }` changes only the propeller's rate limit.
+- An array of tables ([[objectives]], [[reference_changes]], [[faults]], [[reallocations]],
+  [[waypoints]]) replaces the list below as a whole. In [[objectives]], weights default
+  to 1 and references to the states' initial values.
+- Units: m, s, rad (not degrees), rpm; z is depth, positive down.
+- n's u_f is the trim rpm of the speed reference, 2500 u_r / pi: change the two together
+  (with waypoints the guidance sets it for each leg).
+- Errors name the file and the key: unknown keys (with a did-you-mean), wrong types, unknown
+  state or input names, overlapping actuator sets, quanta <= 0, limits beyond the model's
+  clip, references outside the model's range (z < 0, |psi| > 2 pi, u not in (0, 1.885] m/s:
+  1500 rpm sustains 1.885 m/s), inputs or presets outside their limits, events outside the run.
+Keys of the tables that start empty:
+  [[reference_changes]] time [s], objective, state, value: a new reference for one term
+  [[faults]]            time [s], input, value (default 0): the input sticks there and
+                        leaves every actuator set
+  [[reallocations]]     time [s], objective, actuators: a new actuator set
+  [[waypoints]]         x, y, z [m], speed [m/s] (default: the u reference): guidance sets
+                        the u, psi and z references leg by leg (see scenarios/box.toml)
+"""
+
+
+def write_paper_toml(path: str | Path) -> Path:
+    """Writes scenarios/paper.toml: the preset with the schema notes on top.
+
+    The file must equal the C++ preset field for field; after a change of the preset,
+    regenerate it with `python -c "from qsscontrol.scenario_files import write_paper_toml;
+    write_paper_toml('scenarios/paper.toml')"`.
+    """
+    path = Path(path)
+    path.write_text(dumps_scenario(paper_scenario(), header=PAPER_TOML_HEADER), encoding="utf-8")
+    return path

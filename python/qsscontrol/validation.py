@@ -1,0 +1,305 @@
+"""Checks of a scenario before it reaches C++, with errors that name the file and the key.
+
+The core checks most of this again; checking here first is what lets a message say
+"objectives[2].actuators" instead of "controller: no input 7".
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from . import _core
+from .auv import (
+    INPUT_INDEX,
+    INPUT_NAMES,
+    MAX_SPEED,
+    MIN_SURGE_SPEED,
+    SATURATION_LOWER,
+    SATURATION_UPPER,
+    STATE_INDEX,
+    STATE_NAMES,
+    reference_problem,
+)
+from .schema import FULL_P_PATH, SCALAR_BY_ATTR
+
+if TYPE_CHECKING:
+    from .scenario import Scenario
+
+HORIZON_POLICIES = ("literal", "fixed", "at_least")
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot run: `source` (file), `key` (TOML path) and what was expected."""
+
+    def __init__(self, source: str, key: str | None, problem: str) -> None:
+        self.source, self.key, self.problem = source, key, problem
+        super().__init__(f"{source}: {key}: {problem}" if key else f"{source}: {problem}")
+
+
+def suggest(name: str, known: Sequence[str]) -> str:
+    """' (did you mean 'x'?)' for a near miss, otherwise the list of what exists."""
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    if close:
+        return f" (did you mean {close[0]!r}?)"
+    return "; expected one of: " + ", ".join(known)
+
+
+def unknown(what: str, name: str, known: Sequence[str]) -> str:
+    return f"unknown {what} {name!r}{suggest(name, known)}"
+
+
+def _fmt(value: float) -> str:
+    return f"{value:.6g}"
+
+
+class _Checker:
+    def __init__(self, scenario: Scenario, source: str) -> None:
+        self.s = scenario
+        self.source = source
+
+    def fail(self, key: str | None, problem: str) -> None:
+        raise ScenarioError(self.source, key, problem)
+
+    def finite(self, key: str, value: float) -> None:
+        if not math.isfinite(value):
+            self.fail(key, f"expected a finite number, got {value}")
+
+    def positive(self, key: str, value: float, what: str = "value") -> None:
+        self.finite(key, value)
+        if not value > 0:
+            self.fail(key, f"the {what} must be > 0, got {_fmt(value)}")
+
+    def vector(self, attr: str, n: int, per: str) -> np.ndarray:
+        v = np.asarray(getattr(self.s, attr), dtype=float)
+        if v.shape != (n,):
+            self.fail(attr, f"needs {n} values (one per {per}), got shape {v.shape}")
+        return v
+
+    # -- the checks, in the order a reader of the file meets the keys --
+
+    def run(self) -> None:
+        self.scalars()
+        self.states()
+        self.inputs()
+        self.penalty()
+        self.objectives()
+        self.events()
+        self.guidance()
+
+    def scalars(self) -> None:
+        s = self.s
+        variants = list(_core.NpsAuv.variant_names)
+        if s.plant_variant not in variants:
+            self.fail("plant.variant", unknown("plant variant", s.plant_variant, variants))
+        self.positive("t_end", s.t_end, "run length")
+        self.positive("sample_period", s.sample_period, "sample period")
+        if s.sample_period > s.t_end:
+            self.fail("sample_period", f"{_fmt(s.sample_period)} s is longer than the run (t_end = {_fmt(s.t_end)} s)")
+        self.finite("quantum.dq_rel", s.dq_rel)
+        if s.dq_rel < 0:
+            self.fail("quantum.dq_rel", f"the relative quantum must be >= 0, got {_fmt(s.dq_rel)}")
+        if s.horizon_policy not in HORIZON_POLICIES:
+            self.fail("horizon.policy", unknown("horizon policy", s.horizon_policy, HORIZON_POLICIES))
+        self.positive("horizon.length", s.horizon_length, "horizon length")
+        self.finite("horizon.max_length", s.horizon_max_length)
+        if not s.horizon_max_length >= s.horizon_length:
+            self.fail("horizon.max_length", f"the horizon cap {_fmt(s.horizon_max_length)} s must be "
+                      f">= horizon.length = {_fmt(s.horizon_length)} s")
+        if not (s.series_terms == 0 or 1 <= s.series_terms <= 200):
+            self.fail("controller.series_terms", f"expected 0 (meaning n) or 1..200 terms, got {s.series_terms}")
+
+    def states(self) -> None:
+        x0 = self.vector("x0", len(STATE_NAMES), "state")
+        dq_min = self.vector("dq_min", len(STATE_NAMES), "state")
+        for i, name in enumerate(STATE_NAMES):
+            self.finite(f"states.{name}.initial", x0[i])
+            self.finite(f"states.{name}.dq_min", dq_min[i])
+            if not dq_min[i] > 0:
+                self.fail(f"states.{name}.dq_min", f"the quantum must be > 0, got {_fmt(dq_min[i])}")
+        if not x0[STATE_INDEX["u"]] >= MIN_SURGE_SPEED:
+            self.fail("states.u.initial", f"the vehicle must start moving forward (u >= {MIN_SURGE_SPEED} m/s; "
+                      f"the thrust model is singular at u = 0), got {_fmt(x0[STATE_INDEX['u']])}")
+        for name in ("z", "theta", "phi"):
+            problem = reference_problem(name, x0[STATE_INDEX[name]])
+            if problem:
+                self.fail(f"states.{name}.initial", problem.replace("reference", "initial value"))
+
+    def inputs(self) -> None:
+        m = len(INPUT_NAMES)
+        u0, lower, upper = self.vector("u0", m, "input"), self.vector("lower", m, "input"), self.vector("upper", m, "input")
+        rate, u_f = self.vector("rate_limit", m, "input"), self.vector("u_f", m, "input")
+        for i, name in enumerate(INPUT_NAMES):
+            key = f"inputs.{name}"
+            for field, values in (("initial", u0), ("lower", lower), ("upper", upper), ("rate_limit", rate), ("u_f", u_f)):
+                self.finite(f"{key}.{field}", values[i])
+            if not rate[i] > 0:
+                self.fail(f"{key}.rate_limit", f"the rate limit must be > 0, got {_fmt(rate[i])}")
+            if not lower[i] < upper[i]:
+                self.fail(f"{key}.lower", f"the lower limit {_fmt(lower[i])} must lie below the upper limit {_fmt(upper[i])}")
+            model = f"[{_fmt(SATURATION_LOWER[i])}, {_fmt(SATURATION_UPPER[i])}]"
+            if lower[i] < SATURATION_LOWER[i]:
+                self.fail(f"{key}.lower", f"{_fmt(lower[i])} is outside the model's range {model} (the model clips there)")
+            if upper[i] > SATURATION_UPPER[i]:
+                self.fail(f"{key}.upper", f"{_fmt(upper[i])} is outside the model's range {model} (the model clips there)")
+            limits = f"[{_fmt(lower[i])}, {_fmt(upper[i])}]"
+            if not lower[i] <= u0[i] <= upper[i]:
+                self.fail(f"{key}.initial", f"{_fmt(u0[i])} lies outside its limits {limits}")
+            if not lower[i] <= u_f[i] <= upper[i]:
+                self.fail(f"{key}.u_f", f"the preset level {_fmt(u_f[i])} lies outside its limits {limits}")
+
+    def penalty(self) -> None:
+        m = len(INPUT_NAMES)
+        P = np.asarray(self.s.P, dtype=float)
+        if P.shape != (m, m):
+            self.fail(FULL_P_PATH, f"P must be {m}x{m}, got shape {P.shape}")
+        if not np.all(np.isfinite(P)):
+            self.fail(FULL_P_PATH, "P has non-finite entries")
+        if not np.allclose(P, P.T, rtol=1e-12, atol=0.0):
+            self.fail(FULL_P_PATH, "P must be symmetric")
+        diagonal = np.count_nonzero(P - np.diag(np.diag(P))) == 0
+        if diagonal:
+            for i, name in enumerate(INPUT_NAMES):
+                if not P[i, i] > 0:
+                    self.fail(f"inputs.{name}.P", f"P must be positive definite: its entry must be > 0, got {_fmt(P[i, i])}")
+        else:
+            try:
+                np.linalg.cholesky(P)
+            except np.linalg.LinAlgError:
+                self.fail(FULL_P_PATH, "P must be positive definite")
+
+    def objectives(self) -> None:
+        s = self.s
+        if not s.objectives:
+            self.fail("objectives", "no objectives: expected at least one [[objectives]] table")
+        seen: dict[str, int] = {}
+        owner: dict[str, str] = {}
+        for k, o in enumerate(s.objectives):
+            key = f"objectives[{k}]"
+            if not o.name:
+                self.fail(f"{key}.name", "expected a non-empty name")
+            if o.name in seen:
+                self.fail(f"{key}.name", f"two objectives named {o.name!r} (objectives[{seen[o.name]}] too)")
+            seen[o.name] = k
+            if not o.states:
+                self.fail(f"{key}.states", f"objective {o.name!r} has no states")
+            for state in o.states:
+                if state not in STATE_INDEX:
+                    self.fail(f"{key}.states", unknown("state", state, STATE_NAMES))
+            if len(set(o.states)) != len(o.states):
+                self.fail(f"{key}.states", "a state appears twice")
+            for field in ("weights", "references"):
+                if len(getattr(o, field)) != len(o.states):
+                    self.fail(f"{key}.{field}", f"expected {len(o.states)} values (one per state in states), "
+                              f"got {len(getattr(o, field))}")
+            for w in o.weights:
+                self.positive(f"{key}.weights", w, "weight")
+            for state, r in zip(o.states, o.references):
+                problem = reference_problem(state, r)
+                if problem:
+                    self.fail(f"{key}.references", f"{state}: {problem}")
+            if not o.actuators:
+                self.fail(f"{key}.actuators", f"objective {o.name!r} has no actuator")
+            for name in o.actuators:
+                if name not in INPUT_INDEX:
+                    self.fail(f"{key}.actuators", unknown("input", name, INPUT_NAMES))
+                if name in owner:
+                    self.fail(f"{key}.actuators", f"actuator sets overlap: {name} is in the sets of {owner[name]!r} "
+                              f"and {o.name!r} (eq. 19)")
+                owner[name] = o.name
+
+    def event_time(self, key: str, time: float) -> None:
+        self.finite(f"{key}.time", time)
+        if not 0 <= time <= self.s.t_end:
+            self.fail(f"{key}.time", f"{_fmt(time)} s lies outside the run [0, {_fmt(self.s.t_end)}] s")
+
+    def objective_named(self, key: str, name: str) -> int:
+        names = [o.name for o in self.s.objectives]
+        if name not in names:
+            self.fail(key, unknown("objective", name, names))
+        return names.index(name)
+
+    def events(self) -> None:
+        s = self.s
+        for k, e in enumerate(s.reference_changes):
+            key = f"reference_changes[{k}]"
+            self.event_time(key, e.time)
+            o = s.objectives[self.objective_named(f"{key}.objective", e.objective)]
+            if e.state not in o.states:
+                known = o.states if e.state in STATE_INDEX else STATE_NAMES
+                self.fail(f"{key}.state", f"objective {o.name!r} has no term in {e.state!r}{suggest(e.state, known)}")
+            problem = reference_problem(e.state, e.value)
+            if problem:
+                self.fail(f"{key}.value", problem)
+        limits = {name: (float(np.asarray(s.lower)[i]), float(np.asarray(s.upper)[i])) for name, i in INPUT_INDEX.items()}
+        for k, f in enumerate(s.faults):
+            key = f"faults[{k}]"
+            self.event_time(key, f.time)
+            if f.input not in INPUT_INDEX:
+                self.fail(f"{key}.input", unknown("input", f.input, INPUT_NAMES))
+            self.finite(f"{key}.value", f.value)
+            low, high = limits[f.input]
+            if not low <= f.value <= high:
+                self.fail(f"{key}.value", f"{_fmt(f.value)} lies outside the limits of {f.input} [{_fmt(low)}, {_fmt(high)}]")
+        for k, r in enumerate(s.reallocations):
+            key = f"reallocations[{k}]"
+            self.event_time(key, r.time)
+            self.objective_named(f"{key}.objective", r.objective)
+            if not r.actuators:
+                self.fail(f"{key}.actuators", f"objective {r.objective!r} would have no actuator")
+            for name in r.actuators:
+                if name not in INPUT_INDEX:
+                    self.fail(f"{key}.actuators", unknown("input", name, INPUT_NAMES))
+        self.replay_allocations()
+
+    def replay_allocations(self) -> None:
+        """Applies faults and reallocations in time order and checks every allocation on the way."""
+        s = self.s
+        sets = {o.name: list(o.actuators) for o in s.objectives}
+        failed: set[str] = set()
+        # At equal times the core runs faults before reallocations (the order it adds them).
+        timeline = [(f.time, 0, k) for k, f in enumerate(s.faults)] + [(r.time, 1, k) for k, r in enumerate(s.reallocations)]
+        for _, kind, k in sorted(timeline):
+            if kind == 0:
+                failed.add(s.faults[k].input)
+                sets = {name: [a for a in acts if a != s.faults[k].input] for name, acts in sets.items()}
+                continue
+            r = s.reallocations[k]
+            key = f"reallocations[{k}].actuators"
+            for name in r.actuators:
+                if name in failed:
+                    self.fail(key, f"{name} has failed by t = {_fmt(r.time)} s and cannot be allocated")
+                for other, acts in sets.items():
+                    if other != r.objective and name in acts:
+                        self.fail(key, f"actuator sets overlap: {name} still serves {other!r} at t = {_fmt(r.time)} s (eq. 19)")
+            sets[r.objective] = list(r.actuators)
+
+    def guidance(self) -> None:
+        s = self.s
+        if not s.waypoints:
+            return
+        for attr in ("acceptance_radius", "lookahead", "guidance_period"):
+            self.positive(SCALAR_BY_ATTR[attr].path, getattr(s, attr), SCALAR_BY_ATTR[attr].key.replace("_", " "))
+        terms = {state for o in s.objectives for state in o.states}
+        missing = [state for state in ("u", "psi", "z") if state not in terms]
+        if missing:
+            self.fail("waypoints", "guidance sets the references of terms in u, psi and z; "
+                      f"no objective has a term in {', '.join(missing)}")
+        for k, w in enumerate(s.waypoints):
+            key = f"waypoints[{k}]"
+            for field in ("x", "y", "z", "speed"):
+                self.finite(f"{key}.{field}", getattr(w, field))
+            problem = reference_problem("z", w.z)
+            if problem:
+                self.fail(f"{key}.z", problem)
+            if not 0 < w.speed <= MAX_SPEED:
+                self.fail(f"{key}.speed", reference_problem("u", w.speed) or f"expected (0, {MAX_SPEED:.3f}] m/s")
+
+
+def validate(scenario: Scenario, source: str = "scenario") -> None:
+    """Raises ScenarioError for the first problem found, naming `source` and the key."""
+    _Checker(scenario, source).run()

@@ -1,0 +1,131 @@
+"""The command line, through subprocess: what it writes, what it prints, how it refuses."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import qsscontrol as qc
+
+SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
+
+
+def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "qsscontrol", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def assert_one_line_error(done: subprocess.CompletedProcess[str], *expected: str) -> None:
+    assert done.returncode != 0
+    assert "Traceback" not in done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1, done.stderr
+    for text in expected:
+        assert text in lines[0], lines[0]
+
+
+def test_run_a_file_writes_results_figures_and_summary(tmp_path: Path) -> None:
+    scenario = tmp_path / "short_box.toml"
+    scenario.write_text((SCENARIOS / "box.toml").read_text().replace("t_end = 560.0", "t_end = 300.0"))
+    done = cli("run", str(scenario), "--out", str(tmp_path / "out"))
+    assert done.returncode == 0, done.stderr
+    assert done.stderr == ""  # no progress bar when not on a terminal
+    out = tmp_path / "out"
+    for name in ["result.npz", "result.json", "scenario.toml", "summary.json", "gamma_z_stern.png",
+                 "fig5_speed_depth.png", "fig6_attitude.png", "fig7_planes.png", "propeller.png",
+                 "path.png", "horizon.png", "objectives.png"]:
+        assert (out / name).stat().st_size > 1000, name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["scenario"] == "short_box"
+    assert summary["stats"]["control_calculations"] > 0
+    assert summary["paper"]["control_calculations"] == 15334
+    assert summary["analysis"]["waypoints"][0]["reached"]
+    assert sorted(summary["files"]) == sorted(p.name for p in out.iterdir())
+    # The statistics next to the paper's.
+    for text in ["control calculations", "15334", "mean update rate [Hz]", "51", "real-time factor", "35x",
+                 "split qss2/control/executor [%]", "36/52/12", "waypoints reached: 2 of 4"]:
+        assert text in done.stdout, text
+    # What it wrote reads back.
+    assert qc.Scenario.from_toml(out / "scenario.toml") == qc.Scenario.from_toml(scenario)
+    assert qc.RunResult.load(out).stats == summary["stats"]
+
+
+def test_plot_a_saved_result(tmp_path: Path) -> None:
+    s = qc.paper_scenario()
+    s.t_end = 30.0
+    qc.run(s).save(tmp_path / "run")
+    done = cli("plot", str(tmp_path / "run.npz"), "--out", str(tmp_path / "figures"))
+    assert done.returncode == 0, done.stderr
+    assert "7 figures written" in done.stdout
+    assert (tmp_path / "figures" / "path.png").stat().st_size > 10_000
+
+
+def test_bench_prints_the_table() -> None:
+    done = cli("bench", "paper", "--repeat", "2")
+    assert done.returncode == 0, done.stderr
+    for text in ["2 runs of 300 s", "real-time factor (median)", "spread min .. max", "split qss2/control/executor [%]",
+                 "36/52/12", "time per event [us]", "time per f evaluation, in the run [us]",
+                 "time per f evaluation, alone [us]", "15334"]:
+        assert text in done.stdout, text
+
+
+def test_show_prints_the_resolved_scenario(tmp_path: Path) -> None:
+    short = tmp_path / "short.toml"
+    short.write_text("t_end = 42.0\n[inputs]\nn = { rate_limit = 2.0 }\n")
+    done = cli("show", str(short))
+    assert done.returncode == 0, done.stderr
+    assert "t_end         = 42.0" in done.stdout and "[[objectives]]" in done.stdout
+    shown = tmp_path / "shown.toml"
+    shown.write_text(done.stdout)
+    assert qc.Scenario.from_toml(shown) == qc.Scenario.from_toml(short)
+    paper = cli("show", "paper")
+    assert qc.Scenario.from_toml_string(paper.stdout) == qc.paper_scenario()
+
+
+@pytest.mark.parametrize("command", [[], ["run"], ["bench"], ["plot"], ["show"], ["demo"]])
+def test_help_on_every_command(command: list[str]) -> None:
+    done = cli(*command, "--help")
+    assert done.returncode == 0 and "usage: qsscontrol" in done.stdout
+
+
+def test_bad_scenario_file_exits_with_one_line_naming_the_key(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[[objectives]]\nname = "depth"\nstates = ["z"]\nactuators = ["delta_x"]\n')
+    for command in ("run", "show", "bench"):
+        assert_one_line_error(cli(command, str(bad)), f"{bad}: objectives[0].actuators: unknown input 'delta_x'")
+
+
+def test_missing_scenario_file() -> None:
+    assert_one_line_error(cli("run", "nowhere.toml"), "unknown scenario 'nowhere.toml'", "no such file")
+
+
+def test_bad_arguments_exit_with_one_line() -> None:
+    assert_one_line_error(cli("fly"), "invalid choice: 'fly'")
+    assert_one_line_error(cli("run"), "the following arguments are required: scenario")
+    assert_one_line_error(cli("bench", "paper", "--repeat", "many"), "invalid int value: 'many'")
+    assert_one_line_error(cli("bench", "paper", "--repeat", "0"), "--repeat must be >= 1")
+    assert_one_line_error(cli("plot", "nothing_here", "--out", "x"), "no result at nothing_here")
+
+
+def test_installed_entry_point() -> None:
+    script = Path(sys.executable).parent / "qsscontrol"
+    done = subprocess.run([str(script), "--version"], capture_output=True, text=True)
+    assert done.returncode == 0 and done.stdout.strip() == f"qsscontrol {qc.__version__}"
+
+
+def test_progress_bar_only_on_a_terminal(capsys: pytest.CaptureFixture[str]) -> None:
+    from qsscontrol.progress import interactive, progress_bar
+
+    assert not interactive()  # pytest captures the output
+    with progress_bar(300.0) as progress:
+        assert progress is None  # and run() is then not even split into pieces
+    with progress_bar(300.0, enabled=True) as progress:
+        assert progress is not None
+        s = qc.paper_scenario()
+        s.t_end = 20.0
+        chunked = qc.run(s, progress=progress, chunks=7)
+    plain = qc.run(s)
+    assert (chunked.x == plain.x).all()  # the pieces change nothing
