@@ -86,6 +86,7 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   last_c_.resize(config_.objectives.size());
   id_ = qss.executor().attach(*this, EventKind::Controller, m_ + 1);
   qss.add_observer(this);
+  qss.prefetch_input_columns(true);
   qss.executor().schedule(id_, m_, qss.executor().now());
 }
 

@@ -47,18 +47,17 @@ int bench(int runs) {
   const std::size_t samples = last.t.size();
   std::vector<double> f(12);
   double sink = 0.0;
-  int repeats = 0;
-  const auto started = std::chrono::steady_clock::now();
-  double elapsed = 0.0;
-  while (elapsed < 0.2) {
+  // The fastest of several passes over the visited states: the least disturbed by the machine.
+  double per_f = 1e9;
+  for (int block = 0; block < 20; ++block) {
+    const auto started = std::chrono::steady_clock::now();
     for (std::size_t s = 0; s < samples; ++s) {
       plant.derivatives(&last.x[s * 12], &last.u[s * 6], f.data());
       sink += f[0];
     }
-    ++repeats;
-    elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    per_f = std::min(per_f, elapsed / samples);
   }
-  const double per_f = elapsed / (static_cast<double>(repeats) * samples);
   const double events = static_cast<double>(last.integrator_events + last.input_events);
   const double per_event = (last.t_end / median(unprofiled)) / events;
   std::printf("paper manoeuvre, %d runs (median, min..max)\n", runs);

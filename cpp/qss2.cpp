@@ -1,5 +1,6 @@
 #include "qss2.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <sstream>
@@ -104,8 +105,11 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   f_step_.resize(n_);
   second_.resize(n_);
   seeds_.resize(n_ + m_, n_ + m_ + 1);
+  slope_change_ = Vector::Zero(m_);
+  prefetched_ = Matrix::Zero(n_, m_);
   tangents_.resize(n_, n_ + m_ + 1);
   changed_.reserve(n_ + m_);
+  columns_.reserve(n_ + m_);
   affected_.reserve(n_);
   is_affected_.assign(n_, 0);
   events_per_state_.assign(n_, 0);
@@ -151,6 +155,8 @@ void Qss2::set_inputs(double time, const std::vector<int>& inputs, const double*
     if (k < 0 || k >= m_) throw std::out_of_range("Qss2::set_inputs: no input " + std::to_string(k));
     if (!std::isfinite(values[r]) || !std::isfinite(slopes[r]))
       fail("input " + plant_->input_names()[k] + " set to a non-finite value or slope", time);
+    if (values[r] != input(k, time)) input_value_jumped_ = true;
+    slope_change_[k] += slopes[r] - u1_[k];
     u0_[k] = values[r];
     u1_[k] = slopes[r];
     tu_[k] = time;
@@ -198,27 +204,49 @@ void Qss2::update_numerical_column(int k) {
   for (int j : dependents_[k]) jacobian_(j, k) = (f_step_[j] - f_[j]) / step;
 }
 
+bool Qss2::can_reuse_pass(double time) const {
+  if (!inputs_fresh_ || time != fresh_time_ || input_value_jumped_) return false;
+  for (int k : changed_)
+    if (k < n_) return false;
+  return true;
+}
+
 void Qss2::evaluate_exact() {
   // One plant call gives f, the columns of the variables that changed and, for the
   // directional second derivative, (df/dz) zdot: dual numbers share the value part.
+  const bool directional = second_derivative_ == SecondDerivative::Directional;
+  columns_.assign(changed_.begin(), changed_.end());
+  if (prefetch_inputs_ && directional)
+    for (int k = n_; k < n_ + m_; ++k)
+      if (std::find(columns_.begin(), columns_.end(), k) == columns_.end()) columns_.push_back(k);
   int count = 0;
-  for (int k : changed_) {
+  for (int k : columns_) {
     seeds_.col(count).setZero();
     seeds_(k, count) = 1.0;
     ++count;
   }
-  const bool directional = second_derivative_ == SecondDerivative::Directional;
   if (directional) seeds_.col(count++) = zdot_;
   ++f_evaluations_;
   call_plant(z_.data(), [&] {
     plant_->derivatives_and_tangents(z_.data(), z_.data() + n_, count, seeds_.data(), f_.data(), tangents_.data());
   });
-  for (std::size_t r = 0; r < changed_.size(); ++r) {
-    const int k = changed_[r];
-    jacobian_points_.col(k) = z_;
-    for (int j : dependents_[k]) jacobian_(j, k) = tangents_(j, static_cast<Eigen::Index>(r));
+  int inputs_updated = 0;
+  for (std::size_t r = 0; r < columns_.size(); ++r) {
+    const int k = columns_[r];
+    const auto column = tangents_.col(static_cast<Eigen::Index>(r));
+    if (r < changed_.size()) {
+      jacobian_points_.col(k) = z_;
+      for (int j : dependents_[k]) jacobian_(j, k) = column[j];
+    }
+    // Held aside: an input's column enters the Jacobian only at that input's own event, as
+    // eq. (6) has it, so prefetching changes the work, not what the controller sees.
+    if (k >= n_) {
+      prefetched_.col(k - n_) = column;
+      ++inputs_updated;
+    }
   }
   if (directional) second_ = tangents_.col(count - 1);
+  inputs_fresh_ = directional && inputs_updated == m_;
 }
 
 void Qss2::evaluate_numerical() {
@@ -250,10 +278,23 @@ void Qss2::refresh(double time) {
     z_[n_ + k] = input(k, time);
     zdot_[n_ + k] = u1_[k];
   }
-  if (exact_jacobian_)
+  if (exact_jacobian_ && second_derivative_ == SecondDerivative::Directional && can_reuse_pass(time)) {
+    // Same operating point as the pass that just refreshed every input column: only the
+    // slopes moved, and (df/dz) zdot is linear in them.
+    for (int k : changed_) {
+      jacobian_points_.col(k) = z_;
+      for (int j : dependents_[k]) jacobian_(j, k) = prefetched_(j, k - n_);
+      second_ += prefetched_.col(k - n_) * slope_change_[k - n_];
+    }
+  } else if (exact_jacobian_) {
     evaluate_exact();
-  else
+  } else {
+    inputs_fresh_ = false;
     evaluate_numerical();
+  }
+  fresh_time_ = time;
+  input_value_jumped_ = false;
+  slope_change_.setZero();
   for (int j = 0; j < n_; ++j)
     if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
 

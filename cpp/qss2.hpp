@@ -73,6 +73,13 @@ class Qss2 : public Component {
                   const double* slopes);
   void set_input_slope(double time, int input, double slope);
 
+  // For a controller that changes input slopes right after every integrator event: the
+  // integrator event's plant pass then also evaluates every input column at that operating
+  // point, held aside, and a slope change at the same instant needs no plant pass of its own:
+  // f is unchanged, the changed inputs' columns are the ones held aside, and (df/dz) zdot
+  // follows by linearity.
+  void prefetch_input_columns(bool on) { prefetch_inputs_ = on; }
+
   void add_observer(Qss2Observer* observer) { observers_.push_back(observer); }
   void set_profile(Profile* profile) { profile_ = profile; }
   Profile* profile() const { return profile_; }
@@ -117,6 +124,7 @@ class Qss2 : public Component {
   void call_plant(const double* z, Call&& call);
   // Fill f_, the Jacobian columns of changed_ and (if directional) second_.
   void evaluate_exact();
+  bool can_reuse_pass(double time) const;
   void evaluate_numerical();
   void update_numerical_column(int k);
   void evaluate_numerical_second_derivative();
@@ -129,6 +137,11 @@ class Qss2 : public Component {
   int id_ = -1;
   int n_ = 0, m_ = 0;
   bool exact_jacobian_ = false;
+  bool prefetch_inputs_ = false;
+  // The input columns were all evaluated at the current operating point (time fresh_time_).
+  bool inputs_fresh_ = false;
+  double fresh_time_ = 0.0;
+  bool input_value_jumped_ = false;
   SecondDerivative second_derivative_ = SecondDerivative::Directional;
   bool log_events_ = false;
 
@@ -147,8 +160,10 @@ class Qss2 : public Component {
 
   // Scratch space, sized once: the hot loop never allocates.
   Vector z_, z_shifted_, zdot_, f_, f_step_, second_;
+  Vector slope_change_;  // per input, since the last refresh
+  Matrix prefetched_;    // input columns at the operating point of time fresh_time_
   Matrix seeds_, tangents_;  // unit seeds for the changed columns, then zdot
-  std::vector<int> changed_, affected_;
+  std::vector<int> changed_, affected_, columns_;
   std::vector<char> is_affected_;
 
   std::vector<Qss2Observer*> observers_;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <unsupported/Eigen/MatrixFunctions>
+#include <cstdio>
 #include <memory>
 
 #include "controller.hpp"
@@ -121,4 +122,60 @@ TEST(Controller, BadConfigurationIsRejectedWithAClearMessage) {
   expect_error([](ControllerConfig& c) { c.lower[0] = 0.5; }, "outside its limits");
   expect_error([](ControllerConfig& c) { c.horizon.length = -1.0; }, "horizon");
   expect_error([](ControllerConfig& c) { c.horizon.max_length = 0.1; }, "max_length");
+}
+
+#include "plants/npsauv.hpp"
+#include "scenario.hpp"
+
+namespace {
+// The paper's closed loop for `t_end` seconds, sampled once per second.
+std::vector<double> paper_loop(bool prefetch, double t_end, std::int64_t* f_evaluations, double sample = 1.0) {
+  const Scenario s = paper_scenario();
+  auto plant = std::make_shared<NpsAuv>();
+  Executor executor;
+  Qss2Options options;
+  options.dq_rel = Vector::Constant(12, s.dq_rel);
+  options.dq_min = s.dq_min;
+  Qss2 qss(plant, executor, s.x0, s.u0, options);
+  ControllerConfig config;
+  const auto names = plant->state_names(), inputs = plant->input_names();
+  for (const auto& spec : s.objectives) {
+    std::vector<int> states, actuators;
+    for (const auto& n : spec.states) states.push_back(index_of(names, n, "state"));
+    for (const auto& n : spec.actuators) actuators.push_back(index_of(inputs, n, "input"));
+    config.objectives.push_back(std::make_shared<QuadraticObjective>(spec.name, states, spec.weights, spec.references));
+    config.actuator_sets.push_back(actuators);
+  }
+  config.rate_limit = s.rate_limit;
+  config.lower = s.lower;
+  config.upper = s.upper;
+  config.P = s.P;
+  config.u_f = s.u_f;
+  config.horizon = s.horizon;
+  Controller controller(qss, config);
+  qss.prefetch_input_columns(prefetch);
+  std::vector<double> samples;
+  for (double t = sample; t <= t_end + 1e-12; t += sample) {
+    while (executor.step(t)) {
+    }
+    for (int i = 0; i < 12; ++i) samples.push_back(qss.state(i, t));
+  }
+  *f_evaluations = qss.f_evaluations();
+  return samples;
+}
+}  // namespace
+
+TEST(Controller, InputColumnsPrefetchedAtIntegratorEventsHalveThePlantPasses) {
+  // With prefetching, a slope change right after an integrator event reuses that event's
+  // plant pass: the held Jacobian is the same and (df/dz) zdot differs by the rounding of the
+  // linear update. The bang-bang loop amplifies rounding (a 1e-15 change of u0 moves q by
+  // several quanta within 20 s), so the trajectories are compared while rounding is all that
+  // separates them: the first 6 s, sampled every 50 ms.
+  std::int64_t with = 0, without = 0;
+  const auto a = paper_loop(true, 6.0, &with, 0.05);
+  const auto b = paper_loop(false, 6.0, &without, 0.05);
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k)
+    ASSERT_NEAR(a[k], b[k], 1e-10 * std::max(1.0, std::abs(b[k]))) << "t = " << 0.05 * (k / 12 + 1) << " state " << k % 12;
+  EXPECT_LT(with, 0.6 * without);  // about one pass per integrator event instead of two
 }
