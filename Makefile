@@ -33,8 +33,10 @@ test-cpp: system-deps $(VENV)/.created
 	PATH="$(abspath $(VENV))/bin:$$PATH" cmake --build $(CPP_BUILD) -j2
 	cd $(CPP_BUILD) && PATH="$(abspath $(VENV))/bin:$$PATH" ctest --output-on-failure
 
-bench: install
+bench: install test-cpp
 	$(PY) bench/bench_qss2.py
+	$(PY) bench/bench_npsauv.py
+	$(PY) bench/bench_paper.py
 
 clean:
 	rm -rf build $(VENV) out
