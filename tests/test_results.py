@@ -143,3 +143,18 @@ def test_summarize_is_json_ready(eventful_run: qc.RunResult) -> None:
     summary = json.loads(json.dumps(summarize(eventful_run)))
     assert set(summary["terms"]) == set(eventful_run.reference_labels)
     assert [w["reached"] for w in summary["waypoints"]][:1] == [True]
+
+
+def test_local_update_rate_counts_the_core_calculations(paper_run: qc.RunResult) -> None:
+    from qsscontrol.analysis import local_update_rate
+
+    r = paper_run
+    per_interval = local_update_rate(r, window_s=0.0)
+    # Integrated over the run, the per-interval rate gives back every calculation after t = 0.
+    total = np.sum(per_interval * np.diff(r.t))
+    assert total == pytest.approx(r.control_counts[-1] - r.control_counts[0])
+    assert r.control_counts[-1] == r.stats["control_calculations"]
+    # A window as long as the run gives the mean rate at its end.
+    whole = local_update_rate(r, window_s=r.t[-1])
+    assert whole[-1] == pytest.approx((r.control_counts[-1] - r.control_counts[0]) / r.t[-1])
+    assert np.all(local_update_rate(r) >= 0)

@@ -205,9 +205,16 @@ def control_update_stats(result: RunResult) -> dict[str, Any]:
     return out
 
 
-def local_update_rate(result: RunResult) -> NDArray[np.float64]:
-    """Control calculations per second in each sample interval."""
-    return np.diff(result.control_counts) / np.diff(result.t)
+def local_update_rate(result: RunResult, window_s: float = 2.0) -> NDArray[np.float64]:
+    """Control calculations per second over the `window_s` before each sample after the first.
+
+    One sample interval holds only a handful of calculations, so the rate is counted over a
+    window; `window_s` at or below the sample period gives the per-interval rate.
+    """
+    t, counts = result.t, result.control_counts
+    start = np.searchsorted(t, t[1:] - window_s, side="left")
+    start = np.minimum(start, np.arange(len(t) - 1))  # at least one interval
+    return (counts[1:] - counts[start]) / (t[1:] - t[start])
 
 
 def waypoint_report(result: RunResult) -> list[dict[str, Any]]:

@@ -172,7 +172,7 @@ def horizon_plot(result: RunResult, path: Path) -> Path:
     top.set_ylabel("horizon tau [s]")
     top.legend()
     top.set_title(f"Horizon ({s.horizon_policy}) and control updates")
-    bottom.step(result.t[1:], local_update_rate(result), where="pre", lw=0.8, label="per sample interval")
+    bottom.plot(result.t[1:], local_update_rate(result, window_s=2.0), lw=0.8, label="over the last 2 s")
     mean = result.stats["mean_update_rate_hz"]
     bottom.axhline(mean, color="C1", label=f"mean {mean:.1f} Hz ({result.stats['control_calculations']} calculations)")
     bottom.set_xlabel("time [s]")
