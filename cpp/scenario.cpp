@@ -108,6 +108,30 @@ class ScenarioSampler : public Component {
 
 }  // namespace
 
+ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
+  const auto state_names = plant.state_names();
+  const auto input_names = plant.input_names();
+  ControllerConfig config;
+  for (std::size_t k = 0; k < s.objectives.size(); ++k) {
+    const ObjectiveSpec& spec = s.objectives[k];
+    for (std::size_t j = 0; j < k; ++j)
+      if (s.objectives[j].name == spec.name) throw std::invalid_argument("scenario: two objectives named '" + spec.name + "'");
+    std::vector<int> states, actuators;
+    for (const auto& name : spec.states) states.push_back(index_of(state_names, name, "state"));
+    for (const auto& name : spec.actuators) actuators.push_back(index_of(input_names, name, "input"));
+    config.objectives.push_back(std::make_shared<QuadraticObjective>(spec.name, states, spec.weights, spec.references));
+    config.actuator_sets.push_back(actuators);
+  }
+  config.rate_limit = s.rate_limit;
+  config.lower = s.lower;
+  config.upper = s.upper;
+  config.P = s.P;
+  config.u_f = s.u_f;
+  config.series_terms = s.series_terms;
+  config.horizon = s.horizon;
+  return config;
+}
+
 struct ScenarioRun::State {
   Scenario scenario;
   std::shared_ptr<NpsAuv> plant;
@@ -153,25 +177,11 @@ ScenarioRun::State::State(const Scenario& s) : scenario(s) {
   qss = std::make_unique<Qss2>(plant, executor, s.x0, s.u0, qss_options);
   if (s.profile) qss->set_profile(&profile);
 
-  ControllerConfig config;
-  for (const auto& spec : s.objectives) {
-    if (objective_index.count(spec.name)) throw std::invalid_argument("scenario: two objectives named '" + spec.name + "'");
-    std::vector<int> states;
-    for (const auto& name : spec.states) states.push_back(index_of(state_names, name, "state"));
-    std::vector<int> actuators;
-    for (const auto& name : spec.actuators) actuators.push_back(index_of(input_names, name, "input"));
-    objective_index[spec.name] = static_cast<int>(quadratic.size());
-    quadratic.push_back(std::make_shared<QuadraticObjective>(spec.name, states, spec.weights, spec.references));
-    config.objectives.push_back(quadratic.back());
-    config.actuator_sets.push_back(actuators);
+  const ControllerConfig config = controller_config(s, *plant);
+  for (std::size_t k = 0; k < config.objectives.size(); ++k) {
+    objective_index[s.objectives[k].name] = static_cast<int>(k);
+    quadratic.push_back(std::static_pointer_cast<QuadraticObjective>(config.objectives[k]));
   }
-  config.rate_limit = s.rate_limit;
-  config.lower = s.lower;
-  config.upper = s.upper;
-  config.P = s.P;
-  config.u_f = s.u_f;
-  config.series_terms = s.series_terms;
-  config.horizon = s.horizon;
   controller = std::make_unique<Controller>(*qss, config);
 
   time_events.attach(executor);

@@ -63,6 +63,9 @@ struct Scenario {
 // The paper's section 4 manoeuvre, with our default quantum and horizon.
 Scenario paper_scenario();
 
+// The controller a scenario describes (quadratic objectives by name, limits, P, horizon).
+ControllerConfig controller_config(const Scenario& scenario, const Plant& plant);
+
 struct ScenarioResult {
   std::vector<double> t;
   std::vector<double> x, u, u_dot;  // row-major (len(t), n) / (len(t), m)

@@ -137,22 +137,7 @@ std::vector<double> paper_loop(bool prefetch, double t_end, std::int64_t* f_eval
   options.dq_rel = Vector::Constant(12, s.dq_rel);
   options.dq_min = s.dq_min;
   Qss2 qss(plant, executor, s.x0, s.u0, options);
-  ControllerConfig config;
-  const auto names = plant->state_names(), inputs = plant->input_names();
-  for (const auto& spec : s.objectives) {
-    std::vector<int> states, actuators;
-    for (const auto& n : spec.states) states.push_back(index_of(names, n, "state"));
-    for (const auto& n : spec.actuators) actuators.push_back(index_of(inputs, n, "input"));
-    config.objectives.push_back(std::make_shared<QuadraticObjective>(spec.name, states, spec.weights, spec.references));
-    config.actuator_sets.push_back(actuators);
-  }
-  config.rate_limit = s.rate_limit;
-  config.lower = s.lower;
-  config.upper = s.upper;
-  config.P = s.P;
-  config.u_f = s.u_f;
-  config.horizon = s.horizon;
-  Controller controller(qss, config);
+  Controller controller(qss, controller_config(s, *plant));
   qss.prefetch_input_columns(prefetch);
   std::vector<double> samples;
   for (double t = sample; t <= t_end + 1e-12; t += sample) {
