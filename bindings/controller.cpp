@@ -144,12 +144,12 @@ py::dict result_to_dict(const ScenarioResult& r) {
 
 py::dict run(const py::dict& scenario_dict) {
   const Scenario scenario = scenario_from_dict(scenario_dict);
-  ScenarioResult r;
+  ScenarioRun runner(scenario);
   {
     py::gil_scoped_release release;
-    r = run_scenario(scenario);
+    runner.advance(scenario.t_end, qsscontrol::bindings::check_python_signals);
   }
-  return result_to_dict(r);
+  return result_to_dict(runner.result());
 }
 
 }  // namespace
@@ -158,8 +158,12 @@ void bind_controller(py::module_& m) {
   py::class_<ScenarioRun>(m, "ScenarioRun", "A closed-loop run advanced in pieces (for progress reports).")
       .def(py::init([](const py::dict& d) { return std::make_unique<ScenarioRun>(scenario_from_dict(d)); }),
            py::arg("scenario"))
-      .def("advance", &ScenarioRun::advance, py::arg("until"), py::call_guard<py::gil_scoped_release>(),
-           "Runs every event up to min(until, t_end); returns the time reached.")
+      .def("advance",
+           [](ScenarioRun& run, double until) {
+             py::gil_scoped_release release;
+             return run.advance(until, qsscontrol::bindings::check_python_signals);
+           },
+           py::arg("until"), "Runs every event up to min(until, t_end); returns the time reached.")
       .def_property_readonly("now", &ScenarioRun::now)
       .def_property_readonly("t_end", &ScenarioRun::t_end)
       .def("result", [](const ScenarioRun& run) { return result_to_dict(run.result()); });

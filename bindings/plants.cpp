@@ -60,6 +60,7 @@ py::array derivatives_many(const Plant& plant, const Array& x, const Array& u_in
         throw std::invalid_argument(plant.name() + ": u[" + std::to_string(r) + ", " +
                                     std::to_string(i) + "] is not finite");
     plant.derivatives(xr, ur, result + r * n);
+    plant.check_finite_derivatives(result + r * n);
   }
   return out;
 }

@@ -29,8 +29,12 @@ class PythonPlant final : public Plant {
   void jacobian_column(const double* x, const double* u, int k, double* column) const override;
 
  private:
-  pybind11::array_t<double> call_arrays(const pybind11::function& function, const char* what,
-                                        const double* x, const double* u) const;
+  // Calls function(x, u), noting on a raised exception where it came from.
+  pybind11::object call(const pybind11::function& function, const char* what, const double* x,
+                        const double* u) const;
+  // `value` as a float array, or a clear error if it is None, not an array or complex.
+  pybind11::array_t<double> real_array(const pybind11::object& value, const std::string& what,
+                                       const std::string& expected) const;
   pybind11::function f_;
   std::optional<pybind11::function> jacobian_;
   int n_, m_;

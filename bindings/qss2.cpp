@@ -51,7 +51,7 @@ py::dict simulate(std::shared_ptr<Plant> plant, const Vector& x0, double t_end, 
     // A C++ plant runs without the GIL; a Python plant needs it on every call anyway.
     std::optional<py::gil_scoped_release> release;
     if (!std::dynamic_pointer_cast<PythonPlant>(plant)) release.emplace();
-    simulation.run();
+    simulation.run(qsscontrol::bindings::check_python_signals);
   }
   Qss2& qss = simulation.qss();
   const int n = qss.n_states();

@@ -124,10 +124,13 @@ void Controller::validate() {
   Eigen::LLT<Matrix> cholesky(config_.P);
   if (cholesky.info() != Eigen::Success) fail("P must be positive definite");
   if (config_.series_terms < 1 || config_.series_terms > 200) fail("series_terms must lie in 1..200");
+  // The series is truncated at N terms, so it means nothing for horizons far beyond the
+  // plant's time constants; these bounds only catch settings that cannot be meant.
   const Horizon& h = config_.horizon;
-  if (!(h.length > 0.0) || !std::isfinite(h.length)) fail("horizon length must be finite and > 0");
-  if (!(h.max_length >= h.length) || !std::isfinite(h.max_length))
-    fail("horizon max_length must be finite and >= the horizon length");
+  if (!(h.length > 0.0 && h.length <= Horizon::kLongest))
+    fail("horizon length must lie in (0, " + std::to_string(static_cast<int>(Horizon::kLongest)) + "] s");
+  if (!(h.max_length >= h.length && h.max_length <= Horizon::kLongestCap))
+    fail("horizon max_length must lie in [length, " + std::to_string(static_cast<int>(Horizon::kLongestCap)) + "] s");
 }
 
 void Controller::set_actuator_sets(std::vector<std::vector<int>> sets) {
@@ -176,6 +179,15 @@ double Controller::horizon(double time) const {
 }
 
 Matrix Controller::gamma(const Matrix& A, const Matrix& B, double tau, int terms) {
+  if (A.rows() != A.cols() || A.rows() == 0)
+    throw std::invalid_argument("gamma: A must be square and non-empty, got " + std::to_string(A.rows()) + "x" +
+                                std::to_string(A.cols()));
+  if (B.rows() != A.rows())
+    throw std::invalid_argument("gamma: B must have as many rows as A (" + std::to_string(A.rows()) + "), got " +
+                                std::to_string(B.rows()));
+  if (!A.allFinite() || !B.allFinite()) throw std::invalid_argument("gamma: A and B must be finite");
+  if (!(tau >= 0.0) || !std::isfinite(tau)) throw std::invalid_argument("gamma: tau must be finite and >= 0");
+  if (terms < 1 || terms > 200) throw std::invalid_argument("gamma: terms must lie in 1..200");
   Matrix sum = Matrix::Zero(A.rows(), B.cols());
   Matrix term = tau * B;  // A^k tau^(k+1)/(k+1)! B for k = 0
   for (int k = 0; k < terms; ++k) {
@@ -287,6 +299,10 @@ void Controller::solve(double time) {
       double penalty = 0.0;
       for (int b : set) penalty += (values_[b] - config_.u_f[b]) * config_.P(b, i);
       c[a] = sums_.row(static_cast<Eigen::Index>(k)).dot(B.col(i)) + tau * penalty;
+      if (!std::isfinite(c[a]))
+        throw SimulationError("controller: c for input " + qss_.plant().input_names()[i] + " of objective '" +
+                              config_.objectives[k]->name() + "' is not finite at t = " + std::to_string(time) +
+                              " s (horizon " + std::to_string(tau) + " s)");
       // Bounds that respect the rate limit and keep the ramp inside the limits over tau.
       const double up = std::min(config_.rate_limit[i], (config_.upper[i] - values_[i]) / tau);
       const double down = std::max(-config_.rate_limit[i], (config_.lower[i] - values_[i]) / tau);

@@ -47,6 +47,8 @@ struct Horizon {
   // Caps the literal and at-least horizons when no integrator event is scheduled (or one is
   // very far), since Gamma grows without bound with tau.
   double max_length = 60.0;
+  static constexpr double kLongest = 600.0;      // [s], bound on length
+  static constexpr double kLongestCap = 3600.0;  // [s], bound on max_length
 };
 Horizon::Policy horizon_policy(const std::string& name);
 const char* horizon_policy_name(Horizon::Policy policy);

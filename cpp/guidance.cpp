@@ -23,6 +23,9 @@ Guidance::Guidance(Qss2& qss, Controller& controller, GuidanceTargets targets, G
     const Waypoint& w = config_.waypoints[k];
     if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z) || !(w.speed > 0.0) || !std::isfinite(w.speed))
       throw std::invalid_argument("guidance: waypoint " + std::to_string(k) + " needs finite x, y, z and a speed > 0");
+    if (NpsAuv::trim_rpm(w.speed) > NpsAuv::kShaftSpeedLimit)
+      throw std::invalid_argument("guidance: waypoint " + std::to_string(k) + " speed " + std::to_string(w.speed) +
+                                  " m/s is beyond what 1500 rpm sustain (1.885 m/s)");
   }
   if (!targets_.speed || !targets_.heading || !targets_.depth)
     throw std::invalid_argument("guidance: needs objectives with terms in u, psi and z");

@@ -69,7 +69,15 @@ Vector Plant::evaluate(const Vector& x, const Vector& u) const {
   check_sizes(x, u);
   Vector xdot(n_states());
   derivatives(x.data(), u.data(), xdot.data());
+  check_finite_derivatives(xdot.data());
   return xdot;
+}
+
+void Plant::check_finite_derivatives(const double* xdot) const {
+  for (int j = 0; j < n_states(); ++j)
+    if (!std::isfinite(xdot[j]))
+      throw ModelDomainError(name() + ": f(x, u)[" + std::to_string(j) + "] (d" + state_names()[j] +
+                             "/dt) is not finite");
 }
 
 double difference_step(double z) {

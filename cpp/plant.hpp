@@ -67,6 +67,8 @@ class Plant {
   Matrix jacobian(const Vector& x, const Vector& u) const;
 
   void check_sizes(const Vector& x, const Vector& u) const;
+  // Raises ModelDomainError naming the first non-finite component of f.
+  void check_finite_derivatives(const double* xdot) const;
 };
 
 // Finds the dependency pattern by perturbing each z_k around a few points near (x, u).

@@ -16,7 +16,13 @@ double min_positive_root(double c, double b, double a) {
     const double tau = -a / b;
     return tau > 0.0 ? tau : kNever;
   }
-  const double discriminant = b * b - 4.0 * c * a;
+  double discriminant = b * b - 4.0 * c * a;
+  if (!std::isfinite(discriminant)) {
+    // b^2 or 4ca overflowed (a state growing without bound): the roots do not change when
+    // all three coefficients are divided by the largest of them.
+    const double scale = std::max({std::abs(a), std::abs(b), std::abs(c)});
+    return min_positive_root(c / scale, b / scale, a / scale);
+  }
   if (discriminant < 0.0) return kNever;
   // q has the sign of b, so b + sign(b) sqrt(...) never cancels.
   const double q = -0.5 * (b + std::copysign(std::sqrt(discriminant), b));
@@ -329,6 +335,8 @@ void Qss2::refresh(double time) {
 }
 
 void Qss2::reschedule(int i, double time) {
+  if (!std::isfinite(x0_[i]) || !std::isfinite(dq_[i]))
+    fail("the state " + plant_->state_names()[i] + " is no longer finite (the solution diverges)", time);
   const double tau = time_to_band(x0_[i] - q0_[i], x1_[i] - q1_[i], x2_[i], dq_[i]);
   double next = time + tau;
   if (tau > 0.0 && !(next > time)) next = std::nextafter(time, kNever);

@@ -73,8 +73,10 @@ class ScenarioSampler : public Component {
   void on_event(int, double time) override {
     record(time);
     ++samples_;
-    const double next = samples_ * period_;
-    executor_.schedule(id_, 0, next <= t_end_ * (1 + 1e-12) ? std::min(next, t_end_) : kNever);
+    // Every period, and t_end itself even when the period does not divide it.
+    double next = std::min(samples_ * period_, t_end_);
+    if (t_end_ - next < 1e-9 * period_) next = t_end_;  // no sliver of an interval before t_end
+    executor_.schedule(id_, 0, time < t_end_ ? next : kNever);
   }
 
  private:
@@ -106,6 +108,11 @@ class ScenarioSampler : public Component {
   std::int64_t samples_ = 0;
 };
 
+}  // namespace
+
+namespace {
+constexpr double kLongestRun = 1e7;   // [s]
+constexpr double kMostSamples = 5e7;  // samples of a run, all held in memory
 }  // namespace
 
 ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
@@ -170,6 +177,11 @@ ScenarioRun::State::State(const Scenario& s) : scenario(s) {
   if (!(s.sample_period > 0.0) || !std::isfinite(s.sample_period))
     throw std::invalid_argument("scenario: sample_period must be finite and > 0");
   if (s.dq_min.size() != n) throw std::invalid_argument("scenario: dq_min needs one value per state (12)");
+  if (s.t_end > kLongestRun)
+    throw std::invalid_argument("scenario: t_end = " + std::to_string(s.t_end) + " s; at most 1e7 s");
+  if (s.t_end / s.sample_period > kMostSamples)
+    throw std::invalid_argument("scenario: t_end / sample_period = " + std::to_string(s.t_end / s.sample_period) +
+                                " samples; at most 5e7 (choose a longer sample_period)");
 
   Qss2Options qss_options;
   qss_options.dq_rel = Vector::Constant(n, s.dq_rel);
@@ -192,8 +204,15 @@ ScenarioRun::State::State(const Scenario& s) : scenario(s) {
     if (std::find(terms.begin(), terms.end(), change.state) == terms.end())
       throw std::invalid_argument("scenario: objective '" + change.objective + "' has no term in " + change.state);
     if (!std::isfinite(change.value)) throw std::invalid_argument("scenario: reference change to a non-finite value");
+    if (state == NpsAuv::kU && !(change.value > 0.0 && NpsAuv::trim_rpm(change.value) <= NpsAuv::kShaftSpeedLimit))
+      throw std::invalid_argument("scenario: speed reference " + std::to_string(change.value) +
+                                  " m/s is outside (0, 1.885] m/s, what 0..1500 rpm sustain");
     time_events.add(change.time, [this, k, state, value = change.value](double t) {
       quadratic[k]->set_reference(state, value);
+      // With the paper's P for n the penalty term outweighs the speed objective, so the
+      // propeller settles at its preset level: u_f must follow the speed reference (the
+      // feed-forward of section 4.1), as the waypoint guidance does.
+      if (state == NpsAuv::kU) controller->set_preset(NpsAuv::kShaftSpeed, NpsAuv::trim_rpm(value));
       controller->solve(t);
     });
   }
@@ -234,12 +253,14 @@ ScenarioRun::~ScenarioRun() = default;
 double ScenarioRun::now() const { return state_->executor.now(); }
 double ScenarioRun::t_end() const { return state_->scenario.t_end; }
 
-double ScenarioRun::advance(double until) {
+double ScenarioRun::advance(double until, const std::function<void()>& poll) {
+  if (std::isnan(until)) throw std::invalid_argument("ScenarioRun::advance: the time is NaN");
   State& st = *state_;
   const double stop = std::min(until, st.scenario.t_end);
   const auto started = std::chrono::steady_clock::now();
-  while (st.executor.step(stop)) {
-  }
+  std::int64_t events = 0;
+  while (st.executor.step(stop))
+    if (poll && ++events % Simulation::kPollEvents == 0) poll();
   st.executor.set_now(std::max(st.executor.now(), stop));
   st.wall_time += std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   return stop;

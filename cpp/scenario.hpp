@@ -2,6 +2,7 @@
 // changes, actuator faults and reallocations as time events. Runs without Python.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
@@ -96,8 +97,9 @@ class ScenarioRun {
   ~ScenarioRun();
   ScenarioRun(const ScenarioRun&) = delete;
   ScenarioRun& operator=(const ScenarioRun&) = delete;
-  // Runs every event up to min(until, t_end); returns the time reached.
-  double advance(double until);
+  // Runs every event up to min(until, t_end); returns the time reached. `poll` as for
+  // Simulation::run.
+  double advance(double until, const std::function<void()>& poll = {});
   double now() const;
   double t_end() const;
   ScenarioResult result() const;

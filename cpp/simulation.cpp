@@ -96,10 +96,11 @@ Simulation::Simulation(std::shared_ptr<const Plant> plant, const Vector& x0, con
   sampler_ = std::make_unique<Sampler>(*qss_, executor_, options_.sample_times, options_.t_end);
 }
 
-void Simulation::run() {
+void Simulation::run(const std::function<void()>& poll) {
   const auto start = std::chrono::steady_clock::now();
-  while (executor_.step(options_.t_end)) {
-  }
+  std::int64_t events = 0;
+  while (executor_.step(options_.t_end))
+    if (poll && ++events % kPollEvents == 0) poll();
   executor_.set_now(options_.t_end);
   sampler_->finish(options_.t_end);
   wall_time_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

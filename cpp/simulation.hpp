@@ -71,7 +71,10 @@ class Simulation {
   Qss2& qss() { return *qss_; }
   Executor& executor() { return executor_; }
   TimeEvents& time_events() { return time_events_; }
-  void run();
+  // Runs to t_end. `poll`, when given, is called every kPollEvents events (the Python
+  // bindings check for Ctrl-C there) and may throw to stop the run.
+  void run(const std::function<void()>& poll = {});
+  static constexpr std::int64_t kPollEvents = 1 << 16;
 
   const Sampler& sampler() const { return *sampler_; }
   double wall_time() const { return wall_time_; }

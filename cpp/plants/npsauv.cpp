@@ -518,6 +518,12 @@ NpsAuv::StateVector NpsAuv::state_scales() {
   return scales;
 }
 
+NpsAuv::StateVector NpsAuv::default_dq_min(double dq_rel) {
+  if (!(dq_rel > 0.0) || !std::isfinite(dq_rel))
+    throw std::invalid_argument("NpsAuv::default_dq_min: dq_rel must be finite and > 0, got " + std::to_string(dq_rel));
+  return 1e-3 * dq_rel * state_scales();
+}
+
 void NpsAuv::derivatives(const double* x, const double* u, double* xdot) const {
   evaluate_model(variant_, x, u, xdot);
   for (int i = 0; i < kStates; ++i)

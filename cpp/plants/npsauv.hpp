@@ -79,7 +79,7 @@ class NpsAuv : public Plant {
   // angles all do), so each state needs an absolute floor in its own units.
   static StateVector state_scales();
   // The default floor: dq_min_i = 1e-3 dq_rel scale_i, as for the Van der Pol checks.
-  static StateVector default_dq_min(double dq_rel) { return 1e-3 * dq_rel * state_scales(); }
+  static StateVector default_dq_min(double dq_rel);
 
   // Swap delta_bs and delta_bp between the paper's order and npsauv.m's [r, s, b, bp, bs, n].
   static InputVector inputs_to_toolbox_order(const InputVector& paper_order);

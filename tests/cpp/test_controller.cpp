@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <unsupported/Eigen/MatrixFunctions>
+#include <cmath>
 #include <cstdio>
 #include <memory>
 
@@ -72,6 +73,13 @@ TEST(Controller, BoundsNearSaturationStopTheRampExactlyAtTheLimit) {
   EXPECT_LE(plant.qss->input(0, 5.0), 1.0 + 1e-12);
 }
 
+TEST(Controller, GammaRejectsShapesThatDoNotFit) {
+  EXPECT_THROW(Controller::gamma(Matrix::Identity(3, 3), Matrix::Ones(2, 1), 1.0, 3), std::invalid_argument);
+  EXPECT_THROW(Controller::gamma(Matrix::Ones(2, 3), Matrix::Ones(2, 1), 1.0, 3), std::invalid_argument);
+  EXPECT_THROW(Controller::gamma(Matrix::Identity(2, 2), Matrix::Ones(2, 1), std::nan(""), 3), std::invalid_argument);
+  EXPECT_THROW(Controller::gamma(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 1.0, 0), std::invalid_argument);
+}
+
 TEST(Controller, GammaSeriesMatchesTheExactIntegralForLargeN) {
   Matrix A(3, 3), B(3, 2);
   A << -0.5, 1.0, 0.0, -1.0, -0.3, 0.2, 0.1, 0.0, -0.8;
@@ -122,6 +130,8 @@ TEST(Controller, BadConfigurationIsRejectedWithAClearMessage) {
   expect_error([](ControllerConfig& c) { c.lower[0] = 0.5; }, "outside its limits");
   expect_error([](ControllerConfig& c) { c.horizon.length = -1.0; }, "horizon");
   expect_error([](ControllerConfig& c) { c.horizon.max_length = 0.1; }, "max_length");
+  expect_error([](ControllerConfig& c) { c.horizon.length = c.horizon.max_length = 1e200; }, "horizon length");
+  expect_error([](ControllerConfig& c) { c.horizon.max_length = 1e5; }, "max_length");
 }
 
 #include "plants/npsauv.hpp"
@@ -163,4 +173,30 @@ TEST(Controller, InputColumnsPrefetchedAtIntegratorEventsHalveThePlantPasses) {
   for (std::size_t k = 0; k < a.size(); ++k)
     ASSERT_NEAR(a[k], b[k], 1e-10 * std::max(1.0, std::abs(b[k]))) << "t = " << 0.05 * (k / 12 + 1) << " state " << k % 12;
   EXPECT_LT(with, 0.6 * without);  // about one pass per integrator event instead of two
+}
+
+TEST(Scenario, ASpeedReferenceChangeMovesThePropellersPresetLevel) {
+  // With P = 0.001 for n the penalty outweighs the speed objective: without u_f following the
+  // reference the vehicle would settle at the trim speed of the old u_f (1.5 m/s).
+  Scenario s = paper_scenario();
+  s.t_end = 600.0;
+  s.sample_period = 1.0;
+  s.reference_changes.push_back({0.0, "speed", "u", 1.2});
+  const ScenarioResult r = run_scenario(s);
+  const double u_end = r.x[(r.t.size() - 1) * 12 + NpsAuv::kU];
+  EXPECT_NEAR(u_end, 1.2, 0.01);
+  s.reference_changes = {{0.0, "speed", "u", 2.5}};
+  EXPECT_THROW(run_scenario(s), std::invalid_argument);  // beyond what 1500 rpm sustain
+}
+
+TEST(Scenario, SamplesEndAtTEndWhateverThePeriod) {
+  Scenario s = paper_scenario();
+  s.t_end = 10.0;
+  s.sample_period = 0.7;
+  const ScenarioResult r = run_scenario(s);
+  ASSERT_EQ(r.t.size(), 16u);  // 0, 0.7, ..., 9.8 and 10
+  EXPECT_EQ(r.t.back(), 10.0);
+  EXPECT_NEAR(r.t[r.t.size() - 2], 9.8, 1e-12);
+  s.sample_period = 1e-9;
+  EXPECT_THROW(ScenarioRun{s}, std::invalid_argument);  // 1e10 samples would not fit
 }

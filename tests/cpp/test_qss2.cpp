@@ -92,16 +92,52 @@ TEST(Qss2, VanDerPolFirstOrderAccuracyAndSquareRootEventGrowth) {
   EXPECT_NEAR(slope(quanta, counts), -0.5, 0.05);
 }
 
-TEST(Qss2, LotkaVolterraEventCountsMatchQssSolver) {
-  const std::pair<double, double> cases[] = {{1e-3, 1077}, {1e-4, 3416}, {1e-5, 10814}};
+TEST(Qss2, LotkaVolterraMatchesQssSolver) {
+  // qss-solver's QSS2: requantisations and its maximum errors in x1 and x2 over the run.
+  struct Case {
+    double dq_rel, count, error1, error2;
+  };
+  const Case cases[] = {{1e-3, 1077, 3.2e-3, 4.5e-3}, {1e-4, 3416, 4.7e-4, 6.0e-4}, {1e-5, 10814, 5.0e-5, 6.4e-5}};
+  auto plant = std::make_shared<LotkaVolterra>();
   Vector x0(2);
   x0 << 0.5, 0.5;
-  for (auto [dq_rel, count] : cases) {
-    Simulation sim(std::make_shared<LotkaVolterra>(), x0, Vector(), options_for(2, 300.0, dq_rel, 1e-6, {300.0}));
+  // The reference: RK4 with 1 ms steps (error ~1e-13 here) sampled every second.
+  std::vector<double> samples;
+  std::vector<Vector> reference;
+  Vector x = x0;
+  for (int k = 0; k <= 300; ++k) {
+    samples.push_back(k);
+    reference.push_back(x);
+    x = rk4([&](const Vector& y) { return plant->evaluate(y, Vector()); }, x, 1.0, 1e-3);
+  }
+  for (const Case& c : cases) {
+    Simulation sim(plant, x0, Vector(), options_for(2, 300.0, c.dq_rel, 1e-6, samples));
     sim.run();
     const auto& events = sim.qss().events_per_state();
-    EXPECT_NEAR(events[0] + events[1], count, 0.05 * count) << "dq_rel=" << dq_rel;
+    EXPECT_NEAR(events[0] + events[1], c.count, 0.05 * c.count) << "dq_rel=" << c.dq_rel;
+    double e1 = 0, e2 = 0;
+    for (std::size_t s = 0; s < samples.size(); ++s) {
+      e1 = std::max(e1, std::abs(sim.sampler().values()[2 * s] - reference[s][0]));
+      e2 = std::max(e2, std::abs(sim.sampler().values()[2 * s + 1] - reference[s][1]));
+    }
+    EXPECT_LE(e1, 1.5 * c.error1) << "dq_rel=" << c.dq_rel;
+    EXPECT_LE(e2, 1.5 * c.error2) << "dq_rel=" << c.dq_rel;
   }
+}
+
+TEST(Qss2, NumericalJacobianOfALinearPlantIsItsMatrices) {
+  Matrix A(3, 3), B(3, 1);
+  A << 0, 1, 0, -2, -3, 0.5, 0, 0.2, -1;
+  B << 0, 1, 0.3;
+  Vector x0(3);
+  x0 << 1, 0, -1;
+  auto options = options_for(3, 5.0, 1e-4, 1e-6, {5.0});
+  options.qss.jacobian = JacobianMode::Numerical;
+  Simulation sim(std::make_shared<LinearPlant>(A, B), x0, Vector::Constant(1, 0.7), options);
+  sim.run();
+  const Matrix& J = sim.qss().jacobian();
+  EXPECT_LT((J.leftCols(3) - A).cwiseAbs().maxCoeff(), 1e-7);
+  EXPECT_LT((J.rightCols(1) - B).cwiseAbs().maxCoeff(), 1e-7);
 }
 
 TEST(Qss2, NumericalJacobianColumnsMatchAnalyticAtTheirOperatingPoints) {
@@ -150,4 +186,22 @@ TEST(Qss2, BadOptionsThrow) {
   EXPECT_THROW(Simulation(plant, x0, Vector(), options_for(2, 1.0, 1e-3, 0.0)), std::invalid_argument);
   EXPECT_THROW(Simulation(plant, x0, Vector(), options_for(2, -1.0, 1e-3, 1e-6)), std::invalid_argument);
   EXPECT_THROW(Simulation(plant, Vector::Zero(3), Vector(), options_for(2, 1.0, 1e-3, 1e-6)), std::invalid_argument);
+}
+
+TEST(Qss2, ADivergingSolutionIsFollowedAndThenStopsWithAnError) {
+  // x' = 5x grows by e^5 a second: the band roots must survive coefficients whose squares
+  // overflow, and the run must end with an error once x itself leaves the doubles.
+  Matrix A = Matrix::Constant(1, 1, 5.0);
+  auto options = options_for(1, 1000.0, 1e-3, 1e-6, {50.0, 1000.0});
+  Simulation sim(std::make_shared<LinearPlant>(A, Matrix(1, 0)), Vector::Ones(1), Vector(), options);
+  try {
+    sim.run();
+    ADD_FAILURE() << "no error";
+  } catch (const SimulationError& error) {
+    EXPECT_NE(std::string(error.what()).find("not finite"), std::string::npos) << error.what();
+  }
+  // Before overflow the samples follow e^(5 t): on an unstable mode the relative error grows
+  // like lambda t dq_rel = 0.25 at t = 50 s, and is of that order.
+  ASSERT_GE(sim.sampler().times().size(), 1u);
+  EXPECT_NEAR(sim.sampler().values()[0] / std::exp(250.0), 1.0, 0.25);
 }
