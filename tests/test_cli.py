@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -19,7 +20,7 @@ def cli(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]
 
 
 def assert_one_line_error(done: subprocess.CompletedProcess[str], *expected: str) -> None:
-    assert done.returncode != 0
+    assert done.returncode == 2  # EXIT_BAD_INPUT, for every kind of bad input
     assert "Traceback" not in done.stderr
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1, done.stderr
@@ -108,6 +109,84 @@ def test_bad_arguments_exit_with_one_line() -> None:
     assert_one_line_error(cli("bench", "paper", "--repeat", "many"), "invalid int value: 'many'")
     assert_one_line_error(cli("bench", "paper", "--repeat", "0"), "--repeat must be >= 1")
     assert_one_line_error(cli("plot", "nothing_here", "--out", "x"), "no result at nothing_here")
+
+
+def test_scenario_file_that_is_not_utf8(tmp_path: Path) -> None:
+    bad = tmp_path / "latin1.toml"
+    bad.write_bytes("# r\u00e9glage\nt_end = 100.0\n".encode("latin-1"))
+    for command in ("run", "show"):
+        assert_one_line_error(cli(command, str(bad)), f"{bad}: not UTF-8 text")
+
+
+def test_plot_of_a_damaged_result(tmp_path: Path) -> None:
+    s = qc.paper_scenario()
+    s.t_end = 5.0
+    npz, summary = qc.run(s).save(tmp_path / "run")
+    meta = json.loads(summary.read_text())
+    del meta["stats"]
+    summary.write_text(json.dumps(meta))
+    assert_one_line_error(cli("plot", str(npz), "--out", str(tmp_path / "f")), f"{summary}: missing key 'stats'")
+    summary.write_text("{ not json")
+    assert_one_line_error(cli("plot", str(npz), "--out", str(tmp_path / "f")), f"{summary}: not a qsscontrol result")
+    npz.write_bytes(b"")
+    summary.write_text(json.dumps(meta | {"stats": {}}))
+    assert_one_line_error(cli("plot", str(npz), "--out", str(tmp_path / "f")), f"{npz}: not a qsscontrol result's arrays")
+
+
+def test_out_of_memory_is_one_line_suggesting_a_longer_sample_period(tmp_path: Path) -> None:
+    # 4.8e7 samples pass validation (at most 5e7) but need gigabytes; with the address space
+    # capped at 3 GB the core's allocation fails for certain, and the run never starts.
+    import resource
+
+    scenario = tmp_path / "dense.toml"
+    scenario.write_text("t_end = 6e6\nsample_period = 0.125\n")
+    limit = 3 * 2**30
+
+    def cap_memory() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
+
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}  # thread buffers would count against the cap
+    done = subprocess.run([sys.executable, "-m", "qsscontrol", "run", str(scenario), "--no-figures",
+                           "--out", str(tmp_path / "out")], capture_output=True, text=True, preexec_fn=cap_memory,
+                          env=env, timeout=120)
+    assert_one_line_error(done, "out of memory", "choose a longer sample_period")
+
+
+@pytest.mark.parametrize(
+    "error",
+    [
+        qc.ScenarioError("a.toml", "t_end", "expected a number"),
+        qc.ModelDomainError("NpsAuv: surge speed u = 0"),
+        qc.SimulationError("at t = 3 s: the state is not finite"),
+        MemoryError(),
+        OSError("disk full"),
+    ],
+    ids=lambda e: type(e).__name__,
+)
+def test_documented_errors_are_one_line_with_status_2(monkeypatch: pytest.MonkeyPatch,
+                                                      capsys: pytest.CaptureFixture[str], error: Exception) -> None:
+    from qsscontrol import cli as module
+
+    def fail(args: object) -> int:
+        raise error
+
+    monkeypatch.setattr(module, "_cmd_show", fail)
+    assert module.main(["show", "paper"]) == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("qsscontrol show: error: "), lines
+    if isinstance(error, MemoryError):
+        assert "longer sample_period" in lines[0]
+
+
+def test_a_genuine_bug_keeps_its_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
+    from qsscontrol import cli as module
+
+    def bug(args: object) -> int:
+        raise TypeError("unsupported operand")
+
+    monkeypatch.setattr(module, "_cmd_show", bug)
+    with pytest.raises(TypeError):
+        module.main(["show", "paper"])
 
 
 def test_installed_entry_point() -> None:

@@ -32,6 +32,20 @@ def test_top_bottom_bow_plane_stays_at_zero(paper_run: qc.RunResult) -> None:
     assert np.abs(paper_run.input("delta_b")).max() < 1e-9
 
 
+def test_an_input_in_no_actuator_set_keeps_a_zero_slope() -> None:
+    i = qc.NpsAuv().input_names.index("delta_b")
+    # Started off zero, so that an owned delta_b would visibly be moved (the penalty pulls it to u_f = 0).
+    owned = qc.paper_scenario()
+    owned.u0[i] = 0.05
+    assert "delta_b" in owned.objective("heading").actuators
+    assert np.abs(qc.run(owned).u[:, i] - 0.05).max() > 0.01
+    free = owned.copy()
+    free.objective("heading").actuators.remove("delta_b")
+    r = qc.run(free)
+    assert np.all(r.u_dot[:, i] == 0.0)
+    assert np.all(r.u[:, i] == 0.05)
+
+
 def test_stern_plane_deflects_first_then_settles(paper_run: qc.RunResult) -> None:
     r = paper_run
     ds = np.abs(r.input("delta_s"))
@@ -45,7 +59,9 @@ def test_statistics_are_reported_with_a_rate_of_tens_of_hz(paper_run: qc.RunResu
     for key in ["control_calculations", "events", "mean_update_rate_hz", "wall_time_s", "real_time_factor", "qss2", "control", "executor"]:
         assert key in stats
     assert 10 <= stats["mean_update_rate_hz"] <= 100
-    assert stats["control_calculations"] == pytest.approx(stats["mean_update_rate_hz"] * 300)
+    # One control calculation per integrator event, and the one at the start (the paper's
+    # scenario has no fault, reallocation or waypoint that would add one).
+    assert stats["control_calculations"] == stats["integrator_events"] + 1
     assert stats["qss2"] + stats["control"] + stats["executor"] == pytest.approx(1.0)
 
 

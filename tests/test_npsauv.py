@@ -59,6 +59,79 @@ def test_trim_holds_straight_level_flight_for_300_s() -> None:
     np.testing.assert_allclose(r.x[:, 8:], np.tile([10.0, 0, 0, 0], (len(r.t), 1)), atol=1e-9)
 
 
+def test_perturbed_trim_returns_to_straight_level_flight() -> None:
+    # The trim test above starts at an exact equilibrium; this one shows it is attracting:
+    # with the planes at zero and n at trim, the vehicle is passively stable.
+    x0 = np.zeros(12)
+    x0[0], x0[8] = 1.1, 10.0
+    x0[[1, 2]] = 0.05  # v, w
+    x0[[3, 4, 5]] = 0.02  # p, q, r
+    x0[[9, 10]] = 0.05  # phi, theta
+    u0 = np.array([0, 0, 0, 0, 0, qc.NpsAuv.trim_rpm(1.1)])
+    r = qc.simulate(qc.NpsAuv(), x0, 300.0, dq_rel=1e-4, dq_min=qc.NpsAuv.default_dq_min(1e-4), u0=u0,
+                    sample_times=np.linspace(0.0, 300.0, 1201))
+    disturbed = [1, 2, 3, 4, 5, 9, 10]  # v, w, p, q, r, phi, theta
+    assert np.abs(r.x[r.t <= 10][:, disturbed]).max() > 0.01  # the start is far from trim
+    late = r.t >= 250.0
+    # Reached: about 1.3e-7 (theta; the rest below 6e-8), a few angle quanta (1e-7). 1e-6 is
+    # the level the model notes give for a tighter integration.
+    np.testing.assert_array_less(np.abs(r.x[late][:, disturbed]), 1e-6)
+    np.testing.assert_allclose(r.x[late, 0], 1.1, atol=1e-4)  # back to the trim speed
+
+
+def _crossflow_singular_state() -> np.ndarray:
+    """v, w not both zero, but the local cross-flow vl = v + x_k r, wl = w - x_k q zero at node 7."""
+    length = 5.3
+    x_k = -length / 2 + 7 * (length / 10)  # 1.06 m, computed as the model computes its nodes
+    q, r = 0.05, 0.1
+    x = np.zeros(12)
+    x[0], x[8] = 1.1, 10.0
+    x[4], x[5] = q, r
+    x[1], x[2] = -x_k * r, x_k * q  # v, w
+    return x
+
+
+@pytest.mark.parametrize("variant", ["toolbox", "corrected_crossflow"])
+def test_crossflow_zero_at_a_strip_raises_model_domain_error(variant: str) -> None:
+    x = _crossflow_singular_state()
+    u = np.array([0, 0, 0, 0, 0, qc.NpsAuv.trim_rpm(1.1)])
+    plant = qc.NpsAuv(variant)
+    with pytest.raises(qc.ModelDomainError, match=r"cross-flow speed Ucf\(x_k\) = 0 at the strip x_k = 1\.06"):
+        plant.derivatives(x, u)
+    with pytest.raises(qc.ModelDomainError, match="cross-flow"):
+        plant.jacobian(x, u)
+    # Off the strip by a hair, the model is defined again (the singular set has measure zero).
+    x[1] += 1e-9
+    assert np.all(np.isfinite(plant.derivatives(x, u)))
+
+
+def _central_differences(f, z: np.ndarray) -> np.ndarray:
+    columns = []
+    for k in range(len(z)):
+        h = 1e-6 * max(1.0, abs(z[k]))
+        up, down = z.copy(), z.copy()
+        up[k] += h
+        down[k] -= h
+        columns.append((f(up) - f(down)) / (2 * h))
+    return np.column_stack(columns)
+
+
+def test_jacobian_agrees_with_central_differences(reference_dir) -> None:
+    data = np.loadtxt(reference_dir / "npsauv_xdot.csv", delimiter=",", skiprows=1)
+    plant = qc.NpsAuv()
+    # 20 of the random rows: every plane strictly inside +-20 deg, so no clip kink in the way.
+    for row in data[0:200:10]:
+        x, u = row[:12], row[12:18][TOOLBOX_TO_PAPER]
+        A, B = plant.jacobian(x, u)
+        A_fd = _central_differences(lambda xx: plant.derivatives(xx, u), x)
+        B_fd = _central_differences(lambda uu: plant.derivatives(x, uu), u)
+        # Central differences with h = 1e-6 are good to ~1e-10 here (measured 3e-10 at worst).
+        np.testing.assert_allclose(A, A_fd, rtol=1e-6, atol=1e-8)
+        np.testing.assert_allclose(B[:, :5], B_fd[:, :5], rtol=1e-6, atol=1e-8)
+        # Per rpm the entries are ~1e-5: compare the n column on its own scale.
+        np.testing.assert_allclose(B[:, 5], B_fd[:, 5], rtol=1e-6, atol=1e-12)
+
+
 @pytest.mark.parametrize(
     ("x_change", "u_change", "message"),
     [

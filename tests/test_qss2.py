@@ -208,7 +208,7 @@ def test_python_plant_error_keeps_its_type_with_context() -> None:
 
 def test_python_plant_wrong_shape() -> None:
     plant = qc.PythonPlant(lambda x, u: np.zeros(3), 2)
-    with pytest.raises(ValueError, match=r"shape \(2,\), got \(3,\)"):
+    with pytest.raises(ValueError, match=r"must return an array of shape \(2,\), got shape \(3,\)"):
         qc.simulate(plant, [1.0, 0.0], 1.0, dq_rel=1e-3, dq_min=1e-6)
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -86,6 +87,91 @@ def test_load_refuses_other_json(tmp_path: Path) -> None:
     (tmp_path / "other.npz").write_bytes(b"")
     with pytest.raises(ValueError, match="not a qsscontrol result"):
         qc.RunResult.load(tmp_path / "other.json")
+
+
+@pytest.fixture(scope="module")
+def short_run() -> qc.RunResult:
+    s = qc.paper_scenario()
+    s.t_end = 10.0
+    return qc.run(s)
+
+
+def _without(mapping: dict, key: str) -> dict:
+    return {k: v for k, v in mapping.items() if k != key}
+
+
+@pytest.mark.parametrize("key", ["scenario_toml", "stats", "state_names", "reference_labels", "waypoint_reached_times"])
+def test_load_names_the_file_and_a_missing_key(short_run: qc.RunResult, tmp_path: Path, key: str) -> None:
+    import json
+
+    _, summary = short_run.save(tmp_path / "run")
+    summary.write_text(json.dumps(_without(json.loads(summary.read_text()), key)))
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(summary))}: missing key '{key}'") as error:
+        qc.RunResult.load(tmp_path / "run")
+    assert not isinstance(error.value, KeyError)
+
+
+@pytest.mark.parametrize(
+    ("content", "expected"),
+    [
+        (b"not json at all", "not a qsscontrol result (not JSON"),
+        (b"[1, 2, 3]", "not a qsscontrol result (format None)"),
+        (b'{"format": "qsscontrol-result", "format_version": "1"}', "'format_version' must be an integer"),
+        (b'{"format": "qsscontrol-result", "stats": {}}', "missing key 'scenario_toml'"),
+        ("\u00e9t\u00e9".encode("latin-1"), "not UTF-8 text"),
+    ],
+    ids=["not_json", "a_list", "version_a_string", "missing_scenario", "latin1"],
+)
+def test_load_refuses_foreign_or_damaged_json(short_run: qc.RunResult, tmp_path: Path, content: bytes, expected: str) -> None:
+    _, summary = short_run.save(tmp_path / "run")
+    summary.write_bytes(content)
+    with pytest.raises(ValueError) as error:
+        qc.RunResult.load(summary)
+    assert str(error.value).startswith(f"{summary}: ") and expected in str(error.value), str(error.value)
+
+
+def test_load_names_a_wrong_key_type(short_run: qc.RunResult, tmp_path: Path) -> None:
+    import json
+
+    _, summary = short_run.save(tmp_path / "run")
+    meta = json.loads(summary.read_text())
+    meta["stats"] = "fast"
+    summary.write_text(json.dumps(meta))
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(summary))}: 'stats' must be an object, got str"):
+        qc.RunResult.load(summary)
+
+
+def _write_one_array(npz: Path) -> None:
+    with npz.open("wb") as file:  # .npy content under the .npz name
+        np.save(file, np.zeros(3))
+
+
+def _rewrite_npz(npz: Path, change) -> None:
+    with np.load(npz, allow_pickle=False) as data:
+        arrays = {name: data[name] for name in data.files}
+    change(arrays)
+    np.savez(npz, **arrays)
+
+
+@pytest.mark.parametrize(
+    ("damage", "expected"),
+    [
+        (lambda npz: npz.write_bytes(b""), "not a qsscontrol result's arrays (No data left in file)"),
+        (lambda npz: npz.write_bytes(b"PK\x03\x04 cut short"), "not a qsscontrol result's arrays"),
+        (lambda npz: npz.write_bytes(b"some text"), "not a qsscontrol result's arrays"),
+        (_write_one_array, "one array, not an .npz archive"),
+        (lambda npz: _rewrite_npz(npz, lambda a: a.pop("u_dot")), "missing array 'u_dot'"),
+        (lambda npz: _rewrite_npz(npz, lambda a: a.update(x=a["x"][:-1])), "array 'x' has shape"),
+        (lambda npz: _rewrite_npz(npz, lambda a: a.update(t=a["t"][:, None])), "array 't' has shape"),
+    ],
+    ids=["empty", "cut_zip", "text", "npy", "missing_array", "short_array", "t_2d"],
+)
+def test_load_refuses_damaged_arrays(short_run: qc.RunResult, tmp_path: Path, damage, expected: str) -> None:
+    npz, _ = short_run.save(tmp_path / "run")
+    damage(npz)
+    with pytest.raises(ValueError) as error:
+        qc.RunResult.load(npz)
+    assert str(error.value).startswith(f"{npz}: ") and expected in str(error.value), str(error.value)
 
 
 def test_settling_time_overshoot_and_iae_on_a_known_signal() -> None:

@@ -216,6 +216,10 @@ BAD_FILES = {
         "reallocations[0].actuators", "delta_r still serves 'heading'"),
     "sample_period_longer_than_the_run": ("t_end = 1.0\nsample_period = 2.0\n", "sample_period", "longer than the run"),
     "horizon_cap_below_the_horizon": ("[horizon]\nlength = 5.0\nmax_length = 2.0\n", "horizon.max_length", "must be >= horizon.length"),
+    "horizon_too_long": ("[horizon]\nlength = 900.0\nmax_length = 1000.0\n", "horizon.length", "must lie in (0, 600] s"),
+    "horizon_cap_too_long": ("[horizon]\nmax_length = 7200.0\n", "horizon.max_length", "[horizon.length, 3600] s"),
+    "run_too_long": ("t_end = 3e7\nsample_period = 10.0\n", "t_end", "t_end = 3e7 s; at most 1e7 s"),
+    "too_many_samples": ("sample_period = 1e-6\n", "sample_period", "t_end / sample_period = 3e8 samples; at most 5e7"),
 }
 
 
@@ -238,6 +242,15 @@ def test_invalid_toml_syntax_names_the_file_and_the_line(tmp_path: Path) -> None
     path.write_text("t_end = 300.0\n[horizon\nlength = 2.0\n")
     with pytest.raises(ScenarioError, match=r"broken\.toml: not valid TOML: .*line 2"):
         qc.Scenario.from_toml(path)
+
+
+def test_file_that_is_not_utf8_names_the_file(tmp_path: Path) -> None:
+    path = tmp_path / "latin1.toml"
+    path.write_bytes('# r\u00e9glage\nt_end = 100.0\n'.encode("latin-1"))
+    with pytest.raises(ScenarioError) as error:
+        qc.Scenario.from_toml(path)
+    assert str(error.value).startswith(f"{path}: not UTF-8 text"), str(error.value)
+    assert error.value.source == str(path) and error.value.key is None
 
 
 def test_example_message_from_the_documentation(tmp_path: Path) -> None:

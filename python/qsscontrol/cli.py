@@ -16,7 +16,9 @@ from typing import Any, NoReturn
 import numpy as np
 
 from . import __version__
+from ._core import ModelDomainError, SimulationError
 from .scenario import Scenario
+from .validation import ScenarioError
 
 EXIT_BAD_INPUT = 2
 
@@ -287,8 +289,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("qsscontrol: interrupted", file=sys.stderr)
         return 130
-    except (ValueError, OSError, RuntimeError) as error:
-        # ScenarioError (a ValueError) already names the file and the key.
+    except MemoryError:
+        # A run holds every sample in memory (the core reports std::bad_alloc as MemoryError).
+        print(f"qsscontrol {args.command}: error: out of memory: a run keeps all t_end / sample_period samples "
+              "in memory; choose a longer sample_period (or a shorter t_end)", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (ScenarioError, ModelDomainError, SimulationError, ValueError, OSError, RuntimeError) as error:
+        # The documented errors of bad input: one line. Anything else is a bug and keeps its
+        # traceback. ScenarioError already names the file and the key; the qsscontrol types are
+        # listed although they derive from ValueError / RuntimeError, so that stays so if that changes.
         message = " ".join(str(error).split()) or type(error).__name__
         print(f"qsscontrol {args.command}: error: {message}", file=sys.stderr)
         return EXIT_BAD_INPUT

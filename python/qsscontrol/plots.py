@@ -5,6 +5,7 @@ references dashed. Uses the Agg backend, so no display is needed.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -13,6 +14,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
@@ -26,7 +28,7 @@ LIMIT: dict[str, Any] = {"ls": ":", "color": "0.5", "lw": 0.8}
 DPI = 120
 
 
-def _save(fig: plt.Figure, path: Path, dpi: int = DPI) -> Path:
+def _save(fig: Figure, path: Path, dpi: int = DPI) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.tight_layout()
     fig.savefig(path, dpi=dpi)
@@ -42,13 +44,10 @@ def _reference_of(result: RunResult, state: str) -> NDArray[np.float64] | None:
     return None
 
 
-def paper_figures(result: RunResult, out: Path) -> list[Path]:
-    """Writes fig5_speed_depth.png, fig6_attitude.png, fig7_planes.png, propeller.png."""
-    out = Path(out)
+def speed_depth_figure(result: RunResult) -> Figure:
+    """Fig. 5: surge speed, and depth (normalised for a single depth step)."""
     s = result.scenario
     t = result.t
-    paths = []
-
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     ax1.plot(t, result.state("u"), label="u")
     u_ref = _reference_of(result, "u")
@@ -74,8 +73,12 @@ def paper_figures(result: RunResult, out: Path) -> list[Path]:
     ax2.set_xlabel("time [s]")
     ax2.legend()
     fig.suptitle(title)
-    paths.append(_save(fig, out / "fig5_speed_depth.png"))
+    return fig
 
+
+def attitude_figure(result: RunResult) -> Figure:
+    """Fig. 6: roll, pitch and yaw, each reference dashed in its colour."""
+    t = result.t
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, label in [("phi", "roll phi"), ("theta", "pitch theta"), ("psi", "yaw psi")]:
         line = ax.plot(t, result.state(name), label=label)[0]
@@ -86,8 +89,13 @@ def paper_figures(result: RunResult, out: Path) -> list[Path]:
     ax.set_ylabel("angle [rad]")
     ax.legend()
     ax.set_title("Fig. 6: angular position")
-    paths.append(_save(fig, out / "fig6_attitude.png"))
+    return fig
 
+
+def planes_figure(result: RunResult) -> Figure:
+    """Fig. 7: the five plane deflections, with the stern plane's limits dotted."""
+    s = result.scenario
+    t = result.t
     fig, ax = plt.subplots(figsize=(7, 4))
     for name in ["delta_r", "delta_s", "delta_b", "delta_bs", "delta_bp"]:
         ax.plot(t, np.degrees(result.input(name)), label=name)
@@ -98,8 +106,14 @@ def paper_figures(result: RunResult, out: Path) -> list[Path]:
     ax.set_ylabel("deflection [deg]")
     ax.legend(ncol=3)
     ax.set_title("Fig. 7: control surface deflections (limits dotted)")
-    paths.append(_save(fig, out / "fig7_planes.png"))
+    return fig
 
+
+def propeller_figure(result: RunResult) -> Figure:
+    """The shaft speed n and the level the penalty pulls it towards."""
+    s = result.scenario
+    t = result.t
+    u_ref = _reference_of(result, "u")
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.plot(t, result.input("n"), label="n")
     if s.waypoints and u_ref is not None:
@@ -111,11 +125,16 @@ def paper_figures(result: RunResult, out: Path) -> list[Path]:
     ax.set_ylabel("propeller speed n [rpm]")
     ax.legend()
     ax.set_title("Propeller speed")
-    paths.append(_save(fig, out / "propeller.png"))
-    return paths
+    return fig
 
 
-def path_plot(result: RunResult, path: Path, dpi: int = DPI) -> Path:
+def paper_figures(result: RunResult, out: Path) -> list[Path]:
+    """Writes fig5_speed_depth.png, fig6_attitude.png, fig7_planes.png, propeller.png."""
+    out = Path(out)
+    return [_save(build(result), out / name) for name, build in PAPER_FIGURES.items()]
+
+
+def path_figure(result: RunResult) -> Figure:
     """North-east plan view with waypoints and acceptance circles, and depth over time."""
     s = result.scenario
     north, east, depth = result.state("x"), result.state("y"), result.state("z")
@@ -148,16 +167,21 @@ def path_plot(result: RunResult, path: Path, dpi: int = DPI) -> Path:
     side.set_ylabel("depth z [m]")
     side.set_title("Depth")
     side.legend(fontsize="small")
-    return _save(fig, path, dpi)
+    return fig
 
 
-def horizon_plot(result: RunResult, path: Path) -> Path:
-    """The horizon tau of each sample and the control-update rate.
+def path_plot(result: RunResult, path: Path, dpi: int = DPI) -> Path:
+    return _save(path_figure(result), Path(path), dpi)
 
-    The core reports the total number of control calculations, so the rate is drawn as its
-    mean over the run; 1/tau is not the update rate (tau is a look-ahead, and with "at_least"
-    it is mostly the floor T). When the core counts calculations per sample, the rate per
-    sample interval is drawn too.
+
+def horizon_figure(result: RunResult) -> Figure:
+    """The horizon tau of each sample, and the control-update rate over the last 2 s.
+
+    The rate at each sample is the number of control calculations in the 2 s before it (the
+    core counts them per sample, `control_counts`) divided by that window: one sample interval
+    holds too few calculations to read. The mean over the run is drawn as a horizontal line.
+    1/tau is not the update rate (tau is a look-ahead, and with "at_least" it is mostly the
+    floor T).
     """
     s = result.scenario
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
@@ -178,10 +202,14 @@ def horizon_plot(result: RunResult, path: Path) -> Path:
     bottom.set_xlabel("time [s]")
     bottom.set_ylabel("control-update rate [Hz]")
     bottom.legend()
-    return _save(fig, path)
+    return fig
 
 
-def objectives_plot(result: RunResult, path: Path) -> Path:
+def horizon_plot(result: RunResult, path: Path) -> Path:
+    return _save(horizon_figure(result), Path(path))
+
+
+def objectives_figure(result: RunResult) -> Figure:
     """Every objective's value v(x(t)) on a log scale (they fall by decades)."""
     fig, ax = plt.subplots(figsize=(7, 4))
     for k, name in enumerate(result.objective_names):
@@ -192,10 +220,14 @@ def objectives_plot(result: RunResult, path: Path) -> Path:
     ax.set_ylabel("objective value v [-]")
     ax.set_title("Objectives v = sum w (x - r)^2")
     ax.legend()
-    return _save(fig, path)
+    return fig
 
 
-def gamma_plot(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None, out: Path) -> Path:
+def objectives_plot(result: RunResult, path: Path) -> Path:
+    return _save(objectives_figure(result), Path(path))
+
+
+def gamma_figure(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None) -> Figure:
     """Gamma[z, delta_s](tau) at trim: its sign decides whether the stern plane dives."""
     fig, ax = plt.subplots(figsize=(7, 4))
     ax.plot(taus, gamma_z_ds)
@@ -207,14 +239,34 @@ def gamma_plot(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None,
     ax.set_xlabel("horizon tau [s]")
     ax.set_ylabel("Gamma[z, delta_s] [m s / rad]")
     ax.set_title("Depth response to a stern-plane ramp at trim (u = 1.1 m/s)")
-    return _save(fig, Path(out))
+    return fig
+
+
+def gamma_plot(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None, out: Path) -> Path:
+    return _save(gamma_figure(taus, gamma_z_ds, crossing), Path(out))
+
+
+# File name -> builder, in the order the files are written.
+PAPER_FIGURES: dict[str, Callable[[RunResult], Figure]] = {
+    "fig5_speed_depth.png": speed_depth_figure,
+    "fig6_attitude.png": attitude_figure,
+    "fig7_planes.png": planes_figure,
+    "propeller.png": propeller_figure,
+}
+FIGURES: dict[str, Callable[[RunResult], Figure]] = {
+    **PAPER_FIGURES,
+    "path.png": path_figure,
+    "horizon.png": horizon_figure,
+    "objectives.png": objectives_figure,
+}
+
+
+def build_figures(result: RunResult) -> dict[str, Figure]:
+    """Every figure of a run, by file name, not saved (close them with plt.close)."""
+    return {name: build(result) for name, build in FIGURES.items()}
 
 
 def all_figures(result: RunResult, out: Path) -> list[Path]:
     """Every figure of a run into `out`: figs 5-7, propeller, path, horizon, objectives."""
     out = Path(out)
-    paths = paper_figures(result, out)
-    paths.append(path_plot(result, out / "path.png"))
-    paths.append(horizon_plot(result, out / "horizon.png"))
-    paths.append(objectives_plot(result, out / "objectives.png"))
-    return paths
+    return [_save(build(result), out / name) for name, build in FIGURES.items()]

@@ -8,6 +8,8 @@ log and the scenario as TOML text). Both round-trip exactly.
 from __future__ import annotations
 
 import json
+import zipfile
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -136,18 +138,17 @@ class RunResult:
 
     @classmethod
     def load(cls, path: str | Path) -> RunResult:
-        """Reads what `save` wrote; `path` may name the .npz, the .json, or neither suffix."""
+        """Reads what `save` wrote; `path` may name the .npz, the .json, or neither suffix.
+
+        A file that is not what `save` writes (another JSON, a damaged archive, a key or an
+        array missing) raises ValueError naming the file and what is wrong with it.
+        """
         npz, summary_path = result_paths(path)
-        meta = json.loads(summary_path.read_text(encoding="utf-8"))
-        if meta.get("format") != FORMAT:
-            raise ValueError(f"{summary_path}: not a qsscontrol result (format {meta.get('format')!r})")
-        if meta.get("format_version", 0) > FORMAT_VERSION:
-            raise ValueError(f"{summary_path}: written by a newer qsscontrol (format {meta['format_version']})")
+        meta = _read_summary(summary_path)
         scenario = Scenario.from_toml_string(meta["scenario_toml"], f"{summary_path} (scenario_toml)")
-        with np.load(npz, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in data.files}
+        arrays = _read_arrays(npz)
         return cls(
-            **{name: arrays[name] for name in _ARRAYS},
+            **arrays,
             reference_labels=list(meta["reference_labels"]),
             waypoint_reached_times=list(meta["waypoint_reached_times"]),
             waypoint_reached_distances=list(meta["waypoint_reached_distances"]),
@@ -156,6 +157,71 @@ class RunResult:
             stats=dict(meta["stats"]),
             scenario=scenario,
         )
+
+
+# What `load` needs from the .json, and the JSON type of each.
+_SUMMARY_KEYS: dict[str, type] = {
+    "scenario_toml": str,
+    "reference_labels": list,
+    "waypoint_reached_times": list,
+    "waypoint_reached_distances": list,
+    "state_names": list,
+    "input_names": list,
+    "stats": dict,
+}
+_JSON_TYPE_NAMES = {str: "a string", list: "an array", dict: "an object"}
+
+
+def _read_summary(path: Path) -> dict[str, Any]:
+    try:
+        meta = json.loads(path.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise ValueError(f"{path}: not a qsscontrol result (not UTF-8 text)") from None
+    except json.JSONDecodeError as error:
+        raise ValueError(f"{path}: not a qsscontrol result (not JSON: {error})") from None
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
+        found = meta.get("format") if isinstance(meta, dict) else None
+        raise ValueError(f"{path}: not a qsscontrol result (format {found!r})")
+    version = meta.get("format_version", 0)
+    if isinstance(version, bool) or not isinstance(version, int):
+        raise ValueError(f"{path}: 'format_version' must be an integer, got {version!r}")
+    if version > FORMAT_VERSION:
+        raise ValueError(f"{path}: written by a newer qsscontrol (format {version})")
+    for key, kind in _SUMMARY_KEYS.items():
+        if key not in meta:
+            raise ValueError(f"{path}: missing key {key!r} (is it damaged? `RunResult.save` writes it)")
+        if not isinstance(meta[key], kind):
+            raise ValueError(f"{path}: {key!r} must be {_JSON_TYPE_NAMES[kind]}, got {type(meta[key]).__name__}")
+    return meta
+
+
+def _read_arrays(path: Path) -> dict[str, NDArray[Any]]:
+    try:
+        data = np.load(path, allow_pickle=False)
+    except FileNotFoundError:
+        raise  # already names the path; it is no damaged file
+    except (OSError, ValueError, EOFError, zipfile.BadZipFile) as error:
+        # numpy's own words ("File is not a zip file", "No data left in file", pickled data).
+        raise ValueError(f"{path}: not a qsscontrol result's arrays ({error})") from None
+    if not isinstance(data, np.lib.npyio.NpzFile):  # a single .npy array
+        raise ValueError(f"{path}: not a qsscontrol result's arrays (one array, not an .npz archive)")
+    with data:
+        missing = [name for name in _ARRAYS if name not in data.files]
+        if missing:
+            raise ValueError(f"{path}: missing array {missing[0]!r} (is it damaged? `RunResult.save` writes it)")
+        try:
+            arrays = {name: data[name] for name in _ARRAYS}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as error:
+            # A truncated member, or an object array (which would need pickle).
+            raise ValueError(f"{path}: damaged archive ({error})") from None
+    times = arrays["t"]
+    if times.ndim != 1:
+        raise ValueError(f"{path}: array 't' has shape {times.shape}, expected one dimension (the sample times)")
+    for name, array in arrays.items():
+        if array.shape[:1] != times.shape:
+            raise ValueError(f"{path}: array {name!r} has shape {array.shape}, expected one row per "
+                             f"sample time (t has shape {times.shape})")
+    return arrays
 
 
 def result_paths(path: str | Path) -> tuple[Path, Path]:

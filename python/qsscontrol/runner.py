@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable
 
 import numpy as np
@@ -28,9 +29,12 @@ def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: in
     """Runs the scenario in C++ (the hot loop never calls into Python).
 
     The scenario is validated first (ScenarioError names the key of a problem). With
-    `progress`, the run advances in `chunks` pieces and calls progress(t, t_end) after each;
-    the pieces do not change the result.
+    `progress`, the run advances in `chunks` pieces (an integer >= 1, else ValueError) and
+    calls progress(t, t_end) after each; the pieces do not change the result.
     """
+    # Checked with or without `progress`: a wrong argument should not wait for a terminal.
+    if isinstance(chunks, bool) or not isinstance(chunks, numbers.Integral) or chunks < 1:
+        raise ValueError(f"chunks must be a positive integer, got {chunks!r}")
     scenario.validate()
     if progress is None:
         raw = _core.run_scenario(scenario.to_core())

@@ -238,7 +238,13 @@ def loads_scenario(text: str, source: str = "<string>") -> Scenario:
 
 def load_scenario(path: str | Path) -> Scenario:
     path = Path(path)
-    return loads_scenario(path.read_text(encoding="utf-8"), str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        # TOML is UTF-8 by definition; a file in another encoding (or no text at all) is no scenario.
+        raise ScenarioError(str(path), None, f"not UTF-8 text ({error.reason} at byte {error.start}); "
+                            "a scenario file is TOML, which is UTF-8") from None
+    return loads_scenario(text, str(path))
 
 
 # ---------------------------------------------------------------------------------- writing

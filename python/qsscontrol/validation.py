@@ -7,9 +7,11 @@ The core checks most of this again; checking here first is what lets a message s
 from __future__ import annotations
 
 import difflib
+import json
 import math
+import numbers
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,12 +27,25 @@ from .auv import (
     STATE_NAMES,
     reference_problem,
 )
-from .schema import FULL_P_PATH, SCALAR_BY_ATTR
+from .schema import FULL_P_PATH, LISTS, SCALAR_BY_ATTR, SCALARS
 
 if TYPE_CHECKING:
     from .scenario import Scenario
 
 HORIZON_POLICIES = ("literal", "fixed", "at_least")
+
+# Bounds the C++ core enforces with the same numbers (Horizon::kLongest and kLongestCap in
+# cpp/controller.hpp, kLongestRun and kMostSamples in cpp/scenario.cpp): change them together.
+# The Gamma series is truncated at n terms, so it means nothing for horizons far beyond the
+# plant's time constants; a run holds all its samples in memory.
+HORIZON_LONGEST = 600.0  # [s], bound on horizon.length
+HORIZON_LONGEST_CAP = 3600.0  # [s], bound on horizon.max_length
+LONGEST_RUN = 1e7  # [s], bound on t_end
+MOST_SAMPLES = 5e7  # bound on t_end / sample_period
+
+# The item types of the lists, by the field of Scenario that holds them.
+_ITEM_TYPES = {"objectives": "Objective", "reference_changes": "ReferenceChange", "faults": "InputFault",
+               "reallocations": "Reallocation", "waypoints": "Waypoint"}
 
 
 class ScenarioError(ValueError):
@@ -57,6 +72,42 @@ def _fmt(value: float) -> str:
     return f"{value:.6g}"
 
 
+def _sci(value: float, digits: int = 3) -> str:
+    """1e13 rather than 1e+13 or 10000000000000: large numbers as a person writes them."""
+    if not math.isfinite(value):
+        return str(value)
+    mantissa, _, exponent = f"{value:.{digits - 1}e}".partition("e")
+    if "." in mantissa:
+        mantissa = mantissa.rstrip("0").rstrip(".")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def is_number(value: Any) -> bool:
+    """A real number, numpy's included; not a bool (True is an int to Python, not a number here)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def is_integer(value: Any) -> bool:
+    return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def describe(value: Any) -> str:
+    """A value as a Python user would name it in an error message."""
+    if value is None:
+        return "None"
+    if isinstance(value, (bool, np.bool_)):
+        return f"the boolean {bool(value)}"
+    if is_number(value):
+        return f"the number {value}"
+    if isinstance(value, str):
+        return f"the string {json.dumps(value)}"
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape} and dtype {value.dtype}"
+    if isinstance(value, (list, tuple)):
+        return f"a {type(value).__name__} of {len(value)} items"
+    return f"a {type(value).__name__}"
+
+
 class _Checker:
     def __init__(self, scenario: Scenario, source: str) -> None:
         self.s = scenario
@@ -74,15 +125,78 @@ class _Checker:
         if not value > 0:
             self.fail(key, f"the {what} must be > 0, got {_fmt(value)}")
 
+    def numeric_array(self, key: str, value: Any, expected: str) -> np.ndarray:
+        """`value` as a float array, or a ScenarioError saying what `key` holds instead."""
+        try:
+            array = np.asarray(value)
+        except (TypeError, ValueError):  # ragged nesting
+            array = np.asarray(None)
+        if array.dtype.kind not in "iuf":  # not bool, str or object: each of those is a mistake
+            self.fail(key, f"expected {expected}, got {describe(value)}")
+        return array.astype(float)
+
     def vector(self, attr: str, n: int, per: str) -> np.ndarray:
-        v = np.asarray(getattr(self.s, attr), dtype=float)
+        v = self.numeric_array(attr, getattr(self.s, attr), f"{n} numbers (one per {per})")
         if v.shape != (n,):
             self.fail(attr, f"needs {n} values (one per {per}), got shape {v.shape}")
         return v
 
+    # -- types, all of them before any value: the value checks compare and do arithmetic --
+
+    def typed(self, key: str, value: Any, kind: type | str) -> None:
+        if kind in (float, "float"):
+            if not is_number(value):
+                self.fail(key, f"expected a number, got {describe(value)}")
+        elif kind is int:
+            if not is_integer(value):
+                self.fail(key, f"expected an integer, got {describe(value)}")
+        elif kind in (str, "str"):
+            if not isinstance(value, str):
+                self.fail(key, f"expected a string, got {describe(value)}")
+        elif kind is bool:
+            if not isinstance(value, (bool, np.bool_)):
+                self.fail(key, f"expected True or False, got {describe(value)}")
+        elif kind == "str_list":
+            # A bare string is a sequence of strings too: "psi" would read as ["p", "s", "i"].
+            if not isinstance(value, (list, tuple)):
+                self.fail(key, f'expected a list of strings like ["a", "b"], got {describe(value)}')
+            for i, item in enumerate(value):
+                self.typed(f"{key}[{i}]", item, str)
+        elif kind == "float_list":
+            if not (isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim == 1)):
+                self.fail(key, f"expected a list of numbers like [1.0, 2.0], got {describe(value)}")
+            for i, item in enumerate(value):
+                self.typed(f"{key}[{i}]", item, float)
+        else:
+            raise AssertionError(f"no type check for {kind!r}")
+
+    def types(self) -> None:
+        from . import scenario as classes  # imported here, not above: scenario.py imports this module
+
+        s = self.s
+        for scalar in SCALARS:
+            self.typed(scalar.path, getattr(s, scalar.attr), scalar.kind)
+        for attr in ("x0", "dq_min"):
+            self.vector(attr, len(STATE_NAMES), "state")
+        for attr in ("u0", "lower", "upper", "rate_limit", "u_f"):
+            self.vector(attr, len(INPUT_NAMES), "input")
+        m = len(INPUT_NAMES)
+        self.numeric_array(FULL_P_PATH, s.P, f"a {m}x{m} matrix of numbers")
+        for name, spec in LISTS.items():
+            items = getattr(s, name)
+            if not isinstance(items, (list, tuple)):
+                self.fail(name, f"expected a list of {_ITEM_TYPES[name]}, got {describe(items)}")
+            item_type = getattr(classes, _ITEM_TYPES[name])
+            for k, item in enumerate(items):
+                if not isinstance(item, item_type):
+                    self.fail(f"{name}[{k}]", f"expected a qsscontrol.{_ITEM_TYPES[name]}, got {describe(item)}")
+                for field, key in spec.items():
+                    self.typed(f"{name}[{k}].{field}", getattr(item, field), key.kind)
+
     # -- the checks, in the order a reader of the file meets the keys --
 
     def run(self) -> None:
+        self.types()
         self.scalars()
         self.states()
         self.inputs()
@@ -97,19 +211,33 @@ class _Checker:
         if s.plant_variant not in variants:
             self.fail("plant.variant", unknown("plant variant", s.plant_variant, variants))
         self.positive("t_end", s.t_end, "run length")
+        if s.t_end > LONGEST_RUN:
+            self.fail("t_end", f"t_end = {_sci(s.t_end, 12)} s; at most {_sci(LONGEST_RUN)} s")
         self.positive("sample_period", s.sample_period, "sample period")
         if s.sample_period > s.t_end:
             self.fail("sample_period", f"{_fmt(s.sample_period)} s is longer than the run (t_end = {_fmt(s.t_end)} s)")
+        samples = s.t_end / s.sample_period
+        if samples > MOST_SAMPLES:
+            # Every sample is held in memory (a few hundred bytes each): refuse before allocating.
+            self.fail("sample_period", f"t_end / sample_period = {_sci(samples)} samples; at most "
+                      f"{_sci(MOST_SAMPLES)} (choose a longer sample_period)")
         self.finite("quantum.dq_rel", s.dq_rel)
         if s.dq_rel < 0:
             self.fail("quantum.dq_rel", f"the relative quantum must be >= 0, got {_fmt(s.dq_rel)}")
         if s.horizon_policy not in HORIZON_POLICIES:
             self.fail("horizon.policy", unknown("horizon policy", s.horizon_policy, HORIZON_POLICIES))
-        self.positive("horizon.length", s.horizon_length, "horizon length")
+        why = "the Gamma series truncated at n terms means nothing beyond that"
+        self.finite("horizon.length", s.horizon_length)
+        if not 0 < s.horizon_length <= HORIZON_LONGEST:
+            self.fail("horizon.length", f"the horizon length must lie in (0, {HORIZON_LONGEST:g}] s ({why}), "
+                      f"got {_fmt(s.horizon_length)}")
         self.finite("horizon.max_length", s.horizon_max_length)
         if not s.horizon_max_length >= s.horizon_length:
             self.fail("horizon.max_length", f"the horizon cap {_fmt(s.horizon_max_length)} s must be "
                       f">= horizon.length = {_fmt(s.horizon_length)} s")
+        if s.horizon_max_length > HORIZON_LONGEST_CAP:
+            self.fail("horizon.max_length", f"the horizon cap must lie in [horizon.length, {HORIZON_LONGEST_CAP:g}] s "
+                      f"({why}), got {_fmt(s.horizon_max_length)}")
         if not (s.series_terms == 0 or 1 <= s.series_terms <= 200):
             self.fail("controller.series_terms", f"expected 0 (meaning n) or 1..200 terms, got {s.series_terms}")
 

@@ -1,0 +1,195 @@
+"""Scenarios built in Python: wrong types and out-of-range settings give ScenarioError naming the key."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import pytest
+
+import qsscontrol as qc
+from qsscontrol import _core
+from qsscontrol.validation import HORIZON_LONGEST, HORIZON_LONGEST_CAP, LONGEST_RUN, MOST_SAMPLES, ScenarioError
+
+
+def _set(attr: str, value: object) -> Callable[[qc.Scenario], None]:
+    return lambda s: setattr(s, attr, value)
+
+
+def _set_objective(k: int, attr: str, value: object) -> Callable[[qc.Scenario], None]:
+    return lambda s: setattr(s.objectives[k], attr, value)
+
+
+# Each case: the change, the key the error must name, and what it must say. Without the type
+# checks each of these raised TypeError (or ValueError without a key) from inside the checks.
+WRONG_TYPES: dict[str, tuple[Callable[[qc.Scenario], None], str, str]] = {
+    "variant_none": (_set("plant_variant", None), "plant.variant", "expected a string, got None"),
+    "t_end_string": (_set("t_end", "300"), "t_end", 'expected a number, got the string "300"'),
+    "t_end_bool": (_set("t_end", True), "t_end", "expected a number, got the boolean True"),
+    "sample_period_none": (_set("sample_period", None), "sample_period", "expected a number, got None"),
+    "policy_number": (_set("horizon_policy", 1), "horizon.policy", "expected a string, got the number 1"),
+    "horizon_string": (_set("horizon_length", "1.8"), "horizon.length", "expected a number"),
+    "series_terms_float": (_set("series_terms", 12.5), "controller.series_terms", "expected an integer, got the number 12.5"),
+    "profile_string": (_set("profile", "yes"), "profile", "expected True or False"),
+    "lookahead_string": (_set("lookahead", "20"), "guidance.lookahead", "expected a number"),
+    "x0_none": (_set("x0", None), "x0", "expected 12 numbers (one per state), got None"),
+    "u0_strings": (_set("u0", ["0"] * 6), "u0", "expected 6 numbers (one per input)"),
+    "dq_min_ragged": (_set("dq_min", [[1e-7], 1e-7]), "dq_min", "expected 12 numbers"),
+    "P_string": (_set("P", "eye"), "controller.P", "expected a 6x6 matrix of numbers"),
+    "weights_strings": (_set_objective(1, "weights", ["a"]), "objectives[1].weights[0]",
+                        'expected a number, got the string "a"'),
+    "weights_number": (_set_objective(0, "weights", 2.0), "objectives[0].weights", "expected a list of numbers"),
+    "references_none": (_set_objective(2, "references", None), "objectives[2].references",
+                        "expected a list of numbers like [1.0, 2.0], got None"),
+    "references_strings": (_set_objective(2, "references", ["30"]), "objectives[2].references[0]",
+                           'expected a number, got the string "30"'),
+    "references_dict": (_set_objective(2, "references", {"z": 30.0}), "objectives[2].references",
+                        "expected a list of numbers"),
+    "states_bare_string": (_set_objective(0, "states", "u"), "objectives[0].states",
+                           'expected a list of strings like ["a", "b"], got the string "u"'),
+    "actuators_numbers": (_set_objective(0, "actuators", [5]), "objectives[0].actuators[0]",
+                          "expected a string, got the number 5"),
+    "name_none": (_set_objective(0, "name", None), "objectives[0].name", "expected a string, got None"),
+    "objective_as_dict": (_set("objectives", [{"name": "speed"}]), "objectives[0]",
+                          "expected a qsscontrol.Objective, got a dict"),
+    "objectives_none": (_set("objectives", None), "objectives", "expected a list of Objective, got None"),
+    "waypoint_x_string": (_set("waypoints", [qc.Waypoint("10", 0.0, 20.0, 1.5)]), "waypoints[0].x",  # type: ignore[arg-type]
+                          'expected a number, got the string "10"'),
+    "waypoint_z_none": (_set("waypoints", [qc.Waypoint(10.0, 0.0, None, 1.5)]), "waypoints[0].z",  # type: ignore[arg-type]
+                        "expected a number, got None"),
+    "waypoint_speed_string": (_set("waypoints", [qc.Waypoint(10.0, 0.0, 20.0, "fast")]),  # type: ignore[arg-type]
+                              "waypoints[0].speed", "expected a number"),
+    "waypoints_tuple_items": (_set("waypoints", [(10.0, 0.0, 20.0, 1.5)]), "waypoints[0]",
+                              "expected a qsscontrol.Waypoint, got a tuple of 4 items"),
+    "reference_change_time": (_set("reference_changes", [qc.ReferenceChange("100", "depth", "z", 25.0)]),  # type: ignore[arg-type]
+                              "reference_changes[0].time", "expected a number"),
+    "fault_value_none": (_set("faults", [qc.InputFault(100.0, "delta_s", None)]), "faults[0].value",  # type: ignore[arg-type]
+                         "expected a number, got None"),
+    "reallocation_bare_string": (_set("reallocations", [qc.Reallocation(100.0, "depth", "delta_bs")]),  # type: ignore[arg-type]
+                                 "reallocations[0].actuators", "expected a list of strings"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(WRONG_TYPES))
+def test_wrong_types_name_the_key(case: str) -> None:
+    change, key, expected = WRONG_TYPES[case]
+    s = qc.paper_scenario()
+    change(s)
+    with pytest.raises(ScenarioError) as error:
+        s.validate()
+    assert error.value.key == key, str(error.value)
+    assert str(error.value).startswith(f"scenario: {key}: "), str(error.value)
+    assert expected in str(error.value), str(error.value)
+    with pytest.raises(ScenarioError):  # run() validates first
+        qc.run(s)
+
+
+def test_types_are_checked_before_values() -> None:
+    # A bad value (t_end < 0) earlier in the file and a bad type later: the type is reported.
+    s = qc.paper_scenario()
+    s.t_end = -1.0
+    s.waypoints = [qc.Waypoint(10.0, 0.0, "deep", 1.5)]  # type: ignore[arg-type]
+    with pytest.raises(ScenarioError, match=r"waypoints\[0\]\.z: expected a number"):
+        s.validate()
+
+
+def test_numpy_numbers_ints_and_arrays_are_fine() -> None:
+    s = qc.paper_scenario()
+    s.t_end = 20  # an int
+    s.sample_period = np.float64(0.5)
+    s.series_terms = np.int64(12)
+    s.horizon_length = np.float32(2.0)
+    s.objectives[0].weights = np.array([1.0])
+    s.objectives[2].references = (30.0, 0.0)
+    s.x0 = list(s.x0)
+    s.validate()
+    r = qc.run(s)
+    assert r.t[-1] == 20.0
+
+
+# ------------------------------------------------------------------------------ ranges
+
+OUT_OF_RANGE: dict[str, tuple[dict[str, float], str, str]] = {
+    "horizon_zero": ({"horizon_length": 0.0}, "horizon.length", "the horizon length must lie in (0, 600] s"),
+    "horizon_too_long": ({"horizon_length": 600.5, "horizon_max_length": 700.0}, "horizon.length",
+                         "must lie in (0, 600] s (the Gamma series truncated at n terms means nothing beyond that), got 600.5"),
+    "cap_below_length": ({"horizon_length": 5.0, "horizon_max_length": 2.0}, "horizon.max_length",
+                         "must be >= horizon.length = 5 s"),
+    "cap_too_long": ({"horizon_max_length": 3601.0}, "horizon.max_length",
+                     "the horizon cap must lie in [horizon.length, 3600] s"),
+    "run_too_long": ({"t_end": 2e7, "sample_period": 100.0}, "t_end", "t_end = 2e7 s; at most 1e7 s"),
+    "too_many_samples": ({"t_end": 1e7, "sample_period": 1e-6}, "sample_period",
+                         "t_end / sample_period = 1e13 samples; at most 5e7"),
+    "too_many_samples_short_run": ({"sample_period": 1e-6}, "sample_period", "= 3e8 samples; at most 5e7"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(OUT_OF_RANGE))
+def test_out_of_range_settings_name_the_key(case: str) -> None:
+    changes, key, expected = OUT_OF_RANGE[case]
+    s = qc.paper_scenario()
+    for attr, value in changes.items():
+        setattr(s, attr, value)
+    with pytest.raises(ScenarioError) as error:
+        s.validate()
+    assert error.value.key == key, str(error.value)
+    assert expected in str(error.value), str(error.value)
+
+
+def _core_accepts(s: qc.Scenario) -> bool:
+    """Whether the C++ core takes the scenario (constructing a run checks it; nothing is run)."""
+    try:
+        _core.ScenarioRun(s.to_core())
+    except ValueError:
+        return False
+    return True
+
+
+@pytest.mark.parametrize(
+    ("changes", "accepted"),
+    [
+        ({"horizon_length": HORIZON_LONGEST, "horizon_max_length": HORIZON_LONGEST_CAP}, True),
+        ({"horizon_length": np.nextafter(HORIZON_LONGEST, np.inf), "horizon_max_length": HORIZON_LONGEST_CAP}, False),
+        ({"horizon_max_length": np.nextafter(HORIZON_LONGEST_CAP, np.inf)}, False),
+        ({"t_end": LONGEST_RUN, "sample_period": 1e6}, True),
+        ({"t_end": np.nextafter(LONGEST_RUN, np.inf), "sample_period": 1e6}, False),
+        # Exactly MOST_SAMPLES is not constructed here: the core reserves memory for every sample.
+        ({"t_end": 300.0, "sample_period": np.nextafter(300.0 / MOST_SAMPLES, 0.0)}, False),
+    ],
+)
+def test_python_and_the_core_draw_the_same_bounds(changes: dict[str, float], accepted: bool) -> None:
+    s = qc.paper_scenario()
+    for attr, value in changes.items():
+        setattr(s, attr, float(value))
+    assert _core_accepts(s) == accepted
+    if accepted:
+        s.validate()
+    else:
+        with pytest.raises(ScenarioError):
+            s.validate()
+
+
+def test_exactly_the_most_samples_pass_validation() -> None:
+    s = qc.paper_scenario()
+    s.t_end, s.sample_period = 6e6, 0.125  # 4.8e7 samples, exactly
+    s.validate()
+    s.sample_period = s.t_end / MOST_SAMPLES
+    s.validate()
+
+
+@pytest.mark.parametrize("chunks", [0, -3, 2.5, True])
+@pytest.mark.parametrize("with_progress", [False, True])
+def test_run_refuses_chunks_that_are_not_a_positive_count(chunks: object, with_progress: bool) -> None:
+    s = qc.paper_scenario()
+    s.t_end = 5.0
+    progress = (lambda t, t_end: None) if with_progress else None
+    with pytest.raises(ValueError, match=r"chunks must be a positive integer, got"):
+        qc.run(s, progress=progress, chunks=chunks)  # type: ignore[arg-type]
+
+
+def test_run_takes_any_integer_count_of_chunks() -> None:
+    s = qc.paper_scenario()
+    s.t_end = 5.0
+    reached: list[float] = []
+    qc.run(s, progress=lambda t, t_end: reached.append(t), chunks=np.int64(3))
+    assert reached == pytest.approx([5.0 / 3, 10.0 / 3, 5.0])
