@@ -18,12 +18,13 @@ system-deps:
 $(VENV)/.created: | system-deps
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q cmake ninja
+	$(PY) -m pip install -q cmake ninja "scikit-build-core>=0.10" "pybind11>=2.10"
 	touch $@
 
-# Always reinstalls: the build directory under build/ keeps it incremental.
+# Always reinstalls, without build isolation: the build requirements live in the venv, so the
+# CMake build directory under build/ sees the same paths every time and stays incremental.
 install: system-deps $(VENV)/.created
-	$(PY) -m pip install -q ".[test]"
+	$(PY) -m pip install -q --no-build-isolation ".[test]"
 
 test-python: install
 	$(PY) -m pytest -q tests
