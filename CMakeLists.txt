@@ -30,6 +30,7 @@ add_library(qsscontrol_core STATIC
   cpp/guidance.cpp
   cpp/plants/basic.cpp
   cpp/plants/npsauv.cpp
+  cpp/plants/remus100.cpp
 )
 target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)
@@ -44,6 +45,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/qss2.cpp
     bindings/python_plant.cpp
     bindings/npsauv.cpp
+    bindings/remus100.cpp
     bindings/controller.cpp
   )
   target_include_directories(_core PRIVATE bindings)

@@ -8,6 +8,7 @@ namespace py = pybind11;
 void bind_executor(py::module_& m);
 void bind_plants(py::module_& m);
 void bind_npsauv(py::module_& m);
+void bind_remus100(py::module_& m);
 void bind_qss2(py::module_& m);
 void bind_controller(py::module_& m);
 
@@ -19,6 +20,7 @@ PYBIND11_MODULE(_core, m) {
   bind_executor(m);
   bind_plants(m);
   bind_npsauv(m);
+  bind_remus100(m);
   bind_qss2(m);
   bind_controller(m);
 }

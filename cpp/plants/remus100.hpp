@@ -1,0 +1,82 @@
+// REMUS 100 AUV exactly as the MSS toolbox's remus100.m computes it (Fossen; Allen et al. 2000),
+// Euler-angle form with the toolbox's ocean current; quirks included, see docs/remus100.md.
+#pragma once
+
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "plant.hpp"
+
+namespace qsscontrol {
+
+class Remus100 : public Plant {
+ public:
+  static constexpr int kStates = 12;
+  static constexpr int kInputs = 3;
+
+  enum StateIndex : int { kU, kV, kW, kP, kQ, kR, kX, kY, kZ, kPhi, kTheta, kPsi };
+  enum InputIndex : int { kRudder, kSternPlanes, kShaftSpeed };
+
+  using StateVector = Eigen::Matrix<double, kStates, 1>;
+  using InputVector = Eigen::Matrix<double, kInputs, 1>;
+  // [X, Y, Z, K, M, N]: body-axis forces (N) and moments (N m).
+  using ForceVector = Eigen::Matrix<double, 6, 1>;
+  using MassMatrix = Eigen::Matrix<double, 6, 6>;
+
+  // What remus100.m clips the inputs to before using them: deg2rad(20) and 1525 rpm.
+  static constexpr double kPlaneLimit = 0.3490658503988659;  // rad
+  static constexpr double kShaftSpeedLimit = 1525.0;          // rpm
+
+  // Domain threshold (ModelDomainError below it).
+  static constexpr double kMinCosPitch = 1e-6;  // |cos(theta)|
+
+  // The ocean current of remus100.m: speed Vc (m/s) towards the NED direction betaVc (rad),
+  // vertical speed w_c (m/s, positive down). Constant over a run.
+  explicit Remus100(double current_speed = 0.0, double current_direction = 0.0,
+                    double current_vertical = 0.0);
+
+  double current_speed() const { return current_speed_; }
+  double current_direction() const { return current_direction_; }
+  double current_vertical() const { return current_vertical_; }
+
+  int n_states() const override { return kStates; }
+  int n_inputs() const override { return kInputs; }
+  std::string name() const override { return "Remus100"; }
+  std::vector<std::string> state_names() const override;
+  std::vector<std::string> input_names() const override;
+  std::vector<std::string> state_units() const;
+  std::vector<std::string> input_units() const;
+
+  // The symmetric clip applied inside f.
+  static InputVector saturation_lower();
+  static InputVector saturation_upper();
+
+  // The constant 6x6 mass matrix M = MRB + MA of remus100.m (rigid body at rho = 1025,
+  // added mass at rho = 1026).
+  static const MassMatrix& mass_matrix();
+
+  void derivatives(const double* x, const double* u, double* xdot) const override;
+
+  bool has_jacobian() const override { return true; }
+  // Exact: one forward-mode dual evaluation seeded with dz_k = 1.
+  void jacobian_column(const double* x, const double* u, int k, double* column) const override;
+  void directional_derivative(const double* x, const double* u, const double* dx,
+                              const double* du, double* out) const override;
+  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
+                                double* xdot, double* tangents) const override;
+
+  // psi enters the dynamics only through the current, so the pattern depends on Vc != 0.
+  DependencyPattern dependency_pattern() const override;
+
+  // The right-hand side tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g of
+  // M (nudot - Dnu_c) = ..., for tests and users (not on the hot path).
+  ForceVector generalized_forces(const double* x, const double* u) const;
+
+ private:
+  double current_speed_;
+  double current_direction_;
+  double current_vertical_;
+};
+
+}  // namespace qsscontrol
