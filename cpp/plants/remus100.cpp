@@ -310,15 +310,17 @@ void solve_mass(const double* b, double* y) {
 }
 template <int K>
 void solve_mass(const Duals<K>* b, Duals<K>* y) {
-  Eigen::Matrix<double, 6, K + 1> rhs;
+  // The value part by the very same solve as the double path, so f agrees bit for bit.
+  double value_b[6], value_y[6];
+  for (int i = 0; i < 6; ++i) value_b[i] = b[i].value;
+  solve_mass(value_b, value_y);
+  Eigen::Matrix<double, 6, K> rhs;
+  for (int i = 0; i < 6; ++i)
+    for (int k = 0; k < K; ++k) rhs(i, k) = b[i].d[k];
+  const Eigen::Matrix<double, 6, K> sol = constants().M_llt.solve(rhs);
   for (int i = 0; i < 6; ++i) {
-    rhs(i, 0) = b[i].value;
-    for (int k = 0; k < K; ++k) rhs(i, 1 + k) = b[i].d[k];
-  }
-  const Eigen::Matrix<double, 6, K + 1> sol = constants().M_llt.solve(rhs);
-  for (int i = 0; i < 6; ++i) {
-    y[i].value = sol(i, 0);
-    for (int k = 0; k < K; ++k) y[i].d[k] = sol(i, 1 + k);
+    y[i].value = value_y[i];
+    for (int k = 0; k < K; ++k) y[i].d[k] = sol(i, k);
   }
 }
 

@@ -3,6 +3,7 @@ add_executable(qsscontrol_tests
   test_executor.cpp
   test_qss2.cpp
   test_npsauv.cpp
+  test_remus100.cpp
   test_controller.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
