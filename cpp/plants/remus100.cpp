@@ -108,6 +108,7 @@ struct Constants {
   Eigen::LLT<Remus100::MassMatrix> M_llt;  // Octave solves M \ b by Cholesky (M is SPD)
   double damping[6];  // diagonal of D (Dmtrx.m) before the surge fade
   double CD_0, AR, CL_alpha;
+  double rho_d4, rho_d5;  // rho D_prop^4, rho D_prop^5 of the propeller terms
   double strip_x[kStrips];
   double kappa_sub, kappa_super;
 };
@@ -176,6 +177,9 @@ Constants make_constants() {
   // The colon range's elements are base + k step, the last one clamped to the limit.
   for (int k = 0; k < kStrips - 1; ++k) c.strip_x[k] = -kLength / 2.0 + k * kStripWidth;
   c.strip_x[kStrips - 1] = kLength / 2.0;
+
+  c.rho_d4 = kRhoModel * std::pow(kPropDiameter, 4);
+  c.rho_d5 = kRhoModel * std::pow(kPropDiameter, 5);
 
   const double aspect = kLength / kDiameter;
   c.kappa_sub = interp_linear(kKappaAspect, kKappaSub, kKappaPoints, aspect);
@@ -371,17 +375,16 @@ void body_forces(const Current& current, const T* x, const T* ui, T* rhs, T* dnu
 
   // Propeller: thrust and roll moment, linear in Ja for forward thrust only.
   const double rho = kRhoModel;
-  const double d4 = std::pow(kPropDiameter, 4), d5 = std::pow(kPropDiameter, 5);
   T X_prop, K_prop;
   if (n_p > 0.0) {
     const T Va = kWakeFactor * U;
-    X_prop = rho * d4 *
+    X_prop = c.rho_d4 *
              (kKT0 * abs(n_p) * n_p + (kKTmax - kKT0) / kJaMax * (Va / kPropDiameter) * abs(n_p));
-    K_prop = rho * d5 *
+    K_prop = c.rho_d5 *
              (kKQ0 * abs(n_p) * n_p + (kKQmax - kKQ0) / kJaMax * (Va / kPropDiameter) * abs(n_p));
   } else {
-    X_prop = rho * d4 * kKT0 * abs(n_p) * n_p;  // reverse thrust (braking)
-    K_prop = rho * d5 * kKQ0 * abs(n_p) * n_p;
+    X_prop = c.rho_d4 * kKT0 * abs(n_p) * n_p;  // reverse thrust (braking)
+    K_prop = c.rho_d5 * kKQ0 * abs(n_p) * n_p;
   }
 
   // Fins: drag and lift from the horizontal (rudder) and vertical (stern) relative speeds.
