@@ -4,9 +4,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
-#include <iomanip>
 #include <memory>
-#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -65,11 +63,10 @@ See docs/remus100.md.
           "tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g (N, N m): "
           "udot..rdot = Dnu_c + solve(mass_matrix, these).")
       .def("__repr__", [](const Remus100& auv) {
-        std::ostringstream s;
-        s << std::setprecision(17) << "Remus100(current_speed=" << auv.current_speed()
-          << ", current_direction=" << auv.current_direction()
-          << ", current_vertical=" << auv.current_vertical() << ")";
-        return s.str();
+        // Python's shortest round-trip form of each float.
+        const auto r = [](double v) { return std::string(py::repr(py::float_(v))); };
+        return "Remus100(current_speed=" + r(auv.current_speed()) + ", current_direction=" +
+               r(auv.current_direction()) + ", current_vertical=" + r(auv.current_vertical()) + ")";
       });
 
   cls.attr("PLANE_LIMIT") = Remus100::kPlaneLimit;

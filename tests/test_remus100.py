@@ -191,7 +191,8 @@ def test_names_units_limits_and_current() -> None:
     np.testing.assert_array_equal(plant.saturation_upper, [np.deg2rad(20.0), np.deg2rad(20.0), 1525.0])
     np.testing.assert_array_equal(plant.saturation_lower, -plant.saturation_upper)
     assert plant.has_jacobian
-    assert repr(plant) == "Remus100(current_speed=0.5, current_direction=0.29999999999999999, current_vertical=-0.02)"
+    assert repr(plant) == "Remus100(current_speed=0.5, current_direction=0.3, current_vertical=-0.02)"
+    assert eval(repr(plant), {"Remus100": qc.Remus100}).current_direction == 0.3
     M = qc.Remus100.mass_matrix
     np.testing.assert_array_equal(M, M.T)
 
