@@ -7,6 +7,7 @@
 
 #include "arrays.hpp"
 
+#include "plants/npsauv.hpp"
 #include "scenario.hpp"
 
 namespace py = pybind11;
@@ -72,6 +73,8 @@ Scenario scenario_from_dict(const py::dict& d) {
   s.guidance.acceptance_radius = required<double>(d, "acceptance_radius");
   s.guidance.lookahead = required<double>(d, "lookahead");
   s.guidance.period = required<double>(d, "guidance_period");
+  s.guidance.crab_gain = required<double>(d, "crab_gain");
+  s.on_violation = envelope_action(required<std::string>(d, "envelope_on_violation"));
   s.profile = required<bool>(d, "profile");
   return s;
 }
@@ -112,6 +115,8 @@ py::dict scenario_to_dict(const Scenario& s) {
   d["acceptance_radius"] = s.guidance.acceptance_radius;
   d["lookahead"] = s.guidance.lookahead;
   d["guidance_period"] = s.guidance.period;
+  d["crab_gain"] = s.guidance.crab_gain;
+  d["envelope_on_violation"] = envelope_action_name(s.on_violation);
   d["profile"] = s.profile;
   return d;
 }
@@ -130,6 +135,23 @@ py::dict result_to_dict(const ScenarioResult& r) {
   out["waypoint_index"] = py::array_t<int>(r.waypoint_index.size(), r.waypoint_index.data());
   out["waypoint_reached_times"] = r.waypoint_reached_times;
   out["waypoint_reached_distances"] = r.waypoint_reached_distances;
+  // Each violation with its rule, the full state and the message a stopped run would raise.
+  const NpsAuv plant;
+  py::list violations;
+  for (const auto& v : r.envelope_violations) {
+    const EnvelopeRule& rule = r.envelope_rules[v.rule];
+    py::dict vd;
+    vd["rule"] = rule.description;
+    vd["state"] = plant.state_names()[rule.state];
+    vd["lower"] = rule.lower;
+    vd["upper"] = rule.upper;
+    vd["time"] = v.time;
+    vd["value"] = v.value;
+    vd["x"] = v.x;
+    vd["message"] = describe_violation(rule, v, plant.state_names(), plant.state_units());
+    violations.append(vd);
+  }
+  out["envelope_violations"] = violations;
   out["control_calculations"] = r.control_calculations;
   out["integrator_events"] = r.integrator_events;
   out["input_events"] = r.input_events;

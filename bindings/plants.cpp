@@ -81,6 +81,15 @@ void bind_plants(py::module_& m) {
       .def_property_readonly("state_names", &Plant::state_names)
       .def_property_readonly("input_names", &Plant::input_names)
       .def_property_readonly("has_jacobian", &Plant::has_jacobian)
+      .def("safe_envelope", [](const Plant& plant) {
+             const auto names = plant.state_names();
+             py::list rules;
+             for (const auto& rule : plant.safe_envelope())
+               rules.append(py::make_tuple(names[rule.state], rule.lower, rule.upper, rule.description));
+             return rules;
+           },
+           "The plant's safe envelope: a list of (state, lower, upper, description); a run is safe "
+           "while lower <= state <= upper (bounds may be infinite).")
       .def("derivatives", &derivatives_many, py::arg("x"), py::arg("u") = Array(std::vector<py::ssize_t>{0}),
            "f(x, u) for one point (1-D arrays) or many (arrays of shape (N, n) and (N, m) or (m,)).")
       .def("jacobian", &jacobian_ab, py::arg("x"), py::arg("u") = Vector(),

@@ -8,20 +8,45 @@ namespace qsscontrol {
 
 namespace {
 double wrap_to_pi(double angle) { return std::remainder(angle, 2.0 * M_PI); }
+bool positive_finite(double value) { return value > 0.0 && std::isfinite(value); }
 }  // namespace
 
+LegFrame leg_frame(double x0, double y0, double x1, double y1, double x, double y) {
+  LegFrame leg;
+  leg.path_angle = std::atan2(y1 - y0, x1 - x0);
+  leg.length = std::hypot(x1 - x0, y1 - y0);
+  const double c = std::cos(leg.path_angle), s = std::sin(leg.path_angle);
+  // The transpose of the rotation by pi_h, applied to the position relative to the leg's start.
+  leg.along_track = (x - x0) * c + (y - y0) * s;
+  leg.cross_track = -(x - x0) * s + (y - y0) * c;
+  return leg;
+}
+
+bool waypoint_reached(const LegFrame& leg, double distance, double acceptance_radius) {
+  return distance <= acceptance_radius || leg.along_track >= leg.length;
+}
+
+double AlosLaw::heading(double path_angle, double cross_track) const {
+  return path_angle - crab_ - std::atan(cross_track / lookahead_);
+}
+
+void AlosLaw::update(double cross_track, double dt) {
+  crab_ += dt * gain_ * lookahead_ * cross_track / std::hypot(lookahead_, cross_track);
+}
+
 Guidance::Guidance(Qss2& qss, Controller& controller, GuidanceTargets targets, GuidanceConfig config)
-    : qss_(qss), controller_(controller), targets_(targets), config_(std::move(config)) {
+    : qss_(qss), controller_(controller), targets_(targets), config_(std::move(config)),
+      alos_(config_.lookahead, config_.crab_gain) {
   if (config_.waypoints.empty()) throw std::invalid_argument("guidance: no waypoints");
-  if (!(config_.acceptance_radius > 0.0) || !std::isfinite(config_.acceptance_radius))
+  if (!positive_finite(config_.acceptance_radius))
     throw std::invalid_argument("guidance: acceptance_radius must be finite and > 0");
-  if (!(config_.lookahead > 0.0) || !std::isfinite(config_.lookahead))
-    throw std::invalid_argument("guidance: lookahead must be finite and > 0");
-  if (!(config_.period > 0.0) || !std::isfinite(config_.period))
-    throw std::invalid_argument("guidance: period must be finite and > 0");
+  if (!positive_finite(config_.lookahead)) throw std::invalid_argument("guidance: lookahead must be finite and > 0");
+  if (!positive_finite(config_.period)) throw std::invalid_argument("guidance: period must be finite and > 0");
+  if (!(config_.crab_gain >= 0.0) || !std::isfinite(config_.crab_gain))
+    throw std::invalid_argument("guidance: crab_gain must be finite and >= 0");
   for (std::size_t k = 0; k < config_.waypoints.size(); ++k) {
     const Waypoint& w = config_.waypoints[k];
-    if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z) || !(w.speed > 0.0) || !std::isfinite(w.speed))
+    if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z) || !positive_finite(w.speed))
       throw std::invalid_argument("guidance: waypoint " + std::to_string(k) + " needs finite x, y, z and a speed > 0");
     if (NpsAuv::trim_rpm(w.speed) > NpsAuv::kShaftSpeedLimit)
       throw std::invalid_argument("guidance: waypoint " + std::to_string(k) + " speed " + std::to_string(w.speed) +
@@ -32,6 +57,7 @@ Guidance::Guidance(Qss2& qss, Controller& controller, GuidanceTargets targets, G
   const double t0 = qss.executor().now();
   leg_start_x_ = qss.state(NpsAuv::kX, t0);
   leg_start_y_ = qss.state(NpsAuv::kY, t0);
+  last_update_ = t0;
   id_ = qss.executor().attach(*this, EventKind::Time, 1);
   update(t0);
   qss.executor().schedule(id_, 0, t0 + config_.period);
@@ -46,10 +72,19 @@ void Guidance::on_event(int, double time) {
 void Guidance::update(double time) {
   const double x = qss_.state(NpsAuv::kX, time), y = qss_.state(NpsAuv::kY, time), z = qss_.state(NpsAuv::kZ, time);
   const int count = static_cast<int>(config_.waypoints.size());
+  // The crab-angle estimate integrates the cross-track error of the leg that was followed
+  // since the last update, before any switch.
+  const double dt = time - last_update_;
+  last_update_ = time;
+  LegFrame leg{};
+  bool first = true;
   while (active_ < count) {
     const Waypoint& w = config_.waypoints[active_];
+    leg = leg_frame(leg_start_x_, leg_start_y_, w.x, w.y, x, y);
+    if (first && dt > 0.0) alos_.update(leg.cross_track, dt);
+    first = false;
     const double distance = std::sqrt((w.x - x) * (w.x - x) + (w.y - y) * (w.y - y) + (w.z - z) * (w.z - z));
-    if (distance > config_.acceptance_radius) break;
+    if (!waypoint_reached(leg, distance, config_.acceptance_radius)) break;
     reached_times_.push_back(time);
     reached_distances_.push_back(distance);
     leg_start_x_ = w.x;
@@ -58,10 +93,7 @@ void Guidance::update(double time) {
   }
   if (active_ == count) return;  // past the last waypoint the references stay where they are
   const Waypoint& w = config_.waypoints[active_];
-  // Line of sight: aim at the point `lookahead` ahead along the leg from its start.
-  const double leg_angle = std::atan2(w.y - leg_start_y_, w.x - leg_start_x_);
-  const double cross_track = -(x - leg_start_x_) * std::sin(leg_angle) + (y - leg_start_y_) * std::cos(leg_angle);
-  const double los = leg_angle - std::atan2(cross_track, config_.lookahead);
+  const double los = alos_.heading(leg.path_angle, leg.cross_track);
   // The heading objective is (psi_r - psi)^2: keep psi_r within half a turn of psi.
   const double psi = qss_.state(NpsAuv::kPsi, time);
   targets_.heading->set_reference(NpsAuv::kPsi, psi + wrap_to_pi(los - psi));

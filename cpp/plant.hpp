@@ -27,6 +27,14 @@ class SimulationError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// One bound of a plant's safe envelope: the run is safe while lower <= x[state] <= upper
+// (either bound may be infinite). `description` says what leaving it means.
+struct EnvelopeRule {
+  int state;
+  double lower, upper;
+  std::string description;
+};
+
 class Plant {
  public:
   virtual ~Plant() = default;
@@ -59,6 +67,10 @@ class Plant {
   // The structural pattern of df/dz, n_states x (n_states + n_inputs). An empty matrix
   // means "not declared": the simulator then finds it by probing.
   virtual DependencyPattern dependency_pattern() const { return {}; }
+
+  // The bounds within which a run of this plant is safe (none declared by default). A
+  // closed-loop scenario records the first time and state at which each is left.
+  virtual std::vector<EnvelopeRule> safe_envelope() const { return {}; }
 
   // Convenience wrappers with size checks, for callers outside the hot loop.
   Vector evaluate(const Vector& x, const Vector& u) const;

@@ -53,6 +53,51 @@ Scenario paper_scenario() {
 
 namespace {
 
+// Checks every rule of the safe envelope after every integrator and input event of any state
+// (the controller's calculations happen there too) and at every sample time, on the exact
+// state polynomials. A state's own events alone would not do: its quantised trajectory is a
+// ramp, so it may cross a bound and go on for seconds without an event of its own. A check
+// costs one polynomial evaluation per rule (4 for the AUV) against about 14 plant passes per
+// event; a rule is recorded once, at its first violation.
+class EnvelopeMonitor : public Qss2Observer {
+ public:
+  EnvelopeMonitor(Qss2& qss, std::vector<EnvelopeRule> rules, EnvelopeAction action, std::vector<std::string> names,
+                  std::vector<std::string> units, std::vector<EnvelopeViolation>& out)
+      : qss_(qss), rules_(std::move(rules)), action_(action), names_(std::move(names)), units_(std::move(units)),
+        violated_(rules_.size(), 0), out_(out) {
+    for (const auto& rule : rules_)
+      if (rule.state < 0 || rule.state >= qss.n_states())
+        throw std::invalid_argument("safe envelope: rule '" + rule.description + "' names no state");
+    out_.reserve(rules_.size());
+  }
+
+  void check_all(double time) {
+    for (std::size_t r = 0; r < rules_.size(); ++r) check(static_cast<int>(r), time);
+  }
+
+  void after_event(Qss2&, EventKind, int, double time) override { check_all(time); }
+
+ private:
+  void check(int r, double time) {
+    if (violated_[r]) return;
+    const EnvelopeRule& rule = rules_[r];
+    const double value = qss_.state(rule.state, time);
+    if (value >= rule.lower && value <= rule.upper) return;
+    violated_[r] = 1;
+    EnvelopeViolation violation{r, time, value, std::vector<double>(static_cast<std::size_t>(qss_.n_states()))};
+    qss_.states(time, violation.x.data());
+    out_.push_back(std::move(violation));
+    if (action_ == EnvelopeAction::Stop) throw SimulationError(describe_violation(rule, out_.back(), names_, units_));
+  }
+
+  Qss2& qss_;
+  std::vector<EnvelopeRule> rules_;
+  EnvelopeAction action_;
+  std::vector<std::string> names_, units_;
+  std::vector<char> violated_;
+  std::vector<EnvelopeViolation>& out_;
+};
+
 // Records the closed loop at fixed times: the exact state polynomials, the input ramps.
 class ScenarioSampler : public Component {
  public:
@@ -70,8 +115,11 @@ class ScenarioSampler : public Component {
     executor.schedule(id_, 0, executor.now());
   }
 
+  void set_envelope(EnvelopeMonitor* envelope) { envelope_ = envelope; }
+
   void on_event(int, double time) override {
     record(time);
+    if (envelope_) envelope_->check_all(time);
     ++samples_;
     // Every period, and t_end itself even when the period does not divide it.
     double next = std::min(samples_ * period_, t_end_);
@@ -104,13 +152,52 @@ class ScenarioSampler : public Component {
   const Guidance* guidance_;
   double period_, t_end_;
   ScenarioResult& out_;
+  EnvelopeMonitor* envelope_ = nullptr;
   int id_ = -1;
   std::int64_t samples_ = 0;
 };
 
 }  // namespace
 
+EnvelopeAction envelope_action(const std::string& name) {
+  if (name == "ignore") return EnvelopeAction::Ignore;
+  if (name == "warn") return EnvelopeAction::Warn;
+  if (name == "stop") return EnvelopeAction::Stop;
+  throw std::invalid_argument("scenario: unknown envelope action '" + name + "'; known: ignore, warn, stop");
+}
+
+std::string envelope_action_name(EnvelopeAction action) {
+  switch (action) {
+    case EnvelopeAction::Ignore:
+      return "ignore";
+    case EnvelopeAction::Warn:
+      return "warn";
+    case EnvelopeAction::Stop:
+      return "stop";
+  }
+  throw std::invalid_argument("scenario: unknown envelope action value");
+}
+
+std::string describe_violation(const EnvelopeRule& rule, const EnvelopeViolation& violation,
+                               const std::vector<std::string>& state_names,
+                               const std::vector<std::string>& state_units) {
+  std::ostringstream msg;
+  msg.precision(6);
+  const auto unit = [&](int i) {
+    return static_cast<std::size_t>(i) < state_units.size() && !state_units[i].empty() ? " " + state_units[i] : "";
+  };
+  const bool below = violation.value < rule.lower;
+  msg << "safe envelope left at t = " << violation.time << " s: " << rule.description << ": "
+      << state_names[rule.state] << " = " << violation.value << unit(rule.state) << " ("
+      << (below ? "lower bound " : "upper bound ") << (below ? rule.lower : rule.upper) << unit(rule.state)
+      << "); state:";
+  for (std::size_t i = 0; i < violation.x.size(); ++i)
+    msg << (i ? ", " : " ") << state_names[i] << " = " << violation.x[i] << unit(static_cast<int>(i));
+  return msg.str();
+}
+
 namespace {
+
 constexpr double kLongestRun = 1e7;   // [s]
 constexpr double kMostSamples = 5e7;  // samples of a run, all held in memory
 }  // namespace
@@ -152,6 +239,7 @@ struct ScenarioRun::State {
   std::unique_ptr<Guidance> guidance;
   ScenarioResult result;
   std::unique_ptr<ScenarioSampler> sampler;
+  std::unique_ptr<EnvelopeMonitor> envelope;
   double wall_time = 0.0;
 
   explicit State(const Scenario& s);
@@ -245,6 +333,14 @@ ScenarioRun::State::State(const Scenario& s) : scenario(s) {
     for (const auto& state : spec.states) result.reference_labels.push_back(spec.name + "." + state);
   sampler = std::make_unique<ScenarioSampler>(executor, *qss, *controller, quadratic, guidance.get(), s.sample_period,
                                               s.t_end, result);
+  if (s.on_violation != EnvelopeAction::Ignore) {
+    result.envelope_rules = plant->safe_envelope();
+    envelope = std::make_unique<EnvelopeMonitor>(*qss, result.envelope_rules, s.on_violation, state_names,
+                                                 plant->state_units(), result.envelope_violations);
+    qss->add_observer(envelope.get());
+    sampler->set_envelope(envelope.get());
+    envelope->check_all(executor.now());
+  }
 }
 
 ScenarioRun::ScenarioRun(const Scenario& scenario) : state_(std::make_unique<State>(scenario)) {}

@@ -40,6 +40,11 @@ struct Reallocation {  // objective gets a new actuator set
   std::vector<std::string> actuators;
 };
 
+// What a run does when the state leaves the plant's safe envelope (Plant::safe_envelope).
+enum class EnvelopeAction { Ignore, Warn, Stop };
+EnvelopeAction envelope_action(const std::string& name);  // "ignore", "warn" or "stop"
+std::string envelope_action_name(EnvelopeAction action);
+
 struct Scenario {
   std::string plant_variant = "toolbox";
   Vector x0;  // 12 states
@@ -58,6 +63,9 @@ struct Scenario {
   std::vector<Reallocation> reallocations;
   // Waypoint guidance; none when empty. It sets the references of the terms in u, psi and z.
   GuidanceConfig guidance;
+  // Warn: record the first violation of each rule of the safe envelope; Stop: also end the
+  // run there with a SimulationError; Ignore: do not check.
+  EnvelopeAction on_violation = EnvelopeAction::Warn;
   bool profile = true;
 };
 
@@ -66,6 +74,16 @@ Scenario paper_scenario();
 
 // The controller a scenario describes (quadratic objectives by name, limits, P, horizon).
 ControllerConfig controller_config(const Scenario& scenario, const Plant& plant);
+
+// The first time the run left one rule of the safe envelope. The state is checked at each of
+// its own integrator events (and at the start): it is then at most one quantum beyond the
+// bound, so a breach shallower than one quantum may go unreported.
+struct EnvelopeViolation {
+  int rule;               // index into ScenarioResult::envelope_rules
+  double time;            // [s]
+  double value;           // the rule's state then
+  std::vector<double> x;  // the full state then
+};
 
 struct ScenarioResult {
   std::vector<double> t;
@@ -79,6 +97,8 @@ struct ScenarioResult {
   std::vector<int> waypoint_index;       // the active waypoint at each sample (-1: no guidance)
   std::vector<double> waypoint_reached_times;
   std::vector<double> waypoint_reached_distances;
+  std::vector<EnvelopeRule> envelope_rules;  // the plant's (empty when not checked)
+  std::vector<EnvelopeViolation> envelope_violations;  // in the order they happened
   std::int64_t control_calculations = 0;
   std::int64_t integrator_events = 0;
   std::int64_t input_events = 0;
@@ -110,6 +130,11 @@ class ScenarioRun {
 };
 
 ScenarioResult run_scenario(const Scenario& scenario);
+
+// "safe envelope left at t = ... s: <rule>: z = -0.01 m (bound 0 m); state u = ..., ..."
+std::string describe_violation(const EnvelopeRule& rule, const EnvelopeViolation& violation,
+                               const std::vector<std::string>& state_names,
+                               const std::vector<std::string>& state_units);
 
 // Lookup of names in the plant, with errors that list what exists.
 int index_of(const std::vector<std::string>& names, const std::string& name, const char* what);

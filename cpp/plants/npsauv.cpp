@@ -5,6 +5,7 @@
 #include <initializer_list>
 #include <iomanip>
 #include <iterator>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <tuple>
@@ -472,6 +473,16 @@ std::vector<std::string> NpsAuv::state_units() const {
 }
 std::vector<std::string> NpsAuv::input_units() const {
   return {std::begin(kInputUnits), std::end(kInputUnits)};
+}
+
+std::vector<EnvelopeRule> NpsAuv::safe_envelope() const {
+  const double inf = std::numeric_limits<double>::infinity();
+  return {
+      {kZ, 0.0, inf, "no surface breach: z >= 0 m (z is depth)"},
+      {kTheta, -kSafePitch, kSafePitch, "pitch within +-40 deg"},
+      {kPhi, -kSafeRoll, kSafeRoll, "roll within +-10 deg"},
+      {kU, kSafeSurgeSpeed, inf, "surge speed above 0.3 m/s (the planes' authority)"},
+  };
 }
 
 NpsAuv::InputVector NpsAuv::input_lower() {

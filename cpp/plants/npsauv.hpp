@@ -101,6 +101,15 @@ class NpsAuv : public Plant {
 
   DependencyPattern dependency_pattern() const override;
 
+  // Safe envelope: z >= 0 (no surface breach), |theta| <= 40 deg, |phi| <= 10 deg (the bounds
+  // of the envelope matrix of issue 10), u >= 0.3 m/s (the lower end of the speed range where
+  // the model is passively stable; the planes' forces go as u^2, so there they have 4 % of
+  // their authority at 1.5 m/s). The limits are the constants below.
+  std::vector<EnvelopeRule> safe_envelope() const override;
+  static constexpr double kSafePitch = 0.6981317007977318;  // rad, 40 deg
+  static constexpr double kSafeRoll = 0.17453292519943295;  // rad, 10 deg
+  static constexpr double kSafeSurgeSpeed = 0.3;            // m/s
+
   // Diagnostics for tests and users (not on the hot path).
   ForceVector generalized_forces(const double* x, const double* u) const;
   // Depends on v, w, q, r only.

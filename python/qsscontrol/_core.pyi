@@ -79,6 +79,10 @@ class Plant:
         """
         f(x, u) for one point (1-D arrays) or many (arrays of shape (N, n) and (N, m) or (m,)).
         """
+    def safe_envelope(self) -> list[tuple[str, float, float, str]]:
+        """
+        The plant's safe envelope: a list of (state, lower, upper, description); a run is safe while lower <= state <= upper (bounds may be infinite).
+        """
     def jacobian(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ...) -> tuple:
         """
         (A, B) = (df/dx, df/du) at (x, u): exact where the plant has a Jacobian, central differences otherwise.

@@ -232,6 +232,52 @@ def waypoint_report(result: RunResult) -> list[dict[str, Any]]:
     return rows
 
 
+def _distance_to_segment(p: NDArray[np.float64], a: NDArray[np.float64], b: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Horizontal distance of each point p (N, 2) to the segment from a to b."""
+    d = b - a
+    length2 = float(d @ d)
+    s = np.zeros(len(p)) if length2 == 0 else np.clip((p - a) @ d / length2, 0.0, 1.0)
+    return np.asarray(np.linalg.norm(p - (a + s[:, None] * d), axis=1))
+
+
+def cross_track_report(result: RunResult) -> list[dict[str, Any]]:
+    """Per leg: the horizontal cross-track error once the vehicle has turned onto it.
+
+    Leg k runs from waypoint k - 1 (for k = 0 from the start position) to waypoint k. While the
+    guidance heads for waypoint k, a sample belongs to leg k once it is nearer to leg k than to
+    leg k - 1 (it has passed the bisector of the corner), and to leg k - 1 before: so a leg's
+    figures start after the turn onto it and include the turn off it. The error is the
+    distance to the leg's segment; max and RMS over the samples up to the last waypoint.
+    """
+    s = result.scenario
+    if not s.waypoints:
+        return []
+    plan = result.x[:, [6, 7]]
+    corners = np.array([plan[0]] + [[w.x, w.y] for w in s.waypoints], dtype=float)
+    count = len(s.waypoints)
+    active = np.asarray(result.waypoint_index)
+    leg_of = np.full(len(result.t), -1)
+    for k in range(count):
+        on = np.nonzero(active == k)[0]
+        leg_of[on] = k
+        if k > 0 and len(on):
+            here = _distance_to_segment(plan[on], corners[k], corners[k + 1])
+            before = _distance_to_segment(plan[on], corners[k - 1], corners[k])
+            leg_of[on[before < here]] = k - 1
+    rows = []
+    for k in range(count):
+        samples = np.nonzero(leg_of == k)[0]
+        error = _distance_to_segment(plan[samples], corners[k], corners[k + 1])
+        rows.append({
+            "leg": k, "to_waypoint": k, "samples": int(len(samples)),
+            "from_s": float(result.t[samples[0]]) if len(samples) else None,
+            "to_s": float(result.t[samples[-1]]) if len(samples) else None,
+            "max_m": float(error.max()) if len(samples) else None,
+            "rms_m": float(np.sqrt(np.mean(error**2))) if len(samples) else None,
+        })
+    return rows
+
+
 def summarize(result: RunResult) -> dict[str, Any]:
     """The figures of merit of a run as plain values (for summary.json)."""
     return {
@@ -240,4 +286,5 @@ def summarize(result: RunResult) -> dict[str, Any]:
         "actuators": {name: asdict(u) for name, u in actuator_usage(result).items()},
         "control_updates": control_update_stats(result),
         "waypoints": waypoint_report(result),
+        "cross_track": cross_track_report(result),
     }

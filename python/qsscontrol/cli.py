@@ -63,6 +63,17 @@ def _statistics_table(stats: dict[str, Any]) -> str:
     ], ("", "ours", "paper"))
 
 
+def envelope_warnings(stats: dict[str, Any]) -> list[str]:
+    """One line per rule of the safe envelope the run left: when, which rule, the state's value."""
+    lines = []
+    for v in stats.get("envelope_violations", []):
+        below = v["value"] < v["lower"]
+        bound = f"lower bound {v['lower']:g}" if below else f"upper bound {v['upper']:g}"
+        lines.append(f"warning: safe envelope left at t = {v['time']:.2f} s: {v['rule']}: "
+                     f"{v['state']} = {v['value']:.6g} ({bound}); the full state is in summary.json")
+    return lines
+
+
 def _run_with_progress(scenario: Scenario, label: str) -> Any:
     from .progress import progress_bar
     from .runner import run
@@ -107,6 +118,11 @@ def _cmd_run(args: argparse.Namespace) -> int:
         reached = result.waypoint_reached_times
         last = f", the last at {reached[-1]:.1f} s" if reached else ""
         print(f"waypoints reached: {len(reached)} of {len(scenario.waypoints)}{last}")
+        legs = summary["analysis"]["cross_track"]
+        print("cross-track error per leg, max / RMS [m]: "
+              + ", ".join("-" if leg["max_m"] is None else f"{leg['max_m']:.1f} / {leg['rms_m']:.1f}" for leg in legs))
+    for line in envelope_warnings(result.stats):
+        print(line, file=sys.stderr)
     print(f"results, figures and summary.json written to {out}")
     return 0
 

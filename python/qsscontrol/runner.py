@@ -58,6 +58,8 @@ def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: in
         "qss2": float(raw["qss2_fraction"]),
         "control": float(raw["control_fraction"]),
         "executor": float(raw["executor_fraction"]),
+        # The first time and full state of each rule of the plant's safe envelope that was left.
+        "envelope_violations": [dict(v) for v in raw["envelope_violations"]],
     }
     return RunResult(
         t=np.asarray(raw["t"]),

@@ -71,7 +71,9 @@ class Scenario:
 
     Inputs are in the paper's order (eq. 22): delta_r, delta_s, delta_b, delta_bs, delta_bp
     (rad) and n (rpm). The horizon policy is "literal" (time to the next integrator event),
-    "fixed" (horizon_length) or "at_least" (the larger of the two).
+    "fixed" (horizon_length) or "at_least" (the larger of the two). envelope_on_violation
+    says what a run does when it leaves the plant's safe envelope: "warn" (record it in
+    stats["envelope_violations"]), "stop" (raise SimulationError there) or "ignore".
     """
 
     plant_variant: str
@@ -98,6 +100,8 @@ class Scenario:
     acceptance_radius: float = 5.0
     lookahead: float = 20.0
     guidance_period: float = 0.5
+    crab_gain: float = 0.0
+    envelope_on_violation: str = "warn"
     profile: bool = True
 
     def objective(self, name: str) -> Objective:
@@ -178,6 +182,8 @@ class Scenario:
             "acceptance_radius": float(self.acceptance_radius),
             "lookahead": float(self.lookahead),
             "guidance_period": float(self.guidance_period),
+            "crab_gain": float(self.crab_gain),
+            "envelope_on_violation": self.envelope_on_violation,
             "profile": bool(self.profile),
         }
 
@@ -208,6 +214,8 @@ class Scenario:
             acceptance_radius=float(d["acceptance_radius"]),
             lookahead=float(d["lookahead"]),
             guidance_period=float(d["guidance_period"]),
+            crab_gain=float(d["crab_gain"]),
+            envelope_on_violation=d["envelope_on_violation"],
             profile=bool(d["profile"]),
         )
 

@@ -114,7 +114,7 @@ class _Reader:
         self.known_keys(data, TOP_LEVEL_KEYS, "")
         section_keys = {name: [x.key for x in SCALARS if x.section == name] for name in SECTIONS}
         section_keys["controller"].append("P")
-        for name in ("plant", "quantum", "horizon", "controller", "guidance"):
+        for name in ("plant", "quantum", "horizon", "controller", "guidance", "envelope"):
             if name in data:
                 table = self.table(data[name], name, f"[{name}] with keys {', '.join(section_keys[name])}")
                 self.known_keys(table, section_keys[name], f"{name}.")
@@ -295,7 +295,7 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
 
     out.append("")
     scalars(None)
-    for section in ("plant", "quantum", "horizon", "controller", "guidance"):
+    for section in ("plant", "quantum", "horizon", "controller", "guidance", "envelope"):
         out += ["", f"[{section}]"]
         scalars(section)
         if section == "controller":

@@ -36,9 +36,13 @@ SCALARS: list[Scalar] = [
     Scalar("horizon", "length", "horizon_length", float, "s", "T of the fixed and at_least policies"),
     Scalar("horizon", "max_length", "horizon_max_length", float, "s", "cap of the literal and at_least horizons"),
     Scalar("controller", "series_terms", "series_terms", int, "-", "terms N of the Gamma series; 0 means n = 12"),
-    Scalar("guidance", "acceptance_radius", "acceptance_radius", float, "m", "a waypoint is reached within this 3-D distance"),
-    Scalar("guidance", "lookahead", "lookahead", float, "m", "line-of-sight look-ahead distance along the leg"),
+    Scalar("guidance", "acceptance_radius", "acceptance_radius", float, "m", "switching circle: the next leg begins within this 3-D distance of the waypoint (or once past it)"),
+    Scalar("guidance", "lookahead", "lookahead", float, "m", "ALOS look-ahead distance Delta along the leg"),
     Scalar("guidance", "period", "guidance_period", float, "s", "the references are updated this often"),
+    Scalar("guidance", "crab_gain", "crab_gain", float, "1/(m s)",
+           "ALOS adaptation gain of the crab-angle estimate; 0 is plain line of sight"),
+    Scalar("envelope", "on_violation", "envelope_on_violation", str, "",
+           '"warn" (record; the command line warns), "stop" (error at the first violation) or "ignore"'),
 ]
 SCALAR_BY_ATTR = {s.attr: s for s in SCALARS}
 

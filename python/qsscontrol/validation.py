@@ -33,6 +33,7 @@ if TYPE_CHECKING:
     from .scenario import Scenario
 
 HORIZON_POLICIES = ("literal", "fixed", "at_least")
+ENVELOPE_ACTIONS = ("warn", "stop", "ignore")
 
 # Bounds the C++ core enforces with the same numbers (Horizon::kLongest and kLongestCap in
 # cpp/controller.hpp, kLongestRun and kMostSamples in cpp/scenario.cpp): change them together.
@@ -224,6 +225,8 @@ class _Checker:
         self.finite("quantum.dq_rel", s.dq_rel)
         if s.dq_rel < 0:
             self.fail("quantum.dq_rel", f"the relative quantum must be >= 0, got {_fmt(s.dq_rel)}")
+        if s.envelope_on_violation not in ENVELOPE_ACTIONS:
+            self.fail("envelope.on_violation", unknown("envelope action", s.envelope_on_violation, ENVELOPE_ACTIONS))
         if s.horizon_policy not in HORIZON_POLICIES:
             self.fail("horizon.policy", unknown("horizon policy", s.horizon_policy, HORIZON_POLICIES))
         why = "the Gamma series truncated at n terms means nothing beyond that"
@@ -412,6 +415,9 @@ class _Checker:
             return
         for attr in ("acceptance_radius", "lookahead", "guidance_period"):
             self.positive(SCALAR_BY_ATTR[attr].path, getattr(s, attr), SCALAR_BY_ATTR[attr].key.replace("_", " "))
+        self.finite("guidance.crab_gain", s.crab_gain)
+        if s.crab_gain < 0:
+            self.fail("guidance.crab_gain", f"the ALOS adaptation gain must be >= 0, got {_fmt(s.crab_gain)}")
         terms = {state for o in s.objectives for state in o.states}
         missing = [state for state in ("u", "psi", "z") if state not in terms]
         if missing:

@@ -1,0 +1,137 @@
+"""The safe envelope: a run that leaves it says so (stats, summary.json, the command line), or
+stops there with an error naming the time, the rule and the state."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import qsscontrol as qc
+from qsscontrol import cli
+
+# The literal horizon drives the paper's manoeuvre up through the surface (the README's
+# finding, kept true by test_controller.py): a run known to breach it.
+LITERAL = 'horizon = { policy = "literal" }\n'
+
+
+def _literal(action: str | None = None) -> qc.Scenario:
+    s = qc.paper_scenario()
+    s.horizon_policy = "literal"
+    if action is not None:
+        s.envelope_on_violation = action
+    return s
+
+
+@pytest.fixture(scope="module")
+def literal_run() -> qc.RunResult:
+    return qc.run(_literal())
+
+
+def test_the_auv_declares_its_envelope() -> None:
+    rules = {state: (lower, upper) for state, lower, upper, _ in qc.NpsAuv().safe_envelope()}
+    assert rules == {
+        "z": (0.0, math.inf),  # z is depth: z < 0 is above the surface
+        "theta": (-math.radians(40), math.radians(40)),
+        "phi": (-math.radians(10), math.radians(10)),
+        "u": (0.3, math.inf),
+    }
+    # Plants without a declared envelope have none.
+    assert qc.VanDerPol(1.0).safe_envelope() == []
+
+
+def test_the_paper_run_stays_inside() -> None:
+    # Its published outcome: depth settles at 30 m, roll below 2.1 deg, u from 1.1 up to 1.5 m/s.
+    assert qc.run(qc.paper_scenario()).stats["envelope_violations"] == []
+
+
+def test_surface_breach_is_recorded_with_its_time_and_state(literal_run: qc.RunResult) -> None:
+    r = literal_run
+    violations = {v["state"]: v for v in r.stats["envelope_violations"]}
+    assert "z" in violations
+    v = violations["z"]
+    assert v["rule"].startswith("no surface breach")
+    assert v["value"] < 0 and v["x"][8] == v["value"] and len(v["x"]) == 12
+    # Checked at every event and every sample: no sample before that time is above the
+    # surface, and the first one above it comes within one sample period.
+    z = r.state("z")
+    assert np.all(z[r.t < v["time"]] >= 0)
+    first_above = r.t[np.argmax(z < 0)]
+    assert v["time"] <= first_above <= v["time"] + r.scenario.sample_period + 1e-9
+    # So it is seen at most one sample period late: at most 0.1 m above the surface for a
+    # climb slower than 1 m/s (the vehicle flies at 1.1-1.5 m/s).
+    assert -0.1 < v["value"] < 0
+    # The recorded state is the run's state at that time: the next sample is 0.1 s later.
+    k = int(np.searchsorted(r.t, v["time"]))
+    assert np.allclose(v["x"][6:9], r.x[k, 6:9], atol=0.2)
+
+
+def test_every_rule_matches_the_samples(literal_run: qc.RunResult) -> None:
+    """A rule is recorded when a sample leaves it, and never after a sample that did."""
+    r = literal_run
+    recorded = {v["state"]: v for v in r.stats["envelope_violations"]}
+    names = list(r.state_names)
+    for state, lower, upper, _ in qc.NpsAuv().safe_envelope():
+        x = r.x[:, names.index(state)]
+        beyond = (x < lower) | (x > upper)
+        if beyond.any():
+            assert state in recorded, state
+            assert recorded[state]["time"] <= r.t[np.argmax(beyond)], state
+        if state in recorded:
+            assert not beyond[r.t < recorded[state]["time"]].any(), state
+            value = recorded[state]["value"]
+            assert value < lower or value > upper, state
+
+
+def test_stop_raises_naming_time_rule_and_state(literal_run: qc.RunResult) -> None:
+    first = literal_run.stats["envelope_violations"][0]
+    with pytest.raises(qc.SimulationError) as error:
+        qc.run(_literal("stop"))
+    message = str(error.value)
+    assert f"t = {first['time']:.6g} s" in message
+    assert first["rule"] in message
+    assert f"{first['state']} = {first['value']:.6g}" in message
+    assert "state: u = " in message and "psi = " in message  # the full state
+
+
+def test_ignore_records_nothing() -> None:
+    assert qc.run(_literal("ignore")).stats["envelope_violations"] == []
+
+
+def test_scenario_file_key_and_its_errors() -> None:
+    s = qc.Scenario.from_toml_string('[envelope]\non_violation = "stop"\n')
+    assert s.envelope_on_violation == "stop"
+    assert qc.Scenario.from_toml_string(s.to_toml_string()) == s
+    assert qc.paper_scenario().envelope_on_violation == "warn"
+    with pytest.raises(qc.ScenarioError, match=r"envelope.on_violation: unknown envelope action 'stp' \(did you mean 'stop'\?\)"):
+        qc.Scenario.from_toml_string('[envelope]\non_violation = "stp"\n')
+    with pytest.raises(qc.ScenarioError, match="envelope.on_violation: expected a string"):
+        qc.Scenario.from_toml_string("[envelope]\non_violation = 1\n")
+
+
+def test_command_line_warns_once_per_rule_and_writes_the_summary(tmp_path: Path, capsys) -> None:
+    scenario = tmp_path / "literal.toml"
+    scenario.write_text(LITERAL, encoding="utf-8")
+    out = tmp_path / "out"
+    assert cli.main(["run", str(scenario), "--out", str(out), "--no-figures"]) == 0
+    captured = capsys.readouterr()
+    summary = json.loads((out / "summary.json").read_text())
+    violations = summary["stats"]["envelope_violations"]
+    warnings = [line for line in captured.err.splitlines() if line.startswith("warning: safe envelope left")]
+    assert len(warnings) == len(violations) >= 1
+    for line, v in zip(warnings, violations):
+        assert f"t = {v['time']:.2f} s" in line and v["rule"] in line and f"{v['state']} = " in line
+    assert any(v["state"] == "z" for v in violations)
+
+
+def test_command_line_stop_exits_with_the_error(tmp_path: Path, capsys) -> None:
+    scenario = tmp_path / "literal.toml"
+    scenario.write_text(LITERAL + '\n[envelope]\non_violation = "stop"\n', encoding="utf-8")
+    status = cli.main(["run", str(scenario), "--out", str(tmp_path / "out"), "--no-figures"])
+    err = capsys.readouterr().err
+    assert status == cli.EXIT_BAD_INPUT
+    assert "error: safe envelope left at t = " in err and "state: u = " in err
+    assert len(err.strip().splitlines()) == 1
