@@ -9,6 +9,11 @@ namespace qsscontrol {
 namespace {
 double wrap_to_pi(double angle) { return std::remainder(angle, 2.0 * M_PI); }
 bool positive_finite(double value) { return value > 0.0 && std::isfinite(value); }
+// The crab-angle estimate adapts only while the heading follows the ALOS heading within this
+// [rad]: ALOS assumes a heading loop that tracks psi_d, and in a turn, with the rudder at its
+// limit, the cross-track error comes from the turn, not from a crab angle (a gain that adapts
+// through the box's turns winds up: 9 m cross-track at gamma = 0.003 instead of 3.8 m).
+constexpr double kSteadyHeadingError = 0.05;
 }  // namespace
 
 LegFrame leg_frame(double x0, double y0, double x1, double y1, double x, double y) {
@@ -71,6 +76,7 @@ void Guidance::on_event(int, double time) {
 
 void Guidance::update(double time) {
   const double x = qss_.state(NpsAuv::kX, time), y = qss_.state(NpsAuv::kY, time), z = qss_.state(NpsAuv::kZ, time);
+  const double psi = qss_.state(NpsAuv::kPsi, time);
   const int count = static_cast<int>(config_.waypoints.size());
   // The crab-angle estimate integrates the cross-track error of the leg that was followed
   // since the last update, before any switch.
@@ -81,7 +87,9 @@ void Guidance::update(double time) {
   while (active_ < count) {
     const Waypoint& w = config_.waypoints[active_];
     leg = leg_frame(leg_start_x_, leg_start_y_, w.x, w.y, x, y);
-    if (first && dt > 0.0) alos_.update(leg.cross_track, dt);
+    if (first && dt > 0.0 &&
+        std::abs(wrap_to_pi(alos_.heading(leg.path_angle, leg.cross_track) - psi)) < kSteadyHeadingError)
+      alos_.update(leg.cross_track, dt);
     first = false;
     const double distance = std::sqrt((w.x - x) * (w.x - x) + (w.y - y) * (w.y - y) + (w.z - z) * (w.z - z));
     if (!waypoint_reached(leg, distance, config_.acceptance_radius)) break;
@@ -95,7 +103,6 @@ void Guidance::update(double time) {
   const Waypoint& w = config_.waypoints[active_];
   const double los = alos_.heading(leg.path_angle, leg.cross_track);
   // The heading objective is (psi_r - psi)^2: keep psi_r within half a turn of psi.
-  const double psi = qss_.state(NpsAuv::kPsi, time);
   targets_.heading->set_reference(NpsAuv::kPsi, psi + wrap_to_pi(los - psi));
   targets_.depth->set_reference(NpsAuv::kZ, w.z);
   targets_.speed->set_reference(NpsAuv::kU, w.speed);
