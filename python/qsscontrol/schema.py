@@ -36,7 +36,7 @@ SCALARS: list[Scalar] = [
     Scalar("horizon", "length", "horizon_length", float, "s", "T of the fixed and at_least policies"),
     Scalar("horizon", "max_length", "horizon_max_length", float, "s", "cap of the literal and at_least horizons"),
     Scalar("controller", "series_terms", "series_terms", int, "-", "terms N of the Gamma series; 0 means n = 12"),
-    Scalar("guidance", "acceptance_radius", "acceptance_radius", float, "m", "switching circle: the next leg begins within this 3-D distance of the waypoint (or once past it)"),
+    Scalar("guidance", "acceptance_radius", "acceptance_radius", float, "m", "switching circle (3-D): the next leg begins inside it, or once past the waypoint"),
     Scalar("guidance", "lookahead", "lookahead", float, "m", "ALOS look-ahead distance Delta along the leg"),
     Scalar("guidance", "period", "guidance_period", float, "s", "the references are updated this often"),
     Scalar("guidance", "crab_gain", "crab_gain", float, "1/(m s)",
