@@ -54,6 +54,7 @@ def test_surface_breach_is_recorded_with_its_time_and_state(literal_run: qc.RunR
     assert "z" in violations
     v = violations["z"]
     assert v["rule"].startswith("no surface breach")
+    assert v["lower"] == 0.0 and v["upper"] is None  # no bound: None, so summary.json is plain JSON
     assert v["value"] < 0 and v["x"][8] == v["value"] and len(v["x"]) == 12
     # Checked at every event and every sample: no sample before that time is above the
     # surface, and the first one above it comes within one sample period.
@@ -75,6 +76,9 @@ def test_every_rule_matches_the_samples(literal_run: qc.RunResult) -> None:
     recorded = {v["state"]: v for v in r.stats["envelope_violations"]}
     names = list(r.state_names)
     for state, lower, upper, _ in qc.NpsAuv().safe_envelope():
+        if state in recorded:
+            assert recorded[state]["lower"] == (lower if math.isfinite(lower) else None)
+            assert recorded[state]["upper"] == (upper if math.isfinite(upper) else None)
         x = r.x[:, names.index(state)]
         beyond = (x < lower) | (x > upper)
         if beyond.any():
@@ -120,6 +124,7 @@ def test_command_line_warns_once_per_rule_and_writes_the_summary(tmp_path: Path,
     captured = capsys.readouterr()
     summary = json.loads((out / "summary.json").read_text())
     violations = summary["stats"]["envelope_violations"]
+    json.dumps(violations, allow_nan=False)  # plain JSON: no Infinity for a missing bound
     warnings = [line for line in captured.err.splitlines() if line.startswith("warning: safe envelope left")]
     assert len(warnings) == len(violations) >= 1
     for line, v in zip(warnings, violations):

@@ -67,7 +67,7 @@ def envelope_warnings(stats: dict[str, Any]) -> list[str]:
     """One line per rule of the safe envelope the run left: when, which rule, the state's value."""
     lines = []
     for v in stats.get("envelope_violations", []):
-        below = v["value"] < v["lower"]
+        below = v["lower"] is not None and v["value"] < v["lower"]
         bound = f"lower bound {v['lower']:g}" if below else f"upper bound {v['upper']:g}"
         lines.append(f"warning: safe envelope left at t = {v['time']:.2f} s: {v['rule']}: "
                      f"{v['state']} = {v['value']:.6g} ({bound}); the full state is in summary.json")

@@ -140,6 +140,9 @@ def path_figure(result: RunResult) -> Figure:
     north, east, depth = result.state("x"), result.state("y"), result.state("z")
     fig, (plan, side) = plt.subplots(1, 2, figsize=(10, 4.5), gridspec_kw={"width_ratios": [1, 1.2]})
     plan.plot(east, north, label="path")
+    if s.waypoints:  # the legs the guidance follows, from the start position
+        plan.plot([east[0]] + [w.y for w in s.waypoints], [north[0]] + [w.x for w in s.waypoints],
+                  ":", color="0.4", lw=1, label="legs")
     for k, w in enumerate(s.waypoints):
         plan.add_patch(Circle((w.y, w.x), s.acceptance_radius, fill=False, **REFERENCE))
         plan.plot(w.y, w.x, "s", color="C3", ms=5, label="waypoint" if k == 0 else None)
@@ -152,7 +155,7 @@ def path_figure(result: RunResult) -> Figure:
     plan.set_aspect("equal", adjustable="datalim")
     plan.set_xlabel("east y [m]")
     plan.set_ylabel("north x [m]")
-    title = f"acceptance radius {s.acceptance_radius:g} m (dashed)" if s.waypoints else "no waypoints"
+    title = f"switching circles {s.acceptance_radius:g} m (dashed)" if s.waypoints else "no waypoints"
     plan.set_title(f"Plan view, {title}")
     plan.legend(fontsize="small")
 

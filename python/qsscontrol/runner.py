@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import numbers
 from collections.abc import Callable
 
@@ -58,8 +59,12 @@ def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: in
         "qss2": float(raw["qss2_fraction"]),
         "control": float(raw["control_fraction"]),
         "executor": float(raw["executor_fraction"]),
-        # The first time and full state of each rule of the plant's safe envelope that was left.
-        "envelope_violations": [dict(v) for v in raw["envelope_violations"]],
+        # The first time and full state of each rule of the plant's safe envelope that was left;
+        # a bound that is not there (infinite) is None, so that summary.json stays plain JSON.
+        "envelope_violations": [
+            {**v, **{side: v[side] if math.isfinite(v[side]) else None for side in ("lower", "upper")}}
+            for v in raw["envelope_violations"]
+        ],
     }
     return RunResult(
         t=np.asarray(raw["t"]),
