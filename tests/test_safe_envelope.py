@@ -140,3 +140,9 @@ def test_command_line_stop_exits_with_the_error(tmp_path: Path, capsys) -> None:
     assert status == cli.EXIT_BAD_INPUT
     assert "error: safe envelope left at t = " in err and "state: u = " in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_the_checks_change_nothing_in_the_run(literal_run: qc.RunResult) -> None:
+    quiet = qc.run(_literal("ignore"))
+    assert np.array_equal(quiet.x, literal_run.x) and np.array_equal(quiet.u, literal_run.u)
+    assert quiet.stats["control_calculations"] == literal_run.stats["control_calculations"]
