@@ -5,13 +5,19 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <atomic>
+#include <optional>
+
 #include "arrays.hpp"
 
+#include "plants/npsauv.hpp"
 #include "scenario.hpp"
+#include "simulation.hpp"
 
 namespace py = pybind11;
 using namespace qsscontrol;
-using qsscontrol::bindings::rows;
+using qsscontrol::bindings::take;
+using qsscontrol::bindings::take_rows;
 
 namespace {
 
@@ -116,25 +122,27 @@ py::dict scenario_to_dict(const Scenario& s) {
   return d;
 }
 
-py::dict result_to_dict(const ScenarioResult& r) {
+// The sample arrays move into numpy (no copy); the small lists are converted.
+py::dict result_to_dict(ScenarioResult&& r) {
+  const auto terms = static_cast<py::ssize_t>(r.reference_labels.size());
   py::dict out;
-  out["t"] = py::array_t<double>(r.t.size(), r.t.data());
-  out["x"] = rows(r.x, 12);
-  out["u"] = rows(r.u, 6);
-  out["u_dot"] = rows(r.u_dot, 6);
-  out["horizon"] = py::array_t<double>(r.horizon.size(), r.horizon.data());
-  out["control_counts"] = py::array_t<std::int64_t>(r.control_counts.size(), r.control_counts.data());
-  out["objective_values"] = rows(r.objective_values, r.n_objectives);
+  out["t"] = take(std::move(r.t));
+  out["x"] = take_rows(std::move(r.x), 12);
+  out["u"] = take_rows(std::move(r.u), 6);
+  out["u_dot"] = take_rows(std::move(r.u_dot), 6);
+  out["horizon"] = take(std::move(r.horizon));
+  out["control_counts"] = take(std::move(r.control_counts));
+  out["objective_values"] = take_rows(std::move(r.objective_values), r.n_objectives);
   out["reference_labels"] = r.reference_labels;
-  out["references"] = rows(r.references, static_cast<py::ssize_t>(r.reference_labels.size()));
-  out["waypoint_index"] = py::array_t<int>(r.waypoint_index.size(), r.waypoint_index.data());
+  out["references"] = take_rows(std::move(r.references), terms);
+  out["waypoint_index"] = take(std::move(r.waypoint_index));
   out["waypoint_reached_times"] = r.waypoint_reached_times;
   out["waypoint_reached_distances"] = r.waypoint_reached_distances;
   out["control_calculations"] = r.control_calculations;
   out["integrator_events"] = r.integrator_events;
   out["input_events"] = r.input_events;
   out["f_evaluations"] = r.f_evaluations;
-  out["events_per_state"] = py::array_t<std::int64_t>(r.events_per_state.size(), r.events_per_state.data());
+  out["events_per_state"] = take(std::move(r.events_per_state));
   out["wall_time"] = r.wall_time;
   out["qss2_fraction"] = r.qss2_fraction;
   out["control_fraction"] = r.control_fraction;
@@ -142,34 +150,90 @@ py::dict result_to_dict(const ScenarioResult& r) {
   return out;
 }
 
-py::dict run(const py::dict& scenario_dict) {
+// A ScenarioRun as Python sees it. advance() releases the GIL, so without a guard two Python
+// threads could step the same executor at once (garbage states, hangs). A flag taken with an
+// atomic exchange, never waited on: the second caller gets an error at once, and no lock is
+// held across the GIL (which could deadlock).
+class GuardedScenarioRun {
+ public:
+  GuardedScenarioRun(const Scenario& scenario, std::size_t memory_budget) : run_(scenario, memory_budget) {}
+
+  double advance(double until) {
+    const Busy busy(busy_);
+    py::gil_scoped_release release;
+    return run_.advance(until, qsscontrol::bindings::check_python_signals);
+  }
+  // The first call moves the result out of the run (no copy); later calls return the same dict.
+  py::dict result() {
+    const Busy busy(busy_);
+    if (!result_) result_ = result_to_dict(run_.take_result());
+    return *result_;
+  }
+  double now() const { return run_.now(); }
+  double t_end() const { return run_.t_end(); }
+
+ private:
+  struct Busy {
+    explicit Busy(std::atomic<bool>& flag) : flag_(flag) {
+      if (flag_.exchange(true)) throw std::runtime_error("ScenarioRun is already running in another thread");
+    }
+    ~Busy() { flag_.store(false); }
+    Busy(const Busy&) = delete;
+    Busy& operator=(const Busy&) = delete;
+    std::atomic<bool>& flag_;
+  };
+  ScenarioRun run_;
+  std::atomic<bool> busy_{false};
+  std::optional<py::dict> result_;
+};
+
+py::dict run(const py::dict& scenario_dict, std::size_t memory_budget) {
   const Scenario scenario = scenario_from_dict(scenario_dict);
-  ScenarioRun runner(scenario);
+  ScenarioRun runner(scenario, memory_budget);
   {
     py::gil_scoped_release release;
     runner.advance(scenario.t_end, qsscontrol::bindings::check_python_signals);
   }
-  return result_to_dict(runner.result());
+  return result_to_dict(runner.take_result());
+}
+
+// (samples, bytes per sample) of a scenario's result, as ScenarioRun checks them against the
+// memory budget: the Python validation uses the same figures.
+std::pair<std::size_t, std::size_t> scenario_record(double t_end, double sample_period, int n_objectives,
+                                                    int n_terms) {
+  if (!(t_end > 0.0) || !(sample_period > 0.0) || !std::isfinite(t_end / sample_period) || n_objectives < 0 ||
+      n_terms < 0)
+    throw std::invalid_argument("scenario_record: t_end, sample_period > 0, counts >= 0");
+  Scenario s;
+  s.x0 = Vector::Zero(NpsAuv::kStates);
+  s.u0 = Vector::Zero(NpsAuv::kInputs);
+  s.objectives.resize(static_cast<std::size_t>(n_objectives));
+  if (n_objectives > 0) s.objectives.front().states.resize(static_cast<std::size_t>(n_terms));
+  return {scenario_sample_count(t_end, sample_period), scenario_sample_bytes(s)};
 }
 
 }  // namespace
 
 void bind_controller(py::module_& m) {
-  py::class_<ScenarioRun>(m, "ScenarioRun", "A closed-loop run advanced in pieces (for progress reports).")
-      .def(py::init([](const py::dict& d) { return std::make_unique<ScenarioRun>(scenario_from_dict(d)); }),
-           py::arg("scenario"))
-      .def("advance",
-           [](ScenarioRun& run, double until) {
-             py::gil_scoped_release release;
-             return run.advance(until, qsscontrol::bindings::check_python_signals);
-           },
-           py::arg("until"), "Runs every event up to min(until, t_end); returns the time reached.")
-      .def_property_readonly("now", &ScenarioRun::now)
-      .def_property_readonly("t_end", &ScenarioRun::t_end)
-      .def("result", [](const ScenarioRun& run) { return result_to_dict(run.result()); });
+  py::class_<GuardedScenarioRun>(m, "ScenarioRun",
+                                 "A closed-loop run advanced in pieces (for progress reports). One thread at a time: "
+                                 "a call while another thread advances it raises RuntimeError.")
+      .def(py::init([](const py::dict& d, std::size_t memory_budget) {
+             return std::make_unique<GuardedScenarioRun>(scenario_from_dict(d), memory_budget);
+           }),
+           py::arg("scenario"), py::arg("memory_budget") = 0)
+      .def("advance", &GuardedScenarioRun::advance, py::arg("until"),
+           "Runs every event up to min(until, t_end); returns the time reached.")
+      .def_property_readonly("now", &GuardedScenarioRun::now)
+      .def_property_readonly("t_end", &GuardedScenarioRun::t_end)
+      .def("result", &GuardedScenarioRun::result,
+           "The result (its arrays moved out of the run, no copy); the run cannot go on afterwards.");
   m.def("paper_scenario", [] { return scenario_to_dict(paper_scenario()); },
         "The paper's manoeuvre as a dict of plain values (the C++ definition).");
-  m.def("run_scenario", &run, py::arg("scenario"), "Runs a closed-loop scenario given as a dict.");
+  m.def("run_scenario", &run, py::arg("scenario"), py::arg("memory_budget") = 0,
+        "Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.");
+  m.def("scenario_record", &scenario_record, py::arg("t_end"), py::arg("sample_period"), py::arg("n_objectives"),
+        py::arg("n_terms"), "(samples, bytes per sample) of a scenario's result, as the memory budget counts them.");
   m.def("gamma", &Controller::gamma, py::arg("A"), py::arg("B"), py::arg("tau"), py::arg("terms"),
         "Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.");
 }

@@ -2,6 +2,7 @@
 #include <pybind11/pybind11.h>
 
 #include "plant.hpp"
+#include "qss2.hpp"
 
 namespace py = pybind11;
 
@@ -15,7 +16,9 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "qsscontrol C++ core: executor, QSS2, plants, controller";
   m.attr("__version__") = QSSCONTROL_VERSION;
   py::register_exception<qsscontrol::ModelDomainError>(m, "ModelDomainError", PyExc_ValueError);
-  py::register_exception<qsscontrol::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  auto simulation_error = py::register_exception<qsscontrol::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  // A SimulationError too: a run that does not fit its memory budget cannot go on.
+  py::register_exception<qsscontrol::MemoryBudgetError>(m, "MemoryBudgetError", simulation_error);
   bind_executor(m);
   bind_plants(m);
   bind_npsauv(m);

@@ -11,7 +11,8 @@
 
 namespace py = pybind11;
 using namespace qsscontrol;
-using qsscontrol::bindings::rows;
+using qsscontrol::bindings::take;
+using qsscontrol::bindings::take_rows;
 
 namespace {
 
@@ -37,7 +38,8 @@ py::dict counters_dict(const Executor::Counters& counters) {
 
 py::dict simulate(std::shared_ptr<Plant> plant, const Vector& x0, double t_end, const Vector& dq_rel,
                   const Vector& dq_min, const Vector& u0, const std::vector<double>& sample_times,
-                  const std::string& jacobian, const std::string& second_derivative, bool log_events) {
+                  const std::string& jacobian, const std::string& second_derivative, bool log_events,
+                  std::size_t memory_budget) {
   SimulationOptions options;
   options.t_end = t_end;
   options.qss.dq_rel = dq_rel;
@@ -46,6 +48,7 @@ py::dict simulate(std::shared_ptr<Plant> plant, const Vector& x0, double t_end, 
   options.qss.second_derivative = second_derivative_mode(second_derivative);
   options.qss.log_events = log_events;
   options.sample_times = sample_times;
+  options.memory_budget = memory_budget;
   Simulation simulation(plant, x0, u0, options);
   {
     // A C++ plant runs without the GIL; a Python plant needs it on every call anyway.
@@ -56,8 +59,9 @@ py::dict simulate(std::shared_ptr<Plant> plant, const Vector& x0, double t_end, 
   Qss2& qss = simulation.qss();
   const int n = qss.n_states();
   py::dict result;
-  result["t"] = py::array_t<double>(simulation.sampler().times().size(), simulation.sampler().times().data());
-  result["x"] = rows(simulation.sampler().values(), n);
+  // The samples move into numpy: the only copy of them is the one the run recorded.
+  result["t"] = take(simulation.sampler().take_times());
+  result["x"] = take_rows(simulation.sampler().take_values(), n);
   result["events_per_state"] = py::array_t<std::int64_t>(n, qss.events_per_state().data());
   result["event_counts"] = counters_dict(simulation.executor().counters());
   result["f_evaluations"] = qss.f_evaluations();
@@ -96,6 +100,12 @@ void bind_qss2(py::module_& m) {
   m.def("simulate", &simulate, py::arg("plant"), py::arg("x0"), py::arg("t_end"), py::arg("dq_rel"),
         py::arg("dq_min"), py::arg("u0"), py::arg("sample_times"), py::arg("jacobian") = "plant",
         py::arg("second_derivative") = "directional", py::arg("log_events") = false,
+        py::arg("memory_budget") = 0,
         "Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. "
+        "memory_budget: bytes for the samples and the event log, 0 for the default. "
         "Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.");
+  m.def("default_memory_budget", &default_memory_budget,
+        "The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, "
+        "else a quarter of the physical memory.");
+  m.def("physical_memory", &physical_memory, "The machine's physical memory in bytes (0 if unknown).");
 }

@@ -41,6 +41,33 @@ constexpr double kBandTolerance = 1.0 - 1e-9;
 
 }  // namespace
 
+void RecordBudget::exceeded(double time) const {
+  std::ostringstream msg;
+  msg.precision(6);
+  msg << "the run's record outgrew its memory budget of " << format_bytes(static_cast<double>(limit_))
+      << " at t = " << time << " s (" << format_bytes(static_cast<double>(used_)) << " recorded)";
+  if (!advice_.empty()) msg << ": " << advice_;
+  throw MemoryBudgetError(msg.str());
+}
+
+std::string format_bytes(double bytes) {
+  const char* units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
+  int unit = 0;
+  while (std::abs(bytes) >= 1000.0 && unit < 6) {
+    bytes /= 1000.0;
+    ++unit;
+  }
+  std::ostringstream out;
+  out.precision(unit == 0 ? 0 : 3);
+  out << std::fixed << bytes;
+  std::string text = out.str();
+  if (unit > 0) {  // 5.930 -> 5.93, 12.000 -> 12
+    while (text.back() == '0') text.pop_back();
+    if (text.back() == '.') text.pop_back();
+  }
+  return text + " " + units[unit];
+}
+
 double Profile::now() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
@@ -71,6 +98,7 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   exact_jacobian_ = options.jacobian == JacobianMode::Plant && plant_->has_jacobian();
   second_derivative_ = options.second_derivative;
   log_events_ = options.log_events;
+  log_budget_ = options.log_budget;
   id_ = executor_.attach(*this, EventKind::Integrator, n_);
 
   pattern_ = plant_->dependency_pattern();
@@ -120,8 +148,15 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   is_affected_.assign(n_, 0);
   events_per_state_.assign(n_, 0);
 
-  // The first evaluation fills every column and schedules every integrator.
+  // The first evaluation fills every column and sets the slope of, and schedules, every
+  // integrator. All of them count as affected, not only the dependents of some variable: a
+  // state whose f depends on nothing (an empty row of the pattern, e.g. xdot = -9.81) is
+  // reached by no change of a variable, so this is the only time it gets its slope.
   for (int k = 0; k < n_ + m_; ++k) changed_.push_back(k);
+  for (int j = 0; j < n_; ++j) {
+    is_affected_[j] = 1;
+    affected_.push_back(j);
+  }
   refresh(t0);
 }
 
@@ -146,11 +181,23 @@ void Qss2::on_event(int i, double time) {
   q1_[i] = x1_[i];
   tq_[i] = time;
   ++events_per_state_[i];
-  if (log_events_) event_log_.push_back({time, EventKind::Integrator, i});
+  if (log_events_) log_event(time, EventKind::Integrator, i);
   changed_.push_back(i);
   refresh(time);
   if (profile_) profile_->qss2 += Profile::now() - started;
   for (auto* observer : observers_) observer->after_event(*this, EventKind::Integrator, i, time);
+}
+
+void Qss2::log_event(double time, EventKind kind, int index) {
+  if (log_budget_) {
+    log_budget_->charge(sizeof(EventRecord), time);
+    if (event_log_.size() == event_log_.capacity()) {
+      // Grow by doubling, but never past what the budget leaves room for.
+      const std::size_t room = event_log_.size() + (log_budget_->limit() - log_budget_->used()) / sizeof(EventRecord) + 1;
+      event_log_.reserve(std::min(std::max<std::size_t>(2 * event_log_.capacity(), 256), room));
+    }
+  }
+  event_log_.push_back({time, kind, index});
 }
 
 void Qss2::set_inputs(double time, const std::vector<int>& inputs, const double* values,
@@ -167,7 +214,7 @@ void Qss2::set_inputs(double time, const std::vector<int>& inputs, const double*
     u1_[k] = slopes[r];
     tu_[k] = time;
     changed_.push_back(n_ + k);
-    if (log_events_) event_log_.push_back({time, EventKind::Input, k});
+    if (log_events_) log_event(time, EventKind::Input, k);
   }
   if (changed_.empty()) return;
   ++input_events_;

@@ -3,7 +3,10 @@
 // quantised trajectories and keeps df/dz up to date one column per event.
 #pragma once
 
+#include <cstddef>
+#include <limits>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "executor.hpp"
@@ -27,12 +30,47 @@ enum class SecondDerivative {
   HeldJacobian,
 };
 
+// A run that would need, or has come to need, more memory than its budget allows. The message
+// names the key to change and the estimate.
+class MemoryBudgetError : public SimulationError {
+ public:
+  using SimulationError::SimulationError;
+};
+
+// The bytes a run may spend on what it records (samples, the event log). Every record is
+// charged before it is stored; a charge past the limit throws MemoryBudgetError, so a run
+// whose record grows without bound (t_end = 1e12, a vanishing quantum) stops with a message
+// instead of taking the machine's memory. A few instructions per record, no allocation.
+class RecordBudget {
+ public:
+  explicit RecordBudget(std::size_t limit = std::numeric_limits<std::size_t>::max()) : limit_(limit) {}
+  void charge(std::size_t bytes, double time) {
+    if (bytes > limit_ - used_) exceeded(time);
+    used_ += bytes;
+  }
+  std::size_t limit() const { return limit_; }
+  std::size_t used() const { return used_; }
+  // What the error adds after the figures: what is recorded and which keys to change.
+  void set_advice(std::string advice) { advice_ = std::move(advice); }
+
+ private:
+  [[noreturn]] void exceeded(double time) const;
+  std::size_t limit_;
+  std::size_t used_ = 0;
+  std::string advice_;
+};
+
+// "5.93 GB": bytes for a message.
+std::string format_bytes(double bytes);
+
 struct Qss2Options {
   Vector dq_rel;  // per state; the quantum is max(dq_min, dq_rel |x|) at each requantisation
   Vector dq_min;  // per state, > 0
   JacobianMode jacobian = JacobianMode::Plant;
   SecondDerivative second_derivative = SecondDerivative::Directional;
   bool log_events = false;
+  // Charged sizeof(EventRecord) per logged event when given (owned by the caller).
+  RecordBudget* log_budget = nullptr;
 };
 
 struct EventRecord {
@@ -131,6 +169,7 @@ class Qss2 : public Component {
   void reschedule(int i, double time);
   void advance_state(int i, double time);
   [[noreturn]] void fail(const std::string& what, double time) const;
+  void log_event(double time, EventKind kind, int index);
 
   std::shared_ptr<const Plant> plant_;
   Executor& executor_;
@@ -144,6 +183,7 @@ class Qss2 : public Component {
   bool input_value_jumped_ = false;
   SecondDerivative second_derivative_ = SecondDerivative::Directional;
   bool log_events_ = false;
+  RecordBudget* log_budget_ = nullptr;
 
   // Flat per-variable arrays, qss-solver style. x(t) = x0 + x1 (t - tx) + x2 (t - tx)^2,
   // so x2 holds half the second derivative.

@@ -62,11 +62,20 @@ class ScenarioSampler : public Component {
       : executor_(executor), qss_(qss), controller_(controller), objectives_(objectives), guidance_(guidance),
         period_(period), t_end_(t_end), out_(out) {
     id_ = executor.attach(*this, EventKind::Sample, 1);
-    const std::size_t count = static_cast<std::size_t>(std::floor(t_end / period + 1e-9)) + 2;
+    // Every array at its final size at once: what the memory budget was checked against, and
+    // no doubling that would hold up to three times the samples while a vector grows.
+    const std::size_t count = scenario_sample_count(t_end, period);
+    std::size_t terms = 0;
+    for (const auto& objective : objectives) terms += objective->references().size();
     out_.t.reserve(count);
     out_.x.reserve(count * qss.n_states());
     out_.u.reserve(count * qss.n_inputs());
     out_.u_dot.reserve(count * qss.n_inputs());
+    out_.horizon.reserve(count);
+    out_.control_counts.reserve(count);
+    out_.objective_values.reserve(count * objectives.size());
+    out_.references.reserve(count * terms);
+    out_.waypoint_index.reserve(count);
     executor.schedule(id_, 0, executor.now());
   }
 
@@ -115,6 +124,19 @@ constexpr double kLongestRun = 1e7;   // [s]
 constexpr double kMostSamples = 5e7;  // samples of a run, all held in memory
 }  // namespace
 
+std::size_t scenario_sample_count(double t_end, double sample_period) {
+  // As ScenarioSampler schedules them: 0, period, 2 period, ..., and t_end; one spare.
+  return static_cast<std::size_t>(std::floor(t_end / sample_period + 1e-9)) + 2;
+}
+
+std::size_t scenario_sample_bytes(const Scenario& s) {
+  std::size_t terms = 0;
+  for (const auto& objective : s.objectives) terms += objective.states.size();
+  const std::size_t doubles = 1 + static_cast<std::size_t>(s.x0.size()) + 2 * static_cast<std::size_t>(s.u0.size()) +
+                              1 + s.objectives.size() + terms;  // t, x, u, u_dot, horizon, objectives, references
+  return sizeof(double) * doubles + sizeof(std::int64_t) + sizeof(int);  // control_counts, waypoint_index
+}
+
 ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
   const auto state_names = plant.state_names();
   const auto input_names = plant.input_names();
@@ -154,7 +176,8 @@ struct ScenarioRun::State {
   std::unique_ptr<ScenarioSampler> sampler;
   double wall_time = 0.0;
 
-  explicit State(const Scenario& s);
+  State(const Scenario& s, std::size_t memory_budget);
+  bool taken = false;
   int objective_named(const std::string& name) const {
     auto found = objective_index.find(name);
     if (found == objective_index.end()) throw std::invalid_argument("scenario: unknown objective '" + name + "'");
@@ -168,7 +191,7 @@ struct ScenarioRun::State {
   }
 };
 
-ScenarioRun::State::State(const Scenario& s) : scenario(s) {
+ScenarioRun::State::State(const Scenario& s, std::size_t memory_budget) : scenario(s) {
   plant = std::make_shared<NpsAuv>(s.plant_variant);
   const auto state_names = plant->state_names();
   const auto input_names = plant->input_names();
@@ -182,6 +205,21 @@ ScenarioRun::State::State(const Scenario& s) : scenario(s) {
   if (s.t_end / s.sample_period > kMostSamples)
     throw std::invalid_argument("scenario: t_end / sample_period = " + std::to_string(s.t_end / s.sample_period) +
                                 " samples; at most 5e7 (choose a longer sample_period)");
+  {
+    const std::size_t budget = resolve_memory_budget(memory_budget);
+    const std::size_t samples = scenario_sample_count(s.t_end, s.sample_period);
+    const std::size_t bytes = scenario_sample_bytes(s);
+    const double need = static_cast<double>(samples) * static_cast<double>(bytes);
+    if (need > static_cast<double>(budget)) {
+      std::ostringstream msg;
+      msg << "scenario: sample_period: t_end / sample_period gives " << samples << " samples of " << bytes
+          << " bytes, " << format_bytes(need) << ", more than the memory budget of "
+          << format_bytes(static_cast<double>(budget)) << " ("
+          << (memory_budget ? std::string("memory_budget") : memory_budget_origin())
+          << "); choose a longer sample_period or a shorter t_end, or raise memory_budget";
+      throw MemoryBudgetError(msg.str());
+    }
+  }
 
   Qss2Options qss_options;
   qss_options.dq_rel = Vector::Constant(n, s.dq_rel);
@@ -247,7 +285,8 @@ ScenarioRun::State::State(const Scenario& s) : scenario(s) {
                                               s.t_end, result);
 }
 
-ScenarioRun::ScenarioRun(const Scenario& scenario) : state_(std::make_unique<State>(scenario)) {}
+ScenarioRun::ScenarioRun(const Scenario& scenario, std::size_t memory_budget)
+    : state_(std::make_unique<State>(scenario, memory_budget)) {}
 ScenarioRun::~ScenarioRun() = default;
 
 double ScenarioRun::now() const { return state_->executor.now(); }
@@ -256,6 +295,7 @@ double ScenarioRun::t_end() const { return state_->scenario.t_end; }
 double ScenarioRun::advance(double until, const std::function<void()>& poll) {
   if (std::isnan(until)) throw std::invalid_argument("ScenarioRun::advance: the time is NaN");
   State& st = *state_;
+  if (st.taken) throw std::logic_error("ScenarioRun::advance: the result has been taken; the run cannot go on");
   const double stop = std::min(until, st.scenario.t_end);
   const auto started = std::chrono::steady_clock::now();
   std::int64_t events = 0;
@@ -266,9 +306,11 @@ double ScenarioRun::advance(double until, const std::function<void()>& poll) {
   return stop;
 }
 
-ScenarioResult ScenarioRun::result() const {
-  const State& st = *state_;
-  ScenarioResult result = st.result;
+ScenarioResult ScenarioRun::take_result() {
+  State& st = *state_;
+  if (st.taken) throw std::logic_error("ScenarioRun::take_result: the result has been taken already");
+  st.taken = true;
+  ScenarioResult result = std::move(st.result);
   result.wall_time = st.wall_time;
   result.control_calculations = st.controller->control_calculations();
   result.integrator_events = st.executor.counters().per_kind[static_cast<int>(EventKind::Integrator)];
@@ -287,10 +329,10 @@ ScenarioResult ScenarioRun::result() const {
   return result;
 }
 
-ScenarioResult run_scenario(const Scenario& scenario) {
-  ScenarioRun run(scenario);
+ScenarioResult run_scenario(const Scenario& scenario, std::size_t memory_budget) {
+  ScenarioRun run(scenario, memory_budget);
   run.advance(scenario.t_end);
-  return run.result();
+  return run.take_result();
 }
 
 }  // namespace qsscontrol

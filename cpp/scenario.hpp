@@ -90,10 +90,17 @@ struct ScenarioResult {
   double qss2_fraction = 0.0, control_fraction = 0.0, executor_fraction = 0.0;
 };
 
+// The samples a scenario records (every sample_period from 0, and t_end) and the bytes each
+// takes in the result: what the memory budget is checked against before a run starts.
+std::size_t scenario_sample_count(double t_end, double sample_period);
+std::size_t scenario_sample_bytes(const Scenario& scenario);
+
 // A run that can be advanced in pieces (for progress reports); the pieces change nothing.
 class ScenarioRun {
  public:
-  explicit ScenarioRun(const Scenario& scenario);
+  // memory_budget in bytes, 0: default_memory_budget() (simulation.hpp). A run whose samples
+  // would take more is refused here with MemoryBudgetError, before anything runs.
+  explicit ScenarioRun(const Scenario& scenario, std::size_t memory_budget = 0);
   ~ScenarioRun();
   ScenarioRun(const ScenarioRun&) = delete;
   ScenarioRun& operator=(const ScenarioRun&) = delete;
@@ -102,14 +109,15 @@ class ScenarioRun {
   double advance(double until, const std::function<void()>& poll = {});
   double now() const;
   double t_end() const;
-  ScenarioResult result() const;
+  // The result, moved out (no copy of the samples); the run cannot go on afterwards.
+  ScenarioResult take_result();
 
  private:
   struct State;
   std::unique_ptr<State> state_;
 };
 
-ScenarioResult run_scenario(const Scenario& scenario);
+ScenarioResult run_scenario(const Scenario& scenario, std::size_t memory_budget = 0);
 
 // Lookup of names in the plant, with errors that list what exists.
 int index_of(const std::vector<std::string>& names, const std::string& name, const char* what);

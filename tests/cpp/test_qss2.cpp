@@ -205,3 +205,211 @@ TEST(Qss2, ADivergingSolutionIsFollowedAndThenStopsWithAnError) {
   ASSERT_GE(sim.sampler().times().size(), 1u);
   EXPECT_NEAR(sim.sampler().values()[0] / std::exp(250.0), 1.0, 0.25);
 }
+
+// ---- States whose derivative depends on no variable, or only on inputs (issue 9) --------
+
+#include <cstdlib>
+
+#include "scenario.hpp"
+
+namespace {
+
+// x' = v, v' = -g: the falling body. f_v depends on nothing at all (an empty row of the
+// dependency pattern), so no variable's event ever reaches it; only the first evaluation can
+// give it its slope. With or without a declared pattern (then probed) and exact columns.
+class FallingBody final : public Plant {
+ public:
+  FallingBody(bool declare_pattern, bool exact) : declare_pattern_(declare_pattern), exact_(exact) {}
+  static constexpr double kG = 9.81;
+  int n_states() const override { return 2; }
+  int n_inputs() const override { return 0; }
+  std::string name() const override { return "FallingBody"; }
+  void derivatives(const double* x, const double*, double* xdot) const override {
+    xdot[0] = x[1];
+    xdot[1] = -kG;
+  }
+  bool has_jacobian() const override { return exact_; }
+  void jacobian_column(const double*, const double*, int k, double* column) const override {
+    column[0] = k == 1 ? 1.0 : 0.0;
+    column[1] = 0.0;
+  }
+  DependencyPattern dependency_pattern() const override {
+    if (!declare_pattern_) return {};
+    DependencyPattern p = DependencyPattern::Constant(2, 2, false);
+    p(0, 1) = true;
+    return p;
+  }
+
+ private:
+  bool declare_pattern_, exact_;
+};
+
+struct Modes {
+  JacobianMode jacobian;
+  SecondDerivative second;
+};
+const Modes kEveryMode[] = {{JacobianMode::Plant, SecondDerivative::Directional},
+                            {JacobianMode::Plant, SecondDerivative::HeldJacobian},
+                            {JacobianMode::Numerical, SecondDerivative::Directional},
+                            {JacobianMode::Numerical, SecondDerivative::HeldJacobian}};
+
+}  // namespace
+
+TEST(Qss2EmptyRows, FallingBodyMatchesItsClosedFormFromTheStart) {
+  // Closed form: v = -g t, x = 100 - g t^2 / 2 ([21.52, -39.24] at t = 4 s). v' is constant,
+  // so QSS2 follows v exactly (to rounding); x' = q_v with |q_v - v| <= dQ_v, so
+  // |x - x_exact| <= dQ_v t (the QSS error bound of an integrator chain). Before the fix v
+  // kept the slope 0 and the body hung at [100, 0].
+  const double dq = 1e-3, t_end = 4.0;
+  for (bool declared : {true, false})
+    for (bool exact : {true, false})
+      for (const Modes& modes : kEveryMode) {
+        auto options = options_for(2, t_end, 0.0, dq, {1.0, 2.0, 4.0});
+        options.qss.jacobian = modes.jacobian;
+        options.qss.second_derivative = modes.second;
+        Vector x0(2);
+        x0 << 100.0, 0.0;
+        Simulation sim(std::make_shared<FallingBody>(declared, exact), x0, Vector(), options);
+        sim.run();
+        const auto& t = sim.sampler().times();
+        const auto& x = sim.sampler().values();
+        ASSERT_EQ(t.size(), 3u);
+        for (std::size_t s = 0; s < t.size(); ++s) {
+          SCOPED_TRACE("declared=" + std::to_string(declared) + " exact=" + std::to_string(exact) +
+                       " t=" + std::to_string(t[s]));
+          EXPECT_NEAR(x[2 * s + 1], -FallingBody::kG * t[s], 1e-12);
+          EXPECT_NEAR(x[2 * s], 100.0 - 0.5 * FallingBody::kG * t[s] * t[s], dq * t[s]);
+        }
+        EXPECT_NEAR(x[4], 21.52, 0.005);
+        EXPECT_NEAR(x[5], -39.24, 1e-9);
+      }
+}
+
+TEST(Qss2EmptyRows, DoubleIntegratorDrivenByAnInputFollowsItsInputEvent) {
+  // LinearPlant with a zero row of A: x' = v, v' = u (v depends on the input only), u = 2
+  // from t = 0 and -1 from an input event at t = 5 s. Closed form: v = 2 t, x = t^2 up to
+  // 5 s; then v = 10 - (t - 5), x = 25 + 10 (t - 5) - (t - 5)^2 / 2: [62.5, 5] at t = 10 s.
+  // v' is piecewise constant, so v is exact to rounding, and |x - x_exact| <= dQ_v t. The
+  // input event must move v's slope, the second check.
+  Matrix A(2, 2), B(2, 1);
+  A << 0, 1, 0, 0;
+  B << 0, 1;
+  const double dq = 1e-3;
+  for (const Modes& modes : kEveryMode) {
+    auto options = options_for(2, 10.0, 0.0, dq, {2.5, 5.0, 7.5, 10.0});
+    options.qss.jacobian = modes.jacobian;
+    options.qss.second_derivative = modes.second;
+    Simulation sim(std::make_shared<LinearPlant>(A, B), Vector::Zero(2), Vector::Constant(1, 2.0), options);
+    sim.time_events().add(5.0, [&sim](double t) {
+      const double value = -1.0, slope = 0.0;
+      sim.qss().set_inputs(t, {0}, &value, &slope);
+    });
+    sim.run();
+    const auto& t = sim.sampler().times();
+    const auto& x = sim.sampler().values();
+    ASSERT_EQ(t.size(), 4u);
+    for (std::size_t s = 0; s < t.size(); ++s) {
+      const double after = std::max(0.0, t[s] - 5.0), before = std::min(t[s], 5.0);
+      const double v = 2.0 * before - after;
+      const double position = before * before + 2.0 * before * after - 0.5 * after * after;
+      SCOPED_TRACE("t=" + std::to_string(t[s]));
+      EXPECT_NEAR(x[2 * s + 1], v, 1e-12);
+      EXPECT_NEAR(x[2 * s], position, dq * t[s]);
+    }
+    EXPECT_NEAR(x[6], 62.5, 0.01);
+    EXPECT_NEAR(x[7], 5.0, 1e-12);
+  }
+}
+
+// ---- The memory budget (issue 9) ------------------------------------------------------
+
+TEST(MemoryBudget, RequestedSamplesBeyondTheBudgetAreRefusedBeforeTheRun) {
+  auto plant = std::make_shared<VanDerPol>(1.0);
+  Vector x0(2);
+  x0 << 2, 0;
+  std::vector<double> samples(1000);
+  for (std::size_t k = 0; k < samples.size(); ++k) samples[k] = 0.01 * static_cast<double>(k);
+  auto options = options_for(2, 10.0, 1e-3, 1e-6, samples);
+  options.memory_budget = 1000 * 24 - 1;  // 1000 samples of t, x0, x1: 24 bytes each, one byte short
+  try {
+    Simulation sim(plant, x0, Vector(), options);
+    ADD_FAILURE() << "no error";
+  } catch (const MemoryBudgetError& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("sample_times: 1000 samples of 24 bytes need 24 kB"), std::string::npos) << what;
+    EXPECT_NE(what.find("memory budget of 23.999 kB"), std::string::npos) << what;
+  }
+  options.memory_budget = 1000 * 24;  // exactly enough
+  Simulation sim(plant, x0, Vector(), options);
+  sim.run();
+  EXPECT_EQ(sim.sampler().times().size(), 1000u);
+}
+
+TEST(MemoryBudget, ARecordThatOutgrowsTheBudgetStopsTheRun) {
+  // t_end = 1e12 s with a sample at every requantisation: without a bound the record grows
+  // until the machine has no memory left. A budget of 1 MB holds 41666 rows of 24 bytes.
+  auto plant = std::make_shared<VanDerPol>(1.0);
+  Vector x0(2);
+  x0 << 2, 0;
+  auto options = options_for(2, 1e12, 1e-3, 1e-6);
+  options.memory_budget = 1000000;
+  Simulation sim(plant, x0, Vector(), options);
+  try {
+    sim.run();
+    ADD_FAILURE() << "no error";
+  } catch (const MemoryBudgetError& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("outgrew its memory budget of 1 MB"), std::string::npos) << what;
+    EXPECT_NE(what.find("sample_times"), std::string::npos) << what;
+  }
+  EXPECT_LE(sim.sampler().times().size(), 1000000u / 24);
+  EXPECT_GE(sim.sampler().times().size(), 1000000u / 24 - 1);
+  EXPECT_LE(sim.sampler().times().capacity() * 8 + sim.sampler().values().capacity() * 8, 1000000u + 24);
+
+  // The event log is bounded by the same budget (16 bytes per event on top of the samples).
+  options.qss.log_events = true;
+  options.sample_times = {1.0};
+  Simulation logged(plant, x0, Vector(), options);
+  EXPECT_THROW(logged.run(), MemoryBudgetError);
+  EXPECT_LE(logged.qss().event_log().size() * sizeof(EventRecord) + 24, 1000000u);
+}
+
+TEST(MemoryBudget, DefaultIsAQuarterOfPhysicalMemoryOrTheEnvironmentVariable) {
+  const char* saved = std::getenv("QSSCONTROL_MEMORY_BUDGET");
+  const std::string previous = saved ? saved : "";
+  unsetenv("QSSCONTROL_MEMORY_BUDGET");
+  ASSERT_GT(physical_memory(), 0u);
+  EXPECT_EQ(default_memory_budget(), physical_memory() / 4);
+  const std::pair<const char*, std::size_t> cases[] = {
+      {"2000000", 2000000}, {"2e9", 2000000000}, {"512M", 512000000}, {"4G", 4000000000},
+      {"4GB", 4000000000}, {"1Ki", 1024}, {"2GiB", std::size_t{2} << 30}, {"3 k", 3000}};
+  for (const auto& [text, bytes] : cases) {
+    setenv("QSSCONTROL_MEMORY_BUDGET", text, 1);
+    EXPECT_EQ(default_memory_budget(), bytes) << text;
+  }
+  for (const char* bad : {"lots", "-5", "0", "4X", "nan", "1e30"}) {
+    setenv("QSSCONTROL_MEMORY_BUDGET", bad, 1);
+    EXPECT_THROW(default_memory_budget(), std::invalid_argument) << bad;
+  }
+  if (saved) setenv("QSSCONTROL_MEMORY_BUDGET", previous.c_str(), 1);
+  else unsetenv("QSSCONTROL_MEMORY_BUDGET");
+}
+
+TEST(MemoryBudget, AScenarioBeyondTheBudgetIsRefusedBeforeItRuns) {
+  Scenario s = paper_scenario();
+  // 300 s every 0.1 s: 3002 samples (0, 0.1, ..., 300 and a spare) of 8 (1 + 12 + 6 + 6 + 1
+  // + 3 objectives + 4 terms) + 8 + 4 = 276 bytes.
+  EXPECT_EQ(scenario_sample_count(s.t_end, s.sample_period), 3002u);
+  EXPECT_EQ(scenario_sample_bytes(s), 276u);
+  try {
+    ScenarioRun run(s, 3002 * 276 - 1);
+    ADD_FAILURE() << "no error";
+  } catch (const MemoryBudgetError& error) {
+    const std::string what = error.what();
+    EXPECT_NE(what.find("sample_period: t_end / sample_period gives 3002 samples of 276 bytes, 828.552 kB"),
+              std::string::npos) << what;
+  }
+  s.t_end = 1.0;
+  const ScenarioResult r = run_scenario(s, 12 * 276);  // 0, 0.1, ..., 1.0 and the spare
+  EXPECT_EQ(r.t.size(), 11u);
+}
