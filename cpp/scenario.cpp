@@ -122,6 +122,9 @@ class ScenarioSampler : public Component {
 namespace {
 constexpr double kLongestRun = 1e7;   // [s]
 constexpr double kMostSamples = 5e7;  // samples of a run, all held in memory
+// Every guidance update is a control calculation; faster than 1 kHz (20x the controller's own
+// rate) it only costs time: 1e-9 s would make a 10 s scenario run for minutes.
+constexpr double kShortestGuidancePeriod = 1e-3;  // [s]
 }  // namespace
 
 std::size_t scenario_sample_count(double t_end, double sample_period) {
@@ -205,6 +208,9 @@ ScenarioRun::State::State(const Scenario& s, std::size_t memory_budget) : scenar
   if (s.t_end / s.sample_period > kMostSamples)
     throw std::invalid_argument("scenario: t_end / sample_period = " + std::to_string(s.t_end / s.sample_period) +
                                 " samples; at most 5e7 (choose a longer sample_period)");
+  if (!s.guidance.waypoints.empty() && s.guidance.period < kShortestGuidancePeriod)
+    throw std::invalid_argument("scenario: guidance period " + std::to_string(s.guidance.period) +
+                                " s is shorter than 1e-3 s");
   {
     const std::size_t budget = resolve_memory_budget(memory_budget);
     const std::size_t samples = scenario_sample_count(s.t_end, s.sample_period);

@@ -5,6 +5,7 @@ from __future__ import annotations
 from ._core import (
     LinearPlant,
     LotkaVolterra,
+    MemoryBudgetError,
     ModelDomainError,
     NpsAuv,
     Plant,
@@ -32,6 +33,7 @@ __all__ = [
     "LinearPlant",
     "LotkaVolterra",
     "InputFault",
+    "MemoryBudgetError",
     "ModelDomainError",
     "NpsAuv",
     "Objective",

@@ -11,6 +11,8 @@ from . import _core
 from .auv import INPUT_NAMES, STATE_NAMES
 from .results import RunResult
 from .scenario import Scenario
+from .simulation import memory_budget_bytes
+from .validation import validate
 
 # The paper's own statistics (section 4.2), shown next to ours.
 PAPER_STATS = {
@@ -25,21 +27,30 @@ PAPER_STATS = {
 ProgressCallback = Callable[[float, float], None]
 
 
-def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: int = 100) -> RunResult:
+def run(
+    scenario: Scenario,
+    progress: ProgressCallback | None = None,
+    chunks: int = 100,
+    *,
+    memory_budget: int | None = None,
+) -> RunResult:
     """Runs the scenario in C++ (the hot loop never calls into Python).
 
-    The scenario is validated first (ScenarioError names the key of a problem). With
+    The scenario is validated first (ScenarioError names the key of a problem), its samples
+    against `memory_budget` (bytes; default: QSSCONTROL_MEMORY_BUDGET, else a quarter of the
+    physical memory). With
     `progress`, the run advances in `chunks` pieces (an integer >= 1, else ValueError) and
     calls progress(t, t_end) after each; the pieces do not change the result.
     """
     # Checked with or without `progress`: a wrong argument should not wait for a terminal.
     if isinstance(chunks, bool) or not isinstance(chunks, numbers.Integral) or chunks < 1:
         raise ValueError(f"chunks must be a positive integer, got {chunks!r}")
-    scenario.validate()
+    budget = memory_budget_bytes(memory_budget)
+    validate(scenario, "scenario", memory_budget)
     if progress is None:
-        raw = _core.run_scenario(scenario.to_core())
+        raw = _core.run_scenario(scenario.to_core(), budget)
     else:
-        runner = _core.ScenarioRun(scenario.to_core())
+        runner = _core.ScenarioRun(scenario.to_core(), budget)
         for k in range(1, chunks + 1):
             reached = runner.advance(scenario.t_end * k / chunks)
             progress(reached, scenario.t_end)

@@ -52,6 +52,11 @@ def _describe(value: Any) -> str:
     return type(value).__name__
 
 
+def _short(value: int) -> str:
+    """A huge integer by its size: str() of one beyond 4300 digits even raises ValueError."""
+    return f"{'-' if value < 0 else ''}~1e{int(abs(value).bit_length() * math.log10(2))}"
+
+
 class _Reader:
     def __init__(self, source: str) -> None:
         self.source = source
@@ -64,7 +69,11 @@ class _Reader:
     def number(self, value: Any, key: str) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             self.fail(key, f"expected a number, got {_describe(value)}")
-        return float(value)
+        try:
+            return float(value)
+        except OverflowError:  # TOML integers are unbounded; a double ends near 1.8e308
+            self.fail(key, f"the integer {_short(value)} is too large for a floating-point number (at most 1.8e308)")
+        raise AssertionError("unreachable")
 
     def integer(self, value: Any, key: str) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
@@ -219,9 +228,16 @@ class _Reader:
 
 
 def _speed_reference(s: Scenario) -> float:
+    """The default speed of a waypoint: the u reference of the objectives, else u's initial value.
+
+    An objective whose references are fewer than its states has no u reference to give; the
+    validator then names that objective's references, so the initial value stands in here.
+    """
     for o in s.objectives:
         if "u" in o.states:
-            return float(o.references[o.states.index("u")])
+            k = o.states.index("u")
+            if k < len(o.references):
+                return float(o.references[k])
     return float(s.x0[STATE_INDEX["u"]])
 
 
@@ -231,6 +247,8 @@ def loads_scenario(text: str, source: str = "<string>") -> Scenario:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ScenarioError(source, None, f"not valid TOML: {error}") from None
+    except RecursionError:  # tomllib recurses into nested arrays and inline tables
+        raise ScenarioError(source, None, "not a scenario: arrays or tables nested too deeply to read") from None
     scenario = _Reader(source).scenario(data)
     scenario.validate(source)
     return scenario

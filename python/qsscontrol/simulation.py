@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -47,8 +48,36 @@ class SimulationResult:
         return self.jacobian[:, len(self.state_names) :]
 
 
+def _describe(value: object) -> str:
+    if isinstance(value, str):
+        return f"the string {value!r}"
+    return "None" if value is None else f"a {type(value).__name__}"
+
+
+def _real(value: object, name: str) -> float:
+    """A real number (numpy's included), not a string or a bool: "10" is not a time."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        raise TypeError(f"{name} must be a number, got {_describe(value)}")
+    return float(value)
+
+
+def memory_budget_bytes(memory_budget: int | None) -> int:
+    """The budget in bytes the core gets: 0 stands for its default (QSSCONTROL_MEMORY_BUDGET,
+    else a quarter of the physical memory)."""
+    if memory_budget is None:
+        return 0
+    if isinstance(memory_budget, (bool, np.bool_)) or not isinstance(memory_budget, numbers.Integral):
+        raise TypeError(f"memory_budget must be a number of bytes (an integer), got {_describe(memory_budget)}")
+    if not 1 <= int(memory_budget) < 2**64:
+        raise ValueError(f"memory_budget must be >= 1 byte, got {memory_budget}")
+    return int(memory_budget)
+
+
 def _per_state(value: float | ArrayLike, n: int, name: str) -> NDArray[np.float64]:
-    array = np.asarray(value, dtype=float)
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be a float or {n} numbers (one per state), got {_describe(value)}") from None
     if array.ndim == 0:
         array = np.full(n, float(array))
     if array.shape != (n,):
@@ -68,6 +97,7 @@ def simulate(
     jacobian: str = "plant",
     second_derivative: str = "directional",
     log_events: bool = False,
+    memory_budget: int | None = None,
 ) -> SimulationResult:
     """Simulate `plant` with QSS2 from `x0` over [0, t_end] with constant inputs `u0`.
 
@@ -78,7 +108,19 @@ def simulate(
     Jacobian at the current operating point along the slopes; `"held_jacobian"` from the
     held, column-by-column Jacobian (the paper's literal eq. 6, about 1.5x less accurate).
     Without `sample_times` the state is sampled at t = 0, at every requantisation and at t_end.
+
+    `memory_budget` (bytes; default: the environment variable QSSCONTROL_MEMORY_BUDGET, else a
+    quarter of the physical memory) bounds what the run records: more `sample_times` than fit
+    are refused before the run, and a record that outgrows it (a sample per requantisation, the
+    event log) stops the run with qsscontrol.MemoryBudgetError naming the keys to change.
     """
+    if not isinstance(plant, _core.Plant):
+        raise TypeError(f"plant must be a qsscontrol plant (VanDerPol, LinearPlant, NpsAuv, PythonPlant, ...), "
+                        f"got {_describe(plant)}")
+    t_end_value = _real(t_end, "t_end")
+    if not (t_end_value > 0 and np.isfinite(t_end_value)):
+        raise ValueError(f"t_end must be a finite time > 0, got {t_end_value}")
+    budget = memory_budget_bytes(memory_budget)
     n = plant.n_states
     x0_array = np.asarray(x0, dtype=float)
     if x0_array.shape != (n,):
@@ -89,11 +131,16 @@ def simulate(
         u0_array = np.asarray(u0, dtype=float)
         if u0_array.shape != (plant.n_inputs,):
             raise ValueError(f"u0 must have shape ({plant.n_inputs},) for {plant.name}, got {u0_array.shape}")
-    times = [] if sample_times is None else [float(t) for t in np.asarray(sample_times, dtype=float).ravel()]
+    times: NDArray[np.float64] | list[float] = []
+    if sample_times is not None:
+        times = np.asarray(sample_times, dtype=float)
+        if times.ndim != 1:
+            # Flattening a (k, 2) array would silently interleave its columns into one time axis.
+            raise ValueError(f"sample_times must be a 1-D sequence of times, got shape {times.shape}")
     raw = _core.simulate(
         plant,
         x0_array,
-        float(t_end),
+        t_end_value,
         _per_state(dq_rel, n, "dq_rel"),
         _per_state(dq_min, n, "dq_min"),
         u0_array,
@@ -101,6 +148,7 @@ def simulate(
         jacobian,
         second_derivative,
         log_events,
+        budget,
     )
     events_per_state = np.asarray(raw["events_per_state"])
     return SimulationResult(

@@ -10,6 +10,7 @@ import difflib
 import json
 import math
 import numbers
+import os
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -42,6 +43,11 @@ HORIZON_LONGEST = 600.0  # [s], bound on horizon.length
 HORIZON_LONGEST_CAP = 3600.0  # [s], bound on horizon.max_length
 LONGEST_RUN = 1e7  # [s], bound on t_end
 MOST_SAMPLES = 5e7  # bound on t_end / sample_period
+# [s], floor of guidance.period (kShortestGuidancePeriod in cpp/scenario.cpp). Every guidance
+# update is a control calculation; the references need not move faster than the controller
+# acts (29 Hz here, 51 Hz in the paper), and 1 kHz is 20x beyond that. 1e-9 s would add 1e9
+# calculations per simulated second: a 10 s scenario would run for minutes.
+SHORTEST_GUIDANCE_PERIOD = 1e-3
 
 # The item types of the lists, by the field of Scenario that holds them.
 _ITEM_TYPES = {"objectives": "Objective", "reference_changes": "ReferenceChange", "faults": "InputFault",
@@ -108,10 +114,20 @@ def describe(value: Any) -> str:
     return f"a {type(value).__name__}"
 
 
+def _bytes(value: float) -> str:
+    """'5.93 GB', as the core writes sizes (powers of 1000)."""
+    for unit in ("bytes", "kB", "MB", "GB", "TB", "PB"):
+        if abs(value) < 1000 or unit == "PB":
+            return f"{value:.0f} {unit}" if unit == "bytes" else f"{value:.3f}".rstrip("0").rstrip(".") + f" {unit}"
+        value /= 1000
+    raise AssertionError("unreachable")
+
+
 class _Checker:
-    def __init__(self, scenario: Scenario, source: str) -> None:
+    def __init__(self, scenario: Scenario, source: str, memory_budget: int | None = None) -> None:
         self.s = scenario
         self.source = source
+        self.memory_budget = memory_budget
 
     def fail(self, key: str | None, problem: str) -> None:
         raise ScenarioError(self.source, key, problem)
@@ -221,6 +237,7 @@ class _Checker:
             # Every sample is held in memory (a few hundred bytes each): refuse before allocating.
             self.fail("sample_period", f"t_end / sample_period = {_sci(samples)} samples; at most "
                       f"{_sci(MOST_SAMPLES)} (choose a longer sample_period)")
+        self.memory()
         self.finite("quantum.dq_rel", s.dq_rel)
         if s.dq_rel < 0:
             self.fail("quantum.dq_rel", f"the relative quantum must be >= 0, got {_fmt(s.dq_rel)}")
@@ -240,6 +257,20 @@ class _Checker:
                       f"({why}), got {_fmt(s.horizon_max_length)}")
         if not (s.series_terms == 0 or 1 <= s.series_terms <= 200):
             self.fail("controller.series_terms", f"expected 0 (meaning n) or 1..200 terms, got {s.series_terms}")
+
+    def memory(self) -> None:
+        """The samples of the run against the memory budget, with the core's own figures."""
+        s = self.s
+        terms = sum(len(o.states) for o in s.objectives)
+        samples, per_sample = _core.scenario_record(s.t_end, s.sample_period, len(s.objectives), terms)
+        if self.memory_budget is None:
+            budget, origin = _core.default_memory_budget(), memory_budget_origin()
+        else:
+            budget, origin = self.memory_budget, "memory_budget"
+        if samples * per_sample > budget:
+            self.fail("sample_period", f"t_end / sample_period gives {samples} samples of {per_sample} bytes, "
+                      f"{_bytes(samples * per_sample)}, more than the memory budget of {_bytes(budget)} ({origin}); "
+                      "choose a longer sample_period or a shorter t_end, or raise memory_budget")
 
     def states(self) -> None:
         x0 = self.vector("x0", len(STATE_NAMES), "state")
@@ -412,6 +443,10 @@ class _Checker:
             return
         for attr in ("acceptance_radius", "lookahead", "guidance_period"):
             self.positive(SCALAR_BY_ATTR[attr].path, getattr(s, attr), SCALAR_BY_ATTR[attr].key.replace("_", " "))
+        if s.guidance_period < SHORTEST_GUIDANCE_PERIOD:
+            self.fail("guidance.period", f"{_fmt(s.guidance_period)} s is shorter than {SHORTEST_GUIDANCE_PERIOD:g} s: "
+                      "every guidance update is a control calculation, and references that move faster than "
+                      "the controller acts (tens of Hz) only cost time")
         terms = {state for o in s.objectives for state in o.states}
         missing = [state for state in ("u", "psi", "z") if state not in terms]
         if missing:
@@ -428,6 +463,17 @@ class _Checker:
                 self.fail(f"{key}.speed", reference_problem("u", w.speed) or f"expected (0, {MAX_SPEED:.3f}] m/s")
 
 
-def validate(scenario: Scenario, source: str = "scenario") -> None:
-    """Raises ScenarioError for the first problem found, naming `source` and the key."""
-    _Checker(scenario, source).run()
+def memory_budget_origin() -> str:
+    """Where the default memory budget comes from, for messages."""
+    if os.environ.get("QSSCONTROL_MEMORY_BUDGET"):
+        return "set by QSSCONTROL_MEMORY_BUDGET"
+    return "a quarter of the physical memory"
+
+
+def validate(scenario: Scenario, source: str = "scenario", memory_budget: int | None = None) -> None:
+    """Raises ScenarioError for the first problem found, naming `source` and the key.
+
+    `memory_budget` (bytes) bounds the run's samples; None: QSSCONTROL_MEMORY_BUDGET, else a
+    quarter of the physical memory, as in the core.
+    """
+    _Checker(scenario, source, memory_budget).run()
