@@ -146,6 +146,9 @@ def test_out_of_memory_is_one_line_suggesting_a_longer_sample_period(tmp_path: P
         resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
 
     env = {**os.environ, "OPENBLAS_NUM_THREADS": "1"}  # thread buffers would count against the cap
+    # A memory budget above the cap, so that the allocation itself fails (test_memory_budget
+    # checks the budget's refusal, which comes first under the default budget).
+    env["QSSCONTROL_MEMORY_BUDGET"] = "1T"
     done = subprocess.run([sys.executable, "-m", "qsscontrol", "run", str(scenario), "--no-figures",
                            "--out", str(tmp_path / "out")], capture_output=True, text=True, preexec_fn=cap_memory,
                           env=env, timeout=120)

@@ -9,7 +9,15 @@ import pytest
 
 import qsscontrol as qc
 from qsscontrol import _core
-from qsscontrol.validation import HORIZON_LONGEST, HORIZON_LONGEST_CAP, LONGEST_RUN, MOST_SAMPLES, ScenarioError
+from qsscontrol.validation import (
+    HORIZON_LONGEST,
+    HORIZON_LONGEST_CAP,
+    LONGEST_RUN,
+    MOST_SAMPLES,
+    SHORTEST_GUIDANCE_PERIOD,
+    ScenarioError,
+    validate,
+)
 
 
 def _set(attr: str, value: object) -> Callable[[qc.Scenario], None]:
@@ -170,11 +178,12 @@ def test_python_and_the_core_draw_the_same_bounds(changes: dict[str, float], acc
 
 
 def test_exactly_the_most_samples_pass_validation() -> None:
+    # The count bound alone: 4.8e7 samples need 13 GB, so the memory budget is set above that.
     s = qc.paper_scenario()
     s.t_end, s.sample_period = 6e6, 0.125  # 4.8e7 samples, exactly
-    s.validate()
+    validate(s, "scenario", memory_budget=2**60)
     s.sample_period = s.t_end / MOST_SAMPLES
-    s.validate()
+    validate(s, "scenario", memory_budget=2**60)
 
 
 @pytest.mark.parametrize("chunks", [0, -3, 2.5, True])
@@ -193,3 +202,95 @@ def test_run_takes_any_integer_count_of_chunks() -> None:
     reached: list[float] = []
     qc.run(s, progress=lambda t, t_end: reached.append(t), chunks=np.int64(3))
     assert reached == pytest.approx([5.0 / 3, 10.0 / 3, 5.0])
+
+
+# ------------------------------------------------------ bounds on a run's cost (issue 9)
+
+def _with_waypoints(period: float) -> qc.Scenario:
+    s = qc.paper_scenario()
+    s.t_end = 10.0
+    s.waypoints = [qc.Waypoint(100.0, 0.0, 20.0, 1.5)]
+    s.guidance_period = period
+    return s
+
+
+def test_guidance_period_has_a_floor() -> None:
+    # 1e-9 s passed before and made a 10 s scenario run for minutes (1e10 guidance updates,
+    # each a control calculation). Refused before anything runs, by Python and by the core.
+    s = _with_waypoints(1e-9)
+    with pytest.raises(ScenarioError, match=r"^scenario: guidance\.period: 1e-09 s is shorter than 0\.001 s: every "
+                       "guidance update is a control calculation"):
+        s.validate()
+    with pytest.raises(ValueError, match="guidance period .* is shorter than 1e-3 s"):
+        _core.ScenarioRun(s.to_core())
+    with_floor = _with_waypoints(SHORTEST_GUIDANCE_PERIOD)
+    with_floor.validate()
+    assert _core_accepts(with_floor)
+    below = _with_waypoints(float(np.nextafter(SHORTEST_GUIDANCE_PERIOD, 0.0)))
+    assert not _core_accepts(below)
+    # Without waypoints there is no guidance, and its period is not read.
+    s.waypoints = []
+    s.validate()
+
+
+def test_guidance_period_floor_in_a_file() -> None:
+    text = "[guidance]\nperiod = 1e-9\n\n[[waypoints]]\nx = 100.0\ny = 0.0\nz = 20.0\n"
+    with pytest.raises(ScenarioError, match=r"^box\.toml: guidance\.period: 1e-09 s is shorter than 0\.001 s"):
+        qc.Scenario.from_toml_string(text, "box.toml")
+
+
+def test_memory_is_checked_with_the_file_name() -> None:
+    # 1e7 s every 0.2 s: 5e7 samples (within the count bound) of 276 bytes, 13.8 GB.
+    with pytest.raises(ScenarioError, match=r"^long\.toml: sample_period: t_end / sample_period gives 50000002 "
+                       r"samples of 276 bytes, 13\.8 GB, more than the memory budget of 1 MB \(memory_budget\)"):
+        validate(_long(), "long.toml", memory_budget=10**6)
+
+
+def _long() -> qc.Scenario:
+    s = qc.paper_scenario()
+    s.t_end, s.sample_period = 1e7, 0.2
+    return s
+
+
+class _Counting:
+    """A Python plant that counts its evaluations: nothing may run before the checks."""
+
+    def __init__(self) -> None:
+        self.calls = 0
+
+    def __call__(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        return -x
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "message"),
+    [
+        ({"t_end": "10"}, TypeError, "t_end must be a number, got the string '10'"),
+        ({"t_end": True}, TypeError, "t_end must be a number, got a bool"),
+        ({"t_end": None}, TypeError, "t_end must be a number, got None"),
+        ({"t_end": -1.0}, ValueError, "t_end must be a finite time > 0, got -1.0"),
+        ({"t_end": float("nan")}, ValueError, "t_end must be a finite time > 0, got nan"),
+        ({"sample_times": np.zeros((3, 2))}, ValueError, r"sample_times must be a 1-D sequence of times, got shape \(3, 2\)"),
+        ({"sample_times": [[0.0, 1.0]]}, ValueError, r"sample_times must be a 1-D sequence of times, got shape \(1, 2\)"),
+        ({"dq_rel": "small"}, TypeError, "dq_rel must be a float or 1 numbers"),
+        ({"memory_budget": "1G"}, TypeError, "memory_budget must be a number of bytes"),
+    ],
+)
+def test_simulate_rejects_bad_arguments_before_running(kwargs: dict[str, object], error: type[Exception],
+                                                       message: str) -> None:
+    f = _Counting()
+    plant = qc.PythonPlant(f, 1)
+    calls_to_build = f.calls
+    arguments: dict[str, object] = {"t_end": 10.0, "dq_rel": 1e-3, "dq_min": 1e-6, **kwargs}
+    t_end = arguments.pop("t_end")
+    with pytest.raises(error, match=message):
+        qc.simulate(plant, [1.0], t_end, **arguments)  # type: ignore[arg-type]
+    assert f.calls == calls_to_build
+
+
+@pytest.mark.parametrize("plant", [None, "VanDerPol", qc.VanDerPol])
+def test_simulate_needs_a_plant(plant: object) -> None:
+    with pytest.raises(TypeError, match=r"^plant must be a qsscontrol plant \(VanDerPol, LinearPlant, NpsAuv, PythonPlant, "
+                       r"\.\.\.\), got "):
+        qc.simulate(plant, [2.0, 0.0], 1.0, dq_rel=1e-3, dq_min=1e-6)  # type: ignore[arg-type]

@@ -6,10 +6,12 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'gamma', 'paper_scenario', 'run_scenario', 'simulate']
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'default_memory_budget', 'gamma', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
 class ModelDomainError(ValueError):
     pass
 class SimulationError(RuntimeError):
+    pass
+class MemoryBudgetError(SimulationError):
     pass
 class EventKind:
     """
@@ -232,22 +234,28 @@ class NpsAuv(Plant):
         """
 class ScenarioRun:
     """
-    A closed-loop run advanced in pieces (for progress reports).
+    A closed-loop run advanced in pieces (for progress reports). One thread at a time: a call while another thread advances it raises RuntimeError.
     """
-    def __init__(self, scenario: dict) -> None:
+    def __init__(self, scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
     def advance(self, until: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
         Runs every event up to min(until, t_end); returns the time reached.
         """
     def result(self) -> dict:
-        ...
+        """
+        The result (its arrays moved out of the run, no copy); the run cannot go on afterwards.
+        """
     @property
     def now(self) -> float:
         ...
     @property
     def t_end(self) -> float:
         ...
+def default_memory_budget() -> int:
+    """
+    The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, else a quarter of the physical memory.
+    """
 def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, terms: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.
@@ -256,12 +264,20 @@ def paper_scenario() -> dict:
     """
     The paper's manoeuvre as a dict of plain values (the C++ definition).
     """
-def run_scenario(scenario: dict) -> dict:
+def physical_memory() -> int:
     """
-    Runs a closed-loop scenario given as a dict.
+    The machine's physical memory in bytes (0 if unknown).
     """
-def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False) -> dict:
+def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
-    Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
+    Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
+    """
+def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex) -> tuple[int, int]:
+    """
+    (samples, bytes per sample) of a scenario's result, as the memory budget counts them.
+    """
+def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+    """
+    Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
     """
 __version__: str = '0.1.0'
