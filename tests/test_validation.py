@@ -273,8 +273,10 @@ class _Counting:
         ({"t_end": float("nan")}, ValueError, "t_end must be a finite time > 0, got nan"),
         ({"sample_times": np.zeros((3, 2))}, ValueError, r"sample_times must be a 1-D sequence of times, got shape \(3, 2\)"),
         ({"sample_times": [[0.0, 1.0]]}, ValueError, r"sample_times must be a 1-D sequence of times, got shape \(1, 2\)"),
-        ({"dq_rel": "small"}, TypeError, "dq_rel must be a float or 1 numbers"),
+        ({"dq_rel": "small"}, TypeError, "dq_rel must be a float or 1 number \\(one per state\\)"),
         ({"memory_budget": "1G"}, TypeError, "memory_budget must be a number of bytes"),
+        ({"sample_times": ["a", "b"]}, TypeError, "sample_times must be a 1-D sequence of times, got a list"),
+        ({"x0": ["one"]}, TypeError, r"x0 must be 1 number \(one per state\), got a list"),
     ],
 )
 def test_simulate_rejects_bad_arguments_before_running(kwargs: dict[str, object], error: type[Exception],
@@ -284,8 +286,9 @@ def test_simulate_rejects_bad_arguments_before_running(kwargs: dict[str, object]
     calls_to_build = f.calls
     arguments: dict[str, object] = {"t_end": 10.0, "dq_rel": 1e-3, "dq_min": 1e-6, **kwargs}
     t_end = arguments.pop("t_end")
+    x0 = arguments.pop("x0", [1.0])
     with pytest.raises(error, match=message):
-        qc.simulate(plant, [1.0], t_end, **arguments)  # type: ignore[arg-type]
+        qc.simulate(plant, x0, t_end, **arguments)  # type: ignore[arg-type]
     assert f.calls == calls_to_build
 
 

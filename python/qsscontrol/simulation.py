@@ -73,11 +73,23 @@ def memory_budget_bytes(memory_budget: int | None) -> int:
     return int(memory_budget)
 
 
+def _numbers(n: int) -> str:
+    return "1 number" if n == 1 else f"{n} numbers"
+
+
+def _floats(value: object, name: str, expected: str) -> NDArray[np.float64]:
+    """`value` as a float array, or a TypeError naming the argument (not numpy's bare message)."""
+    try:
+        return np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise TypeError(f"{name} must be {expected}, got {_describe(value)}") from None
+
+
 def _per_state(value: float | ArrayLike, n: int, name: str) -> NDArray[np.float64]:
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise TypeError(f"{name} must be a float or {n} numbers (one per state), got {_describe(value)}") from None
+        raise TypeError(f"{name} must be a float or {_numbers(n)} (one per state), got {_describe(value)}") from None
     if array.ndim == 0:
         array = np.full(n, float(array))
     if array.shape != (n,):
@@ -122,18 +134,18 @@ def simulate(
         raise ValueError(f"t_end must be a finite time > 0, got {t_end_value}")
     budget = memory_budget_bytes(memory_budget)
     n = plant.n_states
-    x0_array = np.asarray(x0, dtype=float)
+    x0_array = _floats(x0, "x0", f"{_numbers(n)} (one per state)")
     if x0_array.shape != (n,):
         raise ValueError(f"x0 must have shape ({n},) for {plant.name}, got {x0_array.shape}")
     if u0 is None:
         u0_array = np.zeros(plant.n_inputs)
     else:
-        u0_array = np.asarray(u0, dtype=float)
+        u0_array = _floats(u0, "u0", f"{_numbers(plant.n_inputs)} (one per input)")
         if u0_array.shape != (plant.n_inputs,):
             raise ValueError(f"u0 must have shape ({plant.n_inputs},) for {plant.name}, got {u0_array.shape}")
     times: NDArray[np.float64] | list[float] = []
     if sample_times is not None:
-        times = np.asarray(sample_times, dtype=float)
+        times = _floats(sample_times, "sample_times", "a 1-D sequence of times")
         if times.ndim != 1:
             # Flattening a (k, 2) array would silently interleave its columns into one time axis.
             raise ValueError(f"sample_times must be a 1-D sequence of times, got shape {times.shape}")
