@@ -6,10 +6,12 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'gamma', 'paper_scenario', 'run_scenario', 'simulate']
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'default_memory_budget', 'gamma', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
 class ModelDomainError(ValueError):
     pass
 class SimulationError(RuntimeError):
+    pass
+class MemoryBudgetError(SimulationError):
     pass
 class EventKind:
     """
@@ -78,10 +80,6 @@ class Plant:
     def derivatives(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] = ...) -> numpy.ndarray:
         """
         f(x, u) for one point (1-D arrays) or many (arrays of shape (N, n) and (N, m) or (m,)).
-        """
-    def safe_envelope(self) -> list[tuple[str, float, float, str]]:
-        """
-        The plant's safe envelope: a list of (state, lower, upper, description); a run is safe while lower <= state <= upper (bounds may be infinite).
         """
     def jacobian(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ...) -> tuple:
         """
@@ -234,87 +232,30 @@ class NpsAuv(Plant):
         """
         'toolbox' or 'corrected_crossflow'.
         """
-class Remus100(Plant):
-    """
-    REMUS 100 AUV exactly as the MSS toolbox's remus100.m computes it (Fossen; Allen et al. 2000),
-    Euler-angle form, with the toolbox's ocean current.
-    
-    States: [u, v, w, p, q, r, x, y, z, phi, theta, psi] in m/s, rad/s, m (NED, z down), rad.
-    Inputs: [delta_r, delta_s, n]: rudder and stern planes (rad), propeller speed (rpm).
-    
-    current_speed Vc (m/s, >= 0) flows towards the NED direction current_direction betaVc (rad);
-    current_vertical w_c (m/s) is positive down. f clips the planes to +-20 deg and n to +-1525 rpm
-    (saturation_lower/upper). The Jacobian is exact (forward-mode dual numbers). Outside the
-    model's domain (theta = +-pi/2, u + v^2 < 0 where the toolbox's surge damping turns complex,
-    and for the Jacobian u + v^2 = 0 and u_r = w_r = 0) evaluation raises ModelDomainError.
-    See docs/remus100.md.
-    """
-    PLANE_LIMIT: typing.ClassVar[float] = 0.3490658503988659
-    SHAFT_SPEED_LIMIT: typing.ClassVar[float] = 1525.0
-    mass_matrix: typing.ClassVar[numpy.ndarray]
-    def __init__(self, current_speed: typing.SupportsFloat | typing.SupportsIndex = 0.0, current_direction: typing.SupportsFloat | typing.SupportsIndex = 0.0, current_vertical: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
-        """
-        Remus100(current_speed=0.0, current_direction=0.0, current_vertical=0.0); ValueError for a negative or non-finite value.
-        """
-    def __repr__(self) -> str:
-        ...
-    def generalized_forces(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
-        """
-        tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g (N, N m): udot..rdot = Dnu_c + solve(mass_matrix, these).
-        """
-    @property
-    def current_direction(self) -> float:
-        """
-        betaVc (rad), NED direction the current flows towards.
-        """
-    @property
-    def current_speed(self) -> float:
-        """
-        Vc (m/s).
-        """
-    @property
-    def current_vertical(self) -> float:
-        """
-        w_c (m/s), positive down.
-        """
-    @property
-    def input_units(self) -> list[str]:
-        """
-        Units of the inputs: rad for the fins, rpm for n.
-        """
-    @property
-    def saturation_lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        """
-        Lower clip applied inside f: fins -20 deg, n -1525 rpm.
-        """
-    @property
-    def saturation_upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
-        """
-        Upper clip applied inside f: fins +20 deg, n +1525 rpm.
-        """
-    @property
-    def state_units(self) -> list[str]:
-        """
-        Units of the states: m/s, rad/s, m, rad.
-        """
 class ScenarioRun:
     """
-    A closed-loop run advanced in pieces (for progress reports).
+    A closed-loop run advanced in pieces (for progress reports). One thread at a time: a call while another thread advances it raises RuntimeError.
     """
-    def __init__(self, scenario: dict) -> None:
+    def __init__(self, scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
     def advance(self, until: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
         Runs every event up to min(until, t_end); returns the time reached.
         """
     def result(self) -> dict:
-        ...
+        """
+        The result (its arrays moved out of the run, no copy); the run cannot go on afterwards.
+        """
     @property
     def now(self) -> float:
         ...
     @property
     def t_end(self) -> float:
         ...
+def default_memory_budget() -> int:
+    """
+    The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, else a quarter of the physical memory.
+    """
 def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, terms: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.
@@ -323,12 +264,20 @@ def paper_scenario() -> dict:
     """
     The paper's manoeuvre as a dict of plain values (the C++ definition).
     """
-def run_scenario(scenario: dict) -> dict:
+def physical_memory() -> int:
     """
-    Runs a closed-loop scenario given as a dict.
+    The machine's physical memory in bytes (0 if unknown).
     """
-def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False) -> dict:
+def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
-    Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
+    Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
+    """
+def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex) -> tuple[int, int]:
+    """
+    (samples, bytes per sample) of a scenario's result, as the memory budget counts them.
+    """
+def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+    """
+    Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
     """
 __version__: str = '0.1.0'
