@@ -42,13 +42,16 @@ def test_run_a_file_writes_results_figures_and_summary(tmp_path: Path) -> None:
     summary = json.loads((out / "summary.json").read_text())
     assert summary["scenario"] == "short_box"
     assert summary["stats"]["control_calculations"] > 0
-    assert summary["paper"]["control_calculations"] == 15334
     assert summary["analysis"]["waypoints"][0]["reached"]
     assert sorted(summary["files"]) == sorted(p.name for p in out.iterdir())
-    # The statistics next to the paper's.
-    for text in ["control calculations", "15334", "mean update rate [Hz]", "51", "real-time factor", "35x",
-                 "split qss2/control/executor [%]", "36/52/12", "waypoints reached: 2 of 4"]:
+    # The statistics, but not the paper's: this is not the paper's scenario (issue 8.6).
+    assert "paper" not in summary
+    for text in ["control calculations", "mean update rate [Hz]", "real-time factor",
+                 "split qss2/control/executor [%]", "waypoints reached: 2 of 4"]:
         assert text in done.stdout, text
+    for text in ["15334", "36/52/12", "35x", "paper"]:
+        assert text not in done.stdout, text
+    assert f"written to {out}: result.npz, result.json, scenario.toml, summary.json and 8 figures" in done.stdout
     # What it wrote reads back.
     assert qc.Scenario.from_toml(out / "scenario.toml") == qc.Scenario.from_toml(scenario)
     assert qc.RunResult.load(out).stats == summary["stats"]
@@ -119,18 +122,23 @@ def test_scenario_file_that_is_not_utf8(tmp_path: Path) -> None:
 
 
 def test_plot_of_a_damaged_result(tmp_path: Path) -> None:
+    """Guards issue 9.6: `qsscontrol plot` on a damaged result is a one-line error naming the file."""
     s = qc.paper_scenario()
     s.t_end = 5.0
     npz, summary = qc.run(s).save(tmp_path / "run")
-    meta = json.loads(summary.read_text())
+    original = summary.read_text()
+    meta = json.loads(original)
     del meta["stats"]
     summary.write_text(json.dumps(meta))
     assert_one_line_error(cli("plot", str(npz), "--out", str(tmp_path / "f")), f"{summary}: missing key 'stats'")
     summary.write_text("{ not json")
     assert_one_line_error(cli("plot", str(npz), "--out", str(tmp_path / "f")), f"{summary}: not a qsscontrol result")
+    meta["stats"] = {"control_calculations": 1}
+    summary.write_text(json.dumps(meta))
+    assert_one_line_error(cli("plot", str(npz), "--out", str(tmp_path / "f")), f"{summary}: stats: missing 'events'")
+    summary.write_text(original)
     npz.write_bytes(b"")
-    summary.write_text(json.dumps(meta | {"stats": {}}))
-    assert_one_line_error(cli("plot", str(npz), "--out", str(tmp_path / "f")), f"{npz}: not a qsscontrol result's arrays")
+    assert_one_line_error(cli("plot", str(npz)), f"{npz}: does not match run.json")
 
 
 def test_out_of_memory_is_one_line_suggesting_a_longer_sample_period(tmp_path: Path) -> None:
@@ -178,15 +186,27 @@ def test_documented_errors_are_one_line_with_status_2(monkeypatch: pytest.Monkey
         assert "longer sample_period" in lines[0]
 
 
-def test_a_genuine_bug_keeps_its_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_genuine_bug_is_one_line_with_a_hint_and_debug_shows_the_traceback(
+        monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """Guards issue 9: an unexpected exception printed a traceback and exited 1; now one line
+    with status 2 and a hint to report it, the traceback only with --debug."""
     from qsscontrol import cli as module
 
     def bug(args: object) -> int:
         raise TypeError("unsupported operand")
 
     monkeypatch.setattr(module, "_cmd_show", bug)
-    with pytest.raises(TypeError):
-        module.main(["show", "paper"])
+    assert module.main(["show", "paper"]) == 2
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert lines[0].startswith("qsscontrol show: internal error: TypeError: unsupported operand")
+    assert "please report it" in lines[0] and "--debug" in lines[0]
+    for argv in (["--debug", "show", "paper"], ["show", "paper", "--debug"]):
+        assert module.main(argv) == 2
+        err = capsys.readouterr().err
+        assert err.startswith("Traceback (most recent call last):") and 'raise TypeError("unsupported operand")' in err
+        assert err.strip().splitlines()[-1].startswith("qsscontrol show: internal error: TypeError")
 
 
 def test_installed_entry_point() -> None:

@@ -38,18 +38,25 @@ def eventful_run() -> qc.RunResult:
     return qc.run(s)
 
 
-def test_to_pandas_is_indexed_by_time_with_units(paper_run: qc.RunResult) -> None:
+def test_to_pandas_has_plain_column_names_and_units_in_attrs(paper_run: qc.RunResult) -> None:
+    """Guards issue 8.5: plain column names (units were inside them: "z [m]"), units in attrs."""
     frame = paper_run.to_pandas()
-    assert frame.index.name == "t [s]"
+    assert frame.index.name == "t"
     assert np.array_equal(frame.index.to_numpy(), paper_run.t)
-    for column in ["u [m/s]", "q [rad/s]", "z [m]", "psi [rad]", "delta_s [rad]", "n [rpm]",
-                   "delta_s_dot [rad/s]", "n_dot [rpm/s]", "depth.z reference [m]", "speed.u reference [m/s]",
-                   "depth objective [-]", "tau [s]", "waypoint [-]"]:
-        assert column in frame.columns, column
-    assert np.array_equal(frame["z [m]"].to_numpy(), paper_run.state("z"))
-    assert np.array_equal(frame["n_dot [rpm/s]"].to_numpy(), paper_run.u_dot[:, 5])
-    assert np.array_equal(frame["depth.z reference [m]"].to_numpy(), paper_run.reference("depth.z"))
-    assert np.array_equal(frame["heading objective [-]"].to_numpy(), paper_run.objective_value("heading"))
+    expected_units = {
+        "t": "s", "u": "m/s", "q": "rad/s", "z": "m", "psi": "rad", "delta_s": "rad", "n": "rpm",
+        "delta_s_dot": "rad/s", "n_dot": "rpm/s", "depth.z reference": "m", "speed.u reference": "m/s",
+        "depth objective": "-", "tau": "s", "waypoint": "-",
+    }
+    units = frame.attrs["units"]
+    for column, unit in expected_units.items():
+        assert column == "t" or column in frame.columns, column
+        assert units[column] == unit, column
+    assert set(units) == {"t", *frame.columns}
+    assert np.array_equal(frame["z"].to_numpy(), paper_run.state("z"))
+    assert np.array_equal(frame["n_dot"].to_numpy(), paper_run.u_dot[:, 5])
+    assert np.array_equal(frame["depth.z reference"].to_numpy(), paper_run.reference("depth.z"))
+    assert np.array_equal(frame["heading objective"].to_numpy(), paper_run.objective_value("heading"))
     assert len(frame.columns) == 12 + 6 + 6 + 4 + 3 + 2
     assert frame.attrs["stats"]["control_calculations"] == paper_run.stats["control_calculations"]
 
@@ -117,10 +124,11 @@ def test_load_names_the_file_and_a_missing_key(short_run: qc.RunResult, tmp_path
         (b"not json at all", "not a qsscontrol result (not JSON"),
         (b"[1, 2, 3]", "not a qsscontrol result (format None)"),
         (b'{"format": "qsscontrol-result", "format_version": "1"}', "'format_version' must be an integer"),
-        (b'{"format": "qsscontrol-result", "stats": {}}', "missing key 'scenario_toml'"),
+        (b'{"format": "qsscontrol-result", "format_version": 2, "stats": {}}', "missing key 'scenario_toml'"),
+        (b'{"format": "qsscontrol-result", "format_version": 1}', "written by an older qsscontrol (format 1"),
         ("\u00e9t\u00e9".encode("latin-1"), "not UTF-8 text"),
     ],
-    ids=["not_json", "a_list", "version_a_string", "missing_scenario", "latin1"],
+    ids=["not_json", "a_list", "version_a_string", "missing_scenario", "format_1", "latin1"],
 )
 def test_load_refuses_foreign_or_damaged_json(short_run: qc.RunResult, tmp_path: Path, content: bytes, expected: str) -> None:
     _, summary = short_run.save(tmp_path / "run")
@@ -137,7 +145,7 @@ def test_load_names_a_wrong_key_type(short_run: qc.RunResult, tmp_path: Path) ->
     meta = json.loads(summary.read_text())
     meta["stats"] = "fast"
     summary.write_text(json.dumps(meta))
-    with pytest.raises(ValueError, match=rf"^{re.escape(str(summary))}: 'stats' must be an object, got str"):
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(summary))}: 'stats' must be an object, got a string"):
         qc.RunResult.load(summary)
 
 
@@ -153,6 +161,26 @@ def _rewrite_npz(npz: Path, change) -> None:
     np.savez(npz, **arrays)
 
 
+def _record(npz: Path) -> None:
+    """Makes the .json beside `npz` record the .npz as it is now (checksum, and shapes and
+    dtypes where it still loads): a damaged pair that passes the checksum, as a tool that
+    rewrites both files might leave it. What `load` finds then is its own check's doing."""
+    import hashlib
+    import json
+
+    summary = npz.with_suffix(".json")
+    meta = json.loads(summary.read_text())
+    meta["arrays_sha256"] = hashlib.sha256(npz.read_bytes()).hexdigest()
+    try:
+        with np.load(npz, allow_pickle=False) as data:
+            for name in data.files:
+                meta["array_shapes"][name] = list(data[name].shape)
+                meta["array_dtypes"][name] = data[name].dtype.str
+    except Exception:  # noqa: BLE001  (damaged beyond reading: keep what it recorded)
+        pass
+    summary.write_text(json.dumps(meta))
+
+
 @pytest.mark.parametrize(
     ("damage", "expected"),
     [
@@ -163,15 +191,195 @@ def _rewrite_npz(npz: Path, change) -> None:
         (lambda npz: _rewrite_npz(npz, lambda a: a.pop("u_dot")), "missing array 'u_dot'"),
         (lambda npz: _rewrite_npz(npz, lambda a: a.update(x=a["x"][:-1])), "array 'x' has shape"),
         (lambda npz: _rewrite_npz(npz, lambda a: a.update(t=a["t"][:, None])), "array 't' has shape"),
+        (lambda npz: _rewrite_npz(npz, lambda a: a.update(u=a["u"][:, :5])), "one column per entry of 'input_names'"),
+        (lambda npz: _rewrite_npz(npz, lambda a: a.update(horizon=np.stack([a["horizon"]] * 2, axis=1))),
+         "array 'horizon' has shape"),
+        (lambda npz: _rewrite_npz(npz, lambda a: a.update(control_counts=a["control_counts"].astype(float))),
+         "array 'control_counts' has dtype float64, expected integer numbers"),
+        (lambda npz: _rewrite_npz(npz, lambda a: a.update(objective_values=a["objective_values"][:, :2])),
+         "expected one column per objective of the scenario (3)"),
     ],
-    ids=["empty", "cut_zip", "text", "npy", "missing_array", "short_array", "t_2d"],
+    ids=["empty", "cut_zip", "text", "npy", "missing_array", "short_array", "t_2d", "narrow_u", "horizon_2d",
+         "counts_float", "objective_dropped"],
 )
 def test_load_refuses_damaged_arrays(short_run: qc.RunResult, tmp_path: Path, damage, expected: str) -> None:
-    npz, _ = short_run.save(tmp_path / "run")
+    """Guards issue 9.6: damaged arrays that still pass the .json's checksum (it is recorded
+    again after the damage) are refused by their own checks, naming the .npz; without the
+    recorded checksum the same damage is refused as a mismatched pair."""
+    npz, summary = short_run.save(tmp_path / "run")
     damage(npz)
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(npz))}: does not match run.json \(its SHA-256 differs"):
+        qc.RunResult.load(npz)
+    _record(npz)
     with pytest.raises(ValueError) as error:
         qc.RunResult.load(npz)
-    assert str(error.value).startswith(f"{npz}: ") and expected in str(error.value), str(error.value)
+    assert str(error.value).startswith((f"{npz}: ", f"{summary}: ")) and expected in str(error.value), str(error.value)
+
+
+def _edit_json(summary: Path, change) -> None:
+    import json
+
+    meta = json.loads(summary.read_text())
+    change(meta)
+    summary.write_text(json.dumps(meta))
+
+
+def _nested(depth: int) -> list:
+    value: list = [1]
+    for _ in range(depth - 1):
+        value = [value]
+    return value
+
+
+def _cut_scenario(meta: dict) -> None:
+    """Cuts scenario_toml after its first objective (it still parses, with one objective) and
+    records its new checksum."""
+    import hashlib
+
+    text = meta["scenario_toml"]
+    meta["scenario_toml"] = text[: text.index("[[objectives]]", text.index("[[objectives]]") + 1)]
+    meta["scenario_sha256"] = hashlib.sha256(meta["scenario_toml"].encode()).hexdigest()
+
+
+@pytest.mark.parametrize(
+    ("change", "expected"),
+    [
+        (lambda m: m.update(state_names=m["state_names"][:-1]), "one column per entry of 'state_names'"),
+        (lambda m: m.update(input_names=m["input_names"][::-1]), "'input_names' must be the NPS AUV II's"),
+        (lambda m: m.update(state_names=[1] * 12), "state_names[0] must be a string, got an integer"),
+        (lambda m: m.update(reference_labels=m["reference_labels"][:-1]),
+         "one column per entry of 'reference_labels'"),
+        (lambda m: m["reference_labels"].reverse(), "do not match the scenario's objective terms"),
+        (lambda m: m.update(waypoint_reached_times=["soon"]), "waypoint_reached_times[0] must be a number, got a string"),
+        (lambda m: m.update(waypoint_reached_times=[1.0]), "'waypoint_reached_times' has 1 entries, "
+                                                           "'waypoint_reached_distances' 0"),
+        (lambda m: m.update(waypoint_reached_times=[1.0], waypoint_reached_distances=[2.0]),
+         "1 waypoints reached, but the scenario has 0"),
+        (lambda m: m["stats"].pop("integrator_events"), "stats: missing 'integrator_events'"),
+        (lambda m: m["stats"].update(qss2=None), "stats.qss2 must be a number, got null"),
+        (lambda m: m.update(scenario_toml=m["scenario_toml"][:-200]), "'scenario_toml' does not match its checksum"),
+        (_cut_scenario, "do not match the scenario's objective terms ['speed.u']"),
+        (lambda m: m["stats"].update(deep=_nested(25)), "JSON nested deeper than 20 levels"),
+        (lambda m: m["array_shapes"].update(x=[-1, 12]), "array_shapes.x must be an array of sizes"),
+    ],
+    ids=["short_state_names", "inputs_reordered", "names_not_strings", "short_labels", "labels_reordered",
+         "time_a_string", "times_without_distances", "more_reached_than_waypoints", "stat_missing", "stat_null",
+         "cut_scenario", "cut_scenario_rechecksummed", "nested", "negative_size"],
+)
+def test_load_refuses_a_damaged_json_that_still_parses(short_run: qc.RunResult, tmp_path: Path, change,
+                                                       expected: str) -> None:
+    """Guards issue 9.6: a .json that parses but no longer describes its arrays loaded (and
+    `qsscontrol plot` then crashed); now every field's type and shape is checked, and the
+    error names the file."""
+    npz, summary = short_run.save(tmp_path / "run")
+    _edit_json(summary, change)
+    with pytest.raises(ValueError) as error:
+        qc.RunResult.load(summary)
+    message = str(error.value)
+    assert message.startswith((f"{summary}: ", f"{npz}: ")) and expected in message, message
+
+
+def test_load_of_a_deeply_nested_json_is_a_clear_error(tmp_path: Path) -> None:
+    """Guards issue 9.6: JSON nested 100,000 deep raised RecursionError out of `load`."""
+    summary = tmp_path / "run.json"
+    summary.write_text("[" * 100_000 + "]" * 100_000)
+    (tmp_path / "run.npz").write_bytes(b"")
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(summary))}: not a qsscontrol result \(JSON nested too deeply"):
+        qc.RunResult.load(summary)
+
+
+def test_saved_json_records_every_array_and_the_npz_checksum(short_run: qc.RunResult, tmp_path: Path) -> None:
+    """The .json names each array's shape and dtype and the SHA-256 of the .npz bytes (hashlib
+    over the file as written: the reference), and of the scenario text."""
+    import hashlib
+    import json
+
+    npz, summary = short_run.save(tmp_path / "run")
+    meta = json.loads(summary.read_text())
+    assert meta["format_version"] == 2
+    assert meta["arrays_sha256"] == hashlib.sha256(npz.read_bytes()).hexdigest()
+    assert meta["scenario_sha256"] == hashlib.sha256(meta["scenario_toml"].encode("utf-8")).hexdigest()
+    n = len(short_run.t)
+    assert meta["array_shapes"] == {"t": [n], "x": [n, 12], "u": [n, 6], "u_dot": [n, 6], "horizon": [n],
+                                    "control_counts": [n], "objective_values": [n, 3], "references": [n, 4],
+                                    "waypoint_index": [n]}
+    assert meta["array_dtypes"] == {name: ("<i4" if name == "waypoint_index" else "<i8" if name == "control_counts"
+                                           else "<f8") for name in meta["array_shapes"]}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.json", "run.npz"]  # no temporaries left
+
+
+@pytest.fixture(scope="module")
+def other_run() -> qc.RunResult:
+    s = qc.paper_scenario()
+    s.t_end = 20.0  # a different number of samples from short_run's 101
+    return qc.run(s)
+
+
+def test_a_crash_between_the_two_renames_leaves_a_pair_load_refuses(short_run: qc.RunResult, other_run: qc.RunResult,
+                                                                    tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Guards issue 9.3: `save` replaced result.npz and then wrote result.json, so a crash in
+    between left new arrays beside the old JSON, and `load` took them as one result (201
+    samples against a JSON saying 101). The crash is simulated by an os.replace that fails on
+    its second call (the .json's rename)."""
+    from qsscontrol import results
+
+    npz, summary = short_run.save(tmp_path)
+    replace, calls = results.os.replace, []
+
+    def crash_on_second(source: str, target: str) -> None:
+        calls.append(Path(target).name)
+        if len(calls) == 2:
+            raise KeyboardInterrupt  # the process dies here
+        replace(source, target)
+
+    monkeypatch.setattr(results.os, "replace", crash_on_second)
+    with pytest.raises(KeyboardInterrupt):
+        other_run.save(tmp_path)
+    monkeypatch.undo()
+    assert calls == ["result.npz", "result.json"]  # the arrays first, the JSON last
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json", "result.npz"]  # temporaries removed
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(npz))}: does not match result.json"):
+        qc.RunResult.load(tmp_path)
+
+
+def test_a_save_killed_while_writing_leaves_the_previous_result(short_run: qc.RunResult, other_run: qc.RunResult,
+                                                                tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Guards issue 9.3: `save` wrote result.npz in place, so a save killed mid-write left the
+    previous result at 0 bytes. Now the arrays go to a temporary first: the old pair stays
+    whole and loads equal to what was saved."""
+    from qsscontrol import results
+
+    short_run.save(tmp_path)
+
+    def dies_half_way(file, **arrays) -> None:
+        file.write(b"PK\x03\x04 half an archive")
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(results.np, "savez_compressed", dies_half_way)
+    with pytest.raises(KeyboardInterrupt):
+        other_run.save(tmp_path)
+    monkeypatch.undo()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json", "result.npz"]
+    assert qc.RunResult.load(tmp_path) == short_run
+
+
+def test_a_truncated_npz_is_refused(short_run: qc.RunResult, tmp_path: Path) -> None:
+    """Guards issue 9.3: a .npz cut short (a copy or a download stopped half way) is refused by
+    the checksum, naming the file."""
+    npz, _ = short_run.save(tmp_path / "run")
+    npz.write_bytes(npz.read_bytes()[: npz.stat().st_size // 2])
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(npz))}: does not match run.json"):
+        qc.RunResult.load(npz)
+
+
+def test_a_swapped_json_is_refused(short_run: qc.RunResult, other_run: qc.RunResult, tmp_path: Path) -> None:
+    """Guards issue 9.3: the .json of another result beside an .npz (copied over it) is refused,
+    although both files are whole and of the same format."""
+    npz, _ = short_run.save(tmp_path / "a" / "run")
+    _, other_summary = other_run.save(tmp_path / "b" / "run")
+    (tmp_path / "a" / "run.json").write_bytes(other_summary.read_bytes())
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(npz))}: does not match run.json"):
+        qc.RunResult.load(npz)
 
 
 def test_settling_time_overshoot_and_iae_on_a_known_signal() -> None:

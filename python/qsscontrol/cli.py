@@ -1,6 +1,7 @@
-"""The `qsscontrol` command line: run, bench, plot and show scenarios; demo the QSS2 engine.
+"""The `qsscontrol` command line: run, bench, plot, show and list scenarios; demo the QSS2 engine.
 
-A scenario is `paper` (the built-in preset, the paper's manoeuvre) or a TOML file.
+A scenario is `paper` (the built-in preset, the paper's manoeuvre), the name of a scenario
+shipped with the package (`qsscontrol scenarios` lists them) or a TOML file.
 """
 
 from __future__ import annotations
@@ -9,7 +10,9 @@ import argparse
 import json
 import statistics
 import sys
+import tempfile
 import time
+import traceback
 from pathlib import Path
 from typing import Any, NoReturn
 
@@ -17,10 +20,12 @@ import numpy as np
 
 from . import __version__
 from ._core import ModelDomainError, SimulationError
-from .scenario import Scenario
+from .scenario import Scenario, ScenarioSpec, resolve_scenario
 from .validation import ScenarioError
 
 EXIT_BAD_INPUT = 2
+EXIT_INTERNAL_ERROR = 2  # the same status: a script need not tell the two apart
+REPORT_HINT = "this is a bug in qsscontrol: please report it with the command and the output of --debug"
 
 
 class _Parser(argparse.ArgumentParser):
@@ -30,17 +35,44 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message} (see {self.prog} --help)\n")
 
 
-def _scenario(name: str) -> tuple[Scenario, str]:
-    """The scenario an argument names, and a short label for it."""
+def _scenario(name: str) -> ScenarioSpec:
+    """The scenario an argument names: "paper", a shipped name or a file (ValueError otherwise)."""
+    return resolve_scenario(name)
+
+
+def _is_paper(scenario: Scenario) -> bool:
+    """True for the paper's own scenario (equal to the preset, whatever it is called)."""
     from .scenario import paper_scenario
 
-    if name == "paper":
-        return paper_scenario(), "paper"
-    path = Path(name)
-    if not path.is_file():
-        problem = "no such file" if not path.exists() else "not a file"
-        raise ValueError(f"unknown scenario {name!r}: {problem} (give 'paper' or a scenario .toml file)")
-    return Scenario.from_toml(path), path.stem
+    return scenario == paper_scenario()
+
+
+def _check_out(out: Path) -> None:
+    """Raises ValueError unless `out` is a folder that exists or can be made, and takes a file.
+
+    Checked before a run, so a bad --out throws no finished run away. Tried for real (a
+    folder made, a file written), since permission bits say little to root or on network
+    file systems; what the check made is removed again.
+    """
+    for ancestor in (out, *out.parents):
+        if ancestor.exists():
+            if not ancestor.is_dir():
+                where = "is a file" if ancestor == out else f"is inside {ancestor}, which is a file"
+                raise ValueError(f"--out {out}: {where}, not a folder")
+            break
+    made = [folder for folder in (out, *out.parents) if not folder.exists()]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=out):
+            pass
+    except OSError as error:
+        raise ValueError(f"--out {out}: cannot write there ({error.strerror or error})") from None
+    finally:
+        for folder in made:  # deepest first
+            try:
+                folder.rmdir()
+            except OSError:
+                break
 
 
 def _table(rows: list[tuple[str, str, str]], head: tuple[str, str, str]) -> str:
@@ -54,13 +86,23 @@ def _split(stats: dict[str, Any]) -> str:
     return f"{100 * stats['qss2']:.0f}/{100 * stats['control']:.0f}/{100 * stats['executor']:.0f}"
 
 
-def _statistics_table(stats: dict[str, Any]) -> str:
-    return _table([
+def _statistics_table(stats: dict[str, Any], with_paper: bool) -> str:
+    """The run's statistics; beside the paper's (section 4.2) only for the paper's scenario."""
+    rows = [
         ("control calculations", f"{stats['control_calculations']:d}", "15334"),
         ("mean update rate [Hz]", f"{stats['mean_update_rate_hz']:.1f}", "51"),
         ("real-time factor", f"{stats['real_time_factor']:.0f}x", "35x"),
         ("split qss2/control/executor [%]", _split(stats), "36/52/12"),
-    ], ("", "ours", "paper"))
+    ]
+    return _paper_table(rows, with_paper)
+
+
+def _paper_table(rows: list[tuple[str, str, str]], with_paper: bool) -> str:
+    if with_paper:
+        return _table(rows, ("", "ours", "paper"))
+    width = max(len(name) for name, _, _ in rows) + 2
+    ours = max(len(value) for _, value, _ in rows) + 2
+    return "\n".join(f"{name:{width}s}{value:>{ours}s}" for name, value, _ in rows)
 
 
 def _run_with_progress(scenario: Scenario, label: str) -> Any:
@@ -79,35 +121,46 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from .plots import all_figures, gamma_plot
     from .runner import PAPER_STATS
 
-    scenario, label = _scenario(args.scenario)
-    out = Path(args.out) if args.out else Path("out") / label
-    result = _run_with_progress(scenario, label)
+    spec = _scenario(args.scenario)
+    scenario = spec.scenario
+    scenario.validate(spec.source)  # a bad scenario is refused before --out is even looked at
+    out = Path(args.out) if args.out else Path("out") / spec.label
+    _check_out(out)
+    paper = _is_paper(scenario)
+    result = _run_with_progress(scenario, spec.label)
     out.mkdir(parents=True, exist_ok=True)
     files = [p.name for p in result.save(out / "result")]
     files.append(scenario.to_toml(out / "scenario.toml").name)
+    figures: list[str] = []
     crossing = None
     if not args.no_figures:
-        files += [p.name for p in all_figures(result, out)]
-        taus = np.logspace(-2, 1.5, 200)
+        figures += [p.name for p in all_figures(result, out)]
+        taus = np.logspace(-2, 1.5, 400)
         values, crossing = gamma_z_stern(taus)
-        files.append(gamma_plot(taus, values, crossing, out / "gamma_z_stern.png").name)
-    summary = {
-        "scenario": label,
-        "source": "built-in preset" if args.scenario == "paper" else str(Path(args.scenario)),
+        figures.append(gamma_plot(taus, values, crossing, out / "gamma_z_stern.png").name)
+    summary: dict[str, Any] = {
+        "scenario": spec.label,
+        "source": spec.source,
         "stats": result.stats,
-        "paper": PAPER_STATS,
-        "gamma_z_stern_sign_change_s": crossing,
-        "analysis": summarize(result),
-        "files": sorted(files + ["summary.json"]),
     }
-    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-    print(f"{label}: {scenario.t_end:g} s simulated in {result.stats['wall_time_s'] * 1e3:.1f} ms")
-    print(_statistics_table(result.stats))
+    if paper:
+        summary["paper"] = PAPER_STATS
+    if crossing is not None:
+        summary["gamma_z_stern_sign_change_s"] = crossing
+    summary["analysis"] = summarize(result)
+    files.append("summary.json")
+    summary["files"] = sorted(files + figures)
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    print(f"{spec.label}: {scenario.t_end:g} s simulated in {result.stats['wall_time_s'] * 1e3:.1f} ms")
+    print(_statistics_table(result.stats, with_paper=paper))
     if scenario.waypoints:
         reached = result.waypoint_reached_times
         last = f", the last at {reached[-1]:.1f} s" if reached else ""
         print(f"waypoints reached: {len(reached)} of {len(scenario.waypoints)}{last}")
-    print(f"results, figures and summary.json written to {out}")
+    written = ", ".join(files)
+    if figures:
+        written += f" and {len(figures)} figures ({', '.join(figures)})"
+    print(f"written to {out}: {written}")
     return 0
 
 
@@ -138,7 +191,9 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
     if args.repeat < 1:
         raise ValueError(f"--repeat must be >= 1, got {args.repeat}")
-    scenario, label = _scenario(args.scenario)
+    spec = _scenario(args.scenario)
+    scenario, label = spec.scenario, spec.label
+    paper = _is_paper(scenario)
     scenario.profile = True  # the split needs it
     run(scenario)  # warm-up: page in the code, fill the caches
     results = [run(scenario) for _ in range(args.repeat)]
@@ -158,7 +213,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     per_f_alone = _per_f_alone()
     split = {key: median(key) for key in ("qss2", "control", "executor")}
     print(f"{label}: {args.repeat} runs of {scenario.t_end:g} s simulated (after one warm-up run)")
-    print(_table([
+    print(_paper_table([
         ("real-time factor (median)", f"{rtf_median:.0f}x", "35x"),
         ("  spread min .. max", f"{min(rtf):.0f} .. {max(rtf):.0f}x", ""),
         ("  spread (max - min) / median", f"{100 * spread:.1f} %", ""),
@@ -170,7 +225,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         ("time per control calculation [us]", f"{1e6 * per_control:.2f}", ""),
         ("time per f evaluation, in the run [us]", f"{1e6 * per_f_run:.3f}", ""),
         ("time per f evaluation, alone [us]", f"{1e6 * per_f_alone:.3f}", ""),
-    ], ("", "ours", "paper")))
+    ], with_paper=paper))
     print("per event: wall time / events. per f, in the run: the QSS2 share of the wall time / "
           f"{s0['f_evaluations']} f evaluations\n(so with the Jacobian columns, second derivatives and "
           "scheduling); alone: NpsAuv.derivatives vectorised over 20000 points.")
@@ -184,21 +239,32 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     npz, summary = result_paths(args.result)
     if not npz.is_file() or not summary.is_file():
         raise ValueError(f"no result at {args.result}: expected {npz} and {summary} (as `qsscontrol run` writes them)")
+    out = Path(args.out) if args.out else npz.parent
+    _check_out(out)
     result = RunResult.load(args.result)
-    out = Path(args.out)
     paths = all_figures(result, out)
     print(f"{len(paths)} figures written to {out}: {', '.join(p.name for p in paths)}")
     return 0
 
 
 def _cmd_show(args: argparse.Namespace) -> int:
-    scenario, _ = _scenario(args.scenario)
-    source = "the built-in preset" if args.scenario == "paper" else args.scenario
+    spec = _scenario(args.scenario)
+    source = "the built-in preset" if spec.source == "built-in preset" else spec.source
     header = (f"{source}, resolved: every field, the preset's values where the file says nothing.\n"
               f"Units: m, s, rad, rpm (qsscontrol {__version__}).")
     from .scenario_files import dumps_scenario
 
-    sys.stdout.write(dumps_scenario(scenario, header=header))
+    sys.stdout.write(dumps_scenario(spec.scenario, header=header))
+    return 0
+
+
+def _cmd_scenarios(args: argparse.Namespace) -> int:
+    from .scenario import describe_scenarios
+
+    described = describe_scenarios()
+    width = max(len(name) for name in described) + 2
+    for name, description in described.items():
+        print(f"{name:{width}s}{description}".rstrip())
     return 0
 
 
@@ -242,13 +308,20 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 def parser() -> argparse.ArgumentParser:
     top = _Parser(prog="qsscontrol", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     top.add_argument("--version", action="version", version=f"qsscontrol {__version__}")
-    commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    scenario_help = "'paper' (the built-in preset) or a scenario .toml file"
+    debug_help = "on an error, show the full traceback too"
+    top.add_argument("--debug", action="store_true", help=debug_help)
+    # Every command takes --debug as well; SUPPRESS keeps a command's default from hiding the top one.
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=debug_help)
+    commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                  parser_class=lambda **kw: _Parser(parents=[common], **kw))
+    scenario_help = "'paper' (the built-in preset), a shipped scenario's name (see `qsscontrol scenarios`) or a .toml file"
 
     p = commands.add_parser("run", help="run a scenario; write results, figures and summary.json",
                             description="Runs a scenario and writes result.npz / result.json (RunResult.load reads "
                                         "them), scenario.toml (resolved), the figures and summary.json into DIR; "
-                                        "prints the statistics next to the paper's.")
+                                        "prints the statistics (next to the paper's, for the paper's scenario). "
+                                        "DIR is checked before the run starts.")
     p.add_argument("scenario", help=scenario_help)
     p.add_argument("--out", metavar="DIR", help="output directory (default: out/NAME, NAME the scenario's)")
     p.add_argument("--no-figures", action="store_true", help="write results and summary only")
@@ -264,9 +337,9 @@ def parser() -> argparse.ArgumentParser:
 
     p = commands.add_parser("plot", help="draw the figures of a saved result",
                             description="Reads a result written by `qsscontrol run` (its directory, or "
-                                        "PATH.npz / PATH.json) and writes every figure into DIR.")
+                                        "PATH.npz / PATH.json) and writes every figure beside it, or into DIR.")
     p.add_argument("result", help="a run's output directory, or the path of its result.npz / result.json")
-    p.add_argument("--out", metavar="DIR", required=True, help="where the figures go")
+    p.add_argument("--out", metavar="DIR", help="where the figures go (default: the result's folder)")
     p.set_defaults(handler=_cmd_plot)
 
     p = commands.add_parser("show", help="print a scenario with every default filled in (TOML)",
@@ -274,6 +347,11 @@ def parser() -> argparse.ArgumentParser:
                                         "paper preset's values for everything it leaves out.")
     p.add_argument("scenario", help=scenario_help)
     p.set_defaults(handler=_cmd_show)
+
+    p = commands.add_parser("scenarios", help="list the scenarios that can be given by name",
+                            description="Lists 'paper' and the scenario files shipped with the package, each with "
+                                        "the first comment line of its file.")
+    p.set_defaults(handler=_cmd_scenarios)
 
     p = commands.add_parser("demo", help="run the built-in QSS2 example (Van der Pol) and write its plot",
                             description="Van der Pol, mu = 1, from (2, 0) over 20 s, with QSS2.")
@@ -283,7 +361,10 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The command line; returns the exit status (0, 2 for any error, 130 on Ctrl-C)."""
     args = parser().parse_args(argv)
+    debug = bool(getattr(args, "debug", False))
+    prefix = f"qsscontrol {args.command}: error: "
     try:
         return int(args.handler(args))
     except KeyboardInterrupt:
@@ -291,13 +372,28 @@ def main(argv: list[str] | None = None) -> int:
         return 130
     except MemoryError:
         # A run holds every sample in memory (the core reports std::bad_alloc as MemoryError).
-        print(f"qsscontrol {args.command}: error: out of memory: a run keeps all t_end / sample_period samples "
+        _traceback(debug)
+        print(f"{prefix}out of memory: a run keeps all t_end / sample_period samples "
               "in memory; choose a longer sample_period (or a shorter t_end)", file=sys.stderr)
         return EXIT_BAD_INPUT
     except (ScenarioError, ModelDomainError, SimulationError, ValueError, OSError, RuntimeError) as error:
-        # The documented errors of bad input: one line. Anything else is a bug and keeps its
-        # traceback. ScenarioError already names the file and the key; the qsscontrol types are
-        # listed although they derive from ValueError / RuntimeError, so that stays so if that changes.
-        message = " ".join(str(error).split()) or type(error).__name__
-        print(f"qsscontrol {args.command}: error: {message}", file=sys.stderr)
+        # The documented errors of bad input: one line. ScenarioError already names the file and
+        # the key; the qsscontrol types are listed although they derive from ValueError /
+        # RuntimeError, so that stays so if that changes.
+        _traceback(debug)
+        print(f"{prefix}{_one_line(error)}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except Exception as error:  # noqa: BLE001  (a bug: still one line, with the way to report it)
+        _traceback(debug)
+        print(f"qsscontrol {args.command}: internal error: {type(error).__name__}: {_one_line(error)} "
+              f"({REPORT_HINT})", file=sys.stderr)
+        return EXIT_INTERNAL_ERROR
+
+
+def _one_line(error: BaseException) -> str:
+    return " ".join(str(error).split()) or type(error).__name__
+
+
+def _traceback(debug: bool) -> None:
+    if debug:
+        traceback.print_exc(file=sys.stderr)

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import numbers
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
 from . import _core
 from .auv import INPUT_NAMES, STATE_NAMES
 from .results import RunResult
-from .scenario import Scenario
+from .scenario import Scenario, resolve_scenario
 
 # The paper's own statistics (section 4.2), shown next to ours.
 PAPER_STATS = {
@@ -25,9 +26,12 @@ PAPER_STATS = {
 ProgressCallback = Callable[[float, float], None]
 
 
-def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: int = 100) -> RunResult:
-    """Runs the scenario in C++ (the hot loop never calls into Python).
+def run(scenario: Scenario | str | Path, progress: ProgressCallback | None = None, chunks: int = 100) -> RunResult:
+    """Runs a scenario in C++ (the hot loop never calls into Python) and returns its RunResult.
 
+    `scenario` is a Scenario, a name ("paper", the built-in preset, or a scenario file shipped
+    with the package such as "box"; `qsscontrol scenarios` lists them) or the path of a TOML
+    file (a str or pathlib.Path). An unknown name raises ValueError listing the names.
     The scenario is validated first (ScenarioError names the key of a problem). With
     `progress`, the run advances in `chunks` pieces (an integer >= 1, else ValueError) and
     calls progress(t, t_end) after each; the pieces do not change the result.
@@ -35,6 +39,7 @@ def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: in
     # Checked with or without `progress`: a wrong argument should not wait for a terminal.
     if isinstance(chunks, bool) or not isinstance(chunks, numbers.Integral) or chunks < 1:
         raise ValueError(f"chunks must be a positive integer, got {chunks!r}")
+    scenario = resolve_scenario(scenario).scenario
     scenario.validate()
     if progress is None:
         raw = _core.run_scenario(scenario.to_core())
@@ -75,5 +80,5 @@ def run(scenario: Scenario, progress: ProgressCallback | None = None, chunks: in
         state_names=list(STATE_NAMES),
         input_names=list(INPUT_NAMES),
         stats=stats,
-        scenario=scenario.copy(),
+        scenario=scenario,  # resolve_scenario made it a copy
     )
