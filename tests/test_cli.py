@@ -89,7 +89,7 @@ def test_show_prints_the_resolved_scenario(tmp_path: Path) -> None:
     assert qc.Scenario.from_toml_string(paper.stdout) == qc.paper_scenario()
 
 
-@pytest.mark.parametrize("command", [[], ["run"], ["bench"], ["plot"], ["show"], ["demo"]])
+@pytest.mark.parametrize("command", [[], ["run"], ["bench"], ["plot"], ["show"], ["scenarios"], ["demo"]])
 def test_help_on_every_command(command: list[str]) -> None:
     done = cli(*command, "--help")
     assert done.returncode == 0 and "usage: qsscontrol" in done.stdout
@@ -228,3 +228,105 @@ def test_progress_bar_only_on_a_terminal(capsys: pytest.CaptureFixture[str]) -> 
         chunked = qc.run(s, progress=progress, chunks=7)
     plain = qc.run(s)
     assert (chunked.x == plain.x).all()  # the pieces change nothing
+
+
+def _main(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    from qsscontrol.cli import main
+
+    status = main(list(argv))
+    captured = capsys.readouterr()
+    return status, captured.out, captured.err
+
+
+def test_no_figures_prints_only_what_it_wrote(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Guards issue 8.6: `--no-figures` still printed "results, figures and summary.json written"."""
+    status, out, err = _main(capsys, "run", "paper", "--no-figures", "--out", str(tmp_path))
+    assert status == 0 and err == ""
+    assert out.strip().splitlines()[-1] == f"written to {tmp_path}: result.npz, result.json, scenario.toml, summary.json"
+    assert "figure" not in out.replace(str(tmp_path), "")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json", "result.npz", "scenario.toml", "summary.json"]
+
+
+def test_the_paper_comparison_is_for_the_paper_scenario_by_content(tmp_path: Path,
+                                                                  capsys: pytest.CaptureFixture[str]) -> None:
+    """Guards issue 8.6: every run printed the paper's statistics beside its own. They appear
+    for a scenario equal to the preset whatever its name, and not for one called "paper" that
+    differs from it."""
+    same = tmp_path / "same_as_paper.toml"
+    same.write_text("# the preset, spelled out in part\nt_end = 300.0\n")
+    changed = tmp_path / "paper.toml"
+    changed.write_text("t_end = 30.0\n")
+    for spec, expected in (("paper", True), (str(same), True), (str(changed), False)):
+        out_dir = tmp_path / Path(spec).stem / "out"
+        status, out, _ = _main(capsys, "run", spec, "--no-figures", "--out", str(out_dir))
+        assert status == 0
+        summary = json.loads((out_dir / "summary.json").read_text())
+        assert ("paper" in summary) is expected, spec
+        for text in ("15334", "36/52/12", "35x", "ours"):
+            assert (text in out.split("written to")[0]) is expected, (spec, text, out)
+        if expected:
+            assert summary["paper"]["control_calculations"] == 15334
+
+
+def test_plot_writes_beside_the_result_by_default(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Guards issue 8.6: `qsscontrol plot DIR` required --out."""
+    s = qc.paper_scenario()
+    s.t_end = 20.0
+    qc.run(s).save(tmp_path / "run")
+    status, out, err = _main(capsys, "plot", str(tmp_path / "run.json"))
+    assert status == 0, err
+    assert out.startswith(f"7 figures written to {tmp_path}: ")
+    assert (tmp_path / "fig7_planes.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("where", ["a_file", "inside_a_file", "unwritable"])
+def test_out_is_checked_before_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                       monkeypatch: pytest.MonkeyPatch, where: str) -> None:
+    """Guards issue 9.6: `run --out` was checked only after the run, throwing the run away. A
+    file, a path under a file or a folder that takes no file is refused before anything runs
+    (an unwritable folder is simulated: root may write anywhere)."""
+    from qsscontrol import cli as module
+
+    def no_run(*args: object) -> None:
+        raise AssertionError("the run started")
+
+    monkeypatch.setattr(module, "_run_with_progress", no_run)
+    blocker = tmp_path / "blocker"
+    blocker.write_text("")
+    out = {"a_file": blocker, "inside_a_file": blocker / "sub" / "dir", "unwritable": tmp_path / "new" / "dir"}[where]
+    if where == "unwritable":
+        def refuse(*args: object, **kwargs: object) -> None:
+            raise PermissionError(13, "Permission denied")
+
+        monkeypatch.setattr(module.tempfile, "TemporaryFile", refuse)
+    status, _, err = _main(capsys, "run", "paper", "--out", str(out))
+    expected = {"a_file": f"--out {out}: is a file, not a folder",
+                "inside_a_file": f"--out {out}: is inside {blocker}, which is a file, not a folder",
+                "unwritable": f"--out {out}: cannot write there (Permission denied)"}[where]
+    assert status == 2 and err.strip() == f"qsscontrol run: error: {expected}"
+    assert not (tmp_path / "new").exists()  # the check leaves no folder behind
+
+
+def test_scenarios_lists_the_shipped_ones_and_run_takes_their_names(tmp_path: Path, capsys: pytest.CaptureFixture[str],
+                                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    """Guards issue 8.3/8.4: `qsscontrol run box` needs the shipped files; `qsscontrol
+    scenarios` lists them with their first comment line. The package's folder is stood in
+    for by a temporary one (the packaging puts the real files there)."""
+    from qsscontrol import scenario as scenario_module
+
+    root = tmp_path / "scenarios"
+    (root / "envelope").mkdir(parents=True)
+    (root / "box.toml").write_text("# Four legs of a box.\nt_end = 30.0\n")
+    (root / "envelope" / "slow_start.toml").write_text("# Slow start.\nt_end = 20.0\n")
+    monkeypatch.setattr(scenario_module, "_scenarios_root", lambda: root)
+    status, out, _ = _main(capsys, "scenarios")
+    assert status == 0
+    lines = out.strip().splitlines()
+    assert [line.split()[0] for line in lines] == ["paper", "box", "envelope/slow_start"]
+    assert lines[1].endswith("Four legs of a box.") and lines[2].endswith("Slow start.")
+    monkeypatch.chdir(tmp_path)
+    status, out, _ = _main(capsys, "run", "envelope/slow_start", "--no-figures")
+    assert status == 0 and out.startswith("envelope/slow_start: 20 s simulated")
+    assert qc.RunResult.load(tmp_path / "out" / "envelope" / "slow_start").t[-1] == 20.0
+    status, _, err = _main(capsys, "run", "boxx")
+    assert status == 2 and "unknown scenario 'boxx' (did you mean 'box'?)" in err and "paper, box, envelope/slow_start" in err

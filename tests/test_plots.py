@@ -97,3 +97,136 @@ def test_plots_need_no_display(tmp_path: Path) -> None:
                           capture_output=True, text=True, check=True)
     assert done.stdout.strip().lower() == "agg"
     assert (tmp_path / "p.png").stat().st_size > 10_000
+
+
+@pytest.fixture(scope="module")
+def paper_run() -> qc.RunResult:
+    return qc.run(qc.paper_scenario())
+
+
+def test_fig7_shows_every_plane_and_says_which_coincide(paper_run: qc.RunResult) -> None:
+    """Guards issue 8.6: in fig. 7 delta_bs was drawn exactly under delta_bp in the same style
+    and could not be seen. In the paper's run the two side bow planes move together and the
+    top-bottom plane never moves: the legend says so, and every plane has its own style."""
+    from qsscontrol.plots import planes_figure
+
+    assert np.array_equal(paper_run.input("delta_bs"), paper_run.input("delta_bp"))  # the case in point
+    fig = planes_figure(paper_run)
+    try:
+        ax = fig.axes[0]
+        planes = [line for line in ax.get_lines() if str(line.get_label()).startswith("delta_") and
+                  "limits" not in str(line.get_label())]
+        assert [str(line.get_label()) for line in planes] == [
+            "delta_r", "delta_s", "delta_b (constant 0 deg)", "delta_bs", "delta_bp (= delta_bs throughout)"]
+        styles = {(line.get_linestyle(), line.get_linewidth()) for line in planes[2:]}
+        assert len(styles) == 3  # the three bow planes cannot hide one another
+        assert not any(line.get_linestyle() in ("--", ":") for line in planes[:2])  # not like references or limits
+    finally:
+        plt.close(fig)
+
+
+def test_fig7_legend_is_off_the_data(paper_run: qc.RunResult) -> None:
+    """Guards issue 8.6: fig. 7's legend covered data (inside the axes, over the lines)."""
+    from qsscontrol.plots import planes_figure
+
+    fig = planes_figure(paper_run)
+    try:
+        fig.tight_layout()
+        fig.canvas.draw()
+        ax = fig.axes[0]
+        legend = ax.get_legend().get_window_extent()
+        axes = ax.get_window_extent()
+        assert legend.x0 >= axes.x1  # entirely to the right of the axes
+        assert legend.x1 <= fig.bbox.x1  # and still on the figure
+    finally:
+        plt.close(fig)
+
+
+def test_every_angle_in_the_figures_is_in_degrees(box_short: qc.RunResult) -> None:
+    """Guards issue 8.6: fig. 6 showed radians, fig. 7 degrees. No axis or legend of any figure
+    says rad; fig. 6 draws the states converted (the result keeps radians)."""
+    from qsscontrol.plots import build_figures, gamma_figure
+
+    figures = build_figures(box_short)
+    taus = np.logspace(-2, 1.5, 50)
+    values, crossing = gamma_z_stern(taus)
+    figures["gamma_z_stern.png"] = gamma_figure(taus, values, crossing)
+    try:
+        for name, fig in figures.items():
+            for ax in fig.axes:
+                texts = [ax.get_xlabel(), ax.get_ylabel(), *(str(line.get_label()) for line in ax.get_lines())]
+                assert not any("rad" in text for text in texts), (name, texts)
+        attitude = figures["fig6_attitude.png"].axes[0]
+        assert attitude.get_ylabel() == "angle [deg]"
+        yaw = next(line for line in attitude.get_lines() if line.get_label() == "yaw psi")
+        assert np.array_equal(yaw.get_ydata(), box_short.state("psi") * (180.0 / np.pi))
+        assert figures["fig7_planes.png"].axes[0].get_ylabel() == "deflection [deg]"
+    finally:
+        for fig in figures.values():
+            plt.close(fig)
+
+
+def _exact_gamma(A: np.ndarray, B: np.ndarray, tau: float) -> np.ndarray:
+    """integral_0^tau exp(A s) ds B from scipy's expm of the block matrix [[A, B], [0, 0]] tau."""
+    from scipy.linalg import expm
+
+    n, m = B.shape
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = A, B
+    return expm(block * tau)[:n, n:]
+
+
+def test_gamma_exact_agrees_with_scipy() -> None:
+    from qsscontrol.analysis import gamma_exact, trim_point
+
+    A, B = qc.NpsAuv().jacobian(*trim_point())
+    for tau in (0.01, 1.597, 7.0, 30.0, 300.0):
+        reference = _exact_gamma(A, B, tau)
+        assert np.max(np.abs(gamma_exact(A, B, tau) - reference)) <= 1e-12 * np.max(np.abs(reference)), tau
+
+
+def test_gamma_series_limit_is_where_the_12_term_series_leaves_1_percent() -> None:
+    """The valid tau range the Gamma figure marks: the 12-term series' relative error (whole
+    matrix, against scipy's expm) is at most 1 % just below the limit and above it just past
+    it (0.1 % either side: the bisection finds the crossing of 1 % to rounding)."""
+    from qsscontrol.analysis import gamma_series_limit, trim_point
+
+    A, B = qc.NpsAuv().jacobian(*trim_point())
+    limit = gamma_series_limit()
+
+    def error(tau: float) -> float:
+        exact = _exact_gamma(A, B, tau)
+        return float(np.linalg.norm(qc.gamma(A, B, tau) - exact) / np.linalg.norm(exact))
+
+    assert error(0.999 * limit) <= 0.01 < error(1.001 * limit)
+    assert 1.6 < limit  # the sign change lies inside the valid range
+
+
+def test_gamma_figure_shows_the_sign_change_and_the_valid_range() -> None:
+    """Guards issue 8.6: gamma_z_stern.png ran its linear y axis to 27,000, so the sign change
+    at 1.6 s (values of about 1e-4 m/deg) was a flat line. Now the values at 1 s and 2 s lie
+    far apart on the axis, the crossing is drawn, and the valid tau range is shaded."""
+    from qsscontrol.analysis import gamma_series_limit, gamma_z_stern_exact
+    from qsscontrol.plots import gamma_figure
+
+    taus = np.logspace(-2, 1.5, 400)
+    values, crossing = gamma_z_stern(taus)
+    limit = gamma_series_limit()
+    fig = gamma_figure(taus, values, crossing, series_limit=limit, exact=gamma_z_stern_exact(taus))
+    try:
+        fig.tight_layout()
+        fig.canvas.draw()
+        ax = fig.axes[0]
+        assert ax.get_ylabel() == "Gamma[z, delta_s] [m/deg]"
+        one, two = (np.interp(tau, taus, values) * np.pi / 180 for tau in (1.0, 2.0))
+        assert one < 0 < two
+        low, high = ax.transData.transform([(1.0, one), (2.0, two)])[:, 1]
+        assert high - low > 0.25 * ax.get_window_extent().height
+        crossing_lines = [line for line in ax.get_lines() if str(line.get_label()).startswith("sign change at 1.60 s")]
+        assert len(crossing_lines) == 1 and crossing_lines[0].get_xdata()[0] == crossing
+        spans = [patch for patch in ax.patches if str(patch.get_label()).startswith("valid tau")]
+        assert len(spans) == 1
+        x0, x1 = spans[0].get_x(), spans[0].get_x() + spans[0].get_width()
+        assert x0 == taus[0] and x1 == pytest.approx(limit, rel=1e-12)
+    finally:
+        plt.close(fig)

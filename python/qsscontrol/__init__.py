@@ -1,4 +1,10 @@
-"""qsscontrol: QSS2 simulation and objective directed control of nonlinear MIMO plants."""
+"""qsscontrol: QSS2 simulation and objective directed control of nonlinear MIMO plants.
+
+`simulate` runs a plant (`VanDerPol`, `LotkaVolterra`, `LinearPlant`, `NpsAuv`, `PythonPlant`)
+with QSS2; `run` runs a closed-loop `Scenario` (`paper_scenario()`, a shipped scenario's name
+or a TOML file) and returns a `RunResult`. `PAPER_STATS` holds the paper's own statistics
+(section 4.2); `__version__` is the package version.
+"""
 
 from __future__ import annotations
 
@@ -27,6 +33,14 @@ from .scenario import (
 )
 from .simulation import SimulationResult, simulate
 from .validation import ScenarioError
+
+# The two error types come from the C++ module; give them the words a user looks for in help().
+if not ModelDomainError.__doc__:
+    ModelDomainError.__doc__ = ("A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II "
+                                "at u = 0; the message names the condition, and in a run the time and the state.")
+if not SimulationError.__doc__:
+    SimulationError.__doc__ = ("A simulation that cannot go on (a RuntimeError): non-finite derivatives, or a "
+                               "solution diverging past the doubles; the message names the time and the state.")
 
 __all__ = [
     "LinearPlant",

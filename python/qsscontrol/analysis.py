@@ -21,6 +21,64 @@ def gamma(A: NDArray[np.float64], B: NDArray[np.float64], tau: float, terms: int
     return np.asarray(_core.gamma(A, B, tau, A.shape[0] if terms is None else terms))
 
 
+def gamma_exact(A: NDArray[np.float64], B: NDArray[np.float64], tau: float) -> NDArray[np.float64]:
+    """The untruncated eq. 13, Gamma(tau) = integral_0^tau exp(A s) ds B.
+
+    It is the top-right block of exp([[A, B], [0, 0]] tau) (Van Loan, 1978), computed here by
+    scaling and squaring a Taylor series. For judging where the truncated series holds.
+    """
+    A, B = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+    n, m = B.shape
+    block = np.zeros((n + m, n + m))
+    block[:n, :n], block[:n, n:] = A * tau, B * tau
+    return _expm(block)[:n, n:]
+
+
+def _expm(M: NDArray[np.float64]) -> NDArray[np.float64]:
+    """exp(M): M scaled by 2^-s to a 1-norm <= 1/2, a 20-term Taylor series, s squarings.
+
+    With ||M / 2^s|| <= 1/2 the series' remainder is below 0.5^21 / 21! (1e-26) of the result,
+    far under the rounding of the squarings.
+    """
+    norm = float(np.linalg.norm(M, 1))
+    squarings = max(0, int(np.ceil(np.log2(norm / 0.5)))) if norm > 0.5 else 0
+    scaled = M / 2.0**squarings
+    result = np.eye(len(M))
+    term = np.eye(len(M))
+    for k in range(1, 21):
+        term = term @ scaled / k
+        result = result + term
+    for _ in range(squarings):
+        result = result @ result
+    return result
+
+
+def gamma_series_limit(u: float = 1.1, terms: int | None = None, rtol: float = 0.01) -> float:
+    """The longest horizon at trim for which the truncated Gamma series stays within `rtol`.
+
+    The error is that of the whole matrix (Frobenius norm, relative to the exact Gamma), with
+    `terms` series terms (default n = 12, as the law uses): beyond it the series grows like
+    tau^terms while the exact Gamma does not, so a horizon there means nothing. Found by
+    bisection between 0.01 s and 1000 s (the error grows with tau).
+    """
+    A, B = _core.NpsAuv().jacobian(*trim_point(u))
+
+    def error(tau: float) -> float:
+        exact = gamma_exact(A, B, tau)
+        return float(np.linalg.norm(gamma(A, B, tau, terms) - exact) / np.linalg.norm(exact))
+
+    lo, hi = 0.01, 1000.0
+    if error(hi) <= rtol:
+        return hi
+    for _ in range(60):
+        mid = float(np.sqrt(lo * hi))  # the horizons span decades
+        if error(mid) <= rtol:
+            lo = mid
+        else:
+            hi = mid
+    return lo
+
+
 def trim_point(u: float = 1.1, z: float = 10.0) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Straight level flight at surge speed u: planes at zero, n = 2500 u / pi rpm."""
     x = np.zeros(12)
@@ -49,6 +107,12 @@ def gamma_z_stern(taus: NDArray[np.float64], u: float = 1.1) -> tuple[NDArray[np
                 hi = mid
         crossing = 0.5 * (lo + hi)
     return values, crossing
+
+
+def gamma_z_stern_exact(taus: NDArray[np.float64], u: float = 1.1) -> NDArray[np.float64]:
+    """The untruncated Gamma[z, delta_s](tau) at trim for each tau (gamma_exact)."""
+    A, B = _core.NpsAuv().jacobian(*trim_point(u))
+    return np.array([gamma_exact(A, B, float(tau))[8, 1] for tau in taus])
 
 
 # ------------------------------------------------------------------------------ signals

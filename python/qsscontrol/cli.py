@@ -117,7 +117,7 @@ def _run_with_progress(scenario: Scenario, label: str) -> Any:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .analysis import gamma_z_stern, summarize
+    from .analysis import gamma_z_stern, gamma_z_stern_exact, gamma_series_limit, summarize
     from .plots import all_figures, gamma_plot
     from .runner import PAPER_STATS
 
@@ -137,7 +137,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         figures += [p.name for p in all_figures(result, out)]
         taus = np.logspace(-2, 1.5, 400)
         values, crossing = gamma_z_stern(taus)
-        figures.append(gamma_plot(taus, values, crossing, out / "gamma_z_stern.png").name)
+        figures.append(gamma_plot(taus, values, crossing, out / "gamma_z_stern.png",
+                                  series_limit=gamma_series_limit(), exact=gamma_z_stern_exact(taus)).name)
     summary: dict[str, Any] = {
         "scenario": spec.label,
         "source": spec.source,

@@ -1,6 +1,7 @@
 """Figures of a run: the paper's figs 5-7 and the propeller, the path, the horizon and the
 objectives; and Gamma[z, delta_s](tau) at trim. One figure per file, units on every axis,
-references dashed. Uses the Agg backend, so no display is needed.
+references dashed, angles in degrees (the data stays in radians). Uses the Agg backend, so no
+display is needed.
 """
 
 from __future__ import annotations
@@ -81,31 +82,63 @@ def attitude_figure(result: RunResult) -> Figure:
     t = result.t
     fig, ax = plt.subplots(figsize=(7, 4))
     for name, label in [("phi", "roll phi"), ("theta", "pitch theta"), ("psi", "yaw psi")]:
-        line = ax.plot(t, result.state(name), label=label)[0]
+        line = ax.plot(t, np.degrees(result.state(name)), label=label)[0]
         reference = _reference_of(result, name)
         if reference is not None:
-            ax.plot(t, reference, ls="--", lw=0.9, color=line.get_color(), label=f"{name}_r")
+            ax.plot(t, np.degrees(reference), ls="--", lw=0.9, color=line.get_color(), label=f"{name}_r")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("angle [rad]")
+    ax.set_ylabel("angle [deg]")
     ax.legend()
     ax.set_title("Fig. 6: angular position")
     return fig
 
 
+# Fig. 7's planes, each in its own style: the bow planes often move together (or not at all),
+# so a wide line under a dashed one keeps both visible where they coincide.
+PLANE_STYLES: dict[str, dict[str, Any]] = {
+    "delta_r": {"color": "C0", "ls": "-", "lw": 1.0},
+    "delta_s": {"color": "C1", "ls": "-", "lw": 1.0},
+    "delta_b": {"color": "C2", "ls": "-.", "lw": 1.4},
+    "delta_bs": {"color": "C3", "ls": "-", "lw": 3.0, "alpha": 0.55},
+    "delta_bp": {"color": "C4", "ls": "--", "lw": 1.1},
+}
+
+
+def _plane_labels(result: RunResult) -> dict[str, str]:
+    """Each plane's legend entry, noting a series that is constant or equal to an earlier one."""
+    labels = {}
+    names = list(PLANE_STYLES)
+    for k, name in enumerate(names):
+        values = result.input(name)
+        same = [other for other in names[:k] if np.array_equal(result.input(other), values)]
+        if same:
+            labels[name] = f"{name} (= {same[0]} throughout)"
+        elif len(values) and np.all(values == values[0]):
+            labels[name] = f"{name} (constant {np.degrees(values[0]):g} deg)"
+        else:
+            labels[name] = name
+    return labels
+
+
 def planes_figure(result: RunResult) -> Figure:
-    """Fig. 7: the five plane deflections, with the stern plane's limits dotted."""
+    """Fig. 7: the five plane deflections in degrees, with the stern plane's limits dotted.
+
+    Every plane has its own line style, and the legend (outside the axes, on the right) says
+    when one series equals another or stays constant, so none is hidden under another.
+    """
     s = result.scenario
     t = result.t
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for name in ["delta_r", "delta_s", "delta_b", "delta_bs", "delta_bp"]:
-        ax.plot(t, np.degrees(result.input(name)), label=name)
+    fig, ax = plt.subplots(figsize=(8.5, 4))
+    labels = _plane_labels(result)
+    for name, style in PLANE_STYLES.items():
+        ax.plot(t, np.degrees(result.input(name)), label=labels[name], **style)
     i = INPUT_INDEX["delta_s"]
-    for limit in (s.lower[i], s.upper[i]):
-        ax.axhline(np.degrees(limit), **LIMIT)
+    for k, limit in enumerate((s.lower[i], s.upper[i])):
+        ax.axhline(np.degrees(limit), **LIMIT, label="delta_s limits" if k == 0 else None)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("deflection [deg]")
-    ax.legend(ncol=3)
-    ax.set_title("Fig. 7: control surface deflections (limits dotted)")
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", borderaxespad=0.0)
+    ax.set_title("Fig. 7: control surface deflections")
     return fig
 
 
@@ -171,6 +204,7 @@ def path_figure(result: RunResult) -> Figure:
 
 
 def path_plot(result: RunResult, path: Path, dpi: int = DPI) -> Path:
+    """Writes path_figure(result) to `path` (PNG); returns the path."""
     return _save(path_figure(result), Path(path), dpi)
 
 
@@ -206,6 +240,7 @@ def horizon_figure(result: RunResult) -> Figure:
 
 
 def horizon_plot(result: RunResult, path: Path) -> Path:
+    """Writes horizon_figure(result) to `path` (PNG); returns the path."""
     return _save(horizon_figure(result), Path(path))
 
 
@@ -224,26 +259,47 @@ def objectives_figure(result: RunResult) -> Figure:
 
 
 def objectives_plot(result: RunResult, path: Path) -> Path:
+    """Writes objectives_figure(result) to `path` (PNG); returns the path."""
     return _save(objectives_figure(result), Path(path))
 
 
-def gamma_figure(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None) -> Figure:
-    """Gamma[z, delta_s](tau) at trim: its sign decides whether the stern plane dives."""
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.plot(taus, gamma_z_ds)
-    ax.axhline(0.0, color="k", lw=0.8)
+def gamma_figure(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None,
+                 series_limit: float | None = None, exact: np.ndarray | None = None) -> Figure:
+    """Gamma[z, delta_s](tau) at trim, in m/deg: its sign decides whether the stern plane dives.
+
+    `gamma_z_ds` is the truncated series the law uses (in m/rad, as computed), `exact` the
+    untruncated Gamma (dashed), `series_limit` the longest tau for which the series holds
+    (analysis.gamma_series_limit: the valid range is shaded). The y axis is symmetric-log, so
+    the values of about 1e-4 m/deg around the sign change show beside the large ones.
+    """
+    per_degree = np.pi / 180.0  # m/rad -> m/deg
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    if series_limit is not None:
+        ax.axvspan(float(taus[0]), min(series_limit, float(taus[-1])), color="C2", alpha=0.12, lw=0,
+                   label=f"valid tau: the 12-term series within 1 % of exact (tau <= {series_limit:.1f} s)")
+    ax.plot(taus, np.asarray(gamma_z_ds) * per_degree, color="C0", label="12-term series (what the law uses)")
+    if exact is not None:
+        ax.plot(taus, np.asarray(exact) * per_degree, color="k", ls="--", lw=0.9, label="exact (untruncated)")
+    ax.axhline(0.0, color="k", lw=0.6)
     if crossing is not None:
-        ax.axvline(crossing, ls="--", color="r", lw=0.8, label=f"sign change at {crossing:.2f} s")
-        ax.legend()
+        ax.axvline(crossing, ls=":", color="r", lw=1.2,
+                   label=f"sign change at {crossing:.2f} s: the stern plane dives only for longer tau")
     ax.set_xscale("log")
+    # Linear within +-1e-5 m/deg (the values near the sign change), logarithmic beyond.
+    ax.set_yscale("symlog", linthresh=1e-5, linscale=1.0)
+    shown = np.concatenate([np.asarray(gamma_z_ds), [] if exact is None else np.asarray(exact)]) * per_degree
+    ax.set_ylim(3.0 * min(float(shown.min()), -1e-5), 3.0 * max(float(shown.max()), 1e-5))  # no empty decades
     ax.set_xlabel("horizon tau [s]")
-    ax.set_ylabel("Gamma[z, delta_s] [m s / rad]")
-    ax.set_title("Depth response to a stern-plane ramp at trim (u = 1.1 m/s)")
+    ax.set_ylabel("Gamma[z, delta_s] [m/deg]")
+    ax.set_title("Gamma[z, delta_s](tau) at trim, u = 1.1 m/s")
+    ax.legend(loc="upper left", fontsize="small")
     return fig
 
 
-def gamma_plot(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None, out: Path) -> Path:
-    return _save(gamma_figure(taus, gamma_z_ds, crossing), Path(out))
+def gamma_plot(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None, out: Path,
+               series_limit: float | None = None, exact: np.ndarray | None = None) -> Path:
+    """Writes gamma_figure(...) to `out` (PNG); returns the path."""
+    return _save(gamma_figure(taus, gamma_z_ds, crossing, series_limit, exact), Path(out))
 
 
 # File name -> builder, in the order the files are written.
