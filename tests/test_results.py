@@ -288,6 +288,18 @@ def test_load_of_a_deeply_nested_json_is_a_clear_error(tmp_path: Path) -> None:
         qc.RunResult.load(summary)
 
 
+def test_load_of_a_deeply_nested_scenario_is_a_clear_error(short_run: qc.RunResult, tmp_path: Path) -> None:
+    """A scenario_toml nested 100,000 deep (with its checksum recorded) made the TOML reader
+    raise RecursionError out of `load`."""
+    import hashlib
+
+    npz, summary = short_run.save(tmp_path / "run")
+    deep = "t_end = " + "[" * 100_000 + "]" * 100_000 + "\n"
+    _edit_json(summary, lambda m: m.update(scenario_toml=deep, scenario_sha256=hashlib.sha256(deep.encode()).hexdigest()))
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(summary))}: 'scenario_toml' is nested too deeply"):
+        qc.RunResult.load(npz)
+
+
 def test_saved_json_records_every_array_and_the_npz_checksum(short_run: qc.RunResult, tmp_path: Path) -> None:
     """The .json names each array's shape and dtype and the SHA-256 of the .npz bytes (hashlib
     over the file as written: the reference), and of the scenario text."""

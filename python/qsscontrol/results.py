@@ -235,7 +235,10 @@ class RunResult:
         _check_checksum(npz, summary_path, meta)
         arrays = _read_arrays(npz)
         _check_arrays(npz, summary_path, meta, arrays)
-        scenario = Scenario.from_toml_string(meta["scenario_toml"], f"{summary_path} (scenario_toml)")
+        try:
+            scenario = Scenario.from_toml_string(meta["scenario_toml"], f"{summary_path} (scenario_toml)")
+        except RecursionError:  # tomllib recurses into nested arrays
+            raise ValueError(f"{summary_path}: 'scenario_toml' is nested too deeply to read") from None
         _check_against_scenario(summary_path, meta, scenario)
         return cls(
             **arrays,
