@@ -75,6 +75,7 @@ def test_save_and_load_round_trip_exactly(eventful_run: qc.RunResult, tmp_path: 
         assert back.state_names == eventful_run.state_names and back.input_names == eventful_run.input_names
         assert back.stats == eventful_run.stats
         assert back.scenario == eventful_run.scenario
+        assert (back == eventful_run) is True  # every field at once
     assert back.to_pandas().equals(eventful_run.to_pandas())
 
 
@@ -258,13 +259,17 @@ def _cut_scenario(meta: dict) -> None:
         (lambda m: m["stats"].pop("integrator_events"), "stats: missing 'integrator_events'"),
         (lambda m: m["stats"].update(qss2=None), "stats.qss2 must be a number, got null"),
         (lambda m: m.update(scenario_toml=m["scenario_toml"][:-200]), "'scenario_toml' does not match its checksum"),
-        (_cut_scenario, "do not match the scenario's objective terms ['speed.u']"),
+        (_cut_scenario, "'objective_names' ['speed', 'heading', 'depth'] do not match the scenario's ['speed']"),
         (lambda m: m["stats"].update(deep=_nested(25)), "JSON nested deeper than 20 levels"),
         (lambda m: m["array_shapes"].update(x=[-1, 12]), "array_shapes.x must be an array of sizes"),
+        (lambda m: m.update(samples=201), "t has 101 samples, run.json says 201"),
+        (lambda m: m.update(state_units=["m"] * 12), "'state_units' must be"),
+        (lambda m: m.update(objective_names=["speed"]), "'objective_names' ['speed'] do not match"),
     ],
     ids=["short_state_names", "inputs_reordered", "names_not_strings", "short_labels", "labels_reordered",
          "time_a_string", "times_without_distances", "more_reached_than_waypoints", "stat_missing", "stat_null",
-         "cut_scenario", "cut_scenario_rechecksummed", "nested", "negative_size"],
+         "cut_scenario", "cut_scenario_rechecksummed", "nested", "negative_size", "samples", "units",
+         "objective_names"],
 )
 def test_load_refuses_a_damaged_json_that_still_parses(short_run: qc.RunResult, tmp_path: Path, change,
                                                        expected: str) -> None:
@@ -464,3 +469,50 @@ def test_local_update_rate_counts_the_core_calculations(paper_run: qc.RunResult)
     whole = local_update_rate(r, window_s=r.t[-1])
     assert whole[-1] == pytest.approx((r.control_counts[-1] - r.control_counts[0]) / r.t[-1])
     assert np.all(local_update_rate(r) >= 0)
+
+
+def _paths(value, prefix=()):
+    """Every path into a JSON tree (keys and list indices), the root excluded."""
+    items = value.items() if isinstance(value, dict) else enumerate(value) if isinstance(value, list) else ()
+    for key, child in items:
+        yield (*prefix, key)
+        yield from _paths(child, (*prefix, key))
+
+
+def test_load_of_randomly_damaged_json_raises_only_value_error(short_run: qc.RunResult, tmp_path: Path) -> None:
+    """A sweep beside the targeted cases above (issue 9.6): whatever one value of the .json is
+    replaced by (or removed), `load` raises ValueError naming the file, never TypeError,
+    KeyError, IndexError or anything from deeper down. The only damage it cannot see is a
+    statistic replaced by another number (the statistics are not checksummed) and another
+    string in the two notes "qsscontrol" (the writer's version) and "arrays" (the .npz's name
+    when saved: a pair may be renamed). 300 seeded cases over every path of the tree."""
+    import json
+    import random
+
+    npz, summary = short_run.save(tmp_path / "run")
+    original = json.loads(summary.read_text())
+    paths = list(_paths(original))
+    replacements = [None, True, 0, -1, 2**70, 1e308, float("nan"), "", "x", [], {}, [1, "a"], {"k": None}]
+    rng = random.Random(9)
+    for _ in range(300):
+        meta = json.loads(json.dumps(original))
+        path = rng.choice(paths)
+        parent = meta
+        for key in path[:-1]:
+            parent = parent[key]
+        if rng.random() < 0.2:
+            del parent[path[-1]]
+        else:
+            parent[path[-1]] = rng.choice(replacements)
+        if json.dumps(meta) == json.dumps(original):
+            continue  # replaced by what was there
+        summary.write_text(json.dumps(meta))
+        try:
+            qc.RunResult.load(npz)
+        except ValueError as error:
+            assert str(error).startswith((f"{summary}", f"{npz}")), (path, str(error))
+        else:
+            value = parent.get(path[-1]) if isinstance(parent, dict) else parent[path[-1]]
+            number = isinstance(value, (int, float)) and not isinstance(value, bool)
+            note = path in (("qsscontrol",), ("arrays",)) and isinstance(value, str)
+            assert (path[0] == "stats" and len(path) == 2 and number) or note, (path, value)

@@ -366,7 +366,9 @@ def _read_summary(path: Path) -> dict[str, Any]:
             raise ValueError(f"{path}: missing key {key!r} (is it damaged? `RunResult.save` writes it)")
         if not isinstance(meta[key], kind):
             raise ValueError(f"{path}: {key!r} must be {_JSON_TYPE_NAMES[kind]}, got {_json_kind(meta[key])}")
-    for key in ("state_names", "input_names", "reference_labels"):
+    if isinstance(meta["samples"], bool):
+        raise ValueError(f"{path}: 'samples' must be an integer, got a boolean")
+    for key in ("state_names", "input_names", "reference_labels", "state_units", "input_units", "objective_names"):
         for i, item in enumerate(meta[key]):
             if not isinstance(item, str):
                 raise ValueError(f"{path}: {key}[{i}] must be a string, got {_json_kind(item)}")
@@ -413,6 +415,12 @@ _SUMMARY_KEYS: dict[str, type] = {
     "arrays_sha256": str,
     "array_shapes": dict,
     "array_dtypes": dict,
+    "qsscontrol": str,
+    "arrays": str,
+    "samples": int,
+    "state_units": list,
+    "input_units": list,
+    "objective_names": list,
 }
 
 
@@ -472,13 +480,21 @@ def _check_arrays(npz: Path, summary: Path, meta: dict[str, Any], arrays: dict[s
             expected, why = (n,), "one entry per sample time"
         if array.shape != expected:
             raise ValueError(f"{npz}: array {name!r} has shape {array.shape}, expected {why} (t has {n} samples)")
+    if meta["samples"] != n:
+        raise ValueError(f"{npz}: t has {n} samples, {summary.name} says {meta['samples']}")
     if meta["state_names"] != STATE_NAMES:
         raise ValueError(f"{summary}: 'state_names' must be the NPS AUV II's {STATE_NAMES}, got {meta['state_names']}")
     if meta["input_names"] != INPUT_NAMES:
         raise ValueError(f"{summary}: 'input_names' must be the NPS AUV II's {INPUT_NAMES}, got {meta['input_names']}")
+    for key, expected in (("state_units", STATE_UNITS), ("input_units", INPUT_UNITS)):
+        if meta[key] != expected:
+            raise ValueError(f"{summary}: {key!r} must be {expected}, got {meta[key]}")
 
 
 def _check_against_scenario(summary: Path, meta: dict[str, Any], scenario: Scenario) -> None:
+    names = [o.name for o in scenario.objectives]
+    if meta["objective_names"] != names:
+        raise ValueError(f"{summary}: 'objective_names' {meta['objective_names']} do not match the scenario's {names}")
     labels = [f"{o.name}.{state}" for o in scenario.objectives for state in o.states]
     if meta["reference_labels"] != labels:
         raise ValueError(f"{summary}: 'reference_labels' {meta['reference_labels']} do not match the scenario's "
