@@ -257,6 +257,16 @@ def test_to_xarray_has_time_units_scenario_and_stats(result: qc.RunResult) -> No
     assert all(isinstance(v, (str, int, float)) for v in data.attrs.values())  # as netCDF allows
 
 
+def test_to_xarray_writes_a_non_scalar_statistic_as_json(result: qc.RunResult) -> None:
+    import json
+
+    pytest.importorskip("xarray")
+    other = copy.deepcopy(result)
+    other.stats["events_by_kind"] = [{"kind": "integrator", "count": 3}]
+    data = other.to_xarray()
+    assert json.loads(data.attrs["events_by_kind"]) == [{"kind": "integrator", "count": 3}]
+
+
 def test_to_xarray_without_xarray_names_the_extra(result: qc.RunResult, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "xarray", None)  # import xarray now raises ImportError
     with pytest.raises(ImportError, match=r"pip install qsscontrol\[xarray\]"):

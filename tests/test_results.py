@@ -483,7 +483,8 @@ def test_load_of_randomly_damaged_json_raises_only_value_error(short_run: qc.Run
     """A sweep beside the targeted cases above (issue 9.6): whatever one value of the .json is
     replaced by (or removed), `load` raises ValueError naming the file, never TypeError,
     KeyError, IndexError or anything from deeper down. The only damage it cannot see is a
-    statistic replaced by another number (the statistics are not checksummed) and another
+    statistic replaced by another number (the statistics are not checksummed; entries beyond
+    the counts and times, lists of records, are kept as they are) and another
     string in the two notes "qsscontrol" (the writer's version) and "arrays" (the .npz's name
     when saved: a pair may be renamed). 300 seeded cases over every path of the tree."""
     import json
@@ -513,6 +514,22 @@ def test_load_of_randomly_damaged_json_raises_only_value_error(short_run: qc.Run
             assert str(error).startswith((f"{summary}", f"{npz}")), (path, str(error))
         else:
             value = parent.get(path[-1]) if isinstance(parent, dict) else parent[path[-1]]
+            from qsscontrol.results import STATS_KEYS
+
             number = isinstance(value, (int, float)) and not isinstance(value, bool)
             note = path in (("qsscontrol",), ("arrays",)) and isinstance(value, str)
-            assert (path[0] == "stats" and len(path) == 2 and number) or note, (path, value)
+            counted = path[0] == "stats" and len(path) == 2 and path[1] in STATS_KEYS and number
+            other_stat = path[0] == "stats" and len(path) >= 2 and path[1] not in STATS_KEYS  # kept as it is
+            assert counted or other_stat or note, (path, value)
+
+
+def test_statistics_beyond_the_counts_round_trip(short_run: qc.RunResult, tmp_path: Path) -> None:
+    """A statistic that is a list of records (with nulls) saves and loads equal: `load` checks
+    the counts and times it needs and keeps the rest as written."""
+    import copy
+
+    other = copy.deepcopy(short_run)
+    other.stats["envelope_violations"] = [{"time": 1.5, "rule": "depth", "state": "z", "value": -0.2,
+                                          "lower": 0.0, "upper": None}]
+    other.save(tmp_path)
+    assert (qc.RunResult.load(tmp_path) == other) is True

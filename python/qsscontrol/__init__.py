@@ -34,13 +34,23 @@ from .scenario import (
 from .simulation import SimulationResult, simulate
 from .validation import ScenarioError
 
-# The two error types come from the C++ module; give them the words a user looks for in help().
-if not ModelDomainError.__doc__:
-    ModelDomainError.__doc__ = ("A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II "
-                                "at u = 0; the message names the condition, and in a run the time and the state.")
-if not SimulationError.__doc__:
-    SimulationError.__doc__ = ("A simulation that cannot go on (a RuntimeError): non-finite derivatives, or a "
-                               "solution diverging past the doubles; the message names the time and the state.")
+# The error types come from the C++ module; give them the words a user looks for in help().
+# (MemoryBudgetError may not exist in this build: the table is looked up by name.)
+from . import _core as _core_module  # noqa: E402
+
+_ERROR_DOCS = {
+    "ModelDomainError": "A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at "
+                        "u = 0; the message names the condition, and in a run the time and the state.",
+    "SimulationError": "A simulation that cannot go on (a RuntimeError): non-finite derivatives, or a solution "
+                       "diverging past the doubles; the message names the time and the state.",
+    "MemoryBudgetError": "A run whose memory (samples, recorded events) would exceed the memory budget (a "
+                         "SimulationError); the message names the keys to change and the estimate.",
+}
+for _name, _doc in _ERROR_DOCS.items():
+    _error = getattr(_core_module, _name, None)
+    if _error is not None and not _error.__doc__:
+        _error.__doc__ = _doc
+del _name, _doc, _error
 
 __all__ = [
     "LinearPlant",

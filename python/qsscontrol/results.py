@@ -73,7 +73,7 @@ class RunResult:
     waypoint_reached_distances: list[float]
     state_names: list[str]
     input_names: list[str]
-    stats: dict[str, float]
+    stats: dict[str, Any]
     scenario: Scenario
 
     def __eq__(self, other: object) -> bool:
@@ -155,8 +155,9 @@ class RunResult:
 
         Each variable and "t" has a "units" attribute. The dataset's attributes hold the
         scenario as TOML text ("scenario", readable with Scenario.from_toml_string), every
-        statistic under its own name ("control_calculations", ...) and "qsscontrol" (the
-        version): plain strings and numbers, as netCDF files allow. Needs xarray
+        statistic under its own name ("control_calculations", ...; one that is a list or a
+        table as JSON text) and "qsscontrol" (the version): plain strings and numbers, as
+        netCDF files allow. Needs xarray
         (`pip install qsscontrol[xarray]`).
         """
         try:
@@ -166,7 +167,8 @@ class RunResult:
                               "(or pip install xarray)") from error
         variables = {name: ("t", values, {"units": unit}) for name, values, unit in self._series()}
         attrs: dict[str, Any] = {"scenario": self.scenario.to_toml_string(), "qsscontrol": __version__}
-        attrs.update(self.stats)
+        for key, value in self.stats.items():  # a statistic that is no number or string as JSON text
+            attrs[key] = value if isinstance(value, (int, float, str)) and not isinstance(value, bool) else json.dumps(value)
         return xarray.Dataset(variables, coords={"t": ("t", self.t, {"units": "s"})}, attrs=attrs)
 
     # -- files --
@@ -382,9 +384,9 @@ def _read_summary(path: Path) -> dict[str, Any]:
     for key in STATS_KEYS:
         if key not in meta["stats"]:
             raise ValueError(f"{path}: stats: missing {key!r} (is it damaged? `RunResult.save` writes it)")
-    for key, value in meta["stats"].items():
-        if not _is_number(value):
-            raise ValueError(f"{path}: stats.{key} must be a number, got {_json_kind(value)}")
+    for key in STATS_KEYS:  # the counts and times; other entries (lists of records) are kept as they are
+        if not _is_number(meta["stats"][key]):
+            raise ValueError(f"{path}: stats.{key} must be a number, got {_json_kind(meta['stats'][key])}")
     for key in ("array_shapes", "array_dtypes"):
         missing = [name for name in _ARRAYS if name not in meta[key]]
         if missing:
