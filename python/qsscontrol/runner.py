@@ -5,13 +5,14 @@ from __future__ import annotations
 import math
 import numbers
 from collections.abc import Callable
+from pathlib import Path
 
 import numpy as np
 
 from . import _core
 from .auv import INPUT_NAMES, STATE_NAMES
 from .results import RunResult
-from .scenario import Scenario
+from .scenario import Scenario, resolve_scenario
 from .simulation import memory_budget_bytes
 from .validation import validate
 
@@ -29,14 +30,17 @@ ProgressCallback = Callable[[float, float], None]
 
 
 def run(
-    scenario: Scenario,
+    scenario: Scenario | str | Path,
     progress: ProgressCallback | None = None,
     chunks: int = 100,
     *,
     memory_budget: int | None = None,
 ) -> RunResult:
-    """Runs the scenario in C++ (the hot loop never calls into Python).
+    """Runs a scenario in C++ (the hot loop never calls into Python) and returns its RunResult.
 
+    `scenario` is a Scenario, a name ("paper", the built-in preset, or a scenario file shipped
+    with the package such as "box"; `qsscontrol scenarios` lists them) or the path of a TOML
+    file (a str or pathlib.Path). An unknown name raises ValueError listing the names.
     The scenario is validated first (ScenarioError names the key of a problem), its samples
     against `memory_budget` (bytes; default: QSSCONTROL_MEMORY_BUDGET, else a quarter of the
     physical memory). With
@@ -46,6 +50,7 @@ def run(
     # Checked with or without `progress`: a wrong argument should not wait for a terminal.
     if isinstance(chunks, bool) or not isinstance(chunks, numbers.Integral) or chunks < 1:
         raise ValueError(f"chunks must be a positive integer, got {chunks!r}")
+    scenario = resolve_scenario(scenario).scenario
     budget = memory_budget_bytes(memory_budget)
     validate(scenario, "scenario", memory_budget)
     if progress is None:
@@ -93,5 +98,5 @@ def run(
         state_names=list(STATE_NAMES),
         input_names=list(INPUT_NAMES),
         stats=stats,
-        scenario=scenario.copy(),
+        scenario=scenario,  # resolve_scenario made it a copy
     )
