@@ -6,13 +6,19 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'default_memory_budget', 'gamma', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'default_memory_budget', 'gamma', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
 class ModelDomainError(ValueError):
-    pass
+    """
+    A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
+    """
 class SimulationError(RuntimeError):
-    pass
+    """
+    A simulation that cannot go on (a RuntimeError): non-finite derivatives, or a solution diverging past the doubles; the message names the time and the state.
+    """
 class MemoryBudgetError(SimulationError):
-    pass
+    """
+    A run whose memory (samples, recorded events) would exceed the memory budget (a SimulationError); the message names the keys to change and the estimate.
+    """
 class EventKind:
     """
     The kinds of executor events, each with its own counter.
@@ -84,6 +90,10 @@ class Plant:
     def jacobian(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"] = ...) -> tuple:
         """
         (A, B) = (df/dx, df/du) at (x, u): exact where the plant has a Jacobian, central differences otherwise.
+        """
+    def safe_envelope(self) -> list:
+        """
+        The plant's safe envelope: a list of (state, lower, upper, description); a run is safe while lower <= state <= upper (bounds may be infinite).
         """
     @property
     def has_jacobian(self) -> bool:
@@ -231,6 +241,69 @@ class NpsAuv(Plant):
     def variant(self) -> str:
         """
         'toolbox' or 'corrected_crossflow'.
+        """
+class Remus100(Plant):
+    """
+    REMUS 100 AUV exactly as the MSS toolbox's remus100.m computes it (Fossen; Allen et al. 2000),
+    Euler-angle form, with the toolbox's ocean current.
+    
+    States: [u, v, w, p, q, r, x, y, z, phi, theta, psi] in m/s, rad/s, m (NED, z down), rad.
+    Inputs: [delta_r, delta_s, n]: rudder and stern planes (rad), propeller speed (rpm).
+    
+    current_speed Vc (m/s, >= 0) flows towards the NED direction current_direction betaVc (rad);
+    current_vertical w_c (m/s) is positive down. f clips the planes to +-20 deg and n to +-1525 rpm
+    (saturation_lower/upper). The Jacobian is exact (forward-mode dual numbers). Outside the
+    model's domain (theta = +-pi/2, u + v^2 < 0 where the toolbox's surge damping turns complex,
+    and for the Jacobian u + v^2 = 0 and u_r = w_r = 0) evaluation raises ModelDomainError.
+    See docs/remus100.md.
+    """
+    PLANE_LIMIT: typing.ClassVar[float] = 0.3490658503988659
+    SHAFT_SPEED_LIMIT: typing.ClassVar[float] = 1525.0
+    mass_matrix: typing.ClassVar[numpy.ndarray]
+    def __init__(self, current_speed: typing.SupportsFloat | typing.SupportsIndex = 0.0, current_direction: typing.SupportsFloat | typing.SupportsIndex = 0.0, current_vertical: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        Remus100(current_speed=0.0, current_direction=0.0, current_vertical=0.0); ValueError for a negative or non-finite value.
+        """
+    def __repr__(self) -> str:
+        ...
+    def generalized_forces(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[6, 1]"]:
+        """
+        tau + tau_liftdrag + tau_crossflow - C nu_r - D nu_r - g (N, N m): udot..rdot = Dnu_c + solve(mass_matrix, these).
+        """
+    @property
+    def current_direction(self) -> float:
+        """
+        betaVc (rad), NED direction the current flows towards.
+        """
+    @property
+    def current_speed(self) -> float:
+        """
+        Vc (m/s).
+        """
+    @property
+    def current_vertical(self) -> float:
+        """
+        w_c (m/s), positive down.
+        """
+    @property
+    def input_units(self) -> list[str]:
+        """
+        Units of the inputs: rad for the fins, rpm for n.
+        """
+    @property
+    def saturation_lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Lower clip applied inside f: fins -20 deg, n -1525 rpm.
+        """
+    @property
+    def saturation_upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        Upper clip applied inside f: fins +20 deg, n +1525 rpm.
+        """
+    @property
+    def state_units(self) -> list[str]:
+        """
+        Units of the states: m/s, rad/s, m, rad.
         """
 class ScenarioRun:
     """
