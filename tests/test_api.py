@@ -3,6 +3,8 @@ only, exact `==` of results, docstrings everywhere public, xarray output."""
 
 from __future__ import annotations
 
+import json
+
 import copy
 import inspect
 import pickle
@@ -253,7 +255,8 @@ def test_to_xarray_has_time_units_scenario_and_stats(result: qc.RunResult) -> No
     assert data["depth.z reference"].attrs["units"] == "m" and data["tau"].attrs["units"] == "s"
     assert qc.Scenario.from_toml_string(data.attrs["scenario"]) == result.scenario
     for key, value in result.stats.items():
-        assert data.attrs[key] == value, key
+        scalar = isinstance(value, (int, float, str)) and not isinstance(value, bool)
+        assert data.attrs[key] == (value if scalar else json.dumps(value)), key
     assert all(isinstance(v, (str, int, float)) for v in data.attrs.values())  # as netCDF allows
 
 

@@ -301,7 +301,7 @@ def test_load_of_a_deeply_nested_scenario_is_a_clear_error(short_run: qc.RunResu
     npz, summary = short_run.save(tmp_path / "run")
     deep = "t_end = " + "[" * 100_000 + "]" * 100_000 + "\n"
     _edit_json(summary, lambda m: m.update(scenario_toml=deep, scenario_sha256=hashlib.sha256(deep.encode()).hexdigest()))
-    with pytest.raises(ValueError, match=rf"^{re.escape(str(summary))}: 'scenario_toml' is nested too deeply"):
+    with pytest.raises(ValueError, match=rf"^{re.escape(str(summary))} \(scenario_toml\): not a scenario: arrays or tables nested too deeply"):
         qc.RunResult.load(npz)
 
 
