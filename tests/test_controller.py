@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.linalg import expm
+from scipy.optimize import brentq
 
 import qsscontrol as qc
 from qsscontrol.analysis import gamma_z_stern
@@ -54,15 +56,20 @@ def test_stern_plane_deflects_first_then_settles(paper_run: qc.RunResult) -> Non
     assert late < 0.25 * early
 
 
-def test_statistics_are_reported_with_a_rate_of_tens_of_hz(paper_run: qc.RunResult) -> None:
+def test_statistics_are_reported_with_the_papers_definitions(paper_run: qc.RunResult) -> None:
     stats = paper_run.stats
     for key in ["control_calculations", "events", "mean_update_rate_hz", "wall_time_s", "real_time_factor", "qss2", "control", "executor"]:
         assert key in stats
-    assert 10 <= stats["mean_update_rate_hz"] <= 100
+    # The paper's mean update rate is calculations per simulated second: "15334 control
+    # calculations corresponding to a mean update rate of 51 Hz" over its 300 s (section 4.2).
+    assert stats["mean_update_rate_hz"] == pytest.approx(stats["control_calculations"] / paper_run.scenario.t_end, rel=1e-12)
     # One control calculation per integrator event, and the one at the start (the paper's
     # scenario has no fault, reallocation or waypoint that would add one).
     assert stats["control_calculations"] == stats["integrator_events"] + 1
-    assert stats["qss2"] + stats["control"] + stats["executor"] == pytest.approx(1.0)
+    # The executor's share is the rest, so only the two measured shares can be wrong: a model
+    # update counted both as QSS2 and as control time would push their sum past 1.
+    assert stats["qss2"] > 0 and stats["control"] > 0
+    assert stats["qss2"] + stats["control"] <= 1.0
 
 
 def test_literal_horizon_climbs_instead_of_diving() -> None:
@@ -74,13 +81,32 @@ def test_literal_horizon_climbs_instead_of_diving() -> None:
     assert r.state("z")[-1] < z0 - 5
 
 
-def test_gamma_z_stern_changes_sign_near_1_6_s() -> None:
+def _exact_gamma_z_stern(tau: float) -> float:
+    """Gamma[z, delta_s](tau) = [int_0^tau exp(A s) ds B][z, delta_s], from the exponential of the
+    augmented matrix [[A, B], [0, 0]] at trim (u = 1.1 m/s, the paper's start), with the plant's
+    exact (dual-number) Jacobian: no truncated series."""
+    x = np.zeros(12)
+    x[0], x[8] = 1.1, 10.0
+    inputs = np.zeros(6)
+    inputs[5] = 2500 * 1.1 / np.pi  # trim rpm: u = pi n / 2500 in steady straight flight (issue 4)
+    A, B = qc.NpsAuv().jacobian(x, inputs)
+    augmented = np.zeros((18, 18))
+    augmented[:12, :12], augmented[:12, 12:] = A, B
+    return float(expm(augmented * tau)[8, 12 + 1])
+
+
+def test_gamma_z_stern_changes_sign_at_the_exact_crossing() -> None:
+    exact = brentq(_exact_gamma_z_stern, 1.0, 2.5, xtol=1e-12)
+    # 1.59702 s: the exact crossing as issue 9 gives it (issue 4's analysis: "about 1.6 s").
+    assert exact == pytest.approx(1.59702, abs=1e-4)
+    # A positive stern plane (nose down) increases z (dives) only over horizons past it.
+    assert _exact_gamma_z_stern(0.5 * exact) < 0 < _exact_gamma_z_stern(1.5 * exact)
     taus = np.logspace(-2, 1.5, 120)
     values, crossing = gamma_z_stern(taus)
-    assert values[0] < 0 < values[-1] or values[0] > 0 > values[-1]
-    # A positive stern plane (nose down) should increase z: Gamma[z, ds] > 0 only for long horizons.
     assert values[-1] > 0 > values[0]
-    assert 1.4 < crossing < 1.8
+    # The analysis uses the law's 12-term series; at 1.6 s its truncation moves the root by
+    # far less than 1e-4 s.
+    assert crossing == pytest.approx(exact, abs=1e-4)
 
 
 def test_horizon_at_least_shorter_than_the_crossing_fails_to_hold_depth() -> None:
@@ -91,26 +117,72 @@ def test_horizon_at_least_shorter_than_the_crossing_fails_to_hold_depth() -> Non
 
 
 def test_reallocation_after_stern_plane_failure(paper_run: qc.RunResult) -> None:
+    """The stern plane fails at 100 s and the depth objective is given the bow planes.
+
+    Catches reallocation made a no-op (cpp/scenario.cpp, the reallocation's time event): the
+    depth objective starts with the stern plane alone, so the fault leaves it with no actuator
+    and only the reallocation brings the bow planes in (issue 4, test 5; the paper's section 3.3:
+    "Control set allocation ... can be changed dynamically with no overhead").
+    """
     s = qc.paper_scenario()
+    s.objective("depth").actuators = ["delta_s"]
     s.faults = [qc.InputFault(time=100.0, input="delta_s", value=0.0)]
     s.reallocations = [qc.Reallocation(time=100.0, objective="depth", actuators=["delta_bs", "delta_bp"])]
     r = qc.run(s)
+    bow = [r.input_names.index("delta_bs"), r.input_names.index("delta_bp")]
+    before, after = r.t < 100.0, r.t > 100.0
+    # In no set before the fault: held at 0 with a zero slope; moved once they are allocated.
+    assert np.all(r.u[before][:, bow] == 0.0) and np.all(r.u_dot[before][:, bow] == 0.0)
+    assert np.abs(r.u[after][:, bow]).max(axis=0).min() > np.radians(5)
     assert np.all(r.input("delta_s")[r.t >= 100.0] == 0.0)
+    # Depth is held with the bow planes alone to issue 4's criterion for the paper's run, 0.3 m
+    # over the last 100 s (measured 0.02-0.05 m over rounding-level changes of the start).
     z_ref = s.objective("depth").reference("z")
-    # The bow planes alone have about a seventh of the stern plane's pitch authority: the
-    # vehicle is pushed off depth by the fault and then held, within 1.25 m over the last
-    # 100 s and closing (0.8 m at the end).
-    depth_error = np.abs(r.state("z") - z_ref)
-    assert depth_error[r.t >= 200].max() < 1.25
-    assert depth_error[-1] < 0.8
-    assert depth_error[-1] < depth_error[r.t >= 200][0]
-    # The reallocation is a change of sets, not extra work: the model passes per event and the
-    # control calculations per integrator event are those of the run without the fault (the
-    # wall time per event is in bench/bench_paper.py, not asserted in a test).
+    assert np.abs(r.state("z") - z_ref)[r.t >= s.t_end - 100].max() < 0.3
+    # The reallocation costs nothing per event: one plant pass per integrator event and none for
+    # the controller's slope changes, i.e. 0.5 passes per event in both runs (measured 0.50000
+    # and 0.50003); 2 % covers the passes of the fault, the reallocation and limit events.
+    # Exactly one control calculation per integrator event, plus the start, the fault and the
+    # reallocation (the wall time per event is in bench/bench_paper.py, not asserted in a test).
     passes = r.stats["f_evaluations"] / r.stats["events"]
     baseline_passes = paper_run.stats["f_evaluations"] / paper_run.stats["events"]
     assert passes <= baseline_passes * 1.02
-    assert r.stats["control_calculations"] <= r.stats["integrator_events"] + 1 + 2  # + start, fault, reallocation
+    assert r.stats["control_calculations"] == r.stats["integrator_events"] + 3
+
+
+def test_reallocation_without_a_fault_frees_the_input_it_removes() -> None:
+    """Catches reallocation made a no-op: the stern plane leaves the depth set at 100 s without
+    failing, so from then on it is in no set and keeps a zero slope at the value it had."""
+    s = qc.paper_scenario()
+    s.reallocations = [qc.Reallocation(time=100.0, objective="depth", actuators=["delta_bs", "delta_bp"])]
+    r = qc.run(s)
+    stern = r.input_names.index("delta_s")
+    after = r.t > 100.0
+    held = r.u[after][0, stern]
+    assert held != 0.0  # not the value of a failed input
+    assert np.all(r.u_dot[after][:, stern] == 0.0)
+    assert np.all(r.u[after][:, stern] == held)
+    # Before it, the stern plane moved right up to the reallocation.
+    assert np.any(r.u_dot[(r.t > 90.0) & (r.t < 100.0)][:, stern] != 0.0)
+
+
+def test_a_waypoint_speed_moves_the_propellers_preset_level() -> None:
+    """Catches a waypoint's speed no longer moving n's u_f (cpp/guidance.cpp).
+
+    With the paper's P = 0.001 for n the penalty outweighs the speed objective and the
+    propeller settles at its preset level u_f, so the vehicle keeps the leg's speed only if u_f
+    follows it: the trim rpm 2500 u / pi of 1.2 m/s (issue 4's steady-flight relation),
+    954.93 rpm. Left at the preset's 1193.7 rpm (1.5 m/s) the vehicle would reach 1.47 m/s.
+    """
+    s = qc.paper_scenario()
+    s.waypoints = [qc.Waypoint(x=2000.0, y=0.0, z=10.0, speed=1.2)]  # straight ahead, not reached in 300 s
+    r = qc.run(s)
+    assert r.waypoint_index[-1] == 0
+    # The ramp from 875 rpm at the 1.2 rpm/s rate limit takes 67 s; after 300 s n is within
+    # 0.1 rpm of the trim rpm (measured 0.06: the bang-bang ripple at 1.2 rpm/s and ~30 Hz) and
+    # u within 1 mm/s of 1.2 m/s (measured 0.26 mm/s; 1 mm/s is 0.4 rpm of trim).
+    assert r.input("n")[-1] == pytest.approx(2500 * 1.2 / np.pi, abs=0.1)
+    assert r.state("u")[-1] == pytest.approx(1.2, abs=1e-3)
 
 
 @pytest.mark.parametrize(

@@ -50,12 +50,27 @@ def test_van_der_pol_convergence() -> None:
 
 
 # 3. Lotka-Volterra against the public qss-solver engine (QSS2, numerical derivatives).
+# Source of these numbers: the project's issue 2 ("Foundation: the build, the event executor
+# and a validated QSS2 engine", test 3), which gives qss-solver's requantisations (both states
+# together) and its maximum errors over the run against a tight reference, for
+# x' = 0.1 x1 - 0.1 x1 x2, 0.1 x1 x2 - 0.1 x2 from (0.5, 0.5), t_end = 300, dQmin = 1e-6.
 QSS_SOLVER_LV = {
     # dq_rel: (requantisations, max error x1, max error x2)
     1e-3: (1077, 3.2e-3, 4.5e-3),
     1e-4: (3416, 4.7e-4, 6.0e-4),
     1e-5: (10814, 5.0e-5, 6.4e-5),
 }
+# Measured (both Jacobian modes): 1077 / 3416 / 10812 requantisations, 0.00 / 0.00 / 0.02 %
+# from qss-solver's; error ratios 0.996-1.017 (x1) and 1.001-1.031 (x2).
+# Counts: 0.1 % (11 events at 1e-5) is five times the largest difference measured; an event
+# more or less is the rounding of an event time in one implementation or the other, a wrong
+# scheme (e.g. the held-Jacobian curvature below: 3418) or quantum moves them by more.
+COUNT_TOLERANCE = 1e-3
+# Errors: qss-solver's are given to two significant digits (rounding up to 1.6 % of 3.2e-3),
+# and the maximum over a run depends on where it is sampled (ours at every event); 0.95-1.10x
+# takes both, and three times the measured 3 % excess. The held-Jacobian scheme (1.64-1.66x)
+# falls outside.
+ERROR_RATIO_RANGE = (0.95, 1.10)
 
 
 @pytest.fixture(scope="module")
@@ -71,18 +86,23 @@ def lotka_volterra_reference():
 def test_lotka_volterra_matches_qss_solver(lotka_volterra_reference, dq_rel: float, jacobian: str) -> None:
     count, error1, error2 = QSS_SOLVER_LV[dq_rel]
     r = qc.simulate(qc.LotkaVolterra(), [0.5, 0.5], 300.0, dq_rel=dq_rel, dq_min=1e-6, jacobian=jacobian)
-    assert r.requantizations == pytest.approx(count, rel=0.05)
+    assert r.requantizations == pytest.approx(count, rel=COUNT_TOLERANCE)
     error = np.abs(r.x - lotka_volterra_reference(r.t).T).max(axis=0)
-    assert error[0] <= 1.5 * error1
-    assert error[1] <= 1.5 * error2
+    low, high = ERROR_RATIO_RANGE
+    assert low * error1 <= error[0] <= high * error1
+    assert low * error2 <= error[1] <= high * error2
 
 
 def test_held_jacobian_second_derivative_is_the_papers_literal_scheme(lotka_volterra_reference) -> None:
     """The literal eq. (6) reading (stale columns) still converges, with a larger error."""
     r = qc.simulate(qc.LotkaVolterra(), [0.5, 0.5], 300.0, dq_rel=1e-4, dq_min=1e-6, second_derivative="held_jacobian")
     error = np.abs(r.x - lotka_volterra_reference(r.t).T).max(axis=0)
-    assert r.requantizations == pytest.approx(3416, rel=0.05)
-    assert np.all(error < 3 * np.array([4.7e-4, 6.0e-4]))
+    # The same number of events as qss-solver (3416; measured 3418) within the tolerance above...
+    assert r.requantizations == pytest.approx(3416, rel=COUNT_TOLERANCE)
+    # ...but past qss-solver's errors by more than issue 2's 1.5x (measured 1.66x, 1.64x: the
+    # finding that made the current-point curvature the default), and still of their order.
+    ratio = error / np.array([4.7e-4, 6.0e-4])
+    assert np.all(ratio > 1.5) and np.all(ratio < 2.0), ratio
 
 
 # 4. The Jacobian held by the function block.
@@ -151,10 +171,32 @@ def test_samples_without_sample_times_are_at_every_requantisation() -> None:
 
 
 def test_sampled_states_are_the_exact_polynomials() -> None:
-    """Samples between events lie on the QSS2 parabola, not on a chord between events."""
+    """Samples between events lie on the QSS2 parabola, not on a chord between events.
+
+    On x' = -x the derivative between two events is -q(t), linear in t, so x is a parabola that
+    starts at x_k with the slope f(q_k) = -x_k (q jumps to x at the requantisation) and ends at
+    x_{k+1}: three facts that fix it. The chord through the events misses it by up to 0.02
+    here (dQ = 0.05), a tolerance of 1e-12 leaves only rounding.
+    """
     A = np.array([[-1.0]])
-    r = qc.simulate(qc.LinearPlant(A), [1.0], 2.0, dq_rel=0.0, dq_min=0.05, sample_times=np.linspace(0, 2, 401))
-    assert np.abs(r.x[:, 0] - np.exp(-r.t)).max() <= 0.05
+    times = np.linspace(0, 2, 401)
+    sampled = qc.simulate(qc.LinearPlant(A), [1.0], 2.0, dq_rel=0.0, dq_min=0.05, sample_times=times)
+    events = qc.simulate(qc.LinearPlant(A), [1.0], 2.0, dq_rel=0.0, dq_min=0.05)  # t = 0, every event, t_end
+    t_k, x_k = events.t, events.x[:, 0]
+    assert len(t_k) >= 5  # at least three intervals between events
+    parabola = np.empty_like(times)
+    chord = np.interp(times, t_k, x_k)
+    for k in range(len(t_k) - 1):
+        tau = t_k[k + 1] - t_k[k]
+        slope = -x_k[k]  # f(q) at the interval's start, where q = x_k
+        curvature = 2.0 * (x_k[k + 1] - x_k[k] - slope * tau) / tau**2
+        inside = (times >= t_k[k]) & (times <= t_k[k + 1])
+        s = times[inside] - t_k[k]
+        parabola[inside] = x_k[k] + slope * s + 0.5 * curvature * s**2
+    np.testing.assert_allclose(sampled.x[:, 0], parabola, rtol=0, atol=1e-12)
+    assert np.abs(chord - parabola).max() > 0.01  # the check tells a chord from the parabola
+    # And the trajectory stays within Kofman's bound dQ of exp(-t) (scalar, real eigenvalue).
+    assert np.abs(sampled.x[:, 0] - np.exp(-times)).max() <= 0.05
 
 
 def test_event_log_records_every_requantisation() -> None:
