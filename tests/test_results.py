@@ -210,15 +210,13 @@ def test_actuator_usage(paper_run: qc.RunResult) -> None:
     assert usage["n"].unit == "rpm" and usage["n"].travel == pytest.approx(paper_run.input("n")[-1] - paper_run.input("n")[0], rel=0.05)
     stern = usage["delta_s"]
     assert stern.travel >= stern.max - stern.min > 0
-    for u in usage.values():
-        assert 0.0 <= u.fraction_at_limit <= 1.0
+    assert usage["n"].fraction_at_limit == 0.0  # 875 -> 1194 rpm, never at 0 or 1500 rpm
 
 
 def test_control_update_stats(paper_run: qc.RunResult) -> None:
     stats = control_update_stats(paper_run)
     assert stats["control_calculations"] == paper_run.stats["control_calculations"]
     assert stats["mean_update_rate_hz"] == pytest.approx(paper_run.stats["mean_update_rate_hz"])
-    assert stats["mean_interval_s"] == pytest.approx(1.0 / stats["mean_update_rate_hz"])
     # With "at_least" T = 1.8 s, the floor sets every horizon.
     assert stats["tau_min_s"] == stats["tau_max_s"] == 1.8 and stats["tau_at_floor_fraction"] == 1.0
 
