@@ -94,10 +94,18 @@ TEST(Qss2, VanDerPolFirstOrderAccuracyAndSquareRootEventGrowth) {
 
 TEST(Qss2, LotkaVolterraMatchesQssSolver) {
   // qss-solver's QSS2: requantisations and its maximum errors in x1 and x2 over the run.
+  // Source: the project's issue 2 (test 3), the public qss-solver engine (QSS2, numerical
+  // derivatives) on x' = 0.1 x1 - 0.1 x1 x2, 0.1 x1 x2 - 0.1 x2 from (0.5, 0.5) to t = 300,
+  // dQmin = 1e-6. The same numbers and tolerances as tests/test_qss2.py (reasons there).
   struct Case {
     double dq_rel, count, error1, error2;
   };
   const Case cases[] = {{1e-3, 1077, 3.2e-3, 4.5e-3}, {1e-4, 3416, 4.7e-4, 6.0e-4}, {1e-5, 10814, 5.0e-5, 6.4e-5}};
+  // Measured here: 1077 / 3416 / 10812 events (at most 0.02 % off); errors sampled once a
+  // second 0.990-1.015x (x1) and 0.994-1.030x (x2) qss-solver's. Counts to 0.1 % (five
+  // times the largest difference), errors within 0.95-1.10x: qss-solver's carry two
+  // significant digits (up to 1.6 % rounding) and a maximum depends on where it is sampled.
+  const double count_tolerance = 1e-3, low = 0.95, high = 1.10;
   auto plant = std::make_shared<LotkaVolterra>();
   Vector x0(2);
   x0 << 0.5, 0.5;
@@ -114,14 +122,16 @@ TEST(Qss2, LotkaVolterraMatchesQssSolver) {
     Simulation sim(plant, x0, Vector(), options_for(2, 300.0, c.dq_rel, 1e-6, samples));
     sim.run();
     const auto& events = sim.qss().events_per_state();
-    EXPECT_NEAR(events[0] + events[1], c.count, 0.05 * c.count) << "dq_rel=" << c.dq_rel;
+    EXPECT_NEAR(events[0] + events[1], c.count, count_tolerance * c.count) << "dq_rel=" << c.dq_rel;
     double e1 = 0, e2 = 0;
     for (std::size_t s = 0; s < samples.size(); ++s) {
       e1 = std::max(e1, std::abs(sim.sampler().values()[2 * s] - reference[s][0]));
       e2 = std::max(e2, std::abs(sim.sampler().values()[2 * s + 1] - reference[s][1]));
     }
-    EXPECT_LE(e1, 1.5 * c.error1) << "dq_rel=" << c.dq_rel;
-    EXPECT_LE(e2, 1.5 * c.error2) << "dq_rel=" << c.dq_rel;
+    EXPECT_GE(e1, low * c.error1) << "dq_rel=" << c.dq_rel;
+    EXPECT_LE(e1, high * c.error1) << "dq_rel=" << c.dq_rel;
+    EXPECT_GE(e2, low * c.error2) << "dq_rel=" << c.dq_rel;
+    EXPECT_LE(e2, high * c.error2) << "dq_rel=" << c.dq_rel;
   }
 }
 
