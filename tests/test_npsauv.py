@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import solve_ivp
 
 import qsscontrol as qc
 
@@ -68,14 +69,32 @@ def test_perturbed_trim_returns_to_straight_level_flight() -> None:
     x0[[3, 4, 5]] = 0.02  # p, q, r
     x0[[9, 10]] = 0.05  # phi, theta
     u0 = np.array([0, 0, 0, 0, 0, qc.NpsAuv.trim_rpm(1.1)])
-    r = qc.simulate(qc.NpsAuv(), x0, 300.0, dq_rel=1e-4, dq_min=qc.NpsAuv.default_dq_min(1e-4), u0=u0,
-                    sample_times=np.linspace(0.0, 300.0, 1201))
+    plant, dq_min = qc.NpsAuv(), qc.NpsAuv.default_dq_min(1e-4)
+    r = qc.simulate(plant, x0, 300.0, dq_rel=1e-4, dq_min=dq_min, u0=u0, sample_times=np.linspace(0.0, 300.0, 1201))
     disturbed = [1, 2, 3, 4, 5, 9, 10]  # v, w, p, q, r, phi, theta
     assert np.abs(r.x[r.t <= 10][:, disturbed]).max() > 0.01  # the start is far from trim
     late = r.t >= 250.0
-    # Reached: about 1.3e-7 (theta; the rest below 6e-8), a few angle quanta (1e-7). 1e-6 is
-    # the level the model notes give for a tighter integration.
-    np.testing.assert_array_less(np.abs(r.x[late][:, disturbed]), 1e-6)
+    # Against a tight integration of the same model: the exact motion has decayed to below 1e-7
+    # by 250 s, and QSS2 stays within Kofman's global error bound |V| |Re(L)^-1 L| |V^-1| dQ of
+    # the linearisation at trim (tests/test_qss2.py, test 1), which is what holds this close
+    # to trim (the perturbation is 1e-7, its square negligible). The u, v, w, p, q, r, phi,
+    # theta block does not depend on x, y, z or psi, so the bound is taken on that block
+    # (its eigenvalues have Re < 0). Measured: 0.07-0.23 of the bound.
+    exact = solve_ivp(lambda _t, x: plant.derivatives(x, u0), [0.0, 300.0], x0, method="DOP853", rtol=1e-10,
+                      atol=1e-14, t_eval=r.t[late]).y.T
+    dynamic = [0, 1, 2, 3, 4, 5, 9, 10]
+    trim = np.r_[1.1, np.zeros(7), 10.0, 0.0, 0.0, 0.0]
+    quanta = np.maximum(dq_min, 1e-4 * np.abs(trim))  # dQ_i = max(dQmin_i, dQrel |x_i|) near trim
+    A, _ = plant.jacobian(trim, u0)
+    assert not A[np.ix_(dynamic, [6, 7, 8, 11])].any()
+    eigenvalues, V = np.linalg.eig(A[np.ix_(dynamic, dynamic)])
+    assert np.all(eigenvalues.real < 0)
+    amplification = np.abs(np.diag(eigenvalues / eigenvalues.real))
+    bound = (np.abs(V) @ amplification @ np.abs(np.linalg.inv(V)) @ quanta[dynamic]).real
+    bound_of = dict(zip(dynamic, bound))
+    error = np.abs(r.x[late][:, disturbed] - exact[:, disturbed]).max(axis=0)
+    np.testing.assert_array_less(error, [bound_of[i] for i in disturbed])
+    assert np.abs(exact[:, disturbed]).max() < 1e-7
     np.testing.assert_allclose(r.x[late, 0], 1.1, atol=1e-4)  # back to the trim speed
 
 
