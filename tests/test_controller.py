@@ -104,9 +104,9 @@ def test_gamma_z_stern_changes_sign_at_the_exact_crossing() -> None:
     taus = np.logspace(-2, 1.5, 120)
     values, crossing = gamma_z_stern(taus)
     assert values[-1] > 0 > values[0]
-    # The analysis uses the law's 12-term series; at 1.6 s its truncation moves the root by
-    # far less than 1e-4 s.
-    assert crossing == pytest.approx(exact, abs=1e-4)
+    # The analysis bisects the law's 12-term series to rounding; at 1.6 s the truncation moves
+    # the root by 1.7e-11 s (measured), 1e-9 s leaves a margin of 60.
+    assert crossing == pytest.approx(exact, abs=1e-9)
 
 
 def test_horizon_at_least_shorter_than_the_crossing_fails_to_hold_depth() -> None:
