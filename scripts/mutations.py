@@ -14,7 +14,9 @@ a small textual patch of one source file defined below, is applied, the build fo
 rebuilt (incrementally: one or two objects and the links), the suite is run again and the
 file restored. A mutation that no test catches is reported as SURVIVED.
 
-Not part of `make test` or CI: a full run takes about 10 minutes on two cores. Use it when the
+By default a mutation's run stops at the first test that fails (`--all` runs everything and
+lists every failing test). Not part of `make test` or CI: a run takes about 15 minutes on
+two shared cores, most of it the first build and the baseline. Use it when the
 controller (cpp/controller.cpp, cpp/scenario.cpp, cpp/guidance.cpp) changes, and add a
 mutation here for any new way of being wrong that the tests should notice.
 """
@@ -150,8 +152,12 @@ class Scratch:
                 link.symlink_to(module)
         return done
 
-    def suite(self) -> list[str]:
-        """Names of the tests that fail, in the order they ran (GoogleTest, paper, pytest)."""
+    def suite(self, every: bool = True) -> list[str]:
+        """Names of the tests that fail, in the order they ran (GoogleTest, paper, pytest).
+
+        With every=False the run stops at the first stage that fails, and pytest at its first
+        failure: the first catching test is the same, the run much shorter.
+        """
         failed: list[str] = []
         try:
             gtest = run([str(self.build / "tests" / "cpp" / "qsscontrol_tests"), "--gtest_brief=1"], self.clone,
@@ -162,15 +168,20 @@ class Scratch:
                 failed.append(f"ctest: qsscontrol_tests (exit {gtest.returncode})")
         except subprocess.TimeoutExpired:
             failed.append("ctest: qsscontrol_tests (timed out)")
+        if failed and not every:
+            return failed
         try:
             paper = run([str(self.build / "qsscontrol_paper"), "--check"], self.clone, self.env, TIMEOUT["paper"])
             if paper.returncode != 0:
                 failed.append("ctest: qsscontrol_paper --check")
         except subprocess.TimeoutExpired:
             failed.append("ctest: qsscontrol_paper --check (timed out)")
+        if failed and not every:
+            return failed
         try:
-            pytest = run([str(self.python), "-m", "pytest", "-q", "-rfE", "-p", "no:cacheprovider", "tests"], self.clone,
-                         self.test_env, TIMEOUT["pytest"])
+            options = [] if every else ["-x"]
+            pytest = run([str(self.python), "-m", "pytest", "-q", "-rfE", "-p", "no:cacheprovider", *options, "tests"],
+                         self.clone, self.test_env, TIMEOUT["pytest"])
             names = re.findall(r"^(?:FAILED|ERROR) (\S+)", pytest.stdout, re.MULTILINE)
             failed += [f"pytest: {n}" for n in dict.fromkeys(names)]
             if pytest.returncode not in (0, 1) and not names:
@@ -200,14 +211,13 @@ def restore(scratch: Scratch, mutation: Mutation) -> None:
     must(["git", "checkout", "--quiet", "--", mutation.path], scratch.clone)
 
 
-def table(outcomes: list[Outcome]) -> str:
-    lines = ["| mutation | first test that fails | tests failing |", "| --- | --- | --- |"]
+def table(outcomes: list[Outcome], every: bool) -> str:
+    """Markdown: the mutation and its first failing test (and, with --all, how many fail)."""
+    lines = ["| mutation | first test that fails |" + (" tests failing |" if every else ""),
+             "| --- | --- |" + (" --- |" if every else "")]
     for o in outcomes:
-        if o.status == "caught":
-            first = o.failed[0]
-            lines.append(f"| {o.description} | `{first}` | {len(o.failed)} |")
-        else:
-            lines.append(f"| {o.description} | **{o.status}** | {len(o.failed)} |")
+        first = f"`{o.failed[0]}`" if o.status == "caught" else f"**{o.status}**"
+        lines.append(f"| {o.description} | {first} |" + (f" {len(o.failed)} |" if every else ""))
     return "\n".join(lines)
 
 
@@ -216,6 +226,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--only", nargs="+", metavar="NAME", help="run only these mutations")
     parser.add_argument("--list", action="store_true", help="list the mutations and exit")
     parser.add_argument("--keep", action="store_true", help="keep the scratch folder")
+    parser.add_argument("--all", action="store_true",
+                        help="run every stage for every mutation and list every failing test (slower); "
+                             "by default a mutation's run stops at its first failing test")
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the outcome as JSON")
     parser.add_argument("--shared", type=Path, metavar="DIR",
                         help="the folder with reference/ that the tests read (default: ../shared beside the repository)")
@@ -270,7 +283,7 @@ def main(argv: list[str] | None = None) -> int:
                 if built.returncode != 0:
                     outcome = Outcome(m.name, m.description, "build failed", [built.stdout[-300:]])
                 else:
-                    failed = scratch.suite()
+                    failed = scratch.suite(every=args.all)
                     outcome = Outcome(m.name, m.description, "caught" if failed else "SURVIVED", failed)
                 restore(scratch, m)
             outcome.seconds = time.monotonic() - t0
@@ -280,7 +293,7 @@ def main(argv: list[str] | None = None) -> int:
             for name in outcome.failed[1:]:
                 print(f"    {name}", flush=True)
         print(f"\ncommit {commit[:10]}, {time.monotonic() - started:.0f} s in all\n")
-        print(table(outcomes))
+        print(table(outcomes, args.all))
         if args.json:
             args.json.write_text(json.dumps({"commit": commit, "outcomes": [o.__dict__ for o in outcomes]}, indent=2))
     finally:
