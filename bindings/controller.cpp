@@ -48,6 +48,8 @@ Scenario scenario_from_dict(const py::dict& d) {
   s.horizon.length = required<double>(d, "horizon_length");
   s.horizon.max_length = required<double>(d, "horizon_max_length");
   s.series_terms = required<int>(d, "series_terms");
+  s.boundary_layer = required<double>(d, "boundary_layer");
+  s.gradient = gradient_point(required<std::string>(d, "gradient"));
   s.t_end = required<double>(d, "t_end");
   s.sample_period = required<double>(d, "sample_period");
   for (const auto& item : required<py::list>(d, "reference_changes")) {
@@ -103,6 +105,8 @@ py::dict scenario_to_dict(const Scenario& s) {
   d["horizon_length"] = s.horizon.length;
   d["horizon_max_length"] = s.horizon.max_length;
   d["series_terms"] = s.series_terms;
+  d["boundary_layer"] = s.boundary_layer;
+  d["gradient"] = gradient_point_name(s.gradient);
   d["t_end"] = s.t_end;
   d["sample_period"] = s.sample_period;
   d["reference_changes"] = py::list();

@@ -49,6 +49,50 @@ void QuadraticObjective::set_reference(int state, double reference) {
   throw std::invalid_argument("objective '" + name_ + "' has no term in state " + std::to_string(state));
 }
 
+double objective_directed_slope(double c, double down, double up, double curvature) {
+  if (curvature > 0.0) return std::min(up, std::max(down, -c / curvature));
+  return c > 0.0 ? down : (c < 0.0 ? up : 0.0);
+}
+
+void free_response_displacement(const Eigen::Ref<const Matrix>& A, const Eigen::Ref<const Vector>& v,
+                                double horizon, Vector& displacement, Matrix& work) {
+  const Eigen::Index n = A.rows();
+  if (work.rows() != n || work.cols() != 3) work.resize(n, 3);
+  if (displacement.size() != n) displacement.resize(n);
+  // Pieces of length h with |A|_inf h <= 2, on each the series sum_{j<K} A^j h^(j+1)/(j+1)! r
+  // in Horner form; its remainder is below e^2 2^K / (K+1)! < 1e-16 relative for K = 24,
+  // and the terms never grow past e^2, so nothing cancels. The rate r at the start of the
+  // next piece is e^{A h} r = r + A (integral over the piece).
+  constexpr int kTerms = 24;
+  const double norm = A.cwiseAbs().rowwise().sum().maxCoeff();
+  const int pieces = std::max(1, static_cast<int>(std::ceil(norm * horizon / 2.0)));
+  const double h = horizon / pieces;
+  auto y = work.col(0), product = work.col(1), rate = work.col(2);
+  rate = v;
+  displacement.setZero();
+  for (int piece = 0; piece < pieces; ++piece) {
+    y = rate;
+    for (int j = kTerms; j >= 2; --j) {
+      product.noalias() = A * y;
+      y = rate + (h / j) * product;
+    }
+    y *= h;  // the displacement over this piece
+    displacement += y;
+    product.noalias() = A * y;
+    rate += product;
+  }
+}
+
+ControllerConfig::Gradient gradient_point(const std::string& name) {
+  if (name == "current") return ControllerConfig::Gradient::Current;
+  if (name == "predicted") return ControllerConfig::Gradient::Predicted;
+  throw std::invalid_argument("gradient must be 'current' or 'predicted', got '" + name + "'");
+}
+
+const char* gradient_point_name(ControllerConfig::Gradient point) {
+  return point == ControllerConfig::Gradient::Current ? "current" : "predicted";
+}
+
 Horizon::Policy horizon_policy(const std::string& name) {
   if (name == "literal") return Horizon::Policy::Literal;
   if (name == "fixed") return Horizon::Policy::Fixed;
@@ -78,6 +122,10 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   term_.resize(n_);
   next_term_.resize(n_);
   x_bar_.resize(n_);
+  gradient_point_.resize(n_);
+  state_rate_.resize(n_);
+  displacement_.resize(n_);
+  displacement_work_.resize(n_, 3);
   new_slope_.resize(m_);
   values_.resize(m_);
   changed_.reserve(m_);
@@ -124,6 +172,9 @@ void Controller::validate() {
   Eigen::LLT<Matrix> cholesky(config_.P);
   if (cholesky.info() != Eigen::Success) fail("P must be positive definite");
   if (config_.series_terms < 1 || config_.series_terms > 200) fail("series_terms must lie in 1..200");
+  if (!(config_.boundary_layer >= 0.0 && config_.boundary_layer <= ControllerConfig::kWidestBoundaryLayer))
+    fail("boundary_layer must lie in [0, " + std::to_string(static_cast<int>(ControllerConfig::kWidestBoundaryLayer)) +
+         "]");
   // The series is truncated at N terms, so it means nothing for horizons far beyond the
   // plant's time constants; these bounds only catch settings that cannot be meant.
   const Horizon& h = config_.horizon;
@@ -279,8 +330,20 @@ void Controller::solve(double time) {
   new_slope_.setZero();
 
   gradients_.setZero();
+  // With the gradient at x_bar, c holds the objective's error and its curvature terms (z and
+  // q for depth) but not the rate at which the error closes (w, theta): a loop that sets the
+  // slopes from c alone has no damping and porpoises. The gradient where the free response
+  // will be after tau carries that rate. The QSS2 trajectory x(t), not its quantised copy,
+  // since the quantisation error (up to dQ, 3 cm in depth at 30 m) alone keeps a cycle going.
+  const double* gradient_at = x_bar_.data();
+  if (config_.gradient == ControllerConfig::Gradient::Predicted) {
+    for (int i = 0; i < n_; ++i) state_rate_[i] = qss_.state_derivative(i, time);
+    free_response_displacement(A, state_rate_, tau, displacement_, displacement_work_);
+    for (int i = 0; i < n_; ++i) gradient_point_[i] = qss_.state(i, time) + displacement_[i];
+    gradient_at = gradient_point_.data();
+  }
   for (std::size_t k = 0; k < config_.objectives.size(); ++k)
-    config_.objectives[k]->gradient(x_bar_.data(), gradients_.row(static_cast<Eigen::Index>(k)).data());
+    config_.objectives[k]->gradient(gradient_at, gradients_.row(static_cast<Eigen::Index>(k)).data());
   // E Gamma = sum_j (E A^j) tau^(j+1)/(j+1)! B: row vectors times A, never matrix powers.
   a_rows_ = A;  // row-major copy, see series_row
   for (Eigen::Index r = 0; r < gradients_.rows(); ++r)
@@ -306,7 +369,17 @@ void Controller::solve(double time) {
       // Bounds that respect the rate limit and keep the ramp inside the limits over tau.
       const double up = std::min(config_.rate_limit[i], (config_.upper[i] - values_[i]) / tau);
       const double down = std::max(-config_.rate_limit[i], (config_.lower[i] - values_[i]) / tau);
-      new_slope_[i] = c[a] > 0.0 ? down : (c[a] < 0.0 ? up : 0.0);
+      // Eq. (15) keeps only the first-order part of the penalty's change over the horizon,
+      // tau (u - u_f) P u_dot; the second-order part, (tau u_dot)^T P (tau u_dot) / 2, makes the
+      // minimiser -c / (tau^2 P_ii) inside a layer |c_i| < tau^2 P_ii |bound|, the bound outside
+      // it. Its curvature over the set is bounded by tau^2 sum_b |P_bi| (Gershgorin), so that the
+      // inputs stay separate problems also for a full P.
+      double curvature = 0.0;
+      if (config_.boundary_layer > 0.0) {
+        for (int b : set) curvature += std::abs(config_.P(b, i));
+        curvature *= config_.boundary_layer * tau * tau;
+      }
+      new_slope_[i] = objective_directed_slope(c[a], down, up, curvature);
     }
   }
 

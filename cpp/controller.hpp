@@ -1,6 +1,8 @@
 // Objective directed control (section 3 of the paper): at every QSS2 event, for each
 // objective k with actuator set a_k, c = E_k Gamma(tau)[:, a_k] + tau (u - u_f)[a_k]^T P[a_k, a_k],
-// and each input slope goes bang-bang to the bound that decreases the objective fastest.
+// and each input slope minimises c u_dot within its bounds: bang-bang as in the paper (eq. 17),
+// or, by default, in proportion to c inside a boundary layer (see objective_directed_slope),
+// with E taken where the state is predicted to be after the horizon.
 #pragma once
 
 #include <memory>
@@ -62,7 +64,34 @@ struct ControllerConfig {
   Vector u_f;  // preset input levels
   int series_terms = 0;  // N terms of the Gamma series; 0 means n (the number of states)
   Horizon horizon;
+  // The defaults of these two are the paper's equations; the scenario preset (scenario.hpp)
+  // turns on the boundary layer and the predicted gradient.
+  // The slope rule: each u_dot_i minimises c_i u_dot_i + (kappa_i / 2) u_dot_i^2 within its
+  // bounds, kappa_i = boundary_layer tau^2 sum_{b in a_k} |P_bi| (the penalty's own
+  // curvature in the slope; see objective_directed_slope). 0 is the paper's bang-bang rule.
+  double boundary_layer = 0.0;
+  static constexpr double kWidestBoundaryLayer = 1000.0;
+  // Where the gradient E of each objective is taken: Current, at the quantised state x_bar
+  // (eqs. 10-15 as written); Predicted, at the state the linear model's free response
+  // reaches after the horizon, x(t) + integral_0^tau e^{A s} ds x_dot(t), from the QSS2 state
+  // trajectory x(t) (not its quantised copy).
+  enum class Gradient { Current, Predicted };
+  Gradient gradient = Gradient::Current;
 };
+ControllerConfig::Gradient gradient_point(const std::string& name);
+const char* gradient_point_name(ControllerConfig::Gradient point);
+
+// The slope of one input: the minimiser of c u_dot + (curvature / 2) u_dot^2 over
+// down <= u_dot <= up, that is -c / curvature clipped to the bounds; with curvature = 0 it is
+// eq. (17): down when c > 0, up when c < 0 (0 when c = 0). The result always lies in
+// [down, up] (given down <= up): the bounds of eq. (16) hold as in the paper.
+double objective_directed_slope(double c, double down, double up, double curvature);
+
+// integral_0^horizon e^{A s} ds v: how far the linear model x_ddot = A x_dot, started at
+// rate v, moves the state over the horizon. work holds three scratch vectors of A's size
+// (resized once, so repeated calls do not allocate).
+void free_response_displacement(const Eigen::Ref<const Matrix>& A, const Eigen::Ref<const Vector>& v,
+                                double horizon, Vector& displacement, Matrix& work);
 
 class Controller : public Component, public Qss2Observer {
  public:
@@ -110,6 +139,8 @@ class Controller : public Component, public Qss2Observer {
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   RowMajorMatrix gradients_, sums_, a_rows_;
   Vector x_bar_, new_slope_, values_, term_, next_term_;
+  Vector gradient_point_, state_rate_, displacement_;
+  Matrix displacement_work_;
   std::vector<int> changed_;
   std::vector<double> changed_values_, changed_slopes_;
 };

@@ -96,6 +96,8 @@ class Qss2 : public Component {
     return x0_[i] + (x1_[i] + x2_[i] * tau) * tau;
   }
   void states(double t, double* out) const;
+  // Its time derivative at t.
+  double state_derivative(int i, double t) const { return x1_[i] + 2.0 * x2_[i] * (t - tx_[i]); }
   double quantised(int i, double t) const { return q0_[i] + q1_[i] * (t - tq_[i]); }
   double quantised_slope(int i) const { return q1_[i]; }
   double input(int k, double t) const { return u0_[k] + u1_[k] * (t - tu_[k]); }

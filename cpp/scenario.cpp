@@ -135,6 +135,8 @@ ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
   config.P = s.P;
   config.u_f = s.u_f;
   config.series_terms = s.series_terms;
+  config.boundary_layer = s.boundary_layer;
+  config.gradient = s.gradient;
   config.horizon = s.horizon;
   return config;
 }

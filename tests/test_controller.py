@@ -58,7 +58,12 @@ def test_statistics_are_reported_with_a_rate_of_tens_of_hz(paper_run: qc.RunResu
     stats = paper_run.stats
     for key in ["control_calculations", "events", "mean_update_rate_hz", "wall_time_s", "real_time_factor", "qss2", "control", "executor"]:
         assert key in stats
-    assert 10 <= stats["mean_update_rate_hz"] <= 100
+    # The paper's bang-bang rule keeps the planes chattering and the quanta crossed at tens of
+    # Hz (the paper: 51 Hz); the default rule's smooth slopes cross them less often (see
+    # tests/test_steady_state.py).
+    bang_bang = qc.paper_scenario()
+    bang_bang.boundary_layer, bang_bang.gradient = 0.0, "current"
+    assert 10 <= qc.run(bang_bang).stats["mean_update_rate_hz"] <= 100
     # One control calculation per integrator event, and the one at the start (the paper's
     # scenario has no fault, reallocation or waypoint that would add one).
     assert stats["control_calculations"] == stats["integrator_events"] + 1

@@ -154,13 +154,14 @@ class ActuatorUsage:
     time_at_limit: float  # [s] on its lower or upper limit
     fraction_at_limit: float
     travel: float  # [unit]
+    travel_per_second: float  # [unit/s] travel over the record's length
     max_abs: float  # [unit]
     min: float
     max: float
 
 
 def actuator_usage(result: RunResult, tolerance: float = 1e-9) -> dict[str, ActuatorUsage]:
-    """Per input: time at a limit (within tolerance x range), total travel, extremes."""
+    """Per input: time at a limit (within tolerance x range), total travel and travel per second, extremes."""
     s = result.scenario
     dt = np.diff(result.t)
     usage = {}
@@ -172,12 +173,14 @@ def actuator_usage(result: RunResult, tolerance: float = 1e-9) -> dict[str, Actu
         # Sample-and-hold: a sample at a limit counts for the interval after it.
         time = float(np.sum(dt[at_limit[:-1]])) if len(dt) else 0.0
         span = float(result.t[-1] - result.t[0]) if len(dt) else 0.0
+        travel = float(np.sum(np.abs(np.diff(u))))
         usage[name] = ActuatorUsage(
             input=name,
             unit=result.input_unit(name),
             time_at_limit=time,
             fraction_at_limit=time / span if span > 0 else 0.0,
-            travel=float(np.sum(np.abs(np.diff(u)))),
+            travel=travel,
+            travel_per_second=travel / span if span > 0 else 0.0,
             max_abs=float(np.max(np.abs(u))),
             min=float(np.min(u)),
             max=float(np.max(u)),

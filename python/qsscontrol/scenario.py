@@ -99,6 +99,8 @@ class Scenario:
     lookahead: float = 20.0
     guidance_period: float = 0.5
     profile: bool = True
+    boundary_layer: float = 0.25
+    gradient: str = "predicted"
 
     def objective(self, name: str) -> Objective:
         for objective in self.objectives:
@@ -169,6 +171,8 @@ class Scenario:
             "horizon_length": float(self.horizon_length),
             "horizon_max_length": float(self.horizon_max_length),
             "series_terms": int(self.series_terms),
+            "boundary_layer": float(self.boundary_layer),
+            "gradient": self.gradient,
             "t_end": float(self.t_end),
             "sample_period": float(self.sample_period),
             "reference_changes": [vars(e) for e in self.reference_changes],
@@ -199,6 +203,8 @@ class Scenario:
             horizon_length=float(d["horizon_length"]),
             horizon_max_length=float(d["horizon_max_length"]),
             series_terms=int(d["series_terms"]),
+            boundary_layer=float(d["boundary_layer"]),
+            gradient=d["gradient"],
             t_end=float(d["t_end"]),
             sample_period=float(d["sample_period"]),
             reference_changes=[ReferenceChange(**e) for e in d["reference_changes"]],

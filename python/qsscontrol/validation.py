@@ -33,6 +33,8 @@ if TYPE_CHECKING:
     from .scenario import Scenario
 
 HORIZON_POLICIES = ("literal", "fixed", "at_least")
+GRADIENT_POINTS = ("predicted", "current")
+WIDEST_BOUNDARY_LAYER = 1000.0  # ControllerConfig::kWidestBoundaryLayer in cpp/controller.hpp
 
 # Bounds the C++ core enforces with the same numbers (Horizon::kLongest and kLongestCap in
 # cpp/controller.hpp, kLongestRun and kMostSamples in cpp/scenario.cpp): change them together.
@@ -240,6 +242,12 @@ class _Checker:
                       f"({why}), got {_fmt(s.horizon_max_length)}")
         if not (s.series_terms == 0 or 1 <= s.series_terms <= 200):
             self.fail("controller.series_terms", f"expected 0 (meaning n) or 1..200 terms, got {s.series_terms}")
+        self.finite("controller.boundary_layer", s.boundary_layer)
+        if not 0 <= s.boundary_layer <= WIDEST_BOUNDARY_LAYER:
+            self.fail("controller.boundary_layer", f"expected 0 (bang-bang) to {WIDEST_BOUNDARY_LAYER:g} "
+                      f"(in units of tau^2 P_ii), got {_fmt(s.boundary_layer)}")
+        if s.gradient not in GRADIENT_POINTS:
+            self.fail("controller.gradient", unknown("gradient point", s.gradient, GRADIENT_POINTS))
 
     def states(self) -> None:
         x0 = self.vector("x0", len(STATE_NAMES), "state")
