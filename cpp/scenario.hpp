@@ -51,10 +51,10 @@ struct Scenario {
   Vector dq_min;
   Horizon horizon;
   int series_terms = 0;
-  // The slope rule (ControllerConfig): a boundary layer a quarter of the penalty's curvature
+  // The slope rule (ControllerConfig): a boundary layer half the penalty's curvature
   // wide, the gradient where the free response will be after tau. The paper's own rule is
   // boundary_layer = 0 with the Current gradient.
-  double boundary_layer = 0.25;
+  double boundary_layer = 0.5;
   ControllerConfig::Gradient gradient = ControllerConfig::Gradient::Predicted;
   double t_end = 300.0;
   double sample_period = 0.1;

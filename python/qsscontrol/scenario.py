@@ -99,7 +99,7 @@ class Scenario:
     lookahead: float = 20.0
     guidance_period: float = 0.5
     profile: bool = True
-    boundary_layer: float = 0.25
+    boundary_layer: float = 0.5
     gradient: str = "predicted"
 
     def objective(self, name: str) -> Objective:
