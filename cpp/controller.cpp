@@ -54,33 +54,87 @@ double objective_directed_slope(double c, double down, double up, double curvatu
   return c > 0.0 ? down : (c < 0.0 ? up : 0.0);
 }
 
+namespace {
+
+// integral_0^T e^{A s} ds v for a column-major A (column k at a + k * stride). Pieces of
+// length h with x = |A|_inf h <= 4 (one piece over the AUV's usual horizons); on each the
+// series sum_j A^j h^(j+1)/(j+1)! r, whose terms never grow past e^4 = 55 times the first,
+// so cancellation costs at most two digits. Each term is at most
+// x / (j + 1) times the one before, so once that ratio is <= 1/2 the tail is at most the last
+// term taken, and the sum stops when that term is below 1e-17 of the sum. The rate r at the start of the next piece is e^{A h} r = r + A (integral
+// over the piece). N > 0 fixes n at compile time (the 12-state AUV); N = 0 takes n_dynamic.
+template <int N>
+QSSCONTROL_INLINE void free_response_kernel(const double* a, std::ptrdiff_t stride, int n_dynamic, const double* v,
+                                            double horizon, double norm, double* displacement, double* rate,
+                                            double* term, double* next) {
+  const int n = N > 0 ? N : n_dynamic;
+  auto multiply = [&](const double* in, double* out) {  // out = A in, column by column
+    for (int c = 0; c < n; ++c) out[c] = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double weight = in[k];
+      const double* column = a + k * stride;
+      for (int c = 0; c < n; ++c) out[c] += weight * column[c];
+    }
+  };
+  auto largest = [&](const double* x) {
+    double m = 0.0;
+    for (int c = 0; c < n; ++c) m = std::max(m, std::abs(x[c]));
+    return m;
+  };
+  const int pieces = std::max(1, static_cast<int>(std::ceil(norm * horizon / 4.0)));
+  const double h = horizon / pieces, x = norm * h;
+  for (int c = 0; c < n; ++c) {
+    rate[c] = v[c];
+    displacement[c] = 0.0;
+  }
+  for (int piece = 0; piece < pieces; ++piece) {
+    // The piece's sum accumulates in `next` after the loop; `term` walks the series.
+    double sum[N > 0 ? N : 1];
+    double* piece_sum = N > 0 ? sum : next + n;  // the dynamic caller gives next room for 2n
+    for (int c = 0; c < n; ++c) piece_sum[c] = term[c] = h * rate[c];
+    for (int j = 1; j < 200; ++j) {
+      if (x / (j + 1) <= 0.5 && largest(term) <= 1e-17 * largest(piece_sum)) break;
+      multiply(term, next);
+      const double scale = h / (j + 1);
+      for (int c = 0; c < n; ++c) {
+        term[c] = next[c] * scale;
+        piece_sum[c] += term[c];
+      }
+    }
+    multiply(piece_sum, next);
+    for (int c = 0; c < n; ++c) {
+      displacement[c] += piece_sum[c];
+      rate[c] += next[c];
+    }
+  }
+}
+
+QSSCONTROL_SIMD_CLONES
+void free_response_12(const double* a, std::ptrdiff_t stride, const double* v, double horizon, double norm,
+                      double* displacement, double* work) {
+  free_response_kernel<12>(a, stride, 12, v, horizon, norm, displacement, work, work + 12, work + 24);
+}
+
+QSSCONTROL_SIMD_CLONES
+void free_response_n(const double* a, std::ptrdiff_t stride, int n, const double* v, double horizon, double norm,
+                     double* displacement, double* work) {
+  free_response_kernel<0>(a, stride, n, v, horizon, norm, displacement, work, work + n, work + 2 * n);
+}
+
+}  // namespace
+
 void free_response_displacement(const Eigen::Ref<const Matrix>& A, const Eigen::Ref<const Vector>& v,
                                 double horizon, Vector& displacement, Matrix& work) {
   const Eigen::Index n = A.rows();
-  if (work.rows() != n || work.cols() != 3) work.resize(n, 3);
+  if (A.cols() != n || v.size() != n) throw std::invalid_argument("free_response_displacement: sizes differ");
+  if (work.rows() != n || work.cols() != 4) work.resize(n, 4);  // rate, term, next and the piece's sum
   if (displacement.size() != n) displacement.resize(n);
-  // Pieces of length h with |A|_inf h <= 2, on each the series sum_{j<K} A^j h^(j+1)/(j+1)! r
-  // in Horner form; its remainder is below e^2 2^K / (K+1)! < 1e-16 relative for K = 24,
-  // and the terms never grow past e^2, so nothing cancels. The rate r at the start of the
-  // next piece is e^{A h} r = r + A (integral over the piece).
-  constexpr int kTerms = 24;
   const double norm = A.cwiseAbs().rowwise().sum().maxCoeff();
-  const int pieces = std::max(1, static_cast<int>(std::ceil(norm * horizon / 2.0)));
-  const double h = horizon / pieces;
-  auto y = work.col(0), product = work.col(1), rate = work.col(2);
-  rate = v;
-  displacement.setZero();
-  for (int piece = 0; piece < pieces; ++piece) {
-    y = rate;
-    for (int j = kTerms; j >= 2; --j) {
-      product.noalias() = A * y;
-      y = rate + (h / j) * product;
-    }
-    y *= h;  // the displacement over this piece
-    displacement += y;
-    product.noalias() = A * y;
-    rate += product;
-  }
+  if (n == 12)
+    free_response_12(A.data(), A.outerStride(), v.data(), horizon, norm, displacement.data(), work.data());
+  else
+    free_response_n(A.data(), A.outerStride(), static_cast<int>(n), v.data(), horizon, norm, displacement.data(),
+                    work.data());
 }
 
 ControllerConfig::Gradient gradient_point(const std::string& name) {
@@ -125,7 +179,7 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   gradient_point_.resize(n_);
   state_rate_.resize(n_);
   displacement_.resize(n_);
-  displacement_work_.resize(n_, 3);
+  displacement_work_.resize(n_, 4);
   new_slope_.resize(m_);
   values_.resize(m_);
   changed_.reserve(m_);

@@ -88,8 +88,8 @@ const char* gradient_point_name(ControllerConfig::Gradient point);
 double objective_directed_slope(double c, double down, double up, double curvature);
 
 // integral_0^horizon e^{A s} ds v: how far the linear model x_ddot = A x_dot, started at
-// rate v, moves the state over the horizon. work holds three scratch vectors of A's size
-// (resized once, so repeated calls do not allocate).
+// rate v, moves the state over the horizon, to rounding. work is scratch space (n x 4,
+// resized once, so repeated calls do not allocate).
 void free_response_displacement(const Eigen::Ref<const Matrix>& A, const Eigen::Ref<const Vector>& v,
                                 double horizon, Vector& displacement, Matrix& work);
 
