@@ -4,6 +4,8 @@ docs/limit_cycle_vs_quantum.png: over [600 s, 3600 s] of the paper's run extende
 error's amplitude and the planes' motion against the quantum, for the paper's slope rule
 (bang-bang, E at x_bar) and the default one (boundary layer, predicted gradient).
 docs/steady_state_3600s.png: the two rules over the whole hour and a 100 s close-up of the planes.
+It also prints the least damped eigenvalues of the loop linearised at the run's end point with
+the slope rule inside its layer, u_dot = -c / kappa, for the gradient at x_bar and predicted.
 
     .venv/bin/python scripts/steady_state_figures.py [--out docs]   (about a minute)
 """
@@ -106,11 +108,54 @@ def time_figure(out: Path) -> None:
     plt.close(fig)
 
 
+def linear_loop_eigenvalues(boundary_layer: float = 0.5, tau: float = 1.8) -> None:
+    """The closed loop [x; u]' = [[A, B], [K, D]] [x; u] of u_dot = -c / kappa at the settled point.
+
+    c_i = (H_k e)^T Gamma[:, i] + tau P_ii u_i with the gradient at x_bar (e = x - x_eq), or at the
+    free response's state after tau (e -> Phi(tau) e + Gamma(tau) u: x_dot = A e + B u), and
+    kappa_i = b tau^2 P_ii; the exact Gamma and Phi from scipy.linalg.expm of the augmented matrix.
+    """
+    from scipy.linalg import expm
+
+    r = run(boundary_layer, "predicted")
+    settled = r.t >= T_END - 600.0
+    A, B = qc.NpsAuv().jacobian(r.x[settled].mean(axis=0), r.u[settled].mean(axis=0))
+    n, m = B.shape
+    augmented = np.zeros((n + m, n + m))
+    augmented[:n, :n], augmented[:n, n:] = A, B
+    Gamma = expm(augmented * tau)[:n, n:]
+    Phi = expm(A * tau)
+    s = r.scenario
+    for predicted in (False, True):
+        K, D = np.zeros((m, n)), np.zeros((m, m))
+        for objective in s.objectives:
+            H = np.zeros((n, n))
+            for state, weight in zip(objective.states, objective.weights):
+                j = r.state_names.index(state)
+                H[j, j] = 2.0 * weight
+            for name in objective.actuators:
+                i = r.input_names.index(name)
+                gain = 1.0 / (boundary_layer * tau * tau * s.P[i, i])
+                row = Gamma[:, i] @ H
+                if predicted:
+                    K[i], D[i] = -gain * (row @ Phi), -gain * (row @ Gamma)
+                else:
+                    K[i] = -gain * row
+                D[i, i] -= gain * tau * s.P[i, i]
+        loop = np.block([[A, B], [K, D]])
+        eigenvalues = np.linalg.eigvals(loop)
+        eigenvalues = eigenvalues[np.abs(eigenvalues) > 1e-9]  # the free integrators x, y
+        least = eigenvalues[np.argsort(-eigenvalues.real)][:3]
+        print(f"gradient {'predicted' if predicted else 'at x_bar'}, b = {boundary_layer}: least damped eigenvalues "
+              + ", ".join(f"{e.real:+.4f}{e.imag:+.4f}j" for e in least) + " 1/s")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent.parent / "docs")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
+    linear_loop_eigenvalues()
     quantum_figure(args.out)
     time_figure(args.out)
 
