@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace qsscontrol {
@@ -129,7 +130,21 @@ void free_response_displacement(const Eigen::Ref<const Matrix>& A, const Eigen::
   if (A.cols() != n || v.size() != n) throw std::invalid_argument("free_response_displacement: sizes differ");
   if (work.rows() != n || work.cols() != 4) work.resize(n, 4);  // rate, term, next and the piece's sum
   if (displacement.size() != n) displacement.resize(n);
-  const double norm = A.cwiseAbs().rowwise().sum().maxCoeff();
+  double norm = 0.0;  // |A|_inf, the largest row sum
+  for (Eigen::Index r = 0; r < n; ++r) {
+    double row = 0.0;
+    for (Eigen::Index c = 0; c < n; ++c) row += std::abs(A(r, c));
+    norm = std::max(norm, row);
+  }
+  if (!(horizon >= 0.0) || !std::isfinite(horizon))
+    throw std::invalid_argument("free_response_displacement: the horizon must be finite and >= 0");
+  if (!std::isfinite(norm)) {  // the caller's finiteness check on c reports it, with the time
+    displacement.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  if (norm * horizon > 4e6)
+    throw std::invalid_argument("free_response_displacement: |A| tau = " + std::to_string(norm * horizon) +
+                                " needs more than a million pieces");
   if (n == 12)
     free_response_12(A.data(), A.outerStride(), v.data(), horizon, norm, displacement.data(), work.data());
   else

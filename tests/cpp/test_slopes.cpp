@@ -191,3 +191,17 @@ TEST(SlopeRule, BadSettingsAreRejected) {
   EXPECT_EQ(gradient_point(gradient_point_name(ControllerConfig::Gradient::Predicted)),
             ControllerConfig::Gradient::Predicted);
 }
+
+TEST(FreeResponse, BadInputIsRejectedOrPassedOnAsNaN) {
+  Vector v = Vector::Ones(2), d;
+  Matrix work;
+  EXPECT_THROW(free_response_displacement(Matrix::Zero(2, 2), v, -1.0, d, work), std::invalid_argument);
+  EXPECT_THROW(free_response_displacement(Matrix::Zero(2, 2), v, std::nan(""), d, work), std::invalid_argument);
+  EXPECT_THROW(free_response_displacement(Matrix::Zero(3, 3), v, 1.0, d, work), std::invalid_argument);
+  EXPECT_THROW(free_response_displacement(Matrix::Identity(2, 2) * 1e7, v, 1.0, d, work), std::invalid_argument);
+  // A non-finite model: the controller's check on c names the time; here the result is NaN.
+  Matrix A = Matrix::Zero(2, 2);
+  A(0, 1) = std::nan("");
+  free_response_displacement(A, v, 1.0, d, work);
+  EXPECT_TRUE(d.array().isNaN().all());
+}
