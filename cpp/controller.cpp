@@ -131,14 +131,16 @@ void free_response_displacement(const Eigen::Ref<const Matrix>& A, const Eigen::
   if (work.rows() != n || work.cols() != 4) work.resize(n, 4);  // rate, term, next and the piece's sum
   if (displacement.size() != n) displacement.resize(n);
   double norm = 0.0;  // |A|_inf, the largest row sum
+  bool finite = true;
   for (Eigen::Index r = 0; r < n; ++r) {
     double row = 0.0;
     for (Eigen::Index c = 0; c < n; ++c) row += std::abs(A(r, c));
+    finite = finite && std::isfinite(row);
     norm = std::max(norm, row);
   }
   if (!(horizon >= 0.0) || !std::isfinite(horizon))
     throw std::invalid_argument("free_response_displacement: the horizon must be finite and >= 0");
-  if (!std::isfinite(norm)) {  // the caller's finiteness check on c reports it, with the time
+  if (!finite) {  // the caller's finiteness check on c reports it, with the time
     displacement.setConstant(std::numeric_limits<double>::quiet_NaN());
     return;
   }
