@@ -401,9 +401,9 @@ void Controller::solve(double time) {
   new_slope_.setZero();
 
   gradients_.setZero();
-  // With the gradient at x_bar, c holds the objective's error and its curvature terms (z and
-  // q for depth) but not the rate at which the error closes (w, theta): a loop that sets the
-  // slopes from c alone has no damping and porpoises. The gradient where the free response
+  // c sees the state only through E: at x_bar, for the depth objective, the error and the
+  // pitch rate (z, q) but not the rate at which the error closes (w, theta), so a loop that
+  // sets the slopes from it has no damping and porpoises. The gradient where the free response
   // will be after tau carries that rate. The QSS2 trajectory x(t), not its quantised copy,
   // since the quantisation error (up to dQ, 3 cm in depth at 30 m) alone keeps a cycle going.
   const double* gradient_at = x_bar_.data();
@@ -442,8 +442,8 @@ void Controller::solve(double time) {
       const double down = std::max(-config_.rate_limit[i], (config_.lower[i] - values_[i]) / tau);
       // Eq. (15) keeps only the first-order part of the penalty's change over the horizon,
       // tau (u - u_f) P u_dot; the second-order part, (tau u_dot)^T P (tau u_dot) / 2, makes the
-      // minimiser -c / (tau^2 P_ii) inside a layer |c_i| < tau^2 P_ii |bound|, the bound outside
-      // it. Its curvature over the set is bounded by tau^2 sum_b |P_bi| (Gershgorin), so that the
+      // minimiser -c / kappa inside a layer |c_i| < kappa |bound| and the bound outside it, with
+      // kappa = boundary_layer tau^2 P_ii. Its curvature over the set is bounded by tau^2 sum_b |P_bi| (Gershgorin), so that the
       // inputs stay separate problems also for a full P.
       double curvature = 0.0;
       if (config_.boundary_layer > 0.0) {
