@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 namespace qsscontrol {
@@ -49,6 +50,120 @@ void QuadraticObjective::set_reference(int state, double reference) {
   throw std::invalid_argument("objective '" + name_ + "' has no term in state " + std::to_string(state));
 }
 
+double objective_directed_slope(double c, double down, double up, double curvature) {
+  if (curvature > 0.0) return std::min(up, std::max(down, -c / curvature));
+  return c > 0.0 ? down : (c < 0.0 ? up : 0.0);
+}
+
+namespace {
+
+// integral_0^T e^{A s} ds v for a column-major A (column k at a + k * stride). Pieces of
+// length h with x = |A|_inf h <= 4 (one piece over the AUV's usual horizons); on each the
+// series sum_j A^j h^(j+1)/(j+1)! r, whose terms never grow past e^4 = 55 times the first,
+// so cancellation costs at most two digits. Each term is at most
+// x / (j + 1) times the one before, so once that ratio is <= 1/2 the tail is at most the last
+// term taken, and the sum stops when that term is below 1e-17 of the sum. The rate r at the start of the next piece is e^{A h} r = r + A (integral
+// over the piece). N > 0 fixes n at compile time (the 12-state AUV); N = 0 takes n_dynamic.
+template <int N>
+QSSCONTROL_INLINE void free_response_kernel(const double* a, std::ptrdiff_t stride, int n_dynamic, const double* v,
+                                            double horizon, double norm, double* displacement, double* rate,
+                                            double* term, double* next) {
+  const int n = N > 0 ? N : n_dynamic;
+  auto multiply = [&](const double* in, double* out) {  // out = A in, column by column
+    for (int c = 0; c < n; ++c) out[c] = 0.0;
+    for (int k = 0; k < n; ++k) {
+      const double weight = in[k];
+      const double* column = a + k * stride;
+      for (int c = 0; c < n; ++c) out[c] += weight * column[c];
+    }
+  };
+  auto largest = [&](const double* x) {
+    double m = 0.0;
+    for (int c = 0; c < n; ++c) m = std::max(m, std::abs(x[c]));
+    return m;
+  };
+  const int pieces = std::max(1, static_cast<int>(std::ceil(norm * horizon / 4.0)));
+  const double h = horizon / pieces, x = norm * h;
+  for (int c = 0; c < n; ++c) {
+    rate[c] = v[c];
+    displacement[c] = 0.0;
+  }
+  for (int piece = 0; piece < pieces; ++piece) {
+    // The piece's sum accumulates in `next` after the loop; `term` walks the series.
+    double sum[N > 0 ? N : 1];
+    double* piece_sum = N > 0 ? sum : next + n;  // the dynamic caller gives next room for 2n
+    for (int c = 0; c < n; ++c) piece_sum[c] = term[c] = h * rate[c];
+    for (int j = 1; j < 200; ++j) {
+      if (x / (j + 1) <= 0.5 && largest(term) <= 1e-17 * largest(piece_sum)) break;
+      multiply(term, next);
+      const double scale = h / (j + 1);
+      for (int c = 0; c < n; ++c) {
+        term[c] = next[c] * scale;
+        piece_sum[c] += term[c];
+      }
+    }
+    multiply(piece_sum, next);
+    for (int c = 0; c < n; ++c) {
+      displacement[c] += piece_sum[c];
+      rate[c] += next[c];
+    }
+  }
+}
+
+QSSCONTROL_SIMD_CLONES
+void free_response_12(const double* a, std::ptrdiff_t stride, const double* v, double horizon, double norm,
+                      double* displacement, double* work) {
+  free_response_kernel<12>(a, stride, 12, v, horizon, norm, displacement, work, work + 12, work + 24);
+}
+
+QSSCONTROL_SIMD_CLONES
+void free_response_n(const double* a, std::ptrdiff_t stride, int n, const double* v, double horizon, double norm,
+                     double* displacement, double* work) {
+  free_response_kernel<0>(a, stride, n, v, horizon, norm, displacement, work, work + n, work + 2 * n);
+}
+
+}  // namespace
+
+void free_response_displacement(const Eigen::Ref<const Matrix>& A, const Eigen::Ref<const Vector>& v,
+                                double horizon, Vector& displacement, Matrix& work) {
+  const Eigen::Index n = A.rows();
+  if (A.cols() != n || v.size() != n) throw std::invalid_argument("free_response_displacement: sizes differ");
+  if (work.rows() != n || work.cols() != 4) work.resize(n, 4);  // rate, term, next and the piece's sum
+  if (displacement.size() != n) displacement.resize(n);
+  double norm = 0.0;  // |A|_inf, the largest row sum
+  bool finite = true;
+  for (Eigen::Index r = 0; r < n; ++r) {
+    double row = 0.0;
+    for (Eigen::Index c = 0; c < n; ++c) row += std::abs(A(r, c));
+    finite = finite && std::isfinite(row);
+    norm = std::max(norm, row);
+  }
+  if (!(horizon >= 0.0) || !std::isfinite(horizon))
+    throw std::invalid_argument("free_response_displacement: the horizon must be finite and >= 0");
+  if (!finite) {  // the caller's finiteness check on c reports it, with the time
+    displacement.setConstant(std::numeric_limits<double>::quiet_NaN());
+    return;
+  }
+  if (norm * horizon > 4e6)
+    throw std::invalid_argument("free_response_displacement: |A| tau = " + std::to_string(norm * horizon) +
+                                " needs more than a million pieces");
+  if (n == 12)
+    free_response_12(A.data(), A.outerStride(), v.data(), horizon, norm, displacement.data(), work.data());
+  else
+    free_response_n(A.data(), A.outerStride(), static_cast<int>(n), v.data(), horizon, norm, displacement.data(),
+                    work.data());
+}
+
+ControllerConfig::Gradient gradient_point(const std::string& name) {
+  if (name == "current") return ControllerConfig::Gradient::Current;
+  if (name == "predicted") return ControllerConfig::Gradient::Predicted;
+  throw std::invalid_argument("gradient must be 'current' or 'predicted', got '" + name + "'");
+}
+
+const char* gradient_point_name(ControllerConfig::Gradient point) {
+  return point == ControllerConfig::Gradient::Current ? "current" : "predicted";
+}
+
 Horizon::Policy horizon_policy(const std::string& name) {
   if (name == "literal") return Horizon::Policy::Literal;
   if (name == "fixed") return Horizon::Policy::Fixed;
@@ -78,6 +193,10 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   term_.resize(n_);
   next_term_.resize(n_);
   x_bar_.resize(n_);
+  gradient_point_.resize(n_);
+  state_rate_.resize(n_);
+  displacement_.resize(n_);
+  displacement_work_.resize(n_, 4);
   new_slope_.resize(m_);
   values_.resize(m_);
   changed_.reserve(m_);
@@ -124,6 +243,9 @@ void Controller::validate() {
   Eigen::LLT<Matrix> cholesky(config_.P);
   if (cholesky.info() != Eigen::Success) fail("P must be positive definite");
   if (config_.series_terms < 1 || config_.series_terms > 200) fail("series_terms must lie in 1..200");
+  if (!(config_.boundary_layer >= 0.0 && config_.boundary_layer <= ControllerConfig::kWidestBoundaryLayer))
+    fail("boundary_layer must lie in [0, " + std::to_string(static_cast<int>(ControllerConfig::kWidestBoundaryLayer)) +
+         "]");
   // The series is truncated at N terms, so it means nothing for horizons far beyond the
   // plant's time constants; these bounds only catch settings that cannot be meant.
   const Horizon& h = config_.horizon;
@@ -279,8 +401,20 @@ void Controller::solve(double time) {
   new_slope_.setZero();
 
   gradients_.setZero();
+  // c sees the state only through E: at x_bar, for the depth objective, the error and the
+  // pitch rate (z, q) but not the rate at which the error closes (w, theta), so a loop that
+  // sets the slopes from it has no damping and porpoises. The gradient where the free response
+  // will be after tau carries that rate. The QSS2 trajectory x(t), not its quantised copy,
+  // since the quantisation error (up to dQ, 3 cm in depth at 30 m) alone keeps a cycle going.
+  const double* gradient_at = x_bar_.data();
+  if (config_.gradient == ControllerConfig::Gradient::Predicted) {
+    for (int i = 0; i < n_; ++i) state_rate_[i] = qss_.state_derivative(i, time);
+    free_response_displacement(A, state_rate_, tau, displacement_, displacement_work_);
+    for (int i = 0; i < n_; ++i) gradient_point_[i] = qss_.state(i, time) + displacement_[i];
+    gradient_at = gradient_point_.data();
+  }
   for (std::size_t k = 0; k < config_.objectives.size(); ++k)
-    config_.objectives[k]->gradient(x_bar_.data(), gradients_.row(static_cast<Eigen::Index>(k)).data());
+    config_.objectives[k]->gradient(gradient_at, gradients_.row(static_cast<Eigen::Index>(k)).data());
   // E Gamma = sum_j (E A^j) tau^(j+1)/(j+1)! B: row vectors times A, never matrix powers.
   a_rows_ = A;  // row-major copy, see series_row
   for (Eigen::Index r = 0; r < gradients_.rows(); ++r)
@@ -306,7 +440,17 @@ void Controller::solve(double time) {
       // Bounds that respect the rate limit and keep the ramp inside the limits over tau.
       const double up = std::min(config_.rate_limit[i], (config_.upper[i] - values_[i]) / tau);
       const double down = std::max(-config_.rate_limit[i], (config_.lower[i] - values_[i]) / tau);
-      new_slope_[i] = c[a] > 0.0 ? down : (c[a] < 0.0 ? up : 0.0);
+      // Eq. (15) keeps only the first-order part of the penalty's change over the horizon,
+      // tau (u - u_f) P u_dot; the second-order part, (tau u_dot)^T P (tau u_dot) / 2, makes the
+      // minimiser -c / kappa inside a layer |c_i| < kappa |bound| and the bound outside it, with
+      // kappa = boundary_layer tau^2 P_ii. Its curvature over the set is bounded by tau^2 sum_b |P_bi| (Gershgorin), so that the
+      // inputs stay separate problems also for a full P.
+      double curvature = 0.0;
+      if (config_.boundary_layer > 0.0) {
+        for (int b : set) curvature += std::abs(config_.P(b, i));
+        curvature *= config_.boundary_layer * tau * tau;
+      }
+      new_slope_[i] = objective_directed_slope(c[a], down, up, curvature);
     }
   }
 

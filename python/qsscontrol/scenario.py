@@ -131,6 +131,8 @@ class Scenario(_OnlyFields):
     crab_gain: float = 0.0
     envelope_on_violation: str = "warn"
     profile: bool = True
+    boundary_layer: float = 0.5
+    gradient: str = "predicted"
 
     def objective(self, name: str) -> Objective:
         """The objective called `name` (KeyError listing the names if there is none)."""
@@ -206,6 +208,8 @@ class Scenario(_OnlyFields):
             "horizon_length": float(self.horizon_length),
             "horizon_max_length": float(self.horizon_max_length),
             "series_terms": int(self.series_terms),
+            "boundary_layer": float(self.boundary_layer),
+            "gradient": self.gradient,
             "t_end": float(self.t_end),
             "sample_period": float(self.sample_period),
             "reference_changes": [vars(e) for e in self.reference_changes],
@@ -239,6 +243,8 @@ class Scenario(_OnlyFields):
             horizon_length=float(d["horizon_length"]),
             horizon_max_length=float(d["horizon_max_length"]),
             series_terms=int(d["series_terms"]),
+            boundary_layer=float(d["boundary_layer"]),
+            gradient=d["gradient"],
             t_end=float(d["t_end"]),
             sample_period=float(d["sample_period"]),
             reference_changes=[ReferenceChange(**e) for e in d["reference_changes"]],

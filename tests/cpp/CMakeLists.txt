@@ -6,6 +6,7 @@ add_executable(qsscontrol_tests
   test_remus100.cpp
   test_controller.cpp
   test_guidance.cpp
+  test_slopes.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 # Tests that read ../shared/reference find it through this path.
