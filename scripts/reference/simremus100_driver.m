@@ -105,7 +105,7 @@ x = simData(:, 11:end);
 if strcmp(kinematics, 'euler')
   states = x;                       % u v w p q r x y z phi theta psi
 else
-  % eta = [eps-free position, Euler angles] as the script converts for its plots
+  % positions, then the Euler angles from q2euler, as the script converts them for its plots
   euler_angles = zeros(rows(x), 3);
   for i = 1:rows(x)
     [euler_angles(i, 1), euler_angles(i, 2), euler_angles(i, 3)] = q2euler(x(i, 10:13));
