@@ -26,6 +26,8 @@ from .scenario import (
     paper_scenario,
 )
 from .simulation import SimulationResult, simulate
+from .sweep import load_sweep, sweep
+from .sweep_spec import Distribution, SweepSpec, SweepSpecError
 from .validation import ScenarioError
 
 __all__ = [
@@ -52,4 +54,9 @@ __all__ = [
     "VanDerPol",
     "__version__",
     "simulate",
+    "Distribution",
+    "SweepSpec",
+    "SweepSpecError",
+    "load_sweep",
+    "sweep",
 ]

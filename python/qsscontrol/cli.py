@@ -181,6 +181,9 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     from .plots import all_figures
     from .results import RunResult, result_paths
 
+    from .sweep import is_sweep_folder, plot_command
+    if is_sweep_folder(args.result):  # a sweep's folder: its distributions and metrics against keys
+        return plot_command(args)
     npz, summary = result_paths(args.result)
     if not npz.is_file() or not summary.is_file():
         raise ValueError(f"no result at {args.result}: expected {npz} and {summary} (as `qsscontrol run` writes them)")
@@ -279,6 +282,9 @@ def parser() -> argparse.ArgumentParser:
                             description="Van der Pol, mu = 1, from (2, 0) over 20 s, with QSS2.")
     p.add_argument("--out", default="out/demo", metavar="DIR", help="output directory (default: out/demo)")
     p.set_defaults(handler=_cmd_demo)
+
+    from .sweep import add_sweep_command
+    add_sweep_command(commands)
     return top
 
 
