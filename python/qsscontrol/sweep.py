@@ -464,7 +464,7 @@ def cmd_sweep(args: Any) -> int:
                 bar(state)
 
         try:
-            frame = sweep(spec, out, workers=args.workers, scheduler=args.scheduler, backend=backend,
+            frame = sweep(spec_path, out, workers=args.workers, scheduler=args.scheduler, backend=backend,
                           progress=report, save_series=args.series, batch_size=args.batch_size)
         except KeyboardInterrupt:
             kept = seen[-1].done if seen else "the earlier"
