@@ -509,11 +509,15 @@ def plot_command(args: Any) -> int:
     return 0
 
 
+# The metrics a figure shows (the table has more: final errors, time at limits, counts).
+PLOTTED_PREFIXES = ("iae.", "settling_time.", "overshoot.", "travel.")
+PLOTTED_COLUMNS = ("update_rate_hz", "timing.real_time_factor")
+
+
 def _metric_columns(frame: pandas.DataFrame, varied: list[str]) -> list[str]:
-    skip = {"index", "seed", "status", "error", "envelope", *varied}
-    numeric = [c for c in frame.columns if c not in skip and frame[c].dtype.kind in "fiu"]
+    chosen = [c for c in frame.columns if c not in varied and (c.startswith(PLOTTED_PREFIXES) or c in PLOTTED_COLUMNS)]
     # Columns that never change (an actuator that never moves) say nothing in a figure.
-    return [c for c in numeric if frame[c].nunique(dropna=True) > 1]
+    return [c for c in chosen if frame[c].dtype.kind in "fiu" and frame[c].nunique(dropna=True) > 1]
 
 
 def plot_sweep(path: str | Path, out: str | Path) -> list[Path]:
@@ -550,7 +554,7 @@ def plot_sweep(path: str | Path, out: str | Path) -> list[Path]:
     for ax in list(axes.flat)[len(metrics):]:
         ax.axis("off")
     fig.suptitle(f"metric distributions: {note}", fontsize=10)
-    fig.tight_layout()
+    _space(fig)
     written.append(out / "distributions.png")
     fig.savefig(written[-1], dpi=100)
     plt.close(fig)
@@ -576,12 +580,17 @@ def plot_sweep(path: str | Path, out: str | Path) -> list[Path]:
         for ax in list(axes.flat)[len(metrics):]:
             ax.axis("off")
         fig.suptitle(f"metrics against {key}: {note}", fontsize=10)
-        fig.tight_layout()
+        _space(fig)
         name = "vs_" + "".join(c if c.isalnum() or c in "._-" else "_" for c in key) + ".png"
         written.append(out / name)
         fig.savefig(written[-1], dpi=100)
         plt.close(fig)
     return written
+
+
+def _space(fig: Any) -> None:
+    # Fixed spacing: tight_layout takes seconds on figures of twenty panels.
+    fig.subplots_adjust(left=0.07, right=0.98, bottom=0.06, top=0.93, wspace=0.45, hspace=0.55)
 
 
 _UNITS = {"iae.": "unit s", "overshoot.": "unit", "settling_time.": "s", "final_error.": "unit",

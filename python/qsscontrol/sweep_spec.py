@@ -470,7 +470,7 @@ class PlannedRun:
     index: int
     seed: int
     values: dict[str, Value]
-    scenario_toml: str  # resolved: every key, read back exactly
+    scenario_toml: str  # the whole document (every key of the base, the run's values set), floats exact
 
 
 @dataclass
@@ -517,13 +517,14 @@ def plan(spec: SweepSpec) -> SweepPlan:
         if spec.seed_key is not None:
             set_key(document, spec.seed_key, seed, spec.source, "seed_key")
         source = f"{base_name} (run {index})"
+        text = dumps_document(document)
         try:
-            scenario = loads_scenario(dumps_document(document), source)
+            loads_scenario(text, source)  # what the worker will read, read and checked here first
         except ScenarioError as error:
             culprit = _culprit(error.key, list(values) + list(spec.set) + [spec.seed_key or ""], where_of, spec)
             shown = ", ".join(f"{k} = {v!r}" for k, v in values.items())
             raise SweepSpecError(spec.source, culprit, f"run {index} ({shown or 'no varied keys'}): {error}") from None
-        runs.append(PlannedRun(index, seed, values, dumps_scenario(scenario)))
+        runs.append(PlannedRun(index, seed, values, text))
     return SweepPlan(spec, base_toml, runs, column_types)
 
 
