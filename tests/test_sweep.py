@@ -418,3 +418,35 @@ def test_command_line_sweep_and_plot(tmp_path: Path, capsys: pytest.CaptureFixtu
     names = sorted(p.name for p in (tmp_path / "figures").iterdir())
     assert names == ["distributions.png", "vs_horizon.policy.png", "vs_quantum.dq_rel.png"]
     assert all((tmp_path / "figures" / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
+
+
+def test_ctrl_c_on_the_command_line_keeps_whole_batches_and_the_rerun_finishes(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import subprocess
+
+    spec_file = tmp_path / "many.toml"
+    spec_file.write_text("runs = 200\n[set]\nt_end = 10.0\n[random]\n"
+                         '"horizon.length" = { distribution = "uniform", low = 1.7, high = 2.0 }\n')
+    out = tmp_path / "out"
+    process = subprocess.Popen([sys.executable, "-m", "qsscontrol", "sweep", str(spec_file), "--out", str(out),
+                                "--batch-size", "1"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        while not list((out / "runs").glob("part-*.parquet")) and time.monotonic() < deadline:
+            assert process.poll() is None, process.communicate()
+            time.sleep(0.005)
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=30)
+    finally:
+        process.kill()
+    assert process.returncode == 130, stderr
+    assert "qsscontrol sweep: stopped;" in stderr and "run the same command to compute the rest" in stderr
+    kept = raw_indices(out)  # every stored file reads whole
+    assert 1 <= len(kept) < 200 and len(set(kept)) == len(kept)
+
+    executed: list[int] = []
+    original = sweep_module.run_row
+    monkeypatch.setattr(sweep_module, "run_row", lambda index, *a: executed.append(index) or original(index, *a))
+    frame = qc.sweep(spec_file, out=out)
+    assert sorted(executed + kept) == list(range(200))
+    assert list(frame["index"]) == list(range(200))

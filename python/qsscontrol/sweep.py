@@ -290,8 +290,10 @@ def _processes(batches: list[list[Task]], save_series: bool, workers: int) -> Co
     from concurrent.futures import ProcessPoolExecutor, as_completed
     from concurrent.futures.process import BrokenProcessPool
 
-    # Spawned, not forked: the driver may hold threads (a progress bar, a Dask client).
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"))
+    # Spawned, not forked: the driver may hold threads (a progress bar, a Dask client). The
+    # workers leave Ctrl-C to the driver, which stops them (below) once it has kept what finished.
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                               initializer=_ignore_ctrl_c)
     try:
         futures = {pool.submit(run_batch, batch, save_series): batch for batch in batches}
         for future in as_completed(futures):
@@ -301,8 +303,20 @@ def _processes(batches: list[list[Task]], save_series: bool, workers: int) -> Co
                 raise RuntimeError("a worker process died (killed, or out of memory); the runs that finished are "
                                    "kept: run the sweep again to compute the rest") from None
             yield futures[future], rows
-    finally:
+    except BaseException:
+        # Interrupted (or the progress callback raised): runs still going are not waited for.
+        processes = list(getattr(pool, "_processes", {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
+        for process in processes:
+            process.terminate()
+        raise
+    pool.shutdown(wait=True)
+
+
+def _ignore_ctrl_c() -> None:
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _dask(batches: list[list[Task]], save_series: bool, client: Any) -> Completed:
@@ -399,6 +413,8 @@ def sweep(
                 progress(SweepProgress(len(done) + computed, failed, len(sweep_plan.runs), computed,
                                        time.perf_counter() - started))
 
+    if progress is not None:
+        progress(SweepProgress(len(done), failed, len(sweep_plan.runs), 0, 0.0))
     if batches:
         if backend == "serial":
             store(_serial(batches, save_series))
@@ -481,22 +497,31 @@ def cmd_sweep(args: Any) -> int:
 
 @contextmanager
 def _progress_bar(enabled: bool) -> Iterator[ProgressCallback | None]:
-    """tqdm over runs (done, failed, rate, time left); nothing when not on a terminal."""
+    """tqdm over runs (done, failed, rate, time left); nothing when not on a terminal.
+
+    The bar starts at the sweep's first report, with the runs of earlier calls as its initial
+    count, so that its rate and time left count this call's runs only.
+    """
     if not enabled:
         yield None
         return
     from tqdm import tqdm
 
-    with tqdm(total=1, desc="sweep", unit="run", file=sys.stderr, dynamic_ncols=True) as bar:
-        def update(state: SweepProgress) -> None:
-            if bar.total != state.total:
-                bar.total = state.total
-                bar.n = state.done - state.computed
-                bar.last_print_n = bar.n
-            bar.set_postfix_str(f"{state.failed} failed", refresh=False)
-            bar.update(state.done - bar.n)
+    bars: list[Any] = []
 
+    def update(state: SweepProgress) -> None:
+        if not bars:
+            bars.append(tqdm(total=state.total, initial=state.done - state.computed, desc="sweep", unit="run",
+                             file=sys.stderr, dynamic_ncols=True, postfix=f"{state.failed} failed"))
+        bar = bars[0]
+        bar.set_postfix_str(f"{state.failed} failed", refresh=False)
+        bar.update(state.done - bar.n)
+
+    try:
         yield update
+    finally:
+        for bar in bars:
+            bar.close()
 
 
 # ------------------------------------------------------------------------------ figures
