@@ -18,6 +18,7 @@ module's other names with `from qsscontrol.sweep import ...`.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -285,27 +286,25 @@ def _serial(batches: list[list[Task]], save_series: bool) -> Completed:
         yield batch, run_batch(batch, save_series)
 
 
-def _processes(batches: list[list[Task]], save_series: bool, workers: int) -> Completed:
-    import multiprocessing
-    from concurrent.futures import ProcessPoolExecutor, as_completed
-    from concurrent.futures.process import BrokenProcessPool
+@contextmanager
+def _process_pool(workers: int) -> Iterator[Any]:
+    """A pool of `workers` spawned processes, already starting (and importing qsscontrol).
 
-    # Spawned, not forked: the driver may hold threads (a progress bar, a Dask client). The
-    # workers leave Ctrl-C to the driver, which stops them (below) once it has kept what finished.
+    Spawned, not forked: the driver may hold threads (a progress bar, a Dask client). The
+    workers leave Ctrl-C to the driver, which stops them once it has kept what finished.
+    """
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_ignore_ctrl_c)
+                               initializer=_start_worker)
+    for _ in range(workers):  # start them now: they import while the driver plans the runs
+        pool.submit(_start_worker)
     try:
-        futures = {pool.submit(run_batch, batch, save_series): batch for batch in batches}
-        for future in as_completed(futures):
-            try:
-                rows = future.result()
-            except BrokenProcessPool:
-                raise RuntimeError("a worker process died (killed, or out of memory); the runs that finished are "
-                                   "kept: run the sweep again to compute the rest") from None
-            yield futures[future], rows
+        yield pool
     except BaseException:
-        # Interrupted (or the progress callback raised): runs still going are not waited for.
-        processes = list(getattr(pool, "_processes", {}).values())
+        # Interrupted, a bad spec, or the progress callback raised: runs going on are not waited for.
+        processes = list((getattr(pool, "_processes", None) or {}).values())
         pool.shutdown(wait=False, cancel_futures=True)
         for process in processes:
             process.terminate()
@@ -313,10 +312,25 @@ def _processes(batches: list[list[Task]], save_series: bool, workers: int) -> Co
     pool.shutdown(wait=True)
 
 
-def _ignore_ctrl_c() -> None:
+def _processes(batches: list[list[Task]], save_series: bool, pool: Any) -> Completed:
+    from concurrent.futures import as_completed
+    from concurrent.futures.process import BrokenProcessPool
+
+    futures = {pool.submit(run_batch, batch, save_series): batch for batch in batches}
+    for future in as_completed(futures):
+        try:
+            rows = future.result()
+        except BrokenProcessPool:
+            raise RuntimeError("a worker process died (killed, or out of memory); the runs that finished are "
+                               "kept: run the sweep again to compute the rest") from None
+        yield futures[future], rows
+
+
+def _start_worker() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    from . import runner, scenario_files  # noqa: F401 - imported once, before the first task
 
 
 def _dask(batches: list[list[Task]], save_series: bool, client: Any) -> Completed:
@@ -386,6 +400,15 @@ def sweep(
     if backend not in ("serial", "processes", "dask"):
         raise ValueError(f"backend must be 'serial', 'processes' or 'dask', got {backend!r}")
 
+    with contextlib.ExitStack() as resources:
+        pool = resources.enter_context(_process_pool(workers or os.cpu_count() or 1)) if backend == "processes" else None
+        return _sweep(spec, spec_text, Path(out), backend, pool, workers, client, scheduler, progress,
+                      save_series, batch_size)
+
+
+def _sweep(spec: SweepSpec, spec_text: str | None, out: Path, backend: str, pool: Any, workers: int | None,
+           client: Any, scheduler: str | None, progress: ProgressCallback | None, save_series: bool,
+           batch_size: int | None) -> pandas.DataFrame:
     sweep_plan = plan(spec)  # every scenario built and checked: a bad key stops here
     folder = SweepFolder(out)
     folder.claim(sweep_plan, spec_text)
@@ -419,7 +442,7 @@ def sweep(
         if backend == "serial":
             store(_serial(batches, save_series))
         elif backend == "processes":
-            store(_processes(batches, save_series, workers or os.cpu_count() or 1))
+            store(_processes(batches, save_series, pool))
         else:
             with _dask_client(client, scheduler, workers) as dask_client:
                 store(_dask(batches, save_series, dask_client))
