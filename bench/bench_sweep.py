@@ -68,7 +68,8 @@ def main() -> None:
     from distributed import Client, LocalCluster
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--runs", type=int, default=120, help="runs of the paper's manoeuvre per backend")
+    parser.add_argument("--runs", type=int, default=100, help="runs of the paper's manoeuvre per sweep")
+    parser.add_argument("--rounds", type=int, default=3, help="sweeps per backend, in turn; the best counts")
     parser.add_argument("--short-runs", type=int, default=300, help="1 s runs for the Dask overhead")
     args = parser.parse_args()
     spec = SweepSpec.from_toml_string(PAPER_SPEC.format(runs=args.runs), "bench")
@@ -76,37 +77,50 @@ def main() -> None:
     print(f"load before: {load()}")
     qc.run(qc.paper_scenario())  # warm-up: page in the code
 
-    with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp, \
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+                         silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         root = Path(tmp)
-        serial_s, serial = timed(spec, root / "serial")
-        processes_s, processes = timed(spec, root / "processes", workers=2)
-        with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-            client.run(lambda: __import__("qsscontrol.sweep"))
-            dask_s, dask = timed(spec, root / "dask", client=client)
-        for name, frame in (("processes", processes), ("dask", dask)):
-            same = numeric_bits(serial).keys() == numeric_bits(frame).keys() and all(
-                np.array_equal(a, numeric_bits(frame)[k]) for k, a in numeric_bits(serial).items())
-            if not same:
+        client.run(lambda: __import__("qsscontrol.sweep"))
+        # Rounds in turn, the best of each backend: load from other work on the machine comes and
+        # goes, and it only ever slows a sweep down.
+        times: dict[str, list[float]] = {"serial": [], "processes": [], "dask": []}
+        tables: dict[str, object] = {}
+        for k in range(args.rounds):
+            for name, kwargs in (("serial", {}), ("processes", {"workers": 2}), ("dask", {"client": client})):
+                seconds, tables[name] = timed(spec, root / f"{name}-{k}", **kwargs)
+                times[name].append(seconds)
+        for name in ("processes", "dask"):
+            expected, got = numeric_bits(tables["serial"]), numeric_bits(tables[name])
+            if expected.keys() != got.keys() or not all(np.array_equal(a, got[c]) for c, a in expected.items()):
                 raise SystemExit(f"the {name} table differs from the serial one")
-        core_s = float(serial["timing.wall_time_s"].sum())  # type: ignore[index]
+        core_s = float(tables["serial"]["timing.wall_time_s"].sum())  # type: ignore[index]
+    serial_s, processes_s, dask_s = (min(times[name]) for name in ("serial", "processes", "dask"))
 
-        short_serial_s, _ = timed(short, root / "short-serial", batch_size=1)
-        with LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-            client.run(lambda: __import__("qsscontrol.sweep"))
-            short_dask_s, _ = timed(short, root / "short-dask", client=client, batch_size=1)
+    with tempfile.TemporaryDirectory() as tmp, \
+            LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
+                         silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
+        root = Path(tmp)
+        client.run(lambda: __import__("qsscontrol.sweep"))
+        short_serial, short_dask = [], []
+        for k in range(args.rounds):
+            short_serial.append(timed(short, root / f"serial-{k}", batch_size=1)[0])
+            short_dask.append(timed(short, root / f"dask-{k}", client=client, batch_size=1)[0])
+    short_serial_s, short_dask_s = min(short_serial), min(short_dask)
 
     n = args.runs
-    print(f"\n{n} runs of the paper's manoeuvre (300 s simulated each), the same spec on every backend")
+    print(f"\n{n} runs of the paper's manoeuvre (300 s simulated each), the same spec on every backend, "
+          f"best of {args.rounds} rounds")
     print(f"{'backend':30s}{'wall [s]':>10s}{'runs/s':>10s}{'x serial':>10s}")
     for name, seconds in (("serial", serial_s), ("2 processes", processes_s), ("Dask LocalCluster, 2 workers", dask_s)):
         print(f"{name:30s}{seconds:10.2f}{n / seconds:10.1f}{serial_s / seconds:10.2f}")
-    print(f"serial: the core's own time is {core_s:.2f} s of {serial_s:.2f} s "
-          f"({1e3 * core_s / n:.1f} ms per run; the rest: planning, reading the scenario, metrics, Parquet)")
-    best = max(serial_s / processes_s, serial_s / dask_s)
-    print(f"2 workers reach 1.8x serial: {'yes' if best >= 1.8 else 'no'} (best {best:.2f}x)")
+    print(f"serial, last round: the core's own time is {core_s:.2f} s ({1e3 * core_s / n:.1f} ms per run; the rest "
+          "of the wall time: planning and checking every run, reading the scenario, metrics, Parquet)")
+    for name, seconds in (("2 processes", processes_s), ("Dask, 2 workers", dask_s)):
+        ratio = serial_s / seconds
+        print(f"{name} reach 1.8x serial: {'yes' if ratio >= 1.8 else 'no'} ({ratio:.2f}x)")
     per_run = (short_dask_s - short_serial_s) / args.short_runs
+    print("all rounds [s]: " + "; ".join(f"{k} " + ", ".join(f"{t:.2f}" for t in v) for k, v in times.items()))
     print(f"Dask path overhead: {1e3 * per_run:.2f} ms per run (one task per run, {args.short_runs} runs of 1 s "
           f"simulated on a 1-worker cluster: {short_dask_s:.2f} s against {short_serial_s:.2f} s serially)")
     print("tables: processes and Dask equal to serial bit for bit (timing columns aside)")

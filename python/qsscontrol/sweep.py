@@ -401,21 +401,25 @@ def sweep(
         raise ValueError(f"backend must be 'serial', 'processes' or 'dask', got {backend!r}")
 
     with contextlib.ExitStack() as resources:
-        pool = resources.enter_context(_process_pool(workers or os.cpu_count() or 1)) if backend == "processes" else None
-        return _sweep(spec, spec_text, Path(out), backend, pool, workers, client, scheduler, progress,
-                      save_series, batch_size)
+        pool = client_ = None
+        parallel = 1
+        if backend == "processes":
+            parallel = workers or os.cpu_count() or 1
+            pool = resources.enter_context(_process_pool(parallel))
+        elif backend == "dask":
+            client_ = resources.enter_context(_dask_client(client, scheduler, workers))
+            parallel = max(1, len(client_.scheduler_info()["workers"]))
+        return _sweep(spec, spec_text, Path(out), backend, pool, client_, parallel, progress, save_series, batch_size)
 
 
-def _sweep(spec: SweepSpec, spec_text: str | None, out: Path, backend: str, pool: Any, workers: int | None,
-           client: Any, scheduler: str | None, progress: ProgressCallback | None, save_series: bool,
-           batch_size: int | None) -> pandas.DataFrame:
+def _sweep(spec: SweepSpec, spec_text: str | None, out: Path, backend: str, pool: Any, client: Any, parallel: int,
+           progress: ProgressCallback | None, save_series: bool, batch_size: int | None) -> pandas.DataFrame:
     sweep_plan = plan(spec)  # every scenario built and checked: a bad key stops here
     folder = SweepFolder(out)
     folder.claim(sweep_plan, spec_text)
     done = folder.done()
     missing = [run for run in sweep_plan.runs if run.index not in done]
     failed = _count_failed(folder) if done else 0
-    parallel = 1 if backend == "serial" else (workers or (len(client.scheduler_info()["workers"]) if client else 2))
     size = batch_size or max(1, min(32, math.ceil(len(missing) / (4 * parallel)) if missing else 1))
     batches = [[_task(r) for r in missing[k:k + size]] for k in range(0, len(missing), size)]
 
@@ -444,8 +448,7 @@ def _sweep(spec: SweepSpec, spec_text: str | None, out: Path, backend: str, pool
         elif backend == "processes":
             store(_processes(batches, save_series, pool))
         else:
-            with _dask_client(client, scheduler, workers) as dask_client:
-                store(_dask(batches, save_series, dask_client))
+            store(_dask(batches, save_series, client))
     frame = folder.table()
     frame.attrs["computed"] = computed
     return frame
