@@ -21,6 +21,7 @@ import os
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -53,7 +54,7 @@ def load() -> str:
     return f"{one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min) on {os.cpu_count()} cores"
 
 
-def timed(spec: SweepSpec, folder: Path, **kwargs: object) -> tuple[float, object]:
+def timed(spec: SweepSpec, folder: Path, **kwargs: Any) -> tuple[float, Any]:
     started = time.perf_counter()
     frame = qc.sweep(spec, out=folder, **kwargs)
     return time.perf_counter() - started, frame

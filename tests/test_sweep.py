@@ -17,6 +17,7 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pyarrow.parquet as pq
@@ -322,7 +323,7 @@ def test_an_interrupted_sweep_computes_only_the_missing_runs(tmp_path: Path, mon
     executed: list[int] = []
     original = sweep_module.run_row
 
-    def counting(index: int, *args: object) -> dict[str, object]:
+    def counting(index: int, *args: Any) -> dict[str, Any]:
         executed.append(index)
         return original(index, *args)
 
@@ -367,10 +368,11 @@ def test_an_envelope_violation_in_the_stats_marks_the_run(tmp_path: Path, monkey
 
     original = qsscontrol.runner.run
 
-    def with_violation(scenario: qc.Scenario, *args: object, **kwargs: object) -> qc.RunResult:
+    def with_violation(scenario: qc.Scenario, *args: Any, **kwargs: Any) -> qc.RunResult:
         result = original(scenario, *args, **kwargs)
         if scenario.horizon_length == 2.0:
-            result.stats["envelope_violation"] = "z > 35 m at t = 12 s"
+            stats: dict[str, Any] = result.stats
+            stats["envelope_violation"] = "z > 35 m at t = 12 s"  # what a later feature's run reports
         return result
 
     monkeypatch.setattr(qsscontrol.runner, "run", with_violation)
@@ -446,7 +448,11 @@ def test_ctrl_c_on_the_command_line_keeps_whole_batches_and_the_rerun_finishes(
 
     executed: list[int] = []
     original = sweep_module.run_row
-    monkeypatch.setattr(sweep_module, "run_row", lambda index, *a: executed.append(index) or original(index, *a))
+    def counting(index: int, *args: Any) -> dict[str, Any]:
+        executed.append(index)
+        return original(index, *args)
+
+    monkeypatch.setattr(sweep_module, "run_row", counting)
     frame = qc.sweep(spec_file, out=out)
     assert sorted(executed + kept) == list(range(200))
     assert list(frame["index"]) == list(range(200))

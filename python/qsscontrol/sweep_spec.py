@@ -41,7 +41,7 @@ import tomllib
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 
@@ -165,7 +165,7 @@ class SweepSpec:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], source: str = "sweep", folder: str | Path = ".") -> SweepSpec:
-        def fail(key: str | None, problem: str) -> None:
+        def fail(key: str | None, problem: str) -> NoReturn:
             raise SweepSpecError(source, key, problem)
 
         for key in data:
