@@ -185,8 +185,12 @@ class SweepFolder:
             indices.update(pq.read_table(part, columns=["index"]).column("index").to_pylist())
         return indices
 
-    def write_batch(self, rows: list[dict[str, Any]], column_types: dict[str, str]) -> Path:
-        """One Parquet file for the rows of a completed batch, renamed into place when whole."""
+    def write_batch(self, rows: list[dict[str, Any]], column_types: dict[str, str]) -> tuple[Path, Any]:
+        """One Parquet file for the rows of a completed batch, renamed into place when whole.
+
+        Returns the file and the batch as a pyarrow Table (what the file holds), so that the
+        caller need not read back what it has just written.
+        """
         import pyarrow as pa
         import pyarrow.parquet as pq
 
@@ -210,17 +214,23 @@ class SweepFolder:
         temporary = self.runs / f".{target.name}.{os.getpid()}.tmp"  # pyarrow datasets skip dot files
         pq.write_table(table, temporary)
         os.replace(temporary, target)
-        return target
+        return target, table
 
-    def table(self) -> pandas.DataFrame:
-        """Every stored row, sorted by index (one file per batch, their columns united)."""
-        import pandas
+    def table(self, written: dict[str, Any] | None = None) -> pandas.DataFrame:
+        """Every stored row, sorted by index (one file per batch, their columns united).
+
+        `written` maps part file names to the Tables this process wrote there (not read again).
+        """
+        import pyarrow as pa
         import pyarrow.parquet as pq
 
-        parts = [pq.read_table(p).to_pandas() for p in self.part_files()]
+        written = written or {}
+        parts = [written[p.name] if p.name in written else pq.read_table(p) for p in self.part_files()]
         if not parts:
+            import pandas
+
             return pandas.DataFrame(columns=["index", "seed", "status", "error"])
-        frame = pandas.concat(parts, ignore_index=True, sort=False)
+        frame = pa.concat_tables(parts, promote_options="default").to_pandas()
         front = ["index", "seed", *self.meta().get("varied_keys", []), "status", "error", "envelope"]
         order = [c for c in front if c in frame.columns] + [c for c in frame.columns if c not in front]
         return frame[order].sort_values("index", kind="stable").reset_index(drop=True)
@@ -420,11 +430,14 @@ def _sweep(spec: SweepSpec, spec_text: str | None, out: Path, backend: str, pool
     done = folder.done()
     missing = [run for run in sweep_plan.runs if run.index not in done]
     failed = _count_failed(folder) if done else 0
-    size = batch_size or max(1, min(32, math.ceil(len(missing) / (4 * parallel)) if missing else 1))
+    # Small enough that the workers finish together (the last batches balance the load) and a
+    # stop loses little; large enough that one task's overhead and one file per batch stay small.
+    size = batch_size or max(1, min(32, math.ceil(len(missing) / (12 * parallel))))
     batches = [[_task(r) for r in missing[k:k + size]] for k in range(0, len(missing), size)]
 
     started = time.perf_counter()
     computed = 0
+    written: dict[str, Any] = {}  # part file name -> the Table written there
 
     by_index = {r.index: r for r in missing}
 
@@ -433,7 +446,8 @@ def _sweep(spec: SweepSpec, spec_text: str | None, out: Path, backend: str, pool
         for batch, rows in completed:
             for row in rows:
                 row.update(by_index[row["index"]].values)
-            folder.write_batch(rows, sweep_plan.column_types)
+            part, table = folder.write_batch(rows, sweep_plan.column_types)
+            written[part.name] = table
             computed += len(batch)
             failed += sum(row["status"] == "failed" for row in rows)
             if progress is not None:
@@ -449,7 +463,7 @@ def _sweep(spec: SweepSpec, spec_text: str | None, out: Path, backend: str, pool
             store(_processes(batches, save_series, pool))
         else:
             store(_dask(batches, save_series, client))
-    frame = folder.table()
+    frame = folder.table(written)
     frame.attrs["computed"] = computed
     return frame
 
