@@ -10,10 +10,7 @@ started before (a cluster is normally up already) and its workers have imported 
 The overhead of the Dask path is measured on very short runs (t_end = 1 s) with one task per
 run on a 1-worker cluster against the serial loop: (T_dask - T_serial) / runs.
 The machine's load average is printed before and after: other work on the cores moves every
-wall-clock figure here. So the CPU seconds each sweep used are counted too (the driver, its
-child processes, the Dask workers): their ratio to the serial sweep's is the work the parallel
-path adds, and with the serial planning time it bounds what 2 idle cores can reach
-(Amdahl: cpu_serial / (plan + (cpu_parallel - plan) / 2)), a model, not a measurement.
+figure here.
 """
 
 from __future__ import annotations
@@ -21,8 +18,6 @@ from __future__ import annotations
 import argparse
 import logging
 import os
-import resource
-import statistics
 import tempfile
 import time
 from pathlib import Path
@@ -59,31 +54,10 @@ def load() -> str:
     return f"{one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min) on {os.cpu_count()} cores"
 
 
-def cpu_seconds(client: Any = None) -> float:
-    """CPU time of this process, its reaped children and the Dask workers of `client`."""
-    own = resource.getrusage(resource.RUSAGE_SELF)
-    children = resource.getrusage(resource.RUSAGE_CHILDREN)
-    total = own.ru_utime + own.ru_stime + children.ru_utime + children.ru_stime
-    if client is not None:
-        total += sum(client.run(_worker_cpu_seconds).values())
-    return total
-
-
-def _worker_cpu_seconds() -> float:
-    import psutil
-
-    times = psutil.Process().cpu_times()
-    return float(times.user + times.system)
-
-
-def timed(spec: SweepSpec, folder: Path, **kwargs: Any) -> tuple[float, float, Any]:
-    """Wall seconds, CPU seconds (driver, children, Dask workers) and the table of one sweep."""
-    client = kwargs.get("client")
-    cpu = cpu_seconds(client)
+def timed(spec: SweepSpec, folder: Path, **kwargs: Any) -> tuple[float, Any]:
     started = time.perf_counter()
     frame = qc.sweep(spec, out=folder, **kwargs)
-    wall = time.perf_counter() - started
-    return wall, cpu_seconds(client) - cpu, frame
+    return time.perf_counter() - started, frame
 
 
 def numeric_bits(frame: object) -> dict[str, np.ndarray]:
@@ -112,21 +86,19 @@ def main() -> None:
         # Rounds in turn, the best of each backend: load from other work on the machine comes and
         # goes, and it only ever slows a sweep down.
         times: dict[str, list[float]] = {"serial": [], "processes": [], "dask": []}
-        cpus: dict[str, list[float]] = {"serial": [], "processes": [], "dask": []}
         tables: dict[str, object] = {}
         for k in range(args.rounds):
             for name, kwargs in (("serial", {}), ("processes", {"workers": 2}), ("dask", {"client": client})):
-                seconds, cpu, tables[name] = timed(spec, root / f"{name}-{k}", **kwargs)
+                seconds, tables[name] = timed(spec, root / f"{name}-{k}", **kwargs)
                 times[name].append(seconds)
-                cpus[name].append(cpu)
-        started = time.process_time()
-        plan(spec)
-        plan_s = time.process_time() - started
         for name in ("processes", "dask"):
             expected, got = numeric_bits(tables["serial"]), numeric_bits(tables[name])
             if expected.keys() != got.keys() or not all(np.array_equal(a, got[c]) for c, a in expected.items()):
                 raise SystemExit(f"the {name} table differs from the serial one")
         core_s = float(tables["serial"]["timing.wall_time_s"].sum())  # type: ignore[index]
+        started = time.perf_counter()
+        plan(spec)  # the part every backend does serially, in the driver, before the first run
+        plan_s = time.perf_counter() - started
     serial_s, processes_s, dask_s = (min(times[name]) for name in ("serial", "processes", "dask"))
 
     with tempfile.TemporaryDirectory() as tmp, \
@@ -148,18 +120,12 @@ def main() -> None:
         print(f"{name:30s}{seconds:10.2f}{n / seconds:10.1f}{serial_s / seconds:10.2f}")
     print(f"serial, last round: the core's own time is {core_s:.2f} s ({1e3 * core_s / n:.1f} ms per run; the rest "
           "of the wall time: planning and checking every run, reading the scenario, metrics, Parquet)")
+    print(f"planning and checking every run (serial, in the driver, on every backend): {plan_s:.2f} s, "
+          f"{1e3 * plan_s / n:.1f} ms per run")
     for name, seconds in (("2 processes", processes_s), ("Dask, 2 workers", dask_s)):
         ratio = serial_s / seconds
         print(f"{name} reach 1.8x serial: {'yes' if ratio >= 1.8 else 'no'} ({ratio:.2f}x)")
     per_run = (short_dask_s - short_serial_s) / args.short_runs
-    cpu_serial = statistics.median(cpus["serial"])
-    print(f"CPU seconds per sweep (median of rounds): serial {cpu_serial:.2f}; planning and checking every run "
-          f"{plan_s:.2f} of it (serial in every backend)")
-    for name, label in (("processes", "2 processes"), ("dask", "Dask, 2 workers")):
-        cpu = statistics.median(cpus[name])
-        ceiling = cpu_serial / (plan_s + (cpu - plan_s) / 2)
-        print(f"  {label}: {cpu:.2f} CPU s ({100 * (cpu / cpu_serial - 1):+.0f} % over serial); "
-              f"on 2 idle cores at most {ceiling:.2f}x serial (model)")
     print("all rounds [s]: " + "; ".join(f"{k} " + ", ".join(f"{t:.2f}" for t in v) for k, v in times.items()))
     print(f"Dask path overhead: {1e3 * per_run:.2f} ms per run (one task per run, {args.short_runs} runs of 1 s "
           f"simulated on a 1-worker cluster: {short_dask_s:.2f} s against {short_serial_s:.2f} s serially)")

@@ -298,16 +298,22 @@ def _serial(batches: list[list[Task]], save_series: bool) -> Completed:
 
 @contextmanager
 def _process_pool(workers: int) -> Iterator[Any]:
-    """A pool of `workers` spawned processes, already starting (and importing qsscontrol).
+    """A pool of `workers` processes, already starting (and importing qsscontrol).
 
-    Spawned, not forked: the driver may hold threads (a progress bar, a Dask client). The
-    workers leave Ctrl-C to the driver, which stops them once it has kept what finished.
+    Not forked from the driver, which may hold threads (a progress bar, a Dask client): forked
+    from a fork server that has imported qsscontrol once (where there is one; else spawned,
+    each importing it). The workers leave Ctrl-C to the driver, which stops them once it has
+    kept what finished.
     """
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                               initializer=_start_worker)
+    if "forkserver" in multiprocessing.get_all_start_methods():
+        context = multiprocessing.get_context("forkserver")
+        context.set_forkserver_preload(["qsscontrol.sweep", "qsscontrol.runner", "qsscontrol.analysis"])
+    else:
+        context = multiprocessing.get_context("spawn")
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker)
     for _ in range(workers):  # start them now: they import while the driver plans the runs
         pool.submit(_start_worker)
     try:
