@@ -160,6 +160,20 @@ def test_the_key_paths_set_the_scenario_fields_they_name() -> None:
     assert scenario == expected
 
 
+def test_the_dataclass_is_the_toml_spec() -> None:
+    from_toml = spec_of(MIXED)
+    in_python = qc.SweepSpec(
+        base="paper", seed=11, runs=3, set={"t_end": 40.0},
+        grid={"horizon.length": [1.7, 2.2]},
+        zip={"states.z.initial": [10.0, 14.0], "inputs.n.P": [0.001, 0.002]},
+        random={"quantum.dq_rel": qc.Distribution("log_uniform", {"low": 5e-4, "high": 3e-3})},
+    )
+    assert in_python.to_dict() == from_toml.to_dict()
+    assert plan(in_python).fingerprint == plan(from_toml).fingerprint
+    with pytest.raises(SweepSpecError, match="runs: expected a positive integer"):
+        plan(qc.SweepSpec(runs=0))
+
+
 def test_example_specs_plan() -> None:
     counts = {"quantum_horizon.toml": 20, "envelope_map.toml": 30, "monte_carlo_paper.toml": 200}
     for name, count in counts.items():
