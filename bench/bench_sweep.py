@@ -1,5 +1,5 @@
-"""Sweep throughput: runs per second serially, with 2 local processes and on a 2-worker Dask
-LocalCluster, the same spec in one run; and the per-run overhead of the Dask path.
+"""Sweep throughput: runs per second serially, with 2 local processes, 2 threads and on a
+2-worker Dask LocalCluster, the same spec in one run; and the per-run overhead of the Dask path.
 
     .venv/bin/python bench/bench_sweep.py [--runs 100] [--rounds 3] [--budget 240]
 
@@ -151,7 +151,7 @@ def main() -> None:
     short = SweepSpec.from_toml_string(SHORT_SPEC.format(runs=args.short_runs), "bench-short")
     print(f"load before: {load()}")
     qc.run(qc.paper_scenario())  # page in the code
-    names = ("serial", "processes", "dask")
+    names = ("serial", "processes", "threads", "dask")
 
     with tempfile.TemporaryDirectory() as tmp, \
             LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
@@ -166,11 +166,12 @@ def main() -> None:
         k = 0
         while k < args.rounds or (time.monotonic() - began < args.budget
                                   and not all(any(x.others < args.quiet for x in sweeps[n]) for n in names)):
-            for name, kwargs in (("serial", {}), ("processes", {"workers": 2}), ("dask", {"client": client})):
+            for name, kwargs in (("serial", {}), ("processes", {"workers": 2}),
+                                 ("threads", {"workers": 2, "backend": "threads"}), ("dask", {"client": client})):
                 sweeps[name].append(timed(spec, root / f"{name}-{k}", **kwargs))
             k += 1
         serial_table = sweeps["serial"][-1].frame
-        for name in ("processes", "dask"):
+        for name in ("processes", "threads", "dask"):
             expected, got = numeric_bits(serial_table), numeric_bits(sweeps[name][-1].frame)
             if expected.keys() != got.keys() or not all(np.array_equal(a, got[c]) for c, a in expected.items()):
                 raise SystemExit(f"the {name} table differs from the serial one")
@@ -196,7 +197,8 @@ def main() -> None:
     print(f"\n{n} runs of the paper's manoeuvre (300 s simulated each), the same spec on every backend; "
           f"{k} rounds, the best quiet one of each (others < {100 * args.quiet:.0f} % of the cores)")
     print(f"{'backend':30s}{'wall [s]':>10s}{'runs/s':>10s}{'x serial':>10s}{'others':>9s}")
-    labels = {"serial": "serial", "processes": "2 processes", "dask": "Dask LocalCluster, 2 workers"}
+    labels = {"serial": "serial", "processes": "2 processes", "threads": "2 threads",
+              "dask": "Dask LocalCluster, 2 workers"}
     for name in names:
         x = chosen[name]
         print(f"{labels[name]:30s}{x.wall_s:10.2f}{n / x.wall_s:10.1f}{serial.wall_s / x.wall_s:10.2f}"
@@ -207,7 +209,7 @@ def main() -> None:
     print(f"planning and checking every run (serial, in the driver, on every backend): {plan_s:.2f} s, "
           f"{1e3 * plan_s / n:.1f} ms per run")
     all_quiet = all(chosen[name].others < args.quiet for name in names)
-    for name in ("processes", "dask"):
+    for name in ("processes", "threads", "dask"):
         ratio = serial.wall_s / chosen[name].wall_s
         verdict = "yes" if ratio >= 1.8 else "no"
         print(f"{labels[name]} reach 1.8x serial: {verdict} ({ratio:.2f}x)"
@@ -218,7 +220,7 @@ def main() -> None:
     print(f"Dask path overhead: {1e3 * per_run:.2f} ms per run (one task per run, {args.short_runs} runs of 1 s "
           f"simulated on a 1-worker cluster: {short_dask_best.wall_s:.2f} s against {short_serial_best.wall_s:.2f} s "
           f"serially; others {100 * short_dask_best.others:.0f} % / {100 * short_serial_best.others:.0f} %)")
-    print("tables: processes and Dask equal to serial bit for bit (timing columns aside)")
+    print("tables: processes, threads and Dask equal to serial bit for bit (timing columns aside)")
     print(f"load after: {load()}")
 
 

@@ -292,9 +292,11 @@ def test_rows_are_the_runs_they_name(serial_table: object) -> None:
         assert row["update_rate_hz"] == result.stats["mean_update_rate_hz"]
 
 
-def test_processes_give_the_serial_table_bit_for_bit(serial_table: object, tmp_path: Path) -> None:
+@pytest.mark.parametrize("backend", ["processes", "threads"])
+def test_processes_and_threads_give_the_serial_table_bit_for_bit(serial_table: object, tmp_path: Path,
+                                                                 backend: str) -> None:
     with time_limit(120):
-        frame = qc.sweep(spec_of(MIXED), out=tmp_path / "p", workers=2, batch_size=1)
+        frame = qc.sweep(spec_of(MIXED), out=tmp_path / "p", workers=2, backend=backend, batch_size=1)
     expected, got = comparable(serial_table), comparable(frame)
     assert expected.keys() == got.keys()
     for name in expected:

@@ -39,6 +39,7 @@ if TYPE_CHECKING:
 FORMAT = "qsscontrol-sweep"
 FORMAT_VERSION = 1
 STATUSES = ("ok", "failed", "envelope_violated")
+BACKENDS = ("serial", "processes", "threads", "dask")
 # Stats keys a run may carry when it left its operating envelope (a later feature); absent = none.
 ENVELOPE_KEYS = ("envelope_violation", "envelope_violations")
 # Columns that measure the machine, not the run: the only ones two equal sweeps may differ in.
@@ -328,7 +329,23 @@ def _process_pool(workers: int) -> Iterator[Any]:
     pool.shutdown(wait=True)
 
 
+@contextmanager
+def _thread_pool(workers: int) -> Iterator[Any]:
+    """Threads in the driver: the core releases the GIL while it runs (the reading of the
+    scenario, the metrics and the Parquet batches hold it)."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="qsscontrol-sweep")
+    try:
+        yield pool
+    except BaseException:
+        pool.shutdown(wait=False, cancel_futures=True)  # the runs going on end by themselves
+        raise
+    pool.shutdown(wait=True)
+
+
 def _processes(batches: list[list[Task]], save_series: bool, pool: Any) -> Completed:
+    """Batches on a concurrent.futures pool: processes, or threads (the core releases the GIL)."""
     from concurrent.futures import as_completed
     from concurrent.futures.process import BrokenProcessPool
 
@@ -395,9 +412,10 @@ def sweep(
 ) -> pandas.DataFrame:
     """Runs every run of `spec` not yet stored in `out`; returns the whole table, sorted by index.
 
-    Backends: serial (workers None or 1), local processes (workers N > 1), Dask: a
-    `distributed.Client` (`client`), a scheduler address (`scheduler`, "tcp://HOST:8786"), or
-    backend="dask" alone for a LocalCluster of `workers` processes. `progress` is called
+    Backends: serial (workers None or 1), local processes (workers N > 1), threads
+    (backend="threads": the core releases the GIL), Dask: a `distributed.Client` (`client`),
+    a scheduler address (`scheduler`, "tcp://HOST:8786"), or backend="dask" alone for a
+    LocalCluster of `workers` processes. `progress` is called
     after every stored batch; an exception it raises (KeyboardInterrupt) stops the sweep with
     that batch kept. With `save_series`, DIR/series/run-NNNNNNNN.npz/.json hold each run's
     RunResult (`RunResult.load` reads them). The frame's attrs["computed"] is the number of
@@ -413,8 +431,8 @@ def sweep(
         raise ValueError(f"batch_size must be a positive integer, got {batch_size!r}")
     if backend is None:
         backend = "dask" if (client is not None or scheduler is not None) else "processes" if (workers or 1) > 1 else "serial"
-    if backend not in ("serial", "processes", "dask"):
-        raise ValueError(f"backend must be 'serial', 'processes' or 'dask', got {backend!r}")
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {', '.join(map(repr, BACKENDS))}, got {backend!r}")
 
     with contextlib.ExitStack() as resources:
         pool = client_ = None
@@ -422,6 +440,9 @@ def sweep(
         if backend == "processes":
             parallel = workers or os.cpu_count() or 1
             pool = resources.enter_context(_process_pool(parallel))
+        elif backend == "threads":
+            parallel = workers or os.cpu_count() or 1
+            pool = resources.enter_context(_thread_pool(parallel))
         elif backend == "dask":
             client_ = resources.enter_context(_dask_client(client, scheduler, workers))
             parallel = max(1, len(client_.scheduler_info()["workers"]))
@@ -465,7 +486,7 @@ def _sweep(spec: SweepSpec, spec_text: str | None, out: Path, backend: str, pool
     if batches:
         if backend == "serial":
             store(_serial(batches, save_series))
-        elif backend == "processes":
+        elif backend in ("processes", "threads"):
             store(_processes(batches, save_series, pool))
         else:
             store(_dask(batches, save_series, client))
@@ -500,7 +521,7 @@ def add_sweep_command(commands: Any) -> None:
     p.add_argument("--workers", type=int, metavar="N", help="local processes (default 1: serial); with "
                                                            "--backend dask, the LocalCluster's workers")
     p.add_argument("--scheduler", metavar="ADDR", help="a Dask scheduler, tcp://HOST:8786 (started with `dask scheduler`)")
-    p.add_argument("--backend", choices=("serial", "processes", "dask"), help="default: dask with --scheduler, "
+    p.add_argument("--backend", choices=BACKENDS, help="threads: the core releases the GIL; default: dask with --scheduler, "
                                                                               "processes with --workers > 1, else serial")
     p.add_argument("--series", action="store_true", help="also keep each run's time series (DIR/series/*.npz)")
     p.add_argument("--batch-size", type=int, metavar="N", help="runs per stored batch (default: automatic)")
