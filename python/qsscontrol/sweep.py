@@ -309,6 +309,7 @@ def _process_pool(workers: int) -> Iterator[Any]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor
 
+    context: Any
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
         context.set_forkserver_preload(["qsscontrol.sweep", "qsscontrol.runner", "qsscontrol.analysis"])
