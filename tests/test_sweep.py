@@ -72,7 +72,7 @@ def time_limit(seconds: int) -> Iterator[None]:
 
 @pytest.fixture(scope="module")
 def dask_client() -> Iterator[object]:
-    distributed = pytest.importorskip("distributed")
+    import distributed  # in the test extra: a missing install fails, it does not skip
     with time_limit(120):
         cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                            dashboard_address=None, silence_logs=logging.ERROR)
