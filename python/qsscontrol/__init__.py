@@ -34,6 +34,8 @@ from .scenario import (
     paper_scenario,
 )
 from .simulation import SimulationResult, simulate
+from .sweep import load_sweep, sweep
+from .sweep_spec import Distribution, SweepSpec, SweepSpecError
 from .validation import ScenarioError
 
 # The error types come from the C++ module; give them the words a user looks for in help().
@@ -80,4 +82,9 @@ __all__ = [
     "VanDerPol",
     "__version__",
     "simulate",
+    "Distribution",
+    "SweepSpec",
+    "SweepSpecError",
+    "load_sweep",
+    "sweep",
 ]
