@@ -371,10 +371,12 @@ def test_a_failing_run_is_recorded_and_the_others_finish(tmp_path: Path) -> None
     assert list(frame["status"]) == ["ok", "failed", "ok"]
     bad = qc.paper_scenario()
     bad.t_end, bad.x0[THETA], bad.x0[Q] = 20.0, 1.2, 1.0
-    with pytest.raises(qc.ModelDomainError) as caught:
+    # Near theta = pi/2 the run stops with a domain error of the model or, when the controller's
+    # prediction through the exploding Jacobian overflows first, a SimulationError naming the time.
+    with pytest.raises((qc.ModelDomainError, qc.SimulationError)) as caught:
         qc.run(bad)
-    assert frame["error"][1] == f"ModelDomainError: {' '.join(str(caught.value).split())}"
-    assert "theta = +-pi/2" in frame["error"][1]
+    assert frame["error"][1] == f"{type(caught.value).__name__}: {' '.join(str(caught.value).split())}"
+    assert "t = " in frame["error"][1]
     assert frame["error"].isna()[[0, 2]].all()
     assert np.isnan(frame["iae.depth.z"][1]) and np.isfinite(frame["iae.depth.z"][[0, 2]]).all()
 

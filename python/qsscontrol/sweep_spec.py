@@ -80,6 +80,7 @@ class Distribution:
     params: dict[str, float]
 
     def check(self, source: str, key: str) -> None:
+        """Raises SweepSpecError naming `key` unless the kind and its parameters are valid."""
         if self.kind not in DISTRIBUTIONS:
             known = ", ".join(DISTRIBUTIONS)
             raise SweepSpecError(source, key, f"unknown distribution {self.kind!r}; expected one of: {known}")
@@ -111,6 +112,7 @@ class Distribution:
         return float(statistics.NormalDist(p["mean"], p["std"]).inv_cdf(u))
 
     def draw(self, rng: np.random.Generator) -> float:
+        """One value drawn with `rng` (the run's own generator)."""
         p = self.params
         if self.kind == "uniform":
             return float(rng.uniform(p["low"], p["high"]))
@@ -119,6 +121,7 @@ class Distribution:
         return float(rng.normal(p["mean"], p["std"]))
 
     def to_dict(self) -> dict[str, Any]:
+        """The spec file's table for this distribution."""
         return {"distribution": self.kind, **self.params}
 
 
@@ -148,6 +151,7 @@ class SweepSpec:
 
     @classmethod
     def from_toml(cls, path: str | Path) -> SweepSpec:
+        """Reads a sweep spec file; a relative `base` is found beside it."""
         path = Path(path)
         try:
             text = path.read_text(encoding="utf-8")
@@ -157,6 +161,7 @@ class SweepSpec:
 
     @classmethod
     def from_toml_string(cls, text: str, source: str = "<string>", folder: str | Path = ".") -> SweepSpec:
+        """Reads a spec from TOML text; errors name `source`."""
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as error:
@@ -165,6 +170,8 @@ class SweepSpec:
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], source: str = "sweep", folder: str | Path = ".") -> SweepSpec:
+        """Builds and checks a spec from a parsed TOML table (SweepSpecError names the key)."""
+
         def fail(key: str | None, problem: str) -> NoReturn:
             raise SweepSpecError(source, key, problem)
 
@@ -269,6 +276,7 @@ class SweepSpec:
 
     @property
     def varied_keys(self) -> list[str]:
+        """The key paths that differ between runs, in column order."""
         return list(self.grid) + list(self.zip) + list(self.random)
 
     @property
@@ -283,6 +291,7 @@ class SweepSpec:
 
     @property
     def total_runs(self) -> int:
+        """Points of the design times the replicas."""
         return self.points * self.runs
 
     def base_scenario(self) -> tuple[Scenario, str]:
