@@ -10,6 +10,9 @@ project(qsscontrol VERSION ${SKBUILD_PROJECT_VERSION} LANGUAGES CXX)
 
 option(QSSCONTROL_BUILD_PYTHON "Build the Python module qsscontrol._core" ON)
 option(QSSCONTROL_BUILD_TESTS "Build the C++ test executable and register it with ctest" ON)
+# CI turns this on (.ci/run): a new warning in the project's own sources then fails the build.
+# Only the project's targets get it; Eigen, pybind11 and GoogleTest headers are not ours to fix.
+option(QSSCONTROL_WERROR "Treat compiler warnings in the project's own targets as errors" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -18,7 +21,22 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 
-find_package(Eigen3 3.3 CONFIG REQUIRED)
+find_package(Eigen3 3.3 CONFIG)
+if(NOT Eigen3_FOUND)
+  message(FATAL_ERROR
+    "Eigen 3.3 or newer was not found (no Eigen3Config.cmake). On Debian or Ubuntu install the "
+    "package libeigen3-dev:\n    apt-get install libeigen3-dev\n"
+    "(or run `make system-deps`), or point Eigen3_DIR at the folder that holds Eigen3Config.cmake.")
+endif()
+
+# -Wall -Wextra for every target built from the project's own sources (core, bindings, tests,
+# programs); -Werror on top when QSSCONTROL_WERROR is ON.
+function(qsscontrol_warnings target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra)
+  if(QSSCONTROL_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+endfunction()
 
 add_library(qsscontrol_core STATIC
   cpp/executor.cpp
@@ -33,7 +51,7 @@ add_library(qsscontrol_core STATIC
 )
 target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)
-target_compile_options(qsscontrol_core PRIVATE -Wall -Wextra)
+qsscontrol_warnings(qsscontrol_core)
 
 if(QSSCONTROL_BUILD_PYTHON)
   find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)
@@ -49,7 +67,12 @@ if(QSSCONTROL_BUILD_PYTHON)
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)
   target_compile_definitions(_core PRIVATE QSSCONTROL_VERSION="${PROJECT_VERSION}")
+  qsscontrol_warnings(_core)
   install(TARGETS _core DESTINATION qsscontrol)
+  # The scenario files (with any subfolders) as package data: qsscontrol/scenarios/*.toml in the
+  # installed package, found through importlib.resources.
+  install(DIRECTORY scenarios/ DESTINATION qsscontrol/scenarios
+    FILES_MATCHING PATTERN "*.toml")
 endif()
 
 if(QSSCONTROL_BUILD_TESTS)
@@ -60,12 +83,14 @@ endif()
 # The paper's manoeuvre as a standalone program (no Python); ctest runs it with --check.
 add_executable(qsscontrol_paper cpp/paper_main.cpp)
 target_link_libraries(qsscontrol_paper PRIVATE qsscontrol_core)
+qsscontrol_warnings(qsscontrol_paper)
 
 # Benchmark of the NPS AUV II plant (not a test, not registered with ctest; bench/bench_npsauv.py
 # runs it). Left out of the wheel build.
 if(NOT SKBUILD)
   add_executable(qsscontrol_bench_npsauv bench/bench_npsauv.cpp)
   target_link_libraries(qsscontrol_bench_npsauv PRIVATE qsscontrol_core)
+  qsscontrol_warnings(qsscontrol_bench_npsauv)
   target_compile_definitions(qsscontrol_bench_npsauv PRIVATE
     QSSCONTROL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -4,8 +4,18 @@ VENV := .venv
 PY := $(VENV)/bin/python
 OUT ?= out/paper
 CPP_BUILD := build/cpp
+ASAN_BUILD := build/asan
+# OFF for users (a newer compiler's new warning does not stop an install); .ci/run sets ON, so
+# CI fails on any warning in the project's own sources.
+WERROR ?= OFF
+SANITIZE_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
+VENV_PATH := PATH="$(abspath $(VENV))/bin:$$PATH"
 
-.PHONY: demo test test-python test-cpp install system-deps bench clean
+# What the installed package is built from: a change to any of these reinstalls it.
+PACKAGE_SOURCES := CMakeLists.txt pyproject.toml README.md LICENSE \
+	$(shell find cpp bindings python scenarios -type f -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
+
+.PHONY: demo test test-python test-cpp test-sanitize install system-deps bench sdist wheel clean
 
 demo: install
 	$(VENV)/bin/qsscontrol run paper --out $(OUT)
@@ -18,26 +28,58 @@ system-deps:
 $(VENV)/.created: | system-deps
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip
-	$(PY) -m pip install -q cmake ninja "scikit-build-core>=0.10" "pybind11>=2.10"
 	touch $@
 
-# Always reinstalls, without build isolation: the build requirements live in the venv, so the
-# CMake build directory under build/ sees the same paths every time and stays incremental.
-install: system-deps $(VENV)/.created
-	$(PY) -m pip install -q --no-build-isolation ".[test]"
+# The build requirements live in the venv (pyproject.toml's [build-system] list plus CMake and
+# Ninja), so that the package builds without pip's isolated environment.
+$(VENV)/.build-deps: $(VENV)/.created Makefile
+	$(PY) -m pip install -q cmake ninja "scikit-build-core>=1.0" "pybind11>=2.10" build
+	touch $@
+
+# Reinstalls only when a package source changed. Without build isolation the CMake build
+# directory (build/<wheel tag>) sees the same paths every time, so the reinstall recompiles
+# only the changed files and relinks.
+$(VENV)/.installed: $(VENV)/.build-deps $(PACKAGE_SOURCES)
+	$(PY) -m pip install -q --no-build-isolation \
+		--config-settings=cmake.define.QSSCONTROL_WERROR=$(WERROR) ".[test]"
+	touch $@
+
+install: system-deps $(VENV)/.installed
 
 test-python: install
 	$(PY) -m pytest -q tests
 
-test-cpp: system-deps $(VENV)/.created
-	PATH="$(abspath $(VENV))/bin:$$PATH" cmake -S . -B $(CPP_BUILD) -G Ninja -DQSSCONTROL_BUILD_PYTHON=OFF -DCMAKE_BUILD_TYPE=Release
-	PATH="$(abspath $(VENV))/bin:$$PATH" cmake --build $(CPP_BUILD) -j2
-	cd $(CPP_BUILD) && PATH="$(abspath $(VENV))/bin:$$PATH" ctest --output-on-failure
+test-cpp: system-deps $(VENV)/.build-deps
+	$(VENV_PATH) cmake -S . -B $(CPP_BUILD) -G Ninja -DQSSCONTROL_BUILD_PYTHON=OFF \
+		-DCMAKE_BUILD_TYPE=Release -DQSSCONTROL_WERROR=$(WERROR)
+	$(VENV_PATH) cmake --build $(CPP_BUILD) -j2
+	cd $(CPP_BUILD) && $(VENV_PATH) ctest --output-on-failure
+
+# The C++ tests (GoogleTest executable and qsscontrol_paper --check) under AddressSanitizer and
+# UndefinedBehaviorSanitizer, in their own build folder. Optimised (-O1) but with assertions on
+# (Eigen's bounds checks included); any report stops the run with an error.
+test-sanitize: system-deps $(VENV)/.build-deps
+	$(VENV_PATH) cmake -S . -B $(ASAN_BUILD) -G Ninja -DQSSCONTROL_BUILD_PYTHON=OFF \
+		-DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+		-DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" \
+		-DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DQSSCONTROL_WERROR=$(WERROR)
+	$(VENV_PATH) cmake --build $(ASAN_BUILD) -j2 --target qsscontrol_tests qsscontrol_paper
+	cd $(ASAN_BUILD) && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 \
+		UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 $(VENV_PATH) ctest --output-on-failure
 
 bench: install test-cpp
 	$(PY) bench/bench_qss2.py
 	$(PY) bench/bench_npsauv.py
 	$(PY) bench/bench_paper.py
 
+# An sdist of the committed files only (git archive of HEAD), and a wheel built from it, in dist/.
+sdist: $(VENV)/.build-deps
+	rm -rf build/sdist-src && mkdir -p build/sdist-src dist
+	git archive --format=tar HEAD | tar -x -C build/sdist-src
+	cd build/sdist-src && $(abspath $(PY)) -m build --sdist --no-isolation --outdir $(abspath dist)
+
+wheel: $(VENV)/.build-deps
+	$(PY) -m pip wheel -q --no-build-isolation --no-deps . -w dist/
+
 clean:
-	rm -rf build $(VENV) out
+	rm -rf build $(VENV) out dist

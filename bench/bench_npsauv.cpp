@@ -1,6 +1,6 @@
 // Benchmark (not a test): nanoseconds per call of the NPS AUV II plant's f, one exact Jacobian
 // column, the directional derivative and the full 18-column Jacobian, over the 200 random
-// points of ../shared/reference/npsauv_xdot.csv.
+// points of tests/data/npsauv_xdot.csv.
 //
 //   qsscontrol_bench_npsauv [CSV] [--samples S] [--min-ms T]
 //
@@ -119,7 +119,7 @@ Timing time_per_call(Body&& body, long calls_per_pass, int samples, double min_s
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string csv = std::string(QSSCONTROL_SOURCE_DIR) + "/../shared/reference/npsauv_xdot.csv";
+  std::string csv = std::string(QSSCONTROL_SOURCE_DIR) + "/tests/data/npsauv_xdot.csv";
   int samples = 9;
   double min_ms = 50.0;
   for (int i = 1; i < argc; ++i) {

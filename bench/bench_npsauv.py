@@ -3,7 +3,7 @@
 C++ natively (bench/bench_npsauv.cpp, built here if needed), the C++ plant called from Python
 (one point per call, and vectorised over N points), and a plain numpy implementation of the
 same equations (bench/npsauv_numpy.py; its Jacobian by central differences), all in the same
-run on the 200 random points of ../shared/reference/npsauv_xdot.csv (tiled for N > 200).
+run on the 200 random points of tests/data/npsauv_xdot.csv (tiled for N > 200).
 First checks that numpy, qsscontrol and the CSV agree, so that the comparison is of equal work.
 
     .venv/bin/python bench/bench_npsauv.py [--samples S]
@@ -28,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import npsauv_numpy  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-CSV = REPO.parent / "shared" / "reference" / "npsauv_xdot.csv"
+CSV = REPO / "tests" / "data" / "npsauv_xdot.csv"
 BINARY = "qsscontrol_bench_npsauv"
 RANDOM_ROWS = 200
 SIZES = (1, 100, 10_000)

@@ -74,7 +74,7 @@ py::array_t<double> PythonPlant::real_array(const py::object& value, const std::
     array = py::array::ensure(value);
   } catch (const py::error_already_set&) {
   }
-  if (!array) throw std::invalid_argument(prefix + "a " + std::string(py::str(value.get_type().attr("__name__"))));
+  if (!array) throw std::invalid_argument(prefix + "a " + std::string(py::str(py::type::of(value).attr("__name__"))));
   const char kind = array.dtype().kind();
   if (kind == 'c') throw std::invalid_argument(prefix + "complex values");
   if (kind != 'f' && kind != 'i' && kind != 'u' && kind != 'b')
@@ -103,7 +103,7 @@ void PythonPlant::jacobian_column(const double* x, const double* u, int k, doubl
     if (!(py::isinstance<py::tuple>(result) || py::isinstance<py::list>(result)) || py::len(result) != 2)
       throw std::invalid_argument(name_ + ": jacobian(x, u) must return " + expected + ", got " +
                                   (result.is_none() ? std::string("None")
-                                                    : "a " + std::string(py::str(result.get_type().attr("__name__")))));
+                                                    : "a " + std::string(py::str(py::type::of(result).attr("__name__")))));
     const py::sequence parts = result.cast<py::sequence>();
     const auto A = real_array(parts[0], "jacobian(x, u)", expected);
     const auto B = real_array(parts[1], "jacobian(x, u)", expected);

@@ -7,11 +7,13 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parent.parent
-SHARED_REFERENCE = REPO.parent / "shared" / "reference"
+# The toolbox reference values are committed with the tests (tests/data/README.md says where
+# each file came from), so a clone needs nothing beside it.
+REFERENCE_DIR = REPO / "tests" / "data"
 
 
 @pytest.fixture(scope="session")
 def reference_dir() -> Path:
-    if not SHARED_REFERENCE.is_dir():
-        pytest.fail(f"reference data not found at {SHARED_REFERENCE} (../shared beside the checkout)")
-    return SHARED_REFERENCE
+    if not REFERENCE_DIR.is_dir():
+        pytest.fail(f"reference data not found at {REFERENCE_DIR} (tests/data of the checkout)")
+    return REFERENCE_DIR

@@ -22,7 +22,7 @@ using Variant = NpsAuv::Variant;
 constexpr double kPi = 3.14159265358979323846;
 
 // ---------------------------------------------------------------------------------------------
-// Constants of npsauv.m; values and names as in ../shared/docs/npsauv-model.md, sections 3-4.
+// Constants of npsauv.m (MSS commit 796a98c); values and names as in the toolbox.
 // Terms whose coefficient is zero for these values (W = B, xG = yG = 0, Kprop = ...) are kept
 // so that the force equations read like the model description; they cost a few multiplies.
 

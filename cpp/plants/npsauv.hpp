@@ -1,6 +1,6 @@
 // NPS AUV II (Healey and Lienard 1993) exactly as the classic 12-state, 6-input MSS toolbox
-// function npsauv.m computes it, quirks included; see docs/npsauv.md and
-// ../shared/docs/npsauv-model.md (next to this repository).
+// function npsauv.m computes it, quirks included; see docs/npsauv.md (toolbox version, states,
+// inputs, limits, quirks).
 #pragma once
 
 #include <Eigen/Core>

@@ -1,4 +1,10 @@
-find_package(GTest REQUIRED)
+find_package(GTest)
+if(NOT GTest_FOUND)
+  message(FATAL_ERROR
+    "GoogleTest was not found. On Debian or Ubuntu install the package libgtest-dev:\n"
+    "    apt-get install libgtest-dev\n"
+    "(or run `make system-deps`), or configure with -DQSSCONTROL_BUILD_TESTS=OFF.")
+endif()
 add_executable(qsscontrol_tests
   test_executor.cpp
   test_qss2.cpp
@@ -6,8 +12,9 @@ add_executable(qsscontrol_tests
   test_controller.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
-# Tests that read ../shared/reference find it through this path.
+qsscontrol_warnings(qsscontrol_tests)
+# The toolbox reference values are committed in tests/data (its README gives their provenance).
 target_compile_definitions(qsscontrol_tests PRIVATE
-  QSSCONTROL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  QSSCONTROL_REFERENCE_DIR="${PROJECT_SOURCE_DIR}/tests/data")
 add_test(NAME qsscontrol_tests COMMAND qsscontrol_tests)
 add_test(NAME paper_manoeuvre COMMAND qsscontrol_paper --check)

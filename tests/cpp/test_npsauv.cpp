@@ -1,5 +1,5 @@
 // NPS AUV II against values computed by the MSS toolbox's npsauv.m itself
-// (shared/reference/npsauv_xdot.csv), plus the exact Jacobian, pattern, domain and variants.
+// (tests/data/npsauv_xdot.csv), plus the exact Jacobian, pattern, domain and variants.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,7 +20,7 @@ using qsscontrol::NpsAuv;
 constexpr double kPi = 3.14159265358979323846;
 constexpr int kN = NpsAuv::kStates;
 constexpr int kM = NpsAuv::kInputs;
-const char* const kReferencePath = QSSCONTROL_SOURCE_DIR "/../shared/reference/npsauv_xdot.csv";
+const char* const kReferencePath = QSSCONTROL_REFERENCE_DIR "/npsauv_xdot.csv";
 
 struct ReferenceRow {
   int line = 0;  // 1-based data row, as the reference README numbers them
@@ -171,7 +171,7 @@ TEST(NpsAuvTrim, AccelerationsExactlyZeroAtTrimSpeed) {
 TEST(NpsAuvReference, OpenLoopTrajectoryMatchesToolboxOde45) {
   // 60 s with constant inputs, integrated by the toolbox with ode45 at RelTol = AbsTol = 1e-10;
   // classical RK4 with h = 1e-3 s agreed with it to 7.4e-11 there (reference README).
-  const std::string path = QSSCONTROL_SOURCE_DIR "/../shared/reference/npsauv_openloop.csv";
+  const std::string path = QSSCONTROL_REFERENCE_DIR "/npsauv_openloop.csv";
   std::ifstream in(path);
   ASSERT_TRUE(in) << "cannot open " << path;
   std::string line;
