@@ -80,14 +80,15 @@ if(QSSCONTROL_BUILD_TESTS)
   add_subdirectory(tests/cpp)
 endif()
 
-# The paper's manoeuvre as a standalone program (no Python); ctest runs it with --check.
-add_executable(qsscontrol_paper cpp/paper_main.cpp)
-target_link_libraries(qsscontrol_paper PRIVATE qsscontrol_core)
-qsscontrol_warnings(qsscontrol_paper)
-
-# Benchmark of the NPS AUV II plant (not a test, not registered with ctest; bench/bench_npsauv.py
-# runs it). Left out of the wheel build.
+# The programs below are left out of the wheel build (nothing installs them).
 if(NOT SKBUILD)
+  # The paper's manoeuvre as a standalone program (no Python); ctest runs it with --check.
+  add_executable(qsscontrol_paper cpp/paper_main.cpp)
+  target_link_libraries(qsscontrol_paper PRIVATE qsscontrol_core)
+  qsscontrol_warnings(qsscontrol_paper)
+
+  # Benchmark of the NPS AUV II plant (not a test, not registered with ctest;
+  # bench/bench_npsauv.py runs it).
   add_executable(qsscontrol_bench_npsauv bench/bench_npsauv.cpp)
   target_link_libraries(qsscontrol_bench_npsauv PRIVATE qsscontrol_core)
   qsscontrol_warnings(qsscontrol_bench_npsauv)

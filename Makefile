@@ -39,9 +39,14 @@ $(VENV)/.build-deps: $(VENV)/.created Makefile
 # Reinstalls only when a package source changed. Without build isolation the CMake build
 # directory (build/<wheel tag>) sees the same paths every time, so the reinstall recompiles
 # only the changed files and relinks.
-$(VENV)/.installed: $(VENV)/.build-deps $(PACKAGE_SOURCES)
+$(VENV)/.installed: $(VENV)/.build-deps $(VENV)/.werror-$(WERROR) $(PACKAGE_SOURCES)
 	$(PY) -m pip install -q --no-build-isolation \
 		--config-settings=cmake.define.QSSCONTROL_WERROR=$(WERROR) ".[test]"
+	touch $@
+
+# Remembers the WERROR setting of the last install, so that changing it reinstalls.
+$(VENV)/.werror-$(WERROR): $(VENV)/.created
+	rm -f $(VENV)/.werror-*
 	touch $@
 
 install: system-deps $(VENV)/.installed
@@ -56,11 +61,11 @@ test-cpp: system-deps $(VENV)/.build-deps
 	cd $(CPP_BUILD) && $(VENV_PATH) ctest --output-on-failure
 
 # The C++ tests (GoogleTest executable and qsscontrol_paper --check) under AddressSanitizer and
-# UndefinedBehaviorSanitizer, in their own build folder. Optimised (-O1) but with assertions on
+# UndefinedBehaviorSanitizer, in their own build folder. -O1 -g1 (line numbers in reports), with assertions on
 # (Eigen's bounds checks included); any report stops the run with an error.
 test-sanitize: system-deps $(VENV)/.build-deps
 	$(VENV_PATH) cmake -S . -B $(ASAN_BUILD) -G Ninja -DQSSCONTROL_BUILD_PYTHON=OFF \
-		-DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" \
+		-DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
 		-DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" \
 		-DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DQSSCONTROL_WERROR=$(WERROR)
 	$(VENV_PATH) cmake --build $(ASAN_BUILD) -j2 --target qsscontrol_tests qsscontrol_paper
