@@ -61,8 +61,8 @@ test-cpp: system-deps $(VENV)/.build-deps
 	cd $(CPP_BUILD) && $(VENV_PATH) ctest --output-on-failure
 
 # The C++ tests (GoogleTest executable and qsscontrol_paper --check) under AddressSanitizer and
-# UndefinedBehaviorSanitizer, in their own build folder. -O1 -g1 (line numbers in reports), with assertions on
-# (Eigen's bounds checks included); any report stops the run with an error.
+# UndefinedBehaviorSanitizer, in their own build folder: -O1 -g1 (line numbers in the reports),
+# assertions on (Eigen's bounds checks included); any report stops the run with an error.
 test-sanitize: system-deps $(VENV)/.build-deps
 	$(VENV_PATH) cmake -S . -B $(ASAN_BUILD) -G Ninja -DQSSCONTROL_BUILD_PYTHON=OFF \
 		-DCMAKE_BUILD_TYPE=Debug -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" \
