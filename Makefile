@@ -5,9 +5,10 @@ PY := $(VENV)/bin/python
 OUT ?= out/paper
 CPP_BUILD := build/cpp
 ASAN_BUILD := build/asan
-# OFF for users (a newer compiler's new warning does not stop an install); .ci/run sets ON, so
-# CI fails on any warning in the project's own sources.
-WERROR ?= OFF
+# Warnings in the project's own sources are errors here (so CI, which runs `make test`, fails on
+# a new one); `make test WERROR=OFF` relaxes it. A plain `pip install` of the package is lenient
+# (the CMake option QSSCONTROL_WERROR defaults to OFF).
+WERROR ?= ON
 SANITIZE_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 VENV_PATH := PATH="$(abspath $(VENV))/bin:$$PATH"
 
