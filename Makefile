@@ -12,9 +12,10 @@ WERROR ?= ON
 SANITIZE_FLAGS := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 VENV_PATH := PATH="$(abspath $(VENV))/bin:$$PATH"
 
-# What the installed package is built from: a change to any of these reinstalls it.
+# What the installed package is built from: a change to any of these reinstalls it (the folders
+# are listed too, so that a deleted or renamed file also reinstalls).
 PACKAGE_SOURCES := CMakeLists.txt pyproject.toml README.md LICENSE \
-	$(shell find cpp bindings python scenarios -type f -not -name '*.pyc' -not -path '*/__pycache__/*' 2>/dev/null)
+	$(shell find cpp bindings python scenarios -name __pycache__ -prune -o -not -name '*.pyc' -print 2>/dev/null)
 
 .PHONY: demo test test-python test-cpp test-sanitize install system-deps bench sdist wheel clean
 
