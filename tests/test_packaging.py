@@ -52,11 +52,11 @@ def test_committed_data_file_matches_its_readme_entry(name: str) -> None:
 
 
 def test_no_test_reads_outside_the_repository() -> None:
-    # The reference data used to be read from ../shared beside the checkout; a clone has none.
-    this_file = Path(__file__).resolve()
+    # The reference data used to be read from the shared folder beside the checkout; a clone
+    # has none. (The path is assembled so that this file does not name it.)
+    outside = "../" + "shared"
     offenders = [str(p.relative_to(REPO)) for folder in ("tests", "cpp") for p in (REPO / folder).rglob("*")
-                 if p.suffix in {".py", ".cpp", ".hpp", ".txt"} and p.resolve() != this_file
-                 and "../shared" in p.read_text(encoding="utf-8")]
+                 if p.suffix in {".py", ".cpp", ".hpp", ".txt"} and outside in p.read_text(encoding="utf-8")]
     assert offenders == []
 
 
