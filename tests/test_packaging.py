@@ -33,13 +33,13 @@ def _data_table() -> dict[str, tuple[int, int, str]]:
 
 def test_data_readme_lists_every_committed_csv() -> None:
     table = _data_table()
-    assert set(table) == {"npsauv_xdot.csv", "npsauv_openloop.csv",
-                          "remus100_xdot.csv", "remus100_openloop.csv"}
+    assert set(table) == {"npsauv_xdot.csv", "npsauv_openloop.csv", "remus100_xdot.csv", "remus100_openloop.csv",
+                          "simremus100_euler.csv", "simremus100_quaternion.csv"}
     assert {p.name for p in REFERENCE_DIR.glob("*.csv")} == set(table)
 
 
-@pytest.mark.parametrize("name", ["npsauv_xdot.csv", "npsauv_openloop.csv",
-                                  "remus100_xdot.csv", "remus100_openloop.csv"])
+@pytest.mark.parametrize("name", ["npsauv_xdot.csv", "npsauv_openloop.csv", "remus100_xdot.csv",
+                                  "remus100_openloop.csv", "simremus100_euler.csv", "simremus100_quaternion.csv"])
 def test_committed_data_file_matches_its_readme_entry(name: str) -> None:
     n_rows, n_cols, digest = _data_table()[name]
     raw = (REFERENCE_DIR / name).read_bytes()
