@@ -76,7 +76,7 @@ def test_metadata_has_the_spdx_licence_and_the_licence_file() -> None:
     meta = importlib.metadata.metadata("qsscontrol")
     assert meta["License-Expression"] == "MIT"
     assert meta.get_all("License-File") == ["LICENSE"]
-    assert meta["License"] is None  # the old table form is gone
+    assert "License" not in meta  # the old table form is gone
     files = importlib.metadata.distribution("qsscontrol").files or []
     licence = [f for f in files if f.name == "LICENSE"]
     assert len(licence) == 1

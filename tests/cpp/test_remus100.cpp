@@ -25,7 +25,7 @@ using Jacobian = Eigen::Matrix<double, kN, kZ>;
 
 std::vector<std::vector<double>> read_csv(const std::string& name, std::size_t columns,
                                           std::string& error) {
-  const std::string path = QSSCONTROL_SOURCE_DIR "/tests/data/" + name;
+  const std::string path = std::string(QSSCONTROL_REFERENCE_DIR "/") + name;
   std::vector<std::vector<double>> rows;
   std::ifstream in(path);
   if (!in) {
