@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from pathlib import Path
 
 import numpy as np
@@ -378,6 +380,18 @@ def test_a_save_killed_while_writing_leaves_the_previous_result(short_run: qc.Ru
     monkeypatch.undo()
     assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json", "result.npz"]
     assert qc.RunResult.load(tmp_path) == short_run
+
+
+def test_saved_files_get_the_usual_permissions(short_run: qc.RunResult, tmp_path: Path) -> None:
+    """The temporaries behind the atomic save are made private (mode 0600 by mkstemp); the
+    renamed files must still get the mode any new file gets under the umask (0644 under 022),
+    like the scenario.toml and figures written beside them."""
+    previous = os.umask(0o022)
+    try:
+        npz, summary = short_run.save(tmp_path / "run")
+    finally:
+        os.umask(previous)
+    assert [stat.S_IMODE(p.stat().st_mode) for p in (npz, summary)] == [0o644, 0o644]
 
 
 def test_a_truncated_npz_is_refused(short_run: qc.RunResult, tmp_path: Path) -> None:

@@ -15,7 +15,7 @@ import hashlib
 import json
 import math
 import os
-import tempfile
+import secrets
 import zipfile
 import zlib
 from collections.abc import Iterator
@@ -275,8 +275,10 @@ def _exactly_equal(a: Any, b: Any) -> bool:
 @contextlib.contextmanager
 def _temporary(target: Path) -> Iterator[tuple[IO[bytes], Path]]:
     """A new file beside `target` (same folder, so os.replace is a rename); removed unless renamed."""
-    handle, name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    temp = Path(name)
+    # Not mkstemp: its file is private (0600) and the result would keep that mode after the
+    # rename. Created like open() does (0666 less the umask), exclusive, with a unique name.
+    temp = target.with_name(f".{target.name}.{secrets.token_hex(8)}.tmp")
+    handle = os.open(temp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0), 0o666)
     try:
         with os.fdopen(handle, "wb") as file:
             yield file, temp
