@@ -130,7 +130,7 @@ def test_sdist_holds_tracked_files_only_and_all_sources(tmp_path: Path) -> None:
     members.discard("PKG-INFO")
     assert members <= set(tracked), f"untracked files in the sdist: {sorted(members - set(tracked))}"
     assert "LICENSE" in members
-    shipped = [n for n in tracked if n.split("/")[0] in {"cpp", "bindings", "python", "scenarios", "tests"}
+    shipped = [n for n in tracked if n.split("/")[0] in {"cpp", "bindings", "python", "scenarios", "sweeps", "tests"}
                or n in {"CMakeLists.txt", "pyproject.toml", "README.md"}]
     assert sorted(set(shipped) - members) == []
 
