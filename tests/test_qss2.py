@@ -63,8 +63,9 @@ QSS_SOLVER_LV = {
 # Measured (both Jacobian modes): 1077 / 3416 / 10812 requantisations, 0.00 / 0.00 / 0.02 %
 # from qss-solver's; error ratios 0.996-1.017 (x1) and 1.001-1.031 (x2).
 # Counts: 0.1 % (11 events at 1e-5) is five times the largest difference measured; an event
-# more or less is the rounding of an event time in one implementation or the other, a wrong
-# scheme (e.g. the held-Jacobian curvature below: 3418) or quantum moves them by more.
+# more or less is the rounding of an event time in one implementation or the other. A wrong
+# quantum moves them by more; a wrong curvature need not (the held-Jacobian scheme below gives
+# 3418, inside this tolerance), so the error ratios below are what catch it.
 COUNT_TOLERANCE = 1e-3
 # Errors: qss-solver's are given to two significant digits (rounding up to 1.6 % of 3.2e-3),
 # and the maximum over a run depends on where it is sampled (ours at every event); 0.95-1.10x
