@@ -5,6 +5,8 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <optional>
+
 #include "arrays.hpp"
 
 #include "scenario.hpp"
@@ -123,6 +125,7 @@ py::dict result_to_dict(const ScenarioResult& r) {
   out["u"] = rows(r.u, 6);
   out["u_dot"] = rows(r.u_dot, 6);
   out["horizon"] = py::array_t<double>(r.horizon.size(), r.horizon.data());
+  out["objective_horizons"] = rows(r.objective_horizons, r.n_objectives);
   out["control_counts"] = py::array_t<std::int64_t>(r.control_counts.size(), r.control_counts.data());
   out["objective_values"] = rows(r.objective_values, r.n_objectives);
   out["reference_labels"] = r.reference_labels;
@@ -170,6 +173,23 @@ void bind_controller(py::module_& m) {
   m.def("paper_scenario", [] { return scenario_to_dict(paper_scenario()); },
         "The paper's manoeuvre as a dict of plain values (the C++ definition).");
   m.def("run_scenario", &run, py::arg("scenario"), "Runs a closed-loop scenario given as a dict.");
+  m.def("gamma_exact",
+        [](const Matrix& A, const Matrix& B, double tau, const std::optional<Matrix>& E) {
+          return Controller::gamma_exact(A, B, tau, E ? &*E : nullptr);
+        },
+        py::arg("A"), py::arg("B"), py::arg("tau"), py::arg("E") = py::none(),
+        "Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.");
+  m.def("adaptive_horizons",
+        [](const Matrix& A, const Matrix& B, const std::vector<std::vector<int>>& term_states,
+           const std::vector<std::vector<int>>& actuator_sets, double length, double max_length) {
+          Horizon h;
+          h.policy = Horizon::Policy::Adaptive;
+          h.length = length;
+          h.max_length = max_length;
+          return Controller::adaptive_horizons(A, B, term_states, actuator_sets, h);
+        },
+        py::arg("A"), py::arg("B"), py::arg("term_states"), py::arg("actuator_sets"), py::arg("length"),
+        py::arg("max_length"), "The adaptive policy's tau per objective for the linear model (A, B).");
   m.def("gamma", &Controller::gamma, py::arg("A"), py::arg("B"), py::arg("tau"), py::arg("terms"),
         "Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.");
 }

@@ -10,40 +10,52 @@
 namespace qsscontrol {
 
 QuadraticObjective::QuadraticObjective(std::string name, std::vector<int> states,
-                                       std::vector<double> weights, std::vector<double> references)
+                                       std::vector<double> weights, std::vector<double> references,
+                                       std::vector<bool> angles)
     : name_(std::move(name)), states_(std::move(states)), weights_(std::move(weights)),
-      references_(std::move(references)) {
+      references_(std::move(references)), angles_(std::move(angles)) {
   if (states_.empty()) throw std::invalid_argument("objective '" + name_ + "' has no states");
   if (weights_.size() != states_.size() || references_.size() != states_.size())
     throw std::invalid_argument("objective '" + name_ + "': states, weights and references differ in length");
+  if (angles_.empty()) angles_.assign(states_.size(), false);
+  if (angles_.size() != states_.size())
+    throw std::invalid_argument("objective '" + name_ + "': one angle flag per term needed");
   for (std::size_t i = 0; i < weights_.size(); ++i) {
     if (!(weights_[i] > 0.0) || !std::isfinite(weights_[i]))
       throw std::invalid_argument("objective '" + name_ + "': weight " + std::to_string(i) +
                                   " must be finite and > 0 (convexity)");
     if (!std::isfinite(references_[i]))
       throw std::invalid_argument("objective '" + name_ + "': reference " + std::to_string(i) + " is not finite");
+    if (angles_[i]) references_[i] = wrap_angle(references_[i]);
   }
+}
+
+double QuadraticObjective::error(std::size_t i, const double* x) const {
+  const double e = x[states_[i]] - references_[i];
+  // The shortest turn: e and e +- 2 pi are the same heading.
+  return angles_[i] ? wrap_angle(e) : e;
 }
 
 double QuadraticObjective::value(const double* x) const {
   double v = 0.0;
   for (std::size_t i = 0; i < states_.size(); ++i) {
-    const double e = x[states_[i]] - references_[i];
+    const double e = error(i, x);
     v += weights_[i] * e * e;
   }
   return v;
 }
 
 void QuadraticObjective::gradient(const double* x, double* E) const {
-  for (std::size_t i = 0; i < states_.size(); ++i)
-    E[states_[i]] += 2.0 * weights_[i] * (x[states_[i]] - references_[i]);
+  // d/dx of w wrap(x - r)^2 is 2 w wrap(x - r) wherever the wrap is continuous (all but the
+  // single direction half a turn away, where either turn is as short).
+  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * weights_[i] * error(i, x);
 }
 
 void QuadraticObjective::set_reference(int state, double reference) {
   if (!std::isfinite(reference)) throw std::invalid_argument("objective '" + name_ + "': reference is not finite");
   for (std::size_t i = 0; i < states_.size(); ++i)
     if (states_[i] == state) {
-      references_[i] = reference;
+      references_[i] = angles_[i] ? wrap_angle(reference) : reference;
       return;
     }
   throw std::invalid_argument("objective '" + name_ + "' has no term in state " + std::to_string(state));
@@ -53,7 +65,8 @@ Horizon::Policy horizon_policy(const std::string& name) {
   if (name == "literal") return Horizon::Policy::Literal;
   if (name == "fixed") return Horizon::Policy::Fixed;
   if (name == "at_least") return Horizon::Policy::AtLeast;
-  throw std::invalid_argument("horizon policy must be 'literal', 'fixed' or 'at_least', got '" + name + "'");
+  if (name == "adaptive") return Horizon::Policy::Adaptive;
+  throw std::invalid_argument("horizon policy must be 'adaptive', 'literal', 'fixed' or 'at_least', got '" + name + "'");
 }
 
 const char* horizon_policy_name(Horizon::Policy policy) {
@@ -61,6 +74,7 @@ const char* horizon_policy_name(Horizon::Policy policy) {
     case Horizon::Policy::Literal: return "literal";
     case Horizon::Policy::Fixed: return "fixed";
     case Horizon::Policy::AtLeast: return "at_least";
+    case Horizon::Policy::Adaptive: return "adaptive";
   }
   return "unknown";
 }
@@ -68,7 +82,6 @@ const char* horizon_policy_name(Horizon::Policy policy) {
 Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(std::move(config)) {
   n_ = qss.n_states();
   m_ = qss.n_inputs();
-  if (config_.series_terms == 0) config_.series_terms = n_;
   validate();
   failed_.assign(m_, 0);
   const auto objectives = static_cast<Eigen::Index>(config_.objectives.size());
@@ -84,6 +97,38 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   changed_values_.reserve(m_);
   changed_slopes_.reserve(m_);
   last_c_.resize(config_.objectives.size());
+  last_horizons_.assign(config_.objectives.size(), 0.0);
+  multiples_.assign(m_, 1);
+  input_tau_.assign(m_, 0.0);
+  input_effect_.assign(m_, 0.0);
+  row_scratch_.resize(n_);
+  if (config_.horizon.policy == Horizon::Policy::Adaptive) {
+    // One ladder row per term state (shared between objectives), then the gradient of each
+    // objective that declares no terms.
+    std::vector<int> row_of_state(n_, -1);
+    term_rows_.assign(config_.objectives.size(), {});
+    own_row_.assign(config_.objectives.size(), -1);
+    for (std::size_t k = 0; k < config_.objectives.size(); ++k)
+      for (int state : config_.objectives[k]->term_states()) {
+        if (state < 0 || state >= n_) throw std::invalid_argument("controller: objective term in no state");
+        if (row_of_state[state] < 0) {
+          row_of_state[state] = static_cast<int>(unit_states_.size());
+          unit_states_.push_back(state);
+        }
+        term_rows_[k].push_back(row_of_state[state]);
+      }
+    int rows = static_cast<int>(unit_states_.size());
+    for (std::size_t k = 0; k < config_.objectives.size(); ++k)
+      if (term_rows_[k].empty()) {
+        own_row_[k] = rows++;
+        term_rows_[k].push_back(own_row_[k]);
+      }
+    ladder_rows_ = RowMajorMatrix::Zero(rows, n_);
+    for (std::size_t r = 0; r < unit_states_.size(); ++r) ladder_rows_(static_cast<Eigen::Index>(r), unit_states_[r]) = 1.0;
+    ladder_ = GammaLadder(n_, rows);
+  } else {
+    ladder_ = GammaLadder(n_, static_cast<int>(config_.objectives.size()));
+  }
   id_ = qss.executor().attach(*this, EventKind::Controller, m_ + 1);
   qss.add_observer(this);
   qss.prefetch_input_columns(true);
@@ -123,9 +168,11 @@ void Controller::validate() {
   if (!config_.P.isApprox(config_.P.transpose(), 1e-12)) fail("P must be symmetric");
   Eigen::LLT<Matrix> cholesky(config_.P);
   if (cholesky.info() != Eigen::Success) fail("P must be positive definite");
-  if (config_.series_terms < 1 || config_.series_terms > 200) fail("series_terms must lie in 1..200");
-  // The series is truncated at N terms, so it means nothing for horizons far beyond the
-  // plant's time constants; these bounds only catch settings that cannot be meant.
+  if (config_.series_terms < 0 || config_.series_terms > 200)
+    fail("series_terms must be 0 (exact Gamma) or lie in 1..200");
+  if (config_.series_terms > 0 && config_.horizon.policy == Horizon::Policy::Adaptive)
+    fail("the adaptive horizon needs the exact Gamma (series_terms = 0)");
+  // Gamma is exact for any horizon; these bounds only catch settings that cannot be meant.
   const Horizon& h = config_.horizon;
   if (!(h.length > 0.0 && h.length <= Horizon::kLongest))
     fail("horizon length must lie in (0, " + std::to_string(static_cast<int>(Horizon::kLongest)) + "] s");
@@ -173,6 +220,7 @@ void Controller::set_preset(int input, double value) {
 double Controller::horizon(double time) const {
   const Horizon& h = config_.horizon;
   if (h.policy == Horizon::Policy::Fixed) return h.length;
+  if (h.policy == Horizon::Policy::Adaptive) return last_horizon_;
   const double to_next = std::min(qss_.next_integrator_time() - time, h.max_length);
   if (h.policy == Horizon::Policy::Literal) return to_next > 0.0 ? to_next : h.length;
   return std::max(to_next, h.length);
@@ -195,6 +243,339 @@ Matrix Controller::gamma(const Matrix& A, const Matrix& B, double tau, int terms
     term = (A * term) * (tau / (k + 2));
   }
   return sum;
+}
+
+namespace {
+
+// Z = X Y for row-major n x n matrices: row i of Z is the sum of the rows of Y weighted by row
+// i of X, accumulated in a local row (registers for n = 12) without reductions, so it
+// vectorises (see series_row_kernel). Z must not alias X or Y.
+template <int N>
+QSSCONTROL_INLINE void matrix_product(const double* __restrict X, const double* __restrict Y, double* __restrict Z,
+                                      int n_dynamic) {
+  const int n = N > 0 ? N : n_dynamic;
+  constexpr int kRow = N > 0 ? N : 64;
+  for (int i = 0; i < n; ++i) {
+    if (N > 0 || n <= kRow) {
+      double acc[kRow];
+      for (int c = 0; c < n; ++c) acc[c] = 0.0;
+      for (int k = 0; k < n; ++k) {
+        const double weight = X[i * n + k];
+        const double* y = Y + k * n;
+        for (int c = 0; c < n; ++c) acc[c] += weight * y[c];
+      }
+      for (int c = 0; c < n; ++c) Z[i * n + c] = acc[c];
+    } else {
+      double* z = Z + i * n;
+      for (int c = 0; c < n; ++c) z[c] = 0.0;
+      for (int k = 0; k < n; ++k) {
+        const double weight = X[i * n + k];
+        const double* y = Y + k * n;
+        for (int c = 0; c < n; ++c) z[c] += weight * y[c];
+      }
+    }
+  }
+}
+
+// out = r Y for a row r and a row-major n x n Y; out must not alias r or Y.
+template <int N>
+QSSCONTROL_INLINE void row_product(const double* __restrict r, const double* __restrict Y, double* __restrict out,
+                                   int n_dynamic) {
+  const int n = N > 0 ? N : n_dynamic;
+  for (int c = 0; c < n; ++c) out[c] = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double weight = r[k];
+    const double* y = Y + k * n;
+    for (int c = 0; c < n; ++c) out[c] += weight * y[c];
+  }
+}
+
+// Taylor terms for ||A h||_1 = theta <= 1/8: the first term left out, theta^(K+1)/(K+1)!,
+// below 1e-17, a tenth of the rounding of the sum.
+int taylor_terms(double theta) {
+  int terms = 1;
+  double left_out = theta * theta / 2.0;
+  while (left_out > 1e-17 && terms < 29) {
+    ++terms;
+    left_out *= theta / (terms + 1);
+  }
+  return terms;
+}
+
+// scratch: 5 n^2. phi: levels n^2 (Phi(h 2^j), j < levels). rows_out: (levels + 1) rows n.
+template <int N>
+QSSCONTROL_INLINE void ladder_kernel(const double* a_rows, int n_dynamic, const double* e_rows, int rows, double h,
+                                     int levels, int terms, double* phi, double* rows_out, double* scratch) {
+  const int n = N > 0 ? N : n_dynamic;
+  const int nn = n * n;
+  // W(h)/h = sum_{k<=K} X^k/(k+1)!, X = A h, by Paterson-Stockmeyer in blocks of three
+  // powers (K/3 + 2 products instead of K), then Phi(h) = I + X W(h)/h.
+  double* x1 = scratch;
+  double* x2 = scratch + nn;
+  double* x3 = scratch + 2 * nn;
+  double* acc = scratch + 3 * nn;
+  double* product = scratch + 4 * nn;
+  double* w_over_h = acc;
+  for (int i = 0; i < nn; ++i) x1[i] = a_rows[i] * h;
+  matrix_product<N>(x1, x1, x2, n);
+  matrix_product<N>(x2, x1, x3, n);
+  double coefficient[33];  // 1/(k+1)!
+  coefficient[0] = 1.0;
+  for (int k = 1; k <= terms; ++k) coefficient[k] = coefficient[k - 1] / (k + 1);
+  for (int k = terms + 1; k < 33; ++k) coefficient[k] = 0.0;
+  const int blocks = terms / 3 + 1;
+  auto add_block = [&](int block, double* into) {  // into += c0 I + c1 X + c2 X^2
+    const double c0 = coefficient[3 * block], c1 = coefficient[3 * block + 1], c2 = coefficient[3 * block + 2];
+    for (int i = 0; i < nn; ++i) into[i] += c1 * x1[i] + c2 * x2[i];
+    for (int i = 0; i < n; ++i) into[i * n + i] += c0;
+  };
+  for (int i = 0; i < nn; ++i) acc[i] = 0.0;
+  add_block(blocks - 1, acc);
+  for (int block = blocks - 2; block >= 0; --block) {
+    matrix_product<N>(acc, x3, product, n);
+    for (int i = 0; i < nn; ++i) acc[i] = product[i];
+    add_block(block, acc);
+  }
+  double* phi0 = phi;
+  matrix_product<N>(x1, acc, phi0, n);
+  for (int i = 0; i < n; ++i) phi0[i * n + i] += 1.0;
+  for (int i = 0; i < nn; ++i) w_over_h[i] *= h;  // now W(h)
+  for (int r = 0; r < rows; ++r) row_product<N>(e_rows + r * n, w_over_h, rows_out + r * n, n);
+  for (int j = 0; j < levels; ++j) {
+    const double* phi_j = phi + j * nn;
+    const double* from = rows_out + j * rows * n;
+    double* to = rows_out + (j + 1) * rows * n;
+    // e W(2t) = e W(t) + (e W(t)) Phi(t)
+    for (int r = 0; r < rows; ++r) {
+      row_product<N>(from + r * n, phi_j, to + r * n, n);
+      for (int c = 0; c < n; ++c) to[r * n + c] += from[r * n + c];
+    }
+    if (j + 1 < levels) matrix_product<N>(phi_j, phi_j, phi + (j + 1) * nn, n);
+  }
+}
+
+QSSCONTROL_SIMD_CLONES
+void ladder_12(const double* a_rows, const double* e_rows, int rows, double h, int levels, int terms, double* phi,
+               double* rows_out, double* scratch) {
+  ladder_kernel<12>(a_rows, 12, e_rows, rows, h, levels, terms, phi, rows_out, scratch);
+}
+
+QSSCONTROL_SIMD_CLONES
+void ladder_any(const double* a_rows, int n, const double* e_rows, int rows, double h, int levels, int terms,
+                double* phi, double* rows_out, double* scratch) {
+  ladder_kernel<0>(a_rows, n, e_rows, rows, h, levels, terms, phi, rows_out, scratch);
+}
+
+double norm_1(const double* a_rows, int n) {  // largest column sum of |A|
+  double largest = 0.0;
+  for (int c = 0; c < n; ++c) {
+    double sum = 0.0;
+    for (int r = 0; r < n; ++r) sum += std::abs(a_rows[r * n + c]);
+    largest = std::max(largest, sum);
+  }
+  return largest;
+}
+
+constexpr double kTaylorRange = 0.125;  // ||A h||_1 at the bottom of the ladder
+
+}  // namespace
+
+GammaLadder::GammaLadder(int n, int rows) : n_(n), rows_n_(rows) {
+  phi_.assign(static_cast<std::size_t>(kMaxLevels) * n * n, 0.0);
+  rows_.assign(static_cast<std::size_t>(kMaxLevels + 1) * rows * n, 0.0);
+  scratch_.assign(static_cast<std::size_t>(5) * n * n, 0.0);
+  held_.assign(n, 0.0);
+}
+
+int GammaLadder::halvings(const double* a_rows, int n, double tau) {
+  const double size = norm_1(a_rows, n) * tau / kTaylorRange;
+  if (!(size > 1.0)) return 0;
+  const int s = static_cast<int>(std::ceil(std::log2(size)));
+  if (s > kMaxLevels - 8)
+    throw SimulationError("controller: ||A|| tau = " + std::to_string(size * kTaylorRange) +
+                          " is too large for Gamma's ladder");
+  return s;
+}
+
+void GammaLadder::build(const double* a_rows, const double* e_rows, double h, int levels) {
+  if (levels < 0 || levels > kMaxLevels) throw std::invalid_argument("GammaLadder: levels must lie in 0..62");
+  h_ = h;
+  levels_ = levels;
+  const int terms = taylor_terms(norm_1(a_rows, n_) * h);
+  if (n_ == 12)
+    ladder_12(a_rows, e_rows, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
+  else
+    ladder_any(a_rows, n_, e_rows, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
+}
+
+void GammaLadder::row_at(int r, std::uint64_t k, double* out) const {
+  if (k == 0 || (levels_ < 63 && k > (std::uint64_t{1} << levels_)))
+    throw std::invalid_argument("GammaLadder::row_at: the multiple lies outside the ladder");
+  // Lowest binary digit first: acc = e W(T); a higher digit 2^j h makes it
+  // e W(2^j h + T) = e W(2^j h) + acc Phi(2^j h).
+  int j = 0;
+  while (!((k >> j) & 1u)) ++j;
+  const double* first = row(j, r);
+  std::copy(first, first + n_, out);
+  for (++j; j < 64 && (k >> j); ++j) {
+    if (!((k >> j) & 1u)) continue;
+    std::copy(out, out + n_, held_.begin());
+    const double* phi_j = &phi_[static_cast<std::size_t>(j) * n_ * n_];
+    const double* base = row(j, r);
+    for (int c = 0; c < n_; ++c) out[c] = base[c];
+    for (int q = 0; q < n_; ++q) {
+      const double weight = held_[q];
+      const double* y = phi_j + static_cast<std::size_t>(q) * n_;
+      for (int c = 0; c < n_; ++c) out[c] += weight * y[c];
+    }
+  }
+}
+
+namespace {
+// The adaptive rule. Per objective k, per actuator a of its set and per term row t (the unit
+// row of one of its states, or its own gradient): g(tau) = e_t W(tau) b_a, the response of
+// the term to a held step of the actuator, on the grid tau_j = T 2^j, j = 0..J (T = length,
+// tau_J the largest <= max_length). A pair is persistent when its response at tau_J is at
+// least half its largest on the grid and has the same sign at tau_{J-1} (a held deflection
+// keeps acting on that term: positions and angles; a rate such as q, whose response dies
+// away, is not); its long-run sign is that of g(tau_J), and it has settled at the smallest tau
+// from which every grid point has that sign, refined by bisection on multiples of the ladder
+// step. tau_a = max(T, kSettleMargin x the latest settling over the terms), capped at tau_J.
+// kSettleMargin = 1.125: at trim, from 0.5 to 1.8 m/s, Gamma[z, delta_s] recovers the
+// wrong-way excursion it makes before its sign change at 1.13 times the sign change.
+void adaptive_multiples(const GammaLadder& ladder, int base_level, const double* b_cols, int n,
+                        const std::vector<std::vector<int>>& term_rows, const std::vector<std::vector<int>>& sets,
+                        std::vector<std::uint64_t>& multiples, double* row_scratch) {
+  const int top = ladder.levels();
+  const std::uint64_t floor_multiple = std::uint64_t{1} << base_level;
+  const std::uint64_t cap_multiple = std::uint64_t{1} << top;
+  auto dot = [n](const double* row, const double* col) {
+    double sum = 0.0;
+    for (int c = 0; c < n; ++c) sum += row[c] * col[c];
+    return sum;
+  };
+  for (std::size_t k = 0; k < sets.size(); ++k)
+    for (int input : sets[k]) {
+      const double* b = b_cols + static_cast<std::size_t>(input) * n;
+      std::uint64_t settled = floor_multiple;
+      for (int t : term_rows[k]) {
+        const double at_top = dot(ladder.row(top, t), b);
+        double largest = 0.0;
+        for (int j = base_level; j <= top; ++j) largest = std::max(largest, std::abs(dot(ladder.row(j, t), b)));
+        if (at_top == 0.0 || std::abs(at_top) < 0.5 * largest) continue;  // not persistent
+        const bool positive = at_top > 0.0;
+        // A long-run sign must hold over the last octave of the grid; one that turns there is a
+        // far reach of the local model, not a property of the vehicle.
+        if (top > base_level) {
+          const double before_top = dot(ladder.row(top - 1, t), b);
+          if (before_top == 0.0 || (before_top > 0.0) != positive) continue;
+        }
+        int last_wrong = -1;
+        for (int j = base_level; j < top; ++j) {
+          const double g = dot(ladder.row(j, t), b);
+          if ((g > 0.0) != positive || g == 0.0) last_wrong = j;
+        }
+        if (last_wrong < 0) continue;  // the sign is the long-run one from T on
+        std::uint64_t lo = std::uint64_t{1} << last_wrong, hi = lo << 1;  // wrong at lo, right at hi
+        while (hi - lo > 1) {
+          const std::uint64_t mid = lo + (hi - lo) / 2;
+          ladder.row_at(t, mid, row_scratch);
+          const double g = dot(row_scratch, b);
+          if (g != 0.0 && (g > 0.0) == positive)
+            hi = mid;
+          else
+            lo = mid;
+        }
+        settled = std::max(settled, hi);
+      }
+      std::uint64_t chosen = floor_multiple;
+      if (settled > floor_multiple)
+        chosen = std::max(floor_multiple,
+                          static_cast<std::uint64_t>(std::ceil(Horizon::kSettleMargin * static_cast<double>(settled))));
+      multiples[input] = std::min(chosen, cap_multiple);
+    }
+}
+
+// The grid of the adaptive policy: T / 2^s in the Taylor range, J doublings of T up to the cap.
+void adaptive_grid(const double* a_rows, int n, const Horizon& horizon, double& step, int& base_level, int& levels) {
+  base_level = GammaLadder::halvings(a_rows, n, horizon.length);
+  const int doublings = static_cast<int>(std::floor(std::log2(horizon.max_length / horizon.length) + 1e-12));
+  levels = base_level + std::max(0, doublings);
+  if (levels > GammaLadder::kMaxLevels) throw SimulationError("controller: the horizon grid is too long");
+  step = std::ldexp(horizon.length, -base_level);
+}
+
+}  // namespace
+
+namespace {
+void check_model(const Matrix& A, const Matrix& B, const char* who) {
+  if (A.rows() != A.cols() || A.rows() == 0)
+    throw std::invalid_argument(std::string(who) + ": A must be square and non-empty, got " + std::to_string(A.rows()) +
+                                "x" + std::to_string(A.cols()));
+  if (B.rows() != A.rows())
+    throw std::invalid_argument(std::string(who) + ": B must have as many rows as A (" + std::to_string(A.rows()) +
+                                "), got " + std::to_string(B.rows()));
+  if (!A.allFinite() || !B.allFinite()) throw std::invalid_argument(std::string(who) + ": A and B must be finite");
+}
+}  // namespace
+
+Matrix Controller::gamma_exact(const Matrix& A, const Matrix& B, double tau, const Matrix* E) {
+  check_model(A, B, "gamma_exact");
+  if (!(tau > 0.0) || !std::isfinite(tau)) throw std::invalid_argument("gamma_exact: tau must be finite and > 0");
+  const int n = static_cast<int>(A.rows());
+  const RowMajorMatrix rows = E ? RowMajorMatrix(*E) : RowMajorMatrix(Matrix::Identity(n, n));
+  if (rows.cols() != n || rows.rows() == 0)
+    throw std::invalid_argument("gamma_exact: E must have " + std::to_string(n) + " columns");
+  const RowMajorMatrix a_rows = A;
+  const int s = GammaLadder::halvings(a_rows.data(), n, tau);
+  GammaLadder ladder(n, static_cast<int>(rows.rows()));
+  ladder.build(a_rows.data(), rows.data(), std::ldexp(tau, -s), s);
+  RowMajorMatrix w(rows.rows(), n);
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) std::copy(ladder.row(s, static_cast<int>(r)), ladder.row(s, static_cast<int>(r)) + n, w.row(r).data());
+  return w * B;
+}
+
+std::vector<double> Controller::adaptive_horizons(const Matrix& A, const Matrix& B,
+                                                  const std::vector<std::vector<int>>& term_states,
+                                                  const std::vector<std::vector<int>>& actuator_sets,
+                                                  const Horizon& horizon) {
+  check_model(A, B, "adaptive_horizons");
+  const int n = static_cast<int>(A.rows());
+  if (term_states.size() != actuator_sets.size())
+    throw std::invalid_argument("adaptive_horizons: one actuator set per objective needed");
+  if (!(horizon.length > 0.0 && horizon.max_length >= horizon.length && std::isfinite(horizon.max_length)))
+    throw std::invalid_argument("adaptive_horizons: need 0 < length <= max_length");
+  std::vector<int> states;
+  std::vector<std::vector<int>> term_rows(term_states.size());
+  for (std::size_t k = 0; k < term_states.size(); ++k) {
+    if (term_states[k].empty()) throw std::invalid_argument("adaptive_horizons: an objective has no terms");
+    for (int state : term_states[k]) {
+      if (state < 0 || state >= n) throw std::invalid_argument("adaptive_horizons: no state " + std::to_string(state));
+      term_rows[k].push_back(static_cast<int>(states.size()));
+      states.push_back(state);
+    }
+    for (int input : actuator_sets[k])
+      if (input < 0 || input >= B.cols()) throw std::invalid_argument("adaptive_horizons: no input " + std::to_string(input));
+  }
+  RowMajorMatrix rows = RowMajorMatrix::Zero(static_cast<Eigen::Index>(states.size()), n);
+  for (std::size_t r = 0; r < states.size(); ++r) rows(static_cast<Eigen::Index>(r), states[r]) = 1.0;
+  const RowMajorMatrix a_rows = A;
+  double step = 0.0;
+  int base_level = 0, levels = 0;
+  adaptive_grid(a_rows.data(), n, horizon, step, base_level, levels);
+  GammaLadder ladder(n, static_cast<int>(states.size()));
+  ladder.build(a_rows.data(), rows.data(), step, levels);
+  std::vector<std::uint64_t> multiples(B.cols(), 0);
+  Vector scratch(n);
+  const Matrix b = B;
+  adaptive_multiples(ladder, base_level, b.data(), n, term_rows, actuator_sets, multiples, scratch.data());
+  std::vector<double> taus;
+  for (const auto& set : actuator_sets) {
+    std::uint64_t longest = 0;
+    for (int input : set) longest = std::max(longest, multiples[input]);
+    taus.push_back(static_cast<double>(longest) * step);
+  }
+  return taus;
 }
 
 void Controller::after_event(Qss2&, EventKind kind, int, double time) {
@@ -264,13 +645,23 @@ void series_row(const double* a_rows, int n, const double* e, double tau, int te
 
 }  // namespace
 
+void series_gamma_rows(const double* a_rows, int n, const double* e_rows, int rows, double tau, int terms,
+                       double* out) {
+  std::vector<double> term(n), next(n);
+  for (int r = 0; r < rows; ++r)
+    if (n == 12)
+      series_row_12(a_rows, e_rows + r * n, tau, terms, out + r * n);
+    else
+      series_row(a_rows, n, e_rows + r * n, tau, terms, out + r * n, term.data(), next.data());
+}
+
 void Controller::solve(double time) {
   Profile* profile = qss_.profile();
   const double started = profile ? Profile::now() : 0.0;
   const double qss2_before = profile ? profile->qss2 : 0.0;
   ++calculations_;
-  const double tau = horizon(time);
-  last_horizon_ = tau;
+  const bool adaptive = config_.horizon.policy == Horizon::Policy::Adaptive;
+  const double common_tau = adaptive ? 0.0 : horizon(time);
   const Matrix& J = qss_.jacobian();
   const auto A = J.leftCols(n_);
   const auto B = J.rightCols(m_);
@@ -281,14 +672,59 @@ void Controller::solve(double time) {
   gradients_.setZero();
   for (std::size_t k = 0; k < config_.objectives.size(); ++k)
     config_.objectives[k]->gradient(x_bar_.data(), gradients_.row(static_cast<Eigen::Index>(k)).data());
-  // E Gamma = sum_j (E A^j) tau^(j+1)/(j+1)! B: row vectors times A, never matrix powers.
-  a_rows_ = A;  // row-major copy, see series_row
-  for (Eigen::Index r = 0; r < gradients_.rows(); ++r)
-    if (n_ == 12)
-      series_row_12(a_rows_.data(), gradients_.row(r).data(), tau, config_.series_terms, sums_.row(r).data());
-    else
-      series_row(a_rows_.data(), n_, gradients_.row(r).data(), tau, config_.series_terms, sums_.row(r).data(),
-                 term_.data(), next_term_.data());
+  a_rows_ = A;  // row-major copy, see series_row and matrix_product
+  const Eigen::Index objectives = gradients_.rows();
+  if (config_.series_terms > 0) {
+    // The paper's truncated series (eq. 13): E Gamma = sum_j (E A^j) tau^(j+1)/(j+1)! B.
+    for (Eigen::Index r = 0; r < objectives; ++r)
+      if (n_ == 12)
+        series_row_12(a_rows_.data(), gradients_.row(r).data(), common_tau, config_.series_terms, sums_.row(r).data());
+      else
+        series_row(a_rows_.data(), n_, gradients_.row(r).data(), common_tau, config_.series_terms,
+                   sums_.row(r).data(), term_.data(), next_term_.data());
+    std::fill(last_horizons_.begin(), last_horizons_.end(), common_tau);
+  } else if (!adaptive) {
+    // Exact: E W(tau) on the ladder that ends at tau.
+    const int s = GammaLadder::halvings(a_rows_.data(), n_, common_tau);
+    ladder_.build(a_rows_.data(), gradients_.data(), std::ldexp(common_tau, -s), s);
+    for (Eigen::Index r = 0; r < objectives; ++r)
+      std::copy(ladder_.row(s, static_cast<int>(r)), ladder_.row(s, static_cast<int>(r)) + n_, sums_.row(r).data());
+    std::fill(last_horizons_.begin(), last_horizons_.end(), common_tau);
+  } else {
+    double step = 0.0;
+    int base_level = 0, levels = 0;
+    adaptive_grid(a_rows_.data(), n_, config_.horizon, step, base_level, levels);
+    for (Eigen::Index k = 0; k < objectives; ++k)
+      if (own_row_[k] >= 0) ladder_rows_.row(own_row_[k]) = gradients_.row(k);
+    ladder_.build(a_rows_.data(), ladder_rows_.data(), step, levels);
+    adaptive_multiples(ladder_, base_level, J.data() + static_cast<std::size_t>(n_) * n_, n_, term_rows_,
+                       config_.actuator_sets, multiples_, row_scratch_.data());
+    // Per actuator: e_k W(tau_i) b_i. A quadratic objective's gradient is a combination of its
+    // terms' unit rows, so e_k W(tau) is that combination of their rows at tau.
+    for (Eigen::Index k = 0; k < objectives; ++k) {
+      double longest = 0.0;
+      for (int i : config_.actuator_sets[k]) {
+        input_tau_[i] = static_cast<double>(multiples_[i]) * step;
+        longest = std::max(longest, input_tau_[i]);
+        const double* b = J.data() + static_cast<std::size_t>(n_ + i) * n_;
+        double effect = 0.0;
+        if (own_row_[k] >= 0) {
+          ladder_.row_at(own_row_[k], multiples_[i], row_scratch_.data());
+          effect = row_scratch_.dot(Eigen::Map<const Vector>(b, n_));
+        } else {
+          for (int t : term_rows_[k]) {
+            const double weight = gradients_(k, unit_states_[t]);
+            if (weight == 0.0) continue;
+            ladder_.row_at(t, multiples_[i], row_scratch_.data());
+            effect += weight * row_scratch_.dot(Eigen::Map<const Vector>(b, n_));
+          }
+        }
+        input_effect_[i] = effect;
+      }
+      last_horizons_[k] = longest;
+    }
+  }
+  last_horizon_ = *std::max_element(last_horizons_.begin(), last_horizons_.end());
 
   for (std::size_t k = 0; k < config_.objectives.size(); ++k) {
     const auto& set = config_.actuator_sets[k];
@@ -296,9 +732,11 @@ void Controller::solve(double time) {
     c.resize(static_cast<Eigen::Index>(set.size()));
     for (std::size_t a = 0; a < set.size(); ++a) {
       const int i = set[a];
+      const double tau = adaptive ? input_tau_[i] : last_horizons_[k];
       double penalty = 0.0;
       for (int b : set) penalty += (values_[b] - config_.u_f[b]) * config_.P(b, i);
-      c[a] = sums_.row(static_cast<Eigen::Index>(k)).dot(B.col(i)) + tau * penalty;
+      const double effect = adaptive ? input_effect_[i] : sums_.row(static_cast<Eigen::Index>(k)).dot(B.col(i));
+      c[a] = effect + tau * penalty;
       if (!std::isfinite(c[a]))
         throw SimulationError("controller: c for input " + qss_.plant().input_names()[i] + " of objective '" +
                               config_.objectives[k]->name() + "' is not finite at t = " + std::to_string(time) +

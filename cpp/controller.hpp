@@ -3,6 +3,7 @@
 // and each input slope goes bang-bang to the bound that decreases the objective fastest.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -19,39 +20,85 @@ class Objective {
   virtual std::string name() const = 0;
   virtual double value(const double* x) const = 0;
   virtual void gradient(const double* x, double* E) const = 0;
+  // The states of its terms, for the adaptive horizon (empty: the gradient as a whole).
+  virtual std::vector<int> term_states() const { return {}; }
 };
 
-// v(x) = sum_i w_i (x_{s_i} - r_i)^2 over chosen states s_i.
+// v(x) = sum_i w_i e_i^2 over chosen states s_i, e_i = x_{s_i} - r_i. For an angle state
+// (angles[i]) e_i is the wrapped error in (-pi, pi], the shortest turn, in the value and the
+// gradient alike; its reference is normalised to (-pi, pi].
 class QuadraticObjective final : public Objective {
  public:
   QuadraticObjective(std::string name, std::vector<int> states, std::vector<double> weights,
-                     std::vector<double> references);
+                     std::vector<double> references, std::vector<bool> angles = {});
   std::string name() const override { return name_; }
   double value(const double* x) const override;
   void gradient(const double* x, double* E) const override;
   const std::vector<int>& states() const { return states_; }
   const std::vector<double>& references() const { return references_; }
   void set_reference(int state, double reference);  // state: index into x
+  std::vector<int> term_states() const override { return states_; }
 
  private:
+  double error(std::size_t term, const double* x) const;
   std::string name_;
   std::vector<int> states_;
   std::vector<double> weights_, references_;
+  std::vector<bool> angles_;
 };
 
+
 struct Horizon {
-  enum class Policy { Literal, Fixed, AtLeast };
-  Policy policy = Policy::AtLeast;
+  enum class Policy { Literal, Fixed, AtLeast, Adaptive };
+  Policy policy = Policy::Adaptive;
   // Fixed: tau = length. AtLeast: tau = max(time to next integrator event, length).
+  // Adaptive: per actuator, from the local linear model (adaptive_multiples in controller.cpp):
+  // at least `length`, long enough that the actuator's predicted effect on each persistent term
+  // of its objective has its long-run sign, at most the largest length 2^j <= max_length.
   double length = 1.8;
   // Caps the literal and at-least horizons when no integrator event is scheduled (or one is
   // very far), since Gamma grows without bound with tau.
   double max_length = 60.0;
   static constexpr double kLongest = 600.0;      // [s], bound on length
   static constexpr double kLongestCap = 3600.0;  // [s], bound on max_length
+  // Adaptive: tau = max(length, kSettleMargin x the latest settling time of a sign): the
+  // response has then recovered its initial wrong-way excursion (1.13 x at trim, 0.5-1.8 m/s).
+  static constexpr double kSettleMargin = 1.125;
 };
 Horizon::Policy horizon_policy(const std::string& name);
 const char* horizon_policy_name(Horizon::Policy policy);
+
+// Phi(h 2^j) and rows e W(h 2^j), W(tau) = int_0^tau e^{A s} ds, j = 0..levels, for a set of
+// row vectors e: the Taylor series at h with ||A h||_1 <= 1/8, then doubling,
+// Phi(2t) = Phi(t)^2 and e W(2t) = e W(t) (I + Phi(t)). e W(k h) for any 1 <= k <= 2^levels
+// follows from the binary digits of k, W(a + b) = W(a) + W(b) Phi(a), with row products
+// only. Gamma = W B. All storage is sized at construction; build() allocates nothing.
+class GammaLadder {
+ public:
+  static constexpr int kMaxLevels = 62;
+  GammaLadder() = default;
+  GammaLadder(int n, int rows);
+  // The number of halvings of tau that brings ||A tau||_1 down to the Taylor range.
+  static int halvings(const double* a_rows, int n, double tau);
+  // A row-major n x n, e_rows row-major rows x n.
+  void build(const double* a_rows, const double* e_rows, double h, int levels);
+  double step() const { return h_; }
+  int levels() const { return levels_; }
+  const double* row(int level, int r) const { return &rows_[(static_cast<std::size_t>(level) * rows_n_ + r) * n_]; }
+  // e_r W(k h) into out (n values); 1 <= k <= 2^levels.
+  void row_at(int r, std::uint64_t k, double* out) const;
+
+ private:
+  int n_ = 0, rows_n_ = 0, levels_ = 0;
+  double h_ = 0.0;
+  std::vector<double> phi_, rows_, scratch_;  // phi_: kMaxLevels n x n, rows_: (kMaxLevels + 1) rows x n
+  mutable std::vector<double> held_;
+};
+
+// E W(tau) by the paper's series truncated at `terms` (eq. 13 without B), rows x n into out:
+// the kernel of the series_terms > 0 path, for the benchmark.
+void series_gamma_rows(const double* a_rows, int n, const double* e_rows, int rows, double tau, int terms,
+                       double* out);
 
 struct ControllerConfig {
   std::vector<std::shared_ptr<Objective>> objectives;
@@ -60,12 +107,15 @@ struct ControllerConfig {
   Vector lower, upper;  // saturation limits the controller keeps the inputs within
   Matrix P;  // symmetric positive definite, m x m
   Vector u_f;  // preset input levels
-  int series_terms = 0;  // N terms of the Gamma series; 0 means n (the number of states)
+  // 0: Gamma exact (scaling and squaring). N > 0: the paper's series (eq. 13) truncated at N
+  // terms, kept for comparison; it is far off beyond a few seconds.
+  int series_terms = 0;
   Horizon horizon;
 };
 
 class Controller : public Component, public Qss2Observer {
  public:
+  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   Controller(Qss2& qss, ControllerConfig config);
 
   // Integrator events trigger a control calculation; the controller's own input events do not.
@@ -92,6 +142,16 @@ class Controller : public Component, public Qss2Observer {
   double last_horizon() const { return last_horizon_; }
   // Gamma(tau) = sum_{k<N} A^k tau^(k+1)/(k+1)! B, formed explicitly (for tests and plots).
   static Matrix gamma(const Matrix& A, const Matrix& B, double tau, int terms);
+  // Gamma(tau) = int_0^tau e^{A s} ds B by the controller's own ladder (E = I), or E Gamma.
+  static Matrix gamma_exact(const Matrix& A, const Matrix& B, double tau, const Matrix* E = nullptr);
+  // The adaptive policy's tau per objective for the linear model (A, B), objectives given by
+  // their term states and actuator sets (the controller's rule, for tests and plots).
+  static std::vector<double> adaptive_horizons(const Matrix& A, const Matrix& B,
+                                               const std::vector<std::vector<int>>& term_states,
+                                               const std::vector<std::vector<int>>& actuator_sets,
+                                               const Horizon& horizon);
+  // tau of each objective at the last calculation.
+  const std::vector<double>& last_horizons() const { return last_horizons_; }
 
  private:
   void validate();
@@ -104,10 +164,21 @@ class Controller : public Component, public Qss2Observer {
   std::vector<char> failed_;
   std::int64_t calculations_ = 0;
   double last_horizon_ = 0.0;
+  std::vector<double> last_horizons_;
   std::vector<Vector> last_c_;
+  GammaLadder ladder_;
+  // Adaptive: the ladder's rows are one unit row per state that is a term of some objective,
+  // then the gradient of each objective that declares no terms. term_rows_[k]: objective k's
+  // rows (its terms', or its own); own_row_[k] >= 0 when it is its own gradient's row.
+  std::vector<int> unit_states_;
+  std::vector<std::vector<int>> term_rows_;
+  std::vector<int> own_row_;
+  RowMajorMatrix ladder_rows_;
+  std::vector<std::uint64_t> multiples_;  // adaptive: tau_i / step, per input
+  std::vector<double> input_tau_, input_effect_;  // adaptive: tau_i and e_k W(tau_i) b_i, per input
+  Vector row_scratch_;
   // Scratch, sized once. One row per objective, so that all objectives share each product
   // with A; row-major so that a row is the contiguous gradient an objective writes.
-  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   RowMajorMatrix gradients_, sums_, a_rows_;
   Vector x_bar_, new_slope_, values_, term_, next_term_;
   std::vector<int> changed_;

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <cmath>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -37,6 +38,9 @@ class Plant {
   // Defaults: x0, x1, ... and u0, u1, ...
   virtual std::vector<std::string> state_names() const;
   virtual std::vector<std::string> input_names() const;
+  // True for a state that is an angle (x and x + 2 pi are the same attitude): objectives take
+  // its wrapped error and its relative quantum follows the wrapped value.
+  virtual bool is_angle(int /*state*/) const { return false; }
 
   // xdot = f(x, u). Arrays of n_states, n_inputs and n_states doubles. Throws
   // ModelDomainError outside the model's domain; never returns NaN silently.
@@ -70,6 +74,12 @@ class Plant {
   // Raises ModelDomainError naming the first non-finite component of f.
   void check_finite_derivatives(const double* xdot) const;
 };
+
+// An angle in (-pi, pi].
+inline double wrap_angle(double angle) {
+  const double wrapped = std::remainder(angle, 2.0 * 3.14159265358979323846);  // in [-pi, pi]
+  return wrapped <= -3.14159265358979323846 ? wrapped + 2.0 * 3.14159265358979323846 : wrapped;
+}
 
 // Finds the dependency pattern by perturbing each z_k around a few points near (x, u).
 DependencyPattern probe_dependency_pattern(const Plant& plant, const Vector& x, const Vector& u);

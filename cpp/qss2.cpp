@@ -100,7 +100,9 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   dq_rel_.assign(options.dq_rel.data(), options.dq_rel.data() + n_);
   dq_min_.assign(options.dq_min.data(), options.dq_min.data() + n_);
   dq_.resize(n_);
-  for (int i = 0; i < n_; ++i) dq_[i] = std::max(dq_min_[i], dq_rel_[i] * std::abs(x0_[i]));
+  angle_.resize(n_);
+  for (int i = 0; i < n_; ++i) angle_[i] = plant_->is_angle(i);
+  for (int i = 0; i < n_; ++i) dq_[i] = std::max(dq_min_[i], dq_rel_[i] * magnitude(i, x0_[i]));
 
   jacobian_ = Matrix::Zero(n_, n_ + m_);
   jacobian_points_ = Matrix::Zero(n_ + m_, n_ + m_);
@@ -141,7 +143,7 @@ void Qss2::advance_state(int i, double time) {
 void Qss2::on_event(int i, double time) {
   const double started = profile_ ? Profile::now() : 0.0;
   advance_state(i, time);
-  dq_[i] = std::max(dq_min_[i], dq_rel_[i] * std::abs(x0_[i]));
+  dq_[i] = std::max(dq_min_[i], dq_rel_[i] * magnitude(i, x0_[i]));
   q0_[i] = x0_[i];
   q1_[i] = x1_[i];
   tq_[i] = time;

@@ -151,6 +151,10 @@ class Qss2 : public Component {
   std::vector<double> tq_, q0_, q1_;
   std::vector<double> tu_, u0_, u1_;
   std::vector<double> dq_, dq_rel_, dq_min_;
+  // Angles take their relative quantum from the wrapped value, so that it does not grow with
+  // the number of turns.
+  std::vector<char> angle_;
+  double magnitude(int i, double x) const { return std::abs(angle_[i] ? wrap_angle(x) : x); }
 
   DependencyPattern pattern_;
   std::vector<std::vector<int>> dependents_;    // per z_k: the f_j that depend on it

@@ -44,7 +44,7 @@ Scenario paper_scenario() {
   // paper's order (tens of Hz); the rate grows as dQ^(-1/2).
   // Written out, not computed, so that scenario files show round numbers.
   s.dq_min = (Vector(12) << 3e-4, 3e-4, 3e-4, 3e-5, 3e-5, 3e-5, 3e-3, 3e-3, 3e-3, 3e-4, 3e-4, 3e-4).finished();
-  s.horizon.policy = Horizon::Policy::AtLeast;
+  s.horizon.policy = Horizon::Policy::Adaptive;
   s.horizon.length = 1.8;
   s.t_end = 300.0;
   s.sample_period = 0.1;
@@ -89,6 +89,7 @@ class ScenarioSampler : public Component {
       out_.u_dot.push_back(qss_.input_slope(k));
     }
     out_.horizon.push_back(controller_.last_horizon());
+    for (double tau : controller_.last_horizons()) out_.objective_horizons.push_back(tau);
     out_.control_counts.push_back(controller_.control_calculations());
     for (const auto& objective : objectives_) {
       out_.objective_values.push_back(objective->value(out_.x.data() + row));
@@ -124,9 +125,13 @@ ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
     for (std::size_t j = 0; j < k; ++j)
       if (s.objectives[j].name == spec.name) throw std::invalid_argument("scenario: two objectives named '" + spec.name + "'");
     std::vector<int> states, actuators;
-    for (const auto& name : spec.states) states.push_back(index_of(state_names, name, "state"));
+    std::vector<bool> angles;
+    for (const auto& name : spec.states) {
+      states.push_back(index_of(state_names, name, "state"));
+      angles.push_back(plant.is_angle(states.back()));
+    }
     for (const auto& name : spec.actuators) actuators.push_back(index_of(input_names, name, "input"));
-    config.objectives.push_back(std::make_shared<QuadraticObjective>(spec.name, states, spec.weights, spec.references));
+    config.objectives.push_back(std::make_shared<QuadraticObjective>(spec.name, states, spec.weights, spec.references, angles));
     config.actuator_sets.push_back(actuators);
   }
   config.rate_limit = s.rate_limit;
@@ -186,7 +191,12 @@ ScenarioRun::State::State(const Scenario& s) : scenario(s) {
   Qss2Options qss_options;
   qss_options.dq_rel = Vector::Constant(n, s.dq_rel);
   qss_options.dq_min = s.dq_min;
-  qss = std::make_unique<Qss2>(plant, executor, s.x0, s.u0, qss_options);
+  // Initial angles in (-pi, pi]: 6.0 rad and 6.0 - 2 pi are the same heading.
+  Vector x0 = s.x0;
+  if (x0.size() == n)
+    for (int i = 0; i < n; ++i)
+      if (plant->is_angle(i) && std::isfinite(x0[i])) x0[i] = wrap_angle(x0[i]);
+  qss = std::make_unique<Qss2>(plant, executor, x0, s.u0, qss_options);
   if (s.profile) qss->set_profile(&profile);
 
   const ControllerConfig config = controller_config(s, *plant);

@@ -61,7 +61,7 @@ struct Scenario {
   bool profile = true;
 };
 
-// The paper's section 4 manoeuvre, with our default quantum and horizon.
+// The paper's section 4 manoeuvre, with our default quantum and horizon (adaptive, T = 1.8 s).
 Scenario paper_scenario();
 
 // The controller a scenario describes (quadratic objectives by name, limits, P, horizon).
@@ -70,7 +70,8 @@ ControllerConfig controller_config(const Scenario& scenario, const Plant& plant)
 struct ScenarioResult {
   std::vector<double> t;
   std::vector<double> x, u, u_dot;  // row-major (len(t), n) / (len(t), m)
-  std::vector<double> horizon;      // tau of the last control calculation before each sample
+  std::vector<double> horizon;      // tau of the last control calculation before each sample (largest over objectives)
+  std::vector<double> objective_horizons;  // (len(t), n_objectives): tau per objective
   std::vector<std::int64_t> control_counts;  // control calculations so far, at each sample
   int n_objectives = 0;
   std::vector<double> objective_values;  // (len(t), n_objectives)

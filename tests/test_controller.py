@@ -85,6 +85,7 @@ def test_gamma_z_stern_changes_sign_near_1_6_s() -> None:
 
 def test_horizon_at_least_shorter_than_the_crossing_fails_to_hold_depth() -> None:
     s = qc.paper_scenario()
+    s.horizon_policy = "at_least"
     s.horizon_length = 1.0
     r = qc.run(s)
     assert np.abs(r.state("z")[r.t >= 150] - s.objective("depth").reference("z")).max() > 1.0

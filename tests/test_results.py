@@ -195,7 +195,9 @@ def test_term_response_of_the_paper_depth_step(paper_run: qc.RunResult) -> None:
     depth = term_response(paper_run, "depth.z", band=1.0)
     assert depth.start == 10.0 and depth.target == 30.0 and depth.unit == "m"
     assert 80.0 < depth.settling_time < 150.0  # within 1 m by 150 s (the acceptance criterion)
-    assert 0.0 < depth.overshoot < 2.0
+    # The adaptive horizon keeps the stern plane's sign right while the dive slows the vehicle,
+    # so it dives harder than the fixed 1.8 s did (2.4 m, 12 %, against 1.2 m).
+    assert 0.0 < depth.overshoot < 2.5
     assert depth.overshoot_percent == pytest.approx(100 * depth.overshoot / 20.0)
     assert abs(depth.final_error) < 0.3
     assert depth.iae == pytest.approx(iae_per_term(paper_run)["depth.z"])
@@ -219,8 +221,10 @@ def test_control_update_stats(paper_run: qc.RunResult) -> None:
     assert stats["control_calculations"] == paper_run.stats["control_calculations"]
     assert stats["mean_update_rate_hz"] == pytest.approx(paper_run.stats["mean_update_rate_hz"])
     assert stats["mean_interval_s"] == pytest.approx(1.0 / stats["mean_update_rate_hz"])
-    # With "at_least" T = 1.8 s, the floor sets every horizon.
-    assert stats["tau_min_s"] == stats["tau_max_s"] == 1.8 and stats["tau_at_floor_fraction"] == 1.0
+    # Adaptive: never below T = 1.8 s; longer while the dive slows the vehicle, never past the
+    # largest T 2^j within the 60 s cap.
+    assert stats["tau_min_s"] == 1.8 and 1.8 < stats["tau_max_s"] <= 57.6
+    assert 0.5 < stats["tau_at_floor_fraction"] < 1.0
 
 
 def test_summarize_is_json_ready(eventful_run: qc.RunResult) -> None:

@@ -170,9 +170,9 @@ BAD_FILES = {
     "depth_reference_above_the_surface": (
         '[[objectives]]\nname = "depth"\nstates = ["z"]\nreferences = [-5.0]\nactuators = ["delta_s"]\n',
         "objectives[0].references", "z < 0 is above the surface"),
-    "absurd_heading_reference": (
-        '[[objectives]]\nname = "heading"\nstates = ["psi"]\nreferences = [40.0]\nactuators = ["delta_r"]\n',
-        "objectives[0].references", "|psi| <= 2 pi"),
+    "pitch_reference_at_the_singularity": (
+        '[[objectives]]\nname = "pitch"\nstates = ["theta"]\nreferences = [1.6]\nactuators = ["delta_s"]\n',
+        "objectives[0].references", "|theta| < pi/2"),
     "speed_reference_beyond_the_propeller": (
         '[[objectives]]\nname = "speed"\nstates = ["u"]\nreferences = [2.5]\nactuators = ["n"]\n',
         "objectives[0].references", "1500 rpm sustains 1.885 m/s"),

@@ -97,6 +97,7 @@ def test_numpy_numbers_ints_and_arrays_are_fine() -> None:
     s = qc.paper_scenario()
     s.t_end = 20  # an int
     s.sample_period = np.float64(0.5)
+    s.horizon_policy = "at_least"  # the series is for the fixed-length policies
     s.series_terms = np.int64(12)
     s.horizon_length = np.float32(2.0)
     s.objectives[0].weights = np.array([1.0])
@@ -112,7 +113,7 @@ def test_numpy_numbers_ints_and_arrays_are_fine() -> None:
 OUT_OF_RANGE: dict[str, tuple[dict[str, float], str, str]] = {
     "horizon_zero": ({"horizon_length": 0.0}, "horizon.length", "the horizon length must lie in (0, 600] s"),
     "horizon_too_long": ({"horizon_length": 600.5, "horizon_max_length": 700.0}, "horizon.length",
-                         "must lie in (0, 600] s (the Gamma series truncated at n terms means nothing beyond that), got 600.5"),
+                         "must lie in (0, 600] s (far beyond the vehicle's time constants), got 600.5"),
     "cap_below_length": ({"horizon_length": 5.0, "horizon_max_length": 2.0}, "horizon.max_length",
                          "must be >= horizon.length = 5 s"),
     "cap_too_long": ({"horizon_max_length": 3601.0}, "horizon.max_length",

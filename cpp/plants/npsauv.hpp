@@ -59,6 +59,7 @@ class NpsAuv : public Plant {
   std::string name() const override { return "NpsAuv"; }
   std::vector<std::string> state_names() const override;
   std::vector<std::string> input_names() const override;
+  bool is_angle(int state) const override { return state == kPhi || state == kTheta || state == kPsi; }
   std::vector<std::string> state_units() const;
   std::vector<std::string> input_units() const;
 

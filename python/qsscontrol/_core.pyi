@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'gamma', 'paper_scenario', 'run_scenario', 'simulate']
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'gamma', 'gamma_exact', 'paper_scenario', 'run_scenario', 'simulate']
 class ModelDomainError(ValueError):
     pass
 class SimulationError(RuntimeError):
@@ -248,9 +248,17 @@ class ScenarioRun:
     @property
     def t_end(self) -> float:
         ...
+def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], term_states: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], actuator_sets: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], length: typing.SupportsFloat | typing.SupportsIndex, max_length: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
+    """
+    The adaptive policy's tau per objective for the linear model (A, B).
+    """
 def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, terms: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.
+    """
+def gamma_exact(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, E: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.
     """
 def paper_scenario() -> dict:
     """

@@ -32,13 +32,12 @@ MAX_SPEED = _core.NpsAuv.SHAFT_SPEED_LIMIT / _core.NpsAuv.TRIM_RPM_PER_SPEED
 # The thrust model is singular at u = 0; below this the vehicle is not "flying".
 MIN_SURGE_SPEED = 1e-3
 
-# References a quadratic objective may ask for, (low, high, why), by state. Others are free.
+# References a quadratic objective may ask for, (low, high, why), by state. Others are free;
+# the angles phi and psi are normalised to (-pi, pi] by the run (theta is limited: singular).
 REFERENCE_RANGES: dict[str, tuple[float, float, str]] = {
     "u": (0.0, MAX_SPEED, f"a surge speed in (0, {MAX_SPEED:.3f}] m/s (1500 rpm sustains {MAX_SPEED:.3f} m/s)"),
     "z": (0.0, math.inf, "a depth >= 0 m (z points down; z < 0 is above the surface)"),
-    "psi": (-2 * math.pi, 2 * math.pi, "a heading within one turn, |psi| <= 2 pi rad"),
     "theta": (-math.pi / 2, math.pi / 2, "a pitch angle with |theta| < pi/2 rad (the Euler angles are singular there)"),
-    "phi": (-math.pi, math.pi, "a roll angle with |phi| <= pi rad"),
 }
 
 

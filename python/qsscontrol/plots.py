@@ -186,7 +186,7 @@ def horizon_figure(result: RunResult) -> Figure:
     s = result.scenario
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     top.step(result.t, result.horizon, where="post", label="tau")
-    if s.horizon_policy in ("fixed", "at_least"):
+    if s.horizon_policy in ("fixed", "at_least", "adaptive"):
         top.axhline(s.horizon_length, **REFERENCE, label=f"T = {s.horizon_length:g} s ({s.horizon_policy})")
     tau = result.horizon[result.horizon > 0]
     if len(tau) and tau.max() > 20 * tau.min():  # literal horizons span decades

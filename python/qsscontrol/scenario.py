@@ -70,8 +70,10 @@ class Scenario:
     """Everything that defines a run; every field may be changed before `run`.
 
     Inputs are in the paper's order (eq. 22): delta_r, delta_s, delta_b, delta_bs, delta_bp
-    (rad) and n (rpm). The horizon policy is "literal" (time to the next integrator event),
-    "fixed" (horizon_length) or "at_least" (the larger of the two).
+    (rad) and n (rpm). The horizon policy is "adaptive" (the default: per objective, from the
+    local linear model, at least horizon_length), "literal" (time to the next integrator
+    event), "fixed" (horizon_length) or "at_least" (the larger of the two). Angles (phi, theta,
+    psi) and their references may lie outside (-pi, pi]: the run normalises them.
     """
 
     plant_variant: str

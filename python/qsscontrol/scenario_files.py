@@ -366,7 +366,7 @@ How a file is read (Scenario.from_toml, `qsscontrol show FILE` prints the outcom
   (with waypoints the guidance sets it for each leg).
 - Errors name the file and the key: unknown keys (with a did-you-mean), wrong types, unknown
   state or input names, overlapping actuator sets, quanta <= 0, limits beyond the model's
-  clip, references outside the model's range (z < 0, |psi| > 2 pi, u not in (0, 1.885] m/s:
+  clip, references outside the model's range (z < 0, |theta| >= pi/2, u not in (0, 1.885] m/s:
   1500 rpm sustains 1.885 m/s), inputs or presets outside their limits, events outside the run.
 Keys of the tables that start empty:
   [[reference_changes]] time [s], objective, state, value: a new reference for one term

@@ -32,12 +32,12 @@ from .schema import FULL_P_PATH, LISTS, SCALAR_BY_ATTR, SCALARS
 if TYPE_CHECKING:
     from .scenario import Scenario
 
-HORIZON_POLICIES = ("literal", "fixed", "at_least")
+HORIZON_POLICIES = ("adaptive", "literal", "fixed", "at_least")
 
 # Bounds the C++ core enforces with the same numbers (Horizon::kLongest and kLongestCap in
 # cpp/controller.hpp, kLongestRun and kMostSamples in cpp/scenario.cpp): change them together.
-# The Gamma series is truncated at n terms, so it means nothing for horizons far beyond the
-# plant's time constants; a run holds all its samples in memory.
+# Gamma is exact for every horizon within them (scaling and squaring; tests/cpp/test_gamma.cpp);
+# a run holds all its samples in memory.
 HORIZON_LONGEST = 600.0  # [s], bound on horizon.length
 HORIZON_LONGEST_CAP = 3600.0  # [s], bound on horizon.max_length
 LONGEST_RUN = 1e7  # [s], bound on t_end
@@ -226,7 +226,7 @@ class _Checker:
             self.fail("quantum.dq_rel", f"the relative quantum must be >= 0, got {_fmt(s.dq_rel)}")
         if s.horizon_policy not in HORIZON_POLICIES:
             self.fail("horizon.policy", unknown("horizon policy", s.horizon_policy, HORIZON_POLICIES))
-        why = "the Gamma series truncated at n terms means nothing beyond that"
+        why = "far beyond the vehicle's time constants"
         self.finite("horizon.length", s.horizon_length)
         if not 0 < s.horizon_length <= HORIZON_LONGEST:
             self.fail("horizon.length", f"the horizon length must lie in (0, {HORIZON_LONGEST:g}] s ({why}), "
@@ -239,7 +239,11 @@ class _Checker:
             self.fail("horizon.max_length", f"the horizon cap must lie in [horizon.length, {HORIZON_LONGEST_CAP:g}] s "
                       f"({why}), got {_fmt(s.horizon_max_length)}")
         if not (s.series_terms == 0 or 1 <= s.series_terms <= 200):
-            self.fail("controller.series_terms", f"expected 0 (meaning n) or 1..200 terms, got {s.series_terms}")
+            self.fail("controller.series_terms", f"expected 0 (the exact Gamma) or 1..200 terms of the paper's series, "
+                      f"got {s.series_terms}")
+        if s.series_terms > 0 and s.horizon_policy == "adaptive":
+            self.fail("controller.series_terms", "the adaptive horizon needs the exact Gamma: set series_terms = 0 "
+                      "or choose another horizon.policy")
 
     def states(self) -> None:
         x0 = self.vector("x0", len(STATE_NAMES), "state")

@@ -4,6 +4,7 @@ add_executable(qsscontrol_tests
   test_qss2.cpp
   test_npsauv.cpp
   test_controller.cpp
+  test_gamma.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 # Tests that read ../shared/reference find it through this path.
