@@ -1,8 +1,10 @@
 """Benchmark (not a test): the paper's manoeuvre from C++ and from Python, in the same run.
 
 Prints the standalone C++ program's figures (real-time factor, profile split, time per event
-against one f evaluation) and the real-time factor of `qsscontrol.run` from Python, with the
-ratio between the two.
+against one f evaluation, and the cost of one control calculation: the paper's 12-term Gamma
+series at the fixed 1.8 s horizon, the exact Gamma at the same horizon and the default adaptive
+horizon, each from the controller's profile clock in the same process) and the real-time
+factor of `qsscontrol.run` from Python, with the ratio between the two.
 """
 
 from __future__ import annotations

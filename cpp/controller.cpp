@@ -261,6 +261,7 @@ QSSCONTROL_INLINE void matrix_product(const double* __restrict X, const double* 
       for (int c = 0; c < n; ++c) acc[c] = 0.0;
       for (int k = 0; k < n; ++k) {
         const double weight = X[i * n + k];
+        if (weight == 0.0) continue;  // the AUV's A and Phi are a third zeros (no x, y, z feedback)
         const double* y = Y + k * n;
         for (int c = 0; c < n; ++c) acc[c] += weight * y[c];
       }

@@ -58,6 +58,28 @@ int bench(int runs) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     per_f = std::min(per_f, elapsed / samples);
   }
+  // One control calculation (the controller's profile time per calculation, in the run): the
+  // paper's 12-term series at the fixed-length horizon as before, the exact Gamma at the same
+  // horizon, and the default adaptive horizon (exact Gamma up to the cap, the sign search).
+  struct Variant {
+    const char* what;
+    Horizon::Policy policy;
+    int series_terms;
+    std::vector<double> per_calculation;
+  };
+  std::vector<Variant> variants = {{"series (12 terms), at_least 1.8 s", Horizon::Policy::AtLeast, 12, {}},
+                                   {"exact, at_least 1.8 s", Horizon::Policy::AtLeast, 0, {}},
+                                   {"exact, adaptive (default)", Horizon::Policy::Adaptive, 0, {}}};
+  for (int r = 0; r < runs; ++r)
+    for (auto& v : variants) {
+      Scenario s = paper_scenario();
+      s.profile = true;
+      s.horizon.policy = v.policy;
+      s.series_terms = v.series_terms;
+      const ScenarioResult result = run_scenario(s);
+      v.per_calculation.push_back(result.control_fraction * result.wall_time /
+                                  static_cast<double>(result.control_calculations));
+    }
   const double events = static_cast<double>(last.integrator_events + last.input_events);
   const double per_event = (last.t_end / median(unprofiled)) / events;
   std::printf("paper manoeuvre, %d runs (median, min..max)\n", runs);
@@ -72,6 +94,9 @@ int bench(int runs) {
   std::printf("  time per event                %8.0f ns\n", 1e9 * per_event);
   std::printf("  time per f evaluation         %8.0f ns\n", 1e9 * per_f);
   std::printf("  event / f evaluation          %8.1f\n", per_event / per_f);
+  std::printf("one control calculation (median over the runs)\n");
+  for (const auto& v : variants)
+    std::printf("  %-36s %6.2f us\n", v.what, 1e6 * median(v.per_calculation));
   return sink == 12345.0 ? 1 : 0;  // keeps the timed loop from being optimised away
 }
 
