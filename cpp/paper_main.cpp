@@ -135,13 +135,16 @@ int main(int argc, char** argv) {
     const double z_ref = scenario.objectives[2].references[0];
     const double psi_ref = scenario.objectives[1].references[0];
     double depth_error_after_150 = 0, depth_error_last_100 = 0, heading_error_after_60 = 0, max_roll = 0;
+    double top_bottom_bow_plane = 0;
     bool inside_limits = true;
     for (std::size_t s = 0; s < r.t.size(); ++s) {
       const double* x = &r.x[s * n];
       const double* u = &r.u[s * m];
       if (r.t[s] >= 150) depth_error_after_150 = std::max(depth_error_after_150, std::abs(x[NpsAuv::kZ] - z_ref));
       if (r.t[s] >= r.t_end - 100) depth_error_last_100 = std::max(depth_error_last_100, std::abs(x[NpsAuv::kZ] - z_ref));
-      if (r.t[s] >= 60) heading_error_after_60 = std::max(heading_error_after_60, std::abs(x[NpsAuv::kPsi] - psi_ref));
+      if (r.t[s] >= 60)
+        heading_error_after_60 = std::max(heading_error_after_60, std::abs(wrap_angle(x[NpsAuv::kPsi] - psi_ref)));
+      top_bottom_bow_plane = std::max(top_bottom_bow_plane, std::abs(u[NpsAuv::kBowPlanesTopBottom]));
       max_roll = std::max(max_roll, std::abs(x[NpsAuv::kPhi]));
       for (int k = 0; k < m; ++k)
         inside_limits &= u[k] >= scenario.lower[k] - 1e-12 && u[k] <= scenario.upper[k] + 1e-12;
@@ -149,12 +152,14 @@ int main(int argc, char** argv) {
     const double u_end = r.x[(r.t.size() - 1) * n + NpsAuv::kU];
     char line[160];
     Checks checks;
-    std::snprintf(line, sizeof line, "depth within 1 m of z_r from 150 s (max error %.3f m)", depth_error_after_150);
-    checks.expect(depth_error_after_150 < 1.0, line);
-    std::snprintf(line, sizeof line, "depth within 0.3 m over the last 100 s (max error %.3f m)", depth_error_last_100);
-    checks.expect(depth_error_last_100 < 0.3, line);
-    std::snprintf(line, sizeof line, "heading within 0.02 rad from 60 s (max error %.4f rad)", heading_error_after_60);
-    checks.expect(heading_error_after_60 < 0.02, line);
+    std::snprintf(line, sizeof line, "depth within 0.3 m of z_r from 150 s (max error %.3f m)", depth_error_after_150);
+    checks.expect(depth_error_after_150 < 0.3, line);
+    std::snprintf(line, sizeof line, "depth within 0.16 m over the last 100 s (max error %.3f m)", depth_error_last_100);
+    checks.expect(depth_error_last_100 < 0.16, line);
+    std::snprintf(line, sizeof line, "heading within 0.005 rad from 60 s (max error %.4f rad)", heading_error_after_60);
+    checks.expect(heading_error_after_60 < 0.005, line);
+    std::snprintf(line, sizeof line, "the top-bottom bow plane stays at zero (max %.2g rad)", top_bottom_bow_plane);
+    checks.expect(top_bottom_bow_plane == 0.0, line);
     std::snprintf(line, sizeof line, "|roll| below 5 deg throughout (max %.3f deg)", max_roll * 180 / M_PI);
     checks.expect(max_roll < 5 * M_PI / 180, line);
     std::snprintf(line, sizeof line, "surge speed above 1.45 m/s at the end (%.4f m/s)", u_end);

@@ -198,7 +198,7 @@ def test_the_heading_error_is_wrapped_in_value_and_slope() -> None:
     s.x0[PSI] = 3.0
     s.objective("heading").references = [-3.0]
     r = qc.run(s)
-    k = r.objective_names.index("heading") if hasattr(r, "objective_names") else 1
+    k = [o.name for o in s.objectives].index("heading")  # objective_values has one column per objective
     e = 3.0 - (-3.0) - 2 * math.pi
     assert r.objective_values[0, k] == pytest.approx(2.0 * e * e, rel=1e-12)
     # With a wrapped error of -0.283 rad (psi must grow, through pi), the rudder turns starboard:
