@@ -139,6 +139,7 @@ py::dict result_to_dict(ScenarioResult&& r) {
   out["u"] = take_rows(std::move(r.u), 6);
   out["u_dot"] = take_rows(std::move(r.u_dot), 6);
   out["horizon"] = take(std::move(r.horizon));
+  out["objective_horizons"] = take_rows(std::move(r.objective_horizons), r.n_objectives);
   out["control_counts"] = take(std::move(r.control_counts));
   out["objective_values"] = take_rows(std::move(r.objective_values), r.n_objectives);
   out["reference_labels"] = r.reference_labels;
@@ -259,6 +260,23 @@ void bind_controller(py::module_& m) {
         "Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.");
   m.def("scenario_record", &scenario_record, py::arg("t_end"), py::arg("sample_period"), py::arg("n_objectives"),
         py::arg("n_terms"), "(samples, bytes per sample) of a scenario's result, as the memory budget counts them.");
+  m.def("gamma_exact",
+        [](const Matrix& A, const Matrix& B, double tau, const std::optional<Matrix>& E) {
+          return Controller::gamma_exact(A, B, tau, E ? &*E : nullptr);
+        },
+        py::arg("A"), py::arg("B"), py::arg("tau"), py::arg("E") = py::none(),
+        "Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.");
+  m.def("adaptive_horizons",
+        [](const Matrix& A, const Matrix& B, const std::vector<std::vector<int>>& term_states,
+           const std::vector<std::vector<int>>& actuator_sets, double length, double max_length) {
+          Horizon h;
+          h.policy = Horizon::Policy::Adaptive;
+          h.length = length;
+          h.max_length = max_length;
+          return Controller::adaptive_horizons(A, B, term_states, actuator_sets, h);
+        },
+        py::arg("A"), py::arg("B"), py::arg("term_states"), py::arg("actuator_sets"), py::arg("length"),
+        py::arg("max_length"), "The adaptive policy's tau per objective for the linear model (A, B).");
   m.def("gamma", &Controller::gamma, py::arg("A"), py::arg("B"), py::arg("tau"), py::arg("terms"),
         "Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.");
 }

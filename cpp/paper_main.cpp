@@ -58,6 +58,28 @@ int bench(int runs) {
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     per_f = std::min(per_f, elapsed / samples);
   }
+  // One control calculation (the controller's profile time per calculation, in the run): the
+  // paper's 12-term series at the fixed-length horizon as before, the exact Gamma at the same
+  // horizon, and the default adaptive horizon (exact Gamma up to the cap, the sign search).
+  struct Variant {
+    const char* what;
+    Horizon::Policy policy;
+    int series_terms;
+    std::vector<double> per_calculation;
+  };
+  std::vector<Variant> variants = {{"series (12 terms), at_least 1.8 s", Horizon::Policy::AtLeast, 12, {}},
+                                   {"exact, at_least 1.8 s", Horizon::Policy::AtLeast, 0, {}},
+                                   {"exact, adaptive (default)", Horizon::Policy::Adaptive, 0, {}}};
+  for (int r = 0; r < runs; ++r)
+    for (auto& v : variants) {
+      Scenario s = paper_scenario();
+      s.profile = true;
+      s.horizon.policy = v.policy;
+      s.series_terms = v.series_terms;
+      const ScenarioResult result = run_scenario(s);
+      v.per_calculation.push_back(result.control_fraction * result.wall_time /
+                                  static_cast<double>(result.control_calculations));
+    }
   const double events = static_cast<double>(last.integrator_events + last.input_events);
   const double per_event = (last.t_end / median(unprofiled)) / events;
   std::printf("paper manoeuvre, %d runs (median, min..max)\n", runs);
@@ -72,6 +94,9 @@ int bench(int runs) {
   std::printf("  time per event                %8.0f ns\n", 1e9 * per_event);
   std::printf("  time per f evaluation         %8.0f ns\n", 1e9 * per_f);
   std::printf("  event / f evaluation          %8.1f\n", per_event / per_f);
+  std::printf("one control calculation (median over the runs)\n");
+  for (const auto& v : variants)
+    std::printf("  %-36s %6.2f us\n", v.what, 1e6 * median(v.per_calculation));
   return sink == 12345.0 ? 1 : 0;  // keeps the timed loop from being optimised away
 }
 
@@ -110,13 +135,16 @@ int main(int argc, char** argv) {
     const double z_ref = scenario.objectives[2].references[0];
     const double psi_ref = scenario.objectives[1].references[0];
     double depth_error_after_150 = 0, depth_error_last_100 = 0, heading_error_after_60 = 0, max_roll = 0;
+    double top_bottom_bow_plane = 0;
     bool inside_limits = true;
     for (std::size_t s = 0; s < r.t.size(); ++s) {
       const double* x = &r.x[s * n];
       const double* u = &r.u[s * m];
       if (r.t[s] >= 150) depth_error_after_150 = std::max(depth_error_after_150, std::abs(x[NpsAuv::kZ] - z_ref));
       if (r.t[s] >= r.t_end - 100) depth_error_last_100 = std::max(depth_error_last_100, std::abs(x[NpsAuv::kZ] - z_ref));
-      if (r.t[s] >= 60) heading_error_after_60 = std::max(heading_error_after_60, std::abs(x[NpsAuv::kPsi] - psi_ref));
+      if (r.t[s] >= 60)
+        heading_error_after_60 = std::max(heading_error_after_60, std::abs(wrap_angle(x[NpsAuv::kPsi] - psi_ref)));
+      top_bottom_bow_plane = std::max(top_bottom_bow_plane, std::abs(u[NpsAuv::kBowPlanesTopBottom]));
       max_roll = std::max(max_roll, std::abs(x[NpsAuv::kPhi]));
       for (int k = 0; k < m; ++k)
         inside_limits &= u[k] >= scenario.lower[k] - 1e-12 && u[k] <= scenario.upper[k] + 1e-12;
@@ -124,12 +152,14 @@ int main(int argc, char** argv) {
     const double u_end = r.x[(r.t.size() - 1) * n + NpsAuv::kU];
     char line[160];
     Checks checks;
-    std::snprintf(line, sizeof line, "depth within 1 m of z_r from 150 s (max error %.3f m)", depth_error_after_150);
-    checks.expect(depth_error_after_150 < 1.0, line);
-    std::snprintf(line, sizeof line, "depth within 0.3 m over the last 100 s (max error %.3f m)", depth_error_last_100);
-    checks.expect(depth_error_last_100 < 0.3, line);
-    std::snprintf(line, sizeof line, "heading within 0.02 rad from 60 s (max error %.4f rad)", heading_error_after_60);
-    checks.expect(heading_error_after_60 < 0.02, line);
+    std::snprintf(line, sizeof line, "depth within 0.3 m of z_r from 150 s (max error %.3f m)", depth_error_after_150);
+    checks.expect(depth_error_after_150 < 0.3, line);
+    std::snprintf(line, sizeof line, "depth within 0.16 m over the last 100 s (max error %.3f m)", depth_error_last_100);
+    checks.expect(depth_error_last_100 < 0.16, line);
+    std::snprintf(line, sizeof line, "heading within 0.005 rad from 60 s (max error %.4f rad)", heading_error_after_60);
+    checks.expect(heading_error_after_60 < 0.005, line);
+    std::snprintf(line, sizeof line, "the top-bottom bow plane stays at zero (max %.2g rad)", top_bottom_bow_plane);
+    checks.expect(top_bottom_bow_plane == 0.0, line);
     std::snprintf(line, sizeof line, "|roll| below 5 deg throughout (max %.3f deg)", max_roll * 180 / M_PI);
     checks.expect(max_roll < 5 * M_PI / 180, line);
     std::snprintf(line, sizeof line, "surge speed above 1.45 m/s at the end (%.4f m/s)", u_end);

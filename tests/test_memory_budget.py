@@ -83,25 +83,27 @@ def test_bad_budgets_are_rejected(bad: object) -> None:
 
 def test_scenario_beyond_the_budget_is_refused_naming_the_key() -> None:
     s = qc.paper_scenario()
-    # 300 s every 0.1 s: 3002 samples of 276 bytes (t, 12 states, 6 inputs and slopes, tau,
-    # 3 objective values, 4 references, 8 for the control count, 4 for the waypoint index).
+    # 300 s every 0.1 s: 3002 samples of 300 bytes (t, 12 states, 6 inputs and slopes, tau,
+    # 3 objective horizons and 3 values, 4 references, 8 for the control count, 4 for the
+    # waypoint index).
     with pytest.raises(qc.ScenarioError, match=r"^scenario: sample_period: t_end / sample_period gives 3002 samples "
-                       r"of 276 bytes, 828\.552 kB, more than the memory budget of 828\.551 kB \(memory_budget\)"):
-        qc.run(s, memory_budget=3002 * 276 - 1)
+                       r"of 300 bytes, 900\.6 kB, more than the memory budget of 900\.599 kB \(memory_budget\)"):
+        qc.run(s, memory_budget=3002 * 300 - 1)
     # The core refuses it too, with the same figures, for callers that skip the validation.
-    with pytest.raises(qc.MemoryBudgetError, match="3002 samples of 276 bytes"):
-        _core.ScenarioRun(s.to_core(), 3002 * 276 - 1)
-    with pytest.raises(qc.MemoryBudgetError, match="3002 samples of 276 bytes"):
-        _core.run_scenario(s.to_core(), 3002 * 276 - 1)
+    with pytest.raises(qc.MemoryBudgetError, match="3002 samples of 300 bytes"):
+        _core.ScenarioRun(s.to_core(), 3002 * 300 - 1)
+    with pytest.raises(qc.MemoryBudgetError, match="3002 samples of 300 bytes"):
+        _core.run_scenario(s.to_core(), 3002 * 300 - 1)
 
 
 def test_scenario_within_the_budget_runs_and_its_arrays_are_not_copies() -> None:
     s = qc.paper_scenario()
     s.t_end = 2.0
-    r = qc.run(s, memory_budget=22 * 276)  # 0, 0.1, ..., 2.0 and one spare
+    r = qc.run(s, memory_budget=22 * 300)  # 0, 0.1, ..., 2.0 and one spare
     assert r.x.shape == (21, 12)
-    raw = _core.run_scenario(s.to_core(), 22 * 276)
-    for key in ("t", "x", "u", "u_dot", "horizon", "control_counts", "objective_values", "references"):
+    raw = _core.run_scenario(s.to_core(), 22 * 300)
+    for key in ("t", "x", "u", "u_dot", "horizon", "objective_horizons", "control_counts", "objective_values",
+                "references"):
         array = raw[key]
         # The arrays own no data: they view the C++ vector moved into a capsule, their base.
         assert not array.flags.owndata, key

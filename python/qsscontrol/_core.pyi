@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'default_memory_budget', 'gamma', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -325,6 +325,10 @@ class ScenarioRun:
     @property
     def t_end(self) -> float:
         ...
+def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], term_states: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], actuator_sets: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], length: typing.SupportsFloat | typing.SupportsIndex, max_length: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
+    """
+    The adaptive policy's tau per objective for the linear model (A, B).
+    """
 def default_memory_budget() -> int:
     """
     The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, else a quarter of the physical memory.
@@ -332,6 +336,10 @@ def default_memory_budget() -> int:
 def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, terms: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.
+    """
+def gamma_exact(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, E: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+    """
+    Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.
     """
 def paper_scenario() -> dict:
     """

@@ -98,10 +98,13 @@ class Scenario(_OnlyFields):
     """Everything that defines a run; every field may be changed before `run`.
 
     Inputs are in the paper's order (eq. 22): delta_r, delta_s, delta_b, delta_bs, delta_bp
-    (rad) and n (rpm). The horizon policy is "literal" (time to the next integrator event),
-    "fixed" (horizon_length) or "at_least" (the larger of the two). envelope_on_violation
-    says what a run does when it leaves the plant's safe envelope: "warn" (record it in
-    stats["envelope_violations"]), "stop" (raise SimulationError there) or "ignore".
+    (rad) and n (rpm). The horizon policy is "adaptive" (the default: per actuator, from the
+    local linear model, at least horizon_length), "literal" (time to the next integrator
+    event), "fixed" (horizon_length) or "at_least" (the larger of the two). Angles (phi, theta,
+    psi) and their references may lie outside (-pi, pi]: the run normalises them.
+    envelope_on_violation says what a run does when it leaves the plant's safe envelope:
+    "warn" (record it in stats["envelope_violations"]), "stop" (raise SimulationError there)
+    or "ignore".
     """
 
     plant_variant: str

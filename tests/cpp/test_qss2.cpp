@@ -408,18 +408,18 @@ TEST(MemoryBudget, DefaultIsAQuarterOfPhysicalMemoryOrTheEnvironmentVariable) {
 TEST(MemoryBudget, AScenarioBeyondTheBudgetIsRefusedBeforeItRuns) {
   Scenario s = paper_scenario();
   // 300 s every 0.1 s: 3002 samples (0, 0.1, ..., 300 and a spare) of 8 (1 + 12 + 6 + 6 + 1
-  // + 3 objectives + 4 terms) + 8 + 4 = 276 bytes.
+  // + 3 objective horizons + 3 objective values + 4 terms) + 8 + 4 = 300 bytes.
   EXPECT_EQ(scenario_sample_count(s.t_end, s.sample_period), 3002u);
-  EXPECT_EQ(scenario_sample_bytes(s), 276u);
+  EXPECT_EQ(scenario_sample_bytes(s), 300u);
   try {
-    ScenarioRun run(s, 3002 * 276 - 1);
+    ScenarioRun run(s, 3002 * 300 - 1);
     ADD_FAILURE() << "no error";
   } catch (const MemoryBudgetError& error) {
     const std::string what = error.what();
-    EXPECT_NE(what.find("sample_period: t_end / sample_period gives 3002 samples of 276 bytes, 828.552 kB"),
+    EXPECT_NE(what.find("sample_period: t_end / sample_period gives 3002 samples of 300 bytes, 900.6 kB"),
               std::string::npos) << what;
   }
   s.t_end = 1.0;
-  const ScenarioResult r = run_scenario(s, 12 * 276);  // 0, 0.1, ..., 1.0 and the spare
+  const ScenarioResult r = run_scenario(s, 12 * 300);  // 0, 0.1, ..., 1.0 and the spare
   EXPECT_EQ(r.t.size(), 11u);
 }

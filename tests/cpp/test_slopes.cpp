@@ -143,13 +143,12 @@ TEST(FreeResponse, DecayMatchesTheClosedForm) {
     A.diagonal() << -2.5, -0.1, 0.3;
     Vector v(3);
     v << 1.0, -2.0, 0.5;
-    Vector d;
-    Matrix work;
-    free_response_displacement(A, v, T, d, work);
+    const Vector d = Controller::gamma_exact(A, v, T);
     for (int i = 0; i < 3; ++i) {
       const double a = A(i, i);
       const double exact = std::expm1(a * T) / a * v[i];
-      EXPECT_NEAR(d[i], exact, 1e-13 * std::max(1.0, std::abs(exact))) << "T = " << T << ", i = " << i;
+      // 1e-12: 11 doublings to |A| T = 150 (the issue asks 1e-10 of the exact Gamma).
+      EXPECT_NEAR(d[i], exact, 1e-12 * std::max(1.0, std::abs(exact))) << "T = " << T << ", i = " << i;
     }
   }
 }
@@ -162,9 +161,7 @@ TEST(FreeResponse, RotationMatchesTheClosedForm) {
   Vector v(2);
   v << 0.7, -0.3;
   for (double T : {0.1, 1.8, 30.0}) {
-    Vector d;
-    Matrix work;
-    free_response_displacement(A, v, T, d, work);
+    const Vector d = Controller::gamma_exact(A, v, T);
     const double s = std::sin(w * T) / w, c = (1.0 - std::cos(w * T)) / w;
     EXPECT_NEAR(d[0], s * v[0] + c * v[1], 1e-12) << T;
     EXPECT_NEAR(d[1], -c * v[0] + s * v[1], 1e-12) << T;
@@ -174,9 +171,7 @@ TEST(FreeResponse, RotationMatchesTheClosedForm) {
 TEST(FreeResponse, ZeroMatrixMovesAtTheInitialRate) {
   Vector v(2);
   v << 0.25, -4.0;
-  Vector d;
-  Matrix work;
-  free_response_displacement(Matrix::Zero(2, 2), v, 3.0, d, work);
+  const Vector d = Controller::gamma_exact(Matrix::Zero(2, 2), v, 3.0);
   EXPECT_DOUBLE_EQ(d[0], 0.75);
   EXPECT_DOUBLE_EQ(d[1], -12.0);
 }
@@ -192,16 +187,13 @@ TEST(SlopeRule, BadSettingsAreRejected) {
             ControllerConfig::Gradient::Predicted);
 }
 
-TEST(FreeResponse, BadInputIsRejectedOrPassedOnAsNaN) {
-  Vector v = Vector::Ones(2), d;
-  Matrix work;
-  EXPECT_THROW(free_response_displacement(Matrix::Zero(2, 2), v, -1.0, d, work), std::invalid_argument);
-  EXPECT_THROW(free_response_displacement(Matrix::Zero(2, 2), v, std::nan(""), d, work), std::invalid_argument);
-  EXPECT_THROW(free_response_displacement(Matrix::Zero(3, 3), v, 1.0, d, work), std::invalid_argument);
-  EXPECT_THROW(free_response_displacement(Matrix::Identity(2, 2) * 1e7, v, 1.0, d, work), std::invalid_argument);
-  // A non-finite model: the controller's check on c names the time; here the result is NaN.
+TEST(FreeResponse, BadInputIsRejected) {
+  const Vector v = Vector::Ones(2);
+  EXPECT_THROW(Controller::gamma_exact(Matrix::Zero(2, 2), v, -1.0), std::invalid_argument);
+  EXPECT_THROW(Controller::gamma_exact(Matrix::Zero(2, 2), v, 0.0), std::invalid_argument);
+  EXPECT_THROW(Controller::gamma_exact(Matrix::Zero(2, 2), v, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(Controller::gamma_exact(Matrix::Zero(3, 3), v, 1.0), std::invalid_argument);
   Matrix A = Matrix::Zero(2, 2);
   A(0, 1) = std::nan("");
-  free_response_displacement(A, v, 1.0, d, work);
-  EXPECT_TRUE(d.array().isNaN().all());
+  EXPECT_THROW(Controller::gamma_exact(A, v, 1.0), std::invalid_argument);
 }
