@@ -178,6 +178,8 @@ void Controller::validate() {
     fail("horizon length must lie in (0, " + std::to_string(static_cast<int>(Horizon::kLongest)) + "] s");
   if (!(h.max_length >= h.length && h.max_length <= Horizon::kLongestCap))
     fail("horizon max_length must lie in [length, " + std::to_string(static_cast<int>(Horizon::kLongestCap)) + "] s");
+  if (h.policy == Horizon::Policy::Adaptive && h.max_length > Horizon::kWidestGrid * h.length)
+    fail("the adaptive horizon's grid from length to max_length doubles at most 40 times (max_length <= 2^40 length)");
 }
 
 void Controller::set_actuator_sets(std::vector<std::vector<int>> sets) {

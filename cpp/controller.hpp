@@ -64,6 +64,7 @@ struct Horizon {
   // Adaptive: tau = max(length, kSettleMargin x the latest settling time of a sign): the
   // response has then recovered its initial wrong-way excursion (1.13 x at trim, 0.5-1.8 m/s).
   static constexpr double kSettleMargin = 1.125;
+  static constexpr double kWidestGrid = 1099511627776.0;  // 2^40: bound on max_length / length (adaptive)
 };
 Horizon::Policy horizon_policy(const std::string& name);
 const char* horizon_policy_name(Horizon::Policy policy);

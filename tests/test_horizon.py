@@ -150,6 +150,16 @@ def test_the_paper_run_records_its_horizons_per_objective() -> None:
     assert per_objective[:, 2].max() > 1.8
 
 
+def test_an_adaptive_grid_too_wide_is_refused_by_name() -> None:
+    s = qc.paper_scenario()
+    s.horizon_length = 1e-12
+    with pytest.raises(qc.ScenarioError, match="horizon.length: the adaptive horizon's grid"):
+        s.validate()
+    d = s.to_core()
+    with pytest.raises(ValueError, match="doubles at most 40 times"):
+        _core.ScenarioRun(d)
+
+
 def test_adaptive_needs_the_exact_gamma() -> None:
     s = qc.paper_scenario()
     s.series_terms = 12

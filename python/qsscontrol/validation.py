@@ -241,6 +241,10 @@ class _Checker:
         if not (s.series_terms == 0 or 1 <= s.series_terms <= 200):
             self.fail("controller.series_terms", f"expected 0 (the exact Gamma) or 1..200 terms of the paper's series, "
                       f"got {s.series_terms}")
+        if s.horizon_policy == "adaptive" and s.horizon_max_length > 2.0**40 * s.horizon_length:
+            self.fail("horizon.length", f"the adaptive horizon's grid doubles from length to max_length at most 40 "
+                      f"times: length must be >= max_length / 2^40 = {_fmt(s.horizon_max_length / 2.0**40)} s, "
+                      f"got {_fmt(s.horizon_length)}")
         if s.series_terms > 0 and s.horizon_policy == "adaptive":
             self.fail("controller.series_terms", "the adaptive horizon needs the exact Gamma: set series_terms = 0 "
                       "or choose another horizon.policy")
