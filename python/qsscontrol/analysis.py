@@ -17,8 +17,11 @@ from .results import RunResult
 
 
 def gamma(A: NDArray[np.float64], B: NDArray[np.float64], tau: float, terms: int | None = None) -> NDArray[np.float64]:
-    """Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B (eq. 13 truncated); terms defaults to n."""
-    return np.asarray(_core.gamma(A, B, tau, A.shape[0] if terms is None else terms))
+    """Gamma(tau) = int_0^tau e^{A s} ds B, exact (the controller's own computation); with
+    `terms`, the paper's series sum_{k<terms} A^k tau^(k+1)/(k+1)! B (eq. 13 truncated)."""
+    if terms is None:
+        return np.asarray(_core.gamma_exact(A, B, tau))
+    return np.asarray(_core.gamma(A, B, tau, terms))
 
 
 def trim_point(u: float = 1.1, z: float = 10.0) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
