@@ -36,6 +36,7 @@ class QuadraticObjective final : public Objective {
   void gradient(const double* x, double* E) const override;
   const std::vector<int>& states() const { return states_; }
   const std::vector<double>& references() const { return references_; }
+  const std::vector<bool>& angles() const { return angles_; }
   void set_reference(int state, double reference);  // state: index into x
   std::vector<int> term_states() const override { return states_; }
 

@@ -92,8 +92,15 @@ class ScenarioSampler : public Component {
     for (double tau : controller_.last_horizons()) out_.objective_horizons.push_back(tau);
     out_.control_counts.push_back(controller_.control_calculations());
     for (const auto& objective : objectives_) {
-      out_.objective_values.push_back(objective->value(out_.x.data() + row));
-      for (double reference : objective->references()) out_.references.push_back(reference);
+      const double* x = out_.x.data() + row;
+      out_.objective_values.push_back(objective->value(x));
+      for (std::size_t i = 0; i < objective->references().size(); ++i) {
+        const double reference = objective->references()[i];
+        // An angle's reference on the branch of the (unwrapped) state, so that state minus
+        // reference is the wrapped error the objective uses.
+        const double state = x[objective->states()[i]];
+        out_.references.push_back(objective->angles()[i] ? state - wrap_angle(state - reference) : reference);
+      }
     }
     out_.waypoint_index.push_back(guidance_ ? guidance_->active_waypoint() : -1);
   }

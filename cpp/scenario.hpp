@@ -76,7 +76,7 @@ struct ScenarioResult {
   int n_objectives = 0;
   std::vector<double> objective_values;  // (len(t), n_objectives)
   std::vector<std::string> reference_labels;  // "objective.state", one per objective term
-  std::vector<double> references;        // (len(t), number of terms)
+  std::vector<double> references;        // (len(t), number of terms); angles on the state's branch
   std::vector<int> waypoint_index;       // the active waypoint at each sample (-1: no guidance)
   std::vector<double> waypoint_reached_times;
   std::vector<double> waypoint_reached_distances;

@@ -231,3 +231,18 @@ def test_angle_quanta_do_not_grow_with_the_number_of_turns() -> None:
         x0[PSI] = psi0
         runs.append(qc.simulate(PLANT, x0, 50.0, dq_rel=1e-3, dq_min=3e-4, u0=u0))
     assert np.array_equal(runs[0].events_per_state, runs[1].events_per_state)
+
+
+def test_psi_is_unwrapped_and_its_reference_is_shown_on_the_same_branch() -> None:
+    # From 3.0 rad to -3.0 rad is a turn of +0.283 rad through pi: psi goes on to 3.283 rad
+    # (results show the integrated yaw), and the recorded reference is -3.0 + 2 pi on its branch.
+    s = qc.paper_scenario()
+    s.t_end = 150.0
+    s.x0[PSI] = 3.0
+    s.objective("heading").references = [-3.0]
+    r = qc.run(s)
+    psi = r.state("psi")
+    reference = r.references[:, r.reference_labels.index("heading.psi")]
+    assert psi.min() > 3.0 - 0.05 and psi[-1] == pytest.approx(-3.0 + 2 * math.pi, abs=0.02)
+    assert np.allclose(reference[psi > math.pi], -3.0 + 2 * math.pi, atol=1e-12)
+    assert np.abs(psi - reference).max() < math.pi
