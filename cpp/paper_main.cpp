@@ -60,22 +60,33 @@ int bench(int runs) {
   }
   // One control calculation (the controller's profile time per calculation, in the run): the
   // paper's 12-term series at the fixed-length horizon as before, the exact Gamma at the same
-  // horizon, and the default adaptive horizon (exact Gamma up to the cap, the sign search).
+  // horizon, and the default adaptive horizon (exact Gamma up to the cap, the sign search),
+  // each with the paper's slope rule and with the default one (the predicted gradient adds the
+  // ladder rows at each input's tau; the series then also needs the ladder for the prediction).
   struct Variant {
     const char* what;
     Horizon::Policy policy;
     int series_terms;
+    bool papers_rule;  // bang-bang with E at x_bar, instead of the boundary layer and the predicted E
     std::vector<double> per_calculation;
   };
-  std::vector<Variant> variants = {{"series (12 terms), at_least 1.8 s", Horizon::Policy::AtLeast, 12, {}},
-                                   {"exact, at_least 1.8 s", Horizon::Policy::AtLeast, 0, {}},
-                                   {"exact, adaptive (default)", Horizon::Policy::Adaptive, 0, {}}};
+  std::vector<Variant> variants = {
+      {"series (12 terms), at_least 1.8 s, paper's rule", Horizon::Policy::AtLeast, 12, true, {}},
+      {"exact, at_least 1.8 s, paper's rule", Horizon::Policy::AtLeast, 0, true, {}},
+      {"exact, adaptive, paper's rule", Horizon::Policy::Adaptive, 0, true, {}},
+      {"series (12 terms), at_least 1.8 s", Horizon::Policy::AtLeast, 12, false, {}},
+      {"exact, at_least 1.8 s", Horizon::Policy::AtLeast, 0, false, {}},
+      {"exact, adaptive (default)", Horizon::Policy::Adaptive, 0, false, {}}};
   for (int r = 0; r < runs; ++r)
     for (auto& v : variants) {
       Scenario s = paper_scenario();
       s.profile = true;
       s.horizon.policy = v.policy;
       s.series_terms = v.series_terms;
+      if (v.papers_rule) {
+        s.boundary_layer = 0.0;
+        s.gradient = ControllerConfig::Gradient::Current;
+      }
       const ScenarioResult result = run_scenario(s);
       v.per_calculation.push_back(result.control_fraction * result.wall_time /
                                   static_cast<double>(result.control_calculations));
@@ -96,7 +107,7 @@ int bench(int runs) {
   std::printf("  event / f evaluation          %8.1f\n", per_event / per_f);
   std::printf("one control calculation (median over the runs)\n");
   for (const auto& v : variants)
-    std::printf("  %-36s %6.2f us\n", v.what, 1e6 * median(v.per_calculation));
+    std::printf("  %-50s %6.2f us\n", v.what, 1e6 * median(v.per_calculation));
   return sink == 12345.0 ? 1 : 0;  // keeps the timed loop from being optimised away
 }
 
