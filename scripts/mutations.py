@@ -82,18 +82,18 @@ MUTATIONS = [
         "    const double scale = j >= 2 ? tau / j : tau / (j + 1);\n",
     ),
     Mutation(
-        "three_series_terms",
-        "3 series terms instead of 12",
+        "three_taylor_terms",
+        "the exact Gamma's Taylor series cut at 3 terms",
         "cpp/controller.cpp",
-        "  if (config_.series_terms == 0) config_.series_terms = n_;\n",
-        "  if (config_.series_terms == 0) config_.series_terms = 3;\n",
+        "  while (left_out > 1e-17 && terms < 29) {\n",
+        "  while (left_out > 1e-17 && terms < 3) {\n",
     ),
     Mutation(
         "weights_ignored",
         "the objective weights ignored",
         "cpp/controller.cpp",
-        "    E[states_[i]] += 2.0 * weights_[i] * (x[states_[i]] - references_[i]);\n",
-        "    E[states_[i]] += 2.0 * (x[states_[i]] - references_[i]);\n",
+        "  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * weights_[i] * error(i, x);\n",
+        "  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * error(i, x);\n",
     ),
 ]
 
