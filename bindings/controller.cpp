@@ -56,6 +56,7 @@ Scenario scenario_from_dict(const py::dict& d) {
   s.series_terms = required<int>(d, "series_terms");
   s.boundary_layer = required<double>(d, "boundary_layer");
   s.gradient = gradient_point(required<std::string>(d, "gradient"));
+  s.envelope_guard = required<bool>(d, "envelope_guard");
   s.t_end = required<double>(d, "t_end");
   s.sample_period = required<double>(d, "sample_period");
   for (const auto& item : required<py::list>(d, "reference_changes")) {
@@ -115,6 +116,7 @@ py::dict scenario_to_dict(const Scenario& s) {
   d["series_terms"] = s.series_terms;
   d["boundary_layer"] = s.boundary_layer;
   d["gradient"] = gradient_point_name(s.gradient);
+  d["envelope_guard"] = s.envelope_guard;
   d["t_end"] = s.t_end;
   d["sample_period"] = s.sample_period;
   d["reference_changes"] = py::list();

@@ -147,6 +147,12 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
       for (int state = 0; state < n_; ++state) effect_rows_[k].push_back(unit_row(state));
     else
       effect_rows_[k] = term_rows_[k];
+  if (config_.envelope_guard)
+    for (const EnvelopeRule& rule : qss.plant().safe_envelope())
+      if (rule.state >= 0 && rule.state < n_) guards_.push_back({unit_row(rule.state), rule.lower, rule.upper});
+  guard_direction_.assign(m_, 0);
+  guard_effect_.assign(m_, 0.0);
+  guard_predicted_.assign(m_, 0.0);
   int rows = static_cast<int>(unit_states_.size());
   for (std::size_t k = 0; k < config_.objectives.size(); ++k)
     if (term_rows_[k].empty()) {
@@ -732,7 +738,7 @@ void Controller::solve(double time) {
     ladder_.build(a_rows_.data(), ladder_rows_.data(), step, s);
     std::fill(multiples_.begin(), multiples_.end(), std::uint64_t{1} << s);
   }
-  if (predicted)
+  if (predicted || !guards_.empty())
     for (int i = 0; i < n_; ++i) {
       state_rate_[i] = qss_.state_derivative(i, time);
       gradient_point_[i] = qss_.state(i, time);
@@ -785,6 +791,31 @@ void Controller::solve(double time) {
   }
   last_horizon_ = *std::max_element(last_horizons_.begin(), last_horizons_.end());
 
+  // The safe envelope: per rule, the free response of its state after each input's tau and
+  // the input's held effect on it, e_s W(tau_i) b_i, from the same ladder.
+  std::fill(guard_direction_.begin(), guard_direction_.end(), 0);
+  if (!guards_.empty() && (exact || predicted)) {
+    for (const Guard& guard : guards_) {
+      double largest = 0.0;
+      for (const auto& set : config_.actuator_sets)
+        for (int i : set) {
+          ladder_.row_at(guard.row, multiples_[i], row_scratch_.data());
+          const double* b = J.data() + static_cast<std::size_t>(n_ + i) * n_;
+          guard_effect_[i] = row_scratch_.dot(Eigen::Map<const Vector>(b, n_));
+          guard_predicted_[i] = qss_.state(unit_states_[guard.row], time) + row_scratch_.dot(state_rate_);
+          largest = std::max(largest, std::abs(guard_effect_[i]));
+        }
+      if (!(largest > 0.0)) continue;
+      for (const auto& set : config_.actuator_sets)
+        for (int i : set) {
+          if (guard_direction_[i] != 0 || std::abs(guard_effect_[i]) < 0.5 * largest) continue;
+          const double sign = guard_effect_[i] > 0.0 ? 1.0 : -1.0;
+          if (guard_predicted_[i] > guard.upper) guard_direction_[i] = sign > 0 ? -1 : 1;
+          if (guard_predicted_[i] < guard.lower) guard_direction_[i] = sign > 0 ? 1 : -1;
+        }
+    }
+  }
+
   for (std::size_t k = 0; k < config_.objectives.size(); ++k) {
     const auto& set = config_.actuator_sets[k];
     Vector& c = last_c_[k];
@@ -813,6 +844,8 @@ void Controller::solve(double time) {
         curvature *= config_.boundary_layer * tau * tau;
       }
       new_slope_[i] = objective_directed_slope(c[a], down, up, curvature);
+      if (guard_direction_[i] > 0) new_slope_[i] = up;
+      if (guard_direction_[i] < 0) new_slope_[i] = down;
     }
   }
 

@@ -131,6 +131,10 @@ struct ControllerConfig {
   // quantised copy); with the adaptive horizon, after each input's own tau.
   enum class Gradient { Current, Predicted };
   Gradient gradient = Gradient::Current;
+  // The plant's safe envelope as a constraint on the slopes: an input whose held effect on a
+  // guarded state is the largest (at least half the largest of any input) turns at its rate
+  // bound back toward the envelope when the free response after its tau leaves it.
+  bool envelope_guard = false;
 };
 ControllerConfig::Gradient gradient_point(const std::string& name);
 const char* gradient_point_name(ControllerConfig::Gradient point);
@@ -203,6 +207,13 @@ class Controller : public Component, public Qss2Observer {
   std::vector<std::vector<int>> term_rows_;
   std::vector<std::vector<int>> effect_rows_;  // objective k's unit rows: its terms', or every state's
   std::vector<int> own_row_;
+  struct Guard {
+    int row;  // the ladder's unit row of the state
+    double lower, upper;
+  };
+  std::vector<Guard> guards_;
+  std::vector<int> guard_direction_;  // per input: +1 / -1 the slope the envelope demands, 0 none
+  std::vector<double> guard_effect_, guard_predicted_;  // per input, for one rule
   RowMajorMatrix ladder_rows_;
   std::vector<std::uint64_t> multiples_;  // adaptive: tau_i / step, per input
   std::vector<double> input_tau_, input_effect_;  // adaptive: tau_i and e_k W(tau_i) b_i, per input

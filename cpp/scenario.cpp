@@ -263,6 +263,7 @@ ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
   config.series_terms = s.series_terms;
   config.boundary_layer = s.boundary_layer;
   config.gradient = s.gradient;
+  config.envelope_guard = s.envelope_guard;
   config.horizon = s.horizon;
   return config;
 }

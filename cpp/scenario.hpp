@@ -61,6 +61,8 @@ struct Scenario {
   // boundary_layer = 0 with the Current gradient.
   double boundary_layer = 0.5;
   ControllerConfig::Gradient gradient = ControllerConfig::Gradient::Predicted;
+  // The plant's safe envelope as a constraint on the slopes (ControllerConfig::envelope_guard).
+  bool envelope_guard = true;
   double t_end = 300.0;
   double sample_period = 0.1;
   std::vector<ReferenceChange> reference_changes;

@@ -26,14 +26,11 @@ HOLD = 100.0  # [s], the end of the run over which both must hold
 MAX_PITCH = np.radians(40.0)
 MAX_ROLL = np.radians(10.0)
 
-# The paper's depth objective, (z - z_r)^2 + 3 q^2, has no pitch term: at 1.5 m/s and above
-# the planes' authority (growing as u^2) pitches the vehicle past 40 deg in a 20 m dive (41 / 49
-# deg), and at 1.8 m/s the turn made at that pitch rolls it past 10 deg (12.0 deg; see the
-# README). The boundary layer with the predicted gradient holds depth in both.
-KNOWN_LIMITS: dict[str, set[str]] = {
-    "speed_1.5": {"pitch"},
-    "speed_1.8": {"pitch", "roll"},
-}
+# Cases the defaults cannot fly within the limits, with the criteria they miss: none since the
+# envelope guard. Without it the paper's depth objective, (z - z_r)^2 + 3 q^2, which has no
+# pitch term, pitched the vehicle past 40 deg in the 20 m dives at 1.5 and 1.8 m/s (see
+# test_without_the_envelope_guard_the_fast_dives_pitch_past_40_deg and the README).
+KNOWN_LIMITS: dict[str, set[str]] = {}
 
 
 @dataclass
@@ -92,6 +89,8 @@ def test_every_case_uses_the_default_controller_settings() -> None:
         s = qc.Scenario.from_toml(ENVELOPE / f"{case}.toml")
         assert (s.horizon_policy, s.horizon_length, s.horizon_max_length, s.series_terms) == (
             preset.horizon_policy, preset.horizon_length, preset.horizon_max_length, preset.series_terms), case
+        assert (s.boundary_layer, s.gradient, s.envelope_guard) == (
+            preset.boundary_layer, preset.gradient, preset.envelope_guard) == (0.5, "predicted", True), case
         assert np.array_equal(s.P, preset.P) and np.array_equal(s.rate_limit, preset.rate_limit), case
         assert np.array_equal(s.dq_min, preset.dq_min) and s.dq_rel == preset.dq_rel, case
         assert [(o.name, o.states, o.weights, o.actuators) for o in s.objectives] == [
@@ -120,3 +119,39 @@ def test_a_turn_of_3_rad_either_way_is_the_shortest_turn() -> None:
         psi = r.state("psi")
         assert np.sign(psi[np.abs(psi).argmax()]) == direction
         assert np.abs(psi).max() < 3.0 + 0.1, case
+
+
+def test_without_the_envelope_guard_the_fast_dives_pitch_past_40_deg() -> None:
+    # The finding the guard answers: with the guard off, the 20 m dive pitches to 41.3 deg at
+    # 1.5 m/s and to 48.8 deg at 1.8 m/s, where the turn at that pitch rolls it to 12.0 deg.
+    failed = {}
+    for case in ("speed_1.5", "speed_1.8"):
+        s = qc.Scenario.from_toml(ENVELOPE / f"{case}.toml")
+        s.envelope_guard = False
+        r = qc.run(s)
+        failed[case] = (np.abs(r.state("theta")).max() > MAX_PITCH, np.abs(r.state("phi")).max() > MAX_ROLL)
+        assert len(r.stats["envelope_violations"]) >= 1, case
+    assert failed == {"speed_1.5": (True, False), "speed_1.8": (True, True)}
+
+
+def test_the_guarded_fast_dive_rides_the_pitch_limit() -> None:
+    # With the guard the stern plane turns back whenever the free response after its horizon
+    # passes 40 deg: the dive at 1.8 m/s reaches the limit and stays within it.
+    _, r, outcome = fly("speed_1.8")
+    assert np.radians(39.0) < outcome.pitch <= MAX_PITCH
+    assert r.stats["envelope_violations"] == []
+
+
+@pytest.mark.parametrize(("text", "message"), [("[controller]\nenvelope_guard = 1\n", "expected true or false"),
+                                               ("[controller]\nenvelope_guard = \"on\"\n", "expected true or false")])
+def test_a_bad_envelope_guard_names_the_key(text: str, message: str) -> None:
+    with pytest.raises(qc.ScenarioError) as error:
+        qc.Scenario.from_toml_string(text, "guard.toml").validate("guard.toml")
+    assert error.value.key == "controller.envelope_guard"
+    assert message in str(error.value)
+
+
+def test_envelope_guard_reads_and_round_trips() -> None:
+    s = qc.Scenario.from_toml_string("[controller]\nenvelope_guard = false\n")
+    assert s.envelope_guard is False
+    assert qc.Scenario.from_toml_string(s.to_toml_string()) == s

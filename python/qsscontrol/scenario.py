@@ -136,6 +136,7 @@ class Scenario(_OnlyFields):
     profile: bool = True
     boundary_layer: float = 0.5
     gradient: str = "predicted"
+    envelope_guard: bool = True
 
     def objective(self, name: str) -> Objective:
         """The objective called `name` (KeyError listing the names if there is none)."""
@@ -213,6 +214,7 @@ class Scenario(_OnlyFields):
             "series_terms": int(self.series_terms),
             "boundary_layer": float(self.boundary_layer),
             "gradient": self.gradient,
+            "envelope_guard": bool(self.envelope_guard),
             "t_end": float(self.t_end),
             "sample_period": float(self.sample_period),
             "reference_changes": [vars(e) for e in self.reference_changes],
@@ -248,6 +250,7 @@ class Scenario(_OnlyFields):
             series_terms=int(d["series_terms"]),
             boundary_layer=float(d["boundary_layer"]),
             gradient=d["gradient"],
+            envelope_guard=bool(d["envelope_guard"]),
             t_end=float(d["t_end"]),
             sample_period=float(d["sample_period"]),
             reference_changes=[ReferenceChange(**e) for e in d["reference_changes"]],

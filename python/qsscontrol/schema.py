@@ -42,6 +42,8 @@ SCALARS: list[Scalar] = [
            "slope u_dot_i = -c_i / (b tau_i^2 P_ii) within its bounds; 0: the paper's bang-bang (eq. 17)"),
     Scalar("controller", "gradient", "gradient", str, "",
            '"predicted" (E where the free response is after tau) or "current" (at x_bar, eq. 10)'),
+    Scalar("controller", "envelope_guard", "envelope_guard", bool, "",
+           "an input turns back toward the plant's safe envelope when the prediction leaves it"),
     Scalar("guidance", "acceptance_radius", "acceptance_radius", float, "m", "switching circle (3-D): the next leg begins inside it, or once past the waypoint"),
     Scalar("guidance", "lookahead", "lookahead", float, "m", "ALOS look-ahead distance Delta along the leg"),
     Scalar("guidance", "period", "guidance_period", float, "s", "the references are updated this often"),

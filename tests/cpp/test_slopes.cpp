@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "controller.hpp"
@@ -196,4 +197,76 @@ TEST(FreeResponse, BadInputIsRejected) {
   Matrix A = Matrix::Zero(2, 2);
   A(0, 1) = std::nan("");
   EXPECT_THROW(Controller::gamma_exact(A, v, 1.0), std::invalid_argument);
+}
+
+namespace {
+// x1' = x2, x2' = u1 + 0.25 u2, safe while x1 <= 0.5.
+class GuardedDoubleIntegrator final : public Plant {
+ public:
+  int n_states() const override { return 2; }
+  int n_inputs() const override { return 2; }
+  std::string name() const override { return "GuardedDoubleIntegrator"; }
+  void derivatives(const double* x, const double* u, double* xdot) const override {
+    xdot[0] = x[1];
+    xdot[1] = u[0] + 0.25 * u[1];
+  }
+  bool has_jacobian() const override { return true; }
+  void jacobian_column(const double*, const double*, int k, double* column) const override {
+    column[0] = k == 1 ? 1.0 : 0.0;
+    column[1] = k == 2 ? 1.0 : (k == 3 ? 0.25 : 0.0);
+  }
+  std::vector<EnvelopeRule> safe_envelope() const override {
+    return {{0, -std::numeric_limits<double>::infinity(), 0.5, "x1 <= 0.5"}};
+  }
+};
+
+struct GuardedLoop {
+  Executor executor;
+  std::unique_ptr<Qss2> qss;
+  std::unique_ptr<Controller> controller;
+  GuardedLoop(double x2, bool guard) {
+    Qss2Options options;
+    options.dq_rel = Vector::Zero(2);
+    options.dq_min = Vector::Constant(2, 1e-3);
+    qss = std::make_unique<Qss2>(std::make_shared<GuardedDoubleIntegrator>(), executor, Eigen::Vector2d(0.4, x2),
+                                 Eigen::Vector2d(0.0, 0.0), options);
+    ControllerConfig config;
+    config.objectives = {std::make_shared<QuadraticObjective>("position", std::vector<int>{0}, std::vector<double>{1.0},
+                                                              std::vector<double>{1.0})};
+    config.actuator_sets = {{0, 1}};
+    config.rate_limit = Vector::Constant(2, 2.0);
+    config.lower = Vector::Constant(2, -1.0);
+    config.upper = Vector::Constant(2, 1.0);
+    config.P = Matrix::Identity(2, 2);
+    config.u_f = Vector::Zero(2);
+    config.horizon.policy = Horizon::Policy::Fixed;
+    config.horizon.length = 0.5;
+    config.envelope_guard = guard;
+    controller = std::make_unique<Controller>(*qss, config);
+  }
+};
+}  // namespace
+
+TEST(EnvelopeGuard, TheDominantInputTurnsBackWhenThePredictionLeavesTheEnvelope) {
+  // x = (0.4, 0.4), u = 0, tau = 0.5: the free response reaches x1 = 0.4 + 0.4 * 0.5 = 0.6 > 0.5.
+  // Held effects on x1: W(tau) b = tau^2 / 2 (1, 0.25) = (0.125, 0.03125). The objective
+  // (x1 - 1)^2 asks both up (c = -1.2 * 0.125 < 0 and -1.2 * 0.03125 < 0, bang-bang: +2);
+  // the guard turns input 0 (the largest effect) to its lower bound -2; input 1, with less
+  // than half that effect, keeps the objective's slope.
+  GuardedLoop guarded(0.4, true);
+  guarded.controller->solve(0.0);
+  EXPECT_EQ(guarded.qss->input_slope(0), -2.0);
+  EXPECT_EQ(guarded.qss->input_slope(1), 2.0);
+  GuardedLoop free(0.4, false);
+  free.controller->solve(0.0);
+  EXPECT_EQ(free.qss->input_slope(0), 2.0);
+  EXPECT_EQ(free.qss->input_slope(1), 2.0);
+}
+
+TEST(EnvelopeGuard, APredictionInsideTheEnvelopeLeavesTheSlopesAlone) {
+  // x2 = 0.1: the free response reaches 0.45 <= 0.5, so the objective's slopes stand.
+  GuardedLoop guarded(0.1, true);
+  guarded.controller->solve(0.0);
+  EXPECT_EQ(guarded.qss->input_slope(0), 2.0);
+  EXPECT_EQ(guarded.qss->input_slope(1), 2.0);
 }
