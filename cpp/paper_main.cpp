@@ -67,16 +67,18 @@ int bench(int runs) {
     const char* what;
     Horizon::Policy policy;
     int series_terms;
-    bool papers_rule;  // bang-bang with E at x_bar, instead of the boundary layer and the predicted E
+    bool papers_rule;  // bang-bang with E at x_bar and no envelope guard, instead of the defaults
+    bool guard;
     std::vector<double> per_calculation;
   };
   std::vector<Variant> variants = {
-      {"series (12 terms), at_least 1.8 s, paper's rule", Horizon::Policy::AtLeast, 12, true, {}},
-      {"exact, at_least 1.8 s, paper's rule", Horizon::Policy::AtLeast, 0, true, {}},
-      {"exact, adaptive, paper's rule", Horizon::Policy::Adaptive, 0, true, {}},
-      {"series (12 terms), at_least 1.8 s", Horizon::Policy::AtLeast, 12, false, {}},
-      {"exact, at_least 1.8 s", Horizon::Policy::AtLeast, 0, false, {}},
-      {"exact, adaptive (default)", Horizon::Policy::Adaptive, 0, false, {}}};
+      {"series (12 terms), at_least 1.8 s, paper's rule", Horizon::Policy::AtLeast, 12, true, false, {}},
+      {"exact, at_least 1.8 s, paper's rule", Horizon::Policy::AtLeast, 0, true, false, {}},
+      {"exact, adaptive, paper's rule", Horizon::Policy::Adaptive, 0, true, false, {}},
+      {"series (12 terms), at_least 1.8 s", Horizon::Policy::AtLeast, 12, false, true, {}},
+      {"exact, at_least 1.8 s", Horizon::Policy::AtLeast, 0, false, true, {}},
+      {"exact, adaptive, no envelope guard", Horizon::Policy::Adaptive, 0, false, false, {}},
+      {"exact, adaptive (default)", Horizon::Policy::Adaptive, 0, false, true, {}}};
   for (int r = 0; r < runs; ++r)
     for (auto& v : variants) {
       Scenario s = paper_scenario();
@@ -87,6 +89,7 @@ int bench(int runs) {
         s.boundary_layer = 0.0;
         s.gradient = ControllerConfig::Gradient::Current;
       }
+      s.envelope_guard = v.guard;
       const ScenarioResult result = run_scenario(s);
       v.per_calculation.push_back(result.control_fraction * result.wall_time /
                                   static_cast<double>(result.control_calculations));
