@@ -472,6 +472,10 @@ void GammaLadder::row_at(int r, std::uint64_t k, double* out) const {
 }
 
 namespace {
+constexpr double kGuardShare = 0.5;  // the same "at least half the largest" as the persistence test below
+}  // namespace
+
+namespace {
 // The adaptive rule. Per objective k, per actuator a of its set and per term row t (the unit
 // row of one of its states, or its own gradient): g(tau) = e_t W(tau) b_a, the response of
 // the term to a held step of the actuator, on the grid tau_j = T 2^j, j = 0..J (T = length,
@@ -792,7 +796,10 @@ void Controller::solve(double time) {
   last_horizon_ = *std::max_element(last_horizons_.begin(), last_horizons_.end());
 
   // The safe envelope: per rule, the free response of its state after each input's tau and
-  // the input's held effect on it, e_s W(tau_i) b_i, from the same ladder.
+  // the input's held effect on it, e_s W(tau_i) b_i, from the same ladder. The inputs that
+  // carry the state (at least kGuardShare of the largest effect: the stern plane for pitch,
+  // not the rudder's side effect) take the rate bound back toward the envelope; the first
+  // rule that claims an input keeps it.
   std::fill(guard_direction_.begin(), guard_direction_.end(), 0);
   if (!guards_.empty() && (exact || predicted)) {
     for (const Guard& guard : guards_) {
@@ -808,7 +815,7 @@ void Controller::solve(double time) {
       if (!(largest > 0.0)) continue;
       for (const auto& set : config_.actuator_sets)
         for (int i : set) {
-          if (guard_direction_[i] != 0 || std::abs(guard_effect_[i]) < 0.5 * largest) continue;
+          if (guard_direction_[i] != 0 || std::abs(guard_effect_[i]) < kGuardShare * largest) continue;
           const double sign = guard_effect_[i] > 0.0 ? 1.0 : -1.0;
           if (guard_predicted_[i] > guard.upper) guard_direction_[i] = sign > 0 ? -1 : 1;
           if (guard_predicted_[i] < guard.lower) guard_direction_[i] = sign > 0 ? 1 : -1;
