@@ -735,7 +735,7 @@ void Controller::solve(double time) {
     ladder_.build(a_rows_.data(), ladder_rows_.data(), step, levels);
     adaptive_multiples(ladder_, base_level, J.data() + static_cast<std::size_t>(n_) * n_, n_, term_rows_,
                        config_.actuator_sets, multiples_, row_scratch_.data());
-  } else if (exact || predicted) {
+  } else if (exact || predicted || !guards_.empty()) {
     // The ladder that ends at the common tau: rows e_t W(tau) at its top.
     const int s = GammaLadder::halvings(a_rows_.data(), n_, common_tau);
     step = std::ldexp(common_tau, -s);
@@ -801,7 +801,7 @@ void Controller::solve(double time) {
   // not the rudder's side effect) take the rate bound back toward the envelope; the first
   // rule that claims an input keeps it.
   std::fill(guard_direction_.begin(), guard_direction_.end(), 0);
-  if (!guards_.empty() && (exact || predicted)) {
+  if (!guards_.empty()) {
     for (const Guard& guard : guards_) {
       double largest = 0.0;
       for (const auto& set : config_.actuator_sets)
