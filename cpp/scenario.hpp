@@ -61,6 +61,8 @@ struct Scenario {
   // boundary_layer = 0 with the Current gradient.
   double boundary_layer = 0.5;
   ControllerConfig::Gradient gradient = ControllerConfig::Gradient::Predicted;
+  // The plant's safe envelope as a constraint on the slopes (ControllerConfig::envelope_guard).
+  bool envelope_guard = true;
   double t_end = 300.0;
   double sample_period = 0.1;
   std::vector<ReferenceChange> reference_changes;
@@ -74,7 +76,7 @@ struct Scenario {
   bool profile = true;
 };
 
-// The paper's section 4 manoeuvre, with our default quantum and horizon.
+// The paper's section 4 manoeuvre, with our default quantum and horizon (adaptive, T = 1.8 s).
 Scenario paper_scenario();
 
 // The controller a scenario describes (quadratic objectives by name, limits, P, horizon).
@@ -93,12 +95,13 @@ struct EnvelopeViolation {
 struct ScenarioResult {
   std::vector<double> t;
   std::vector<double> x, u, u_dot;  // row-major (len(t), n) / (len(t), m)
-  std::vector<double> horizon;      // tau of the last control calculation before each sample
+  std::vector<double> horizon;      // tau of the last control calculation before each sample (largest over objectives)
+  std::vector<double> objective_horizons;  // (len(t), n_objectives): tau per objective
   std::vector<std::int64_t> control_counts;  // control calculations so far, at each sample
   int n_objectives = 0;
   std::vector<double> objective_values;  // (len(t), n_objectives)
   std::vector<std::string> reference_labels;  // "objective.state", one per objective term
-  std::vector<double> references;        // (len(t), number of terms)
+  std::vector<double> references;        // (len(t), number of terms); angles on the state's branch
   std::vector<int> waypoint_index;       // the active waypoint at each sample (-1: no guidance)
   std::vector<double> waypoint_reached_times;
   std::vector<double> waypoint_reached_distances;

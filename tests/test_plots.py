@@ -196,7 +196,7 @@ def test_gamma_series_limit_is_where_the_12_term_series_leaves_1_percent() -> No
 
     def error(tau: float) -> float:
         exact = _exact_gamma(A, B, tau)
-        return float(np.linalg.norm(qc.gamma(A, B, tau) - exact) / np.linalg.norm(exact))
+        return float(np.linalg.norm(qc.gamma(A, B, tau, terms=12) - exact) / np.linalg.norm(exact))
 
     assert error(0.999 * limit) <= 0.01 < error(1.001 * limit)
     assert 1.6 < limit  # the sign change lies inside the valid range

@@ -91,10 +91,25 @@ def test_paper_run_keeps_its_outcomes(paper_run: qc.RunResult) -> None:
     assert z_error[r.t >= 150.0].max() < 0.3
     assert z_error[r.t >= s.t_end - 100.0].max() < 0.16
     assert np.abs(r.state("psi")[r.t >= 60.0] - s.objective("heading").reference("psi")).max() < 0.005
-    assert np.abs(r.state("phi")).max() < np.radians(2.1)
     assert np.abs(r.input("delta_b")).max() < 1e-9
     assert r.state("u")[-1] > 1.45
     assert np.all(r.u >= s.lower - 1e-12) and np.all(r.u <= s.upper + 1e-12)
+
+
+def test_the_old_horizon_keeps_the_roll_below_2_1_deg() -> None:
+    # The roll outcome, measured with at_least T = 1.8 s: there the stern plane's
+    # predicted effect on depth has the wrong sign below about 0.95 m/s, so it eases off in the
+    # dive (5-8 deg instead of 20), the vehicle pitches to 15 deg and rolls 2.0 deg in the turn.
+    s = _paper(300.0)
+    s.horizon_policy = "at_least"
+    assert np.abs(qc.run(s).state("phi")).max() < np.radians(2.1)
+
+
+@pytest.mark.xfail(strict=True, reason="adaptive horizon: the stern plane keeps diving at 20 deg, pitch 27.6 deg, "
+                   "roll 3.75 deg in the turn (any horizon at which its effect has the long-run sign: fixed 2.4 s "
+                   "3.74 deg, 3.0 s 4.00 deg); see the README")
+def test_paper_run_rolls_less_than_2_1_deg(paper_run: qc.RunResult) -> None:
+    assert np.abs(paper_run.state("phi")).max() < np.radians(2.1)
 
 
 def test_stuck_stern_plane_still_holds_depth() -> None:

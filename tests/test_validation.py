@@ -105,6 +105,7 @@ def test_numpy_numbers_ints_and_arrays_are_fine() -> None:
     s = qc.paper_scenario()
     s.t_end = 20  # an int
     s.sample_period = np.float64(0.5)
+    s.horizon_policy = "at_least"  # the series is for the fixed-length policies
     s.series_terms = np.int64(12)
     s.horizon_length = np.float32(2.0)
     s.objectives[0].weights = np.array([1.0])
@@ -120,7 +121,7 @@ def test_numpy_numbers_ints_and_arrays_are_fine() -> None:
 OUT_OF_RANGE: dict[str, tuple[dict[str, float], str, str]] = {
     "horizon_zero": ({"horizon_length": 0.0}, "horizon.length", "the horizon length must lie in (0, 600] s"),
     "horizon_too_long": ({"horizon_length": 600.5, "horizon_max_length": 700.0}, "horizon.length",
-                         "must lie in (0, 600] s (the Gamma series truncated at n terms means nothing beyond that), got 600.5"),
+                         "must lie in (0, 600] s (far beyond the vehicle's time constants), got 600.5"),
     "cap_below_length": ({"horizon_length": 5.0, "horizon_max_length": 2.0}, "horizon.max_length",
                          "must be >= horizon.length = 5 s"),
     "cap_too_long": ({"horizon_max_length": 3601.0}, "horizon.max_length",
@@ -240,9 +241,9 @@ def test_guidance_period_floor_in_a_file() -> None:
 
 
 def test_memory_is_checked_with_the_file_name() -> None:
-    # 1e7 s every 0.2 s: 5e7 samples (within the count bound) of 276 bytes, 13.8 GB.
+    # 1e7 s every 0.2 s: 5e7 samples (within the count bound) of 300 bytes, 15 GB.
     with pytest.raises(ScenarioError, match=r"^long\.toml: sample_period: t_end / sample_period gives 50000002 "
-                       r"samples of 276 bytes, 13\.8 GB, more than the memory budget of 1 MB \(memory_budget\)"):
+                       r"samples of 300 bytes, 15 GB, more than the memory budget of 1 MB \(memory_budget\)"):
         validate(_long(), "long.toml", memory_budget=10**6)
 
 

@@ -98,10 +98,13 @@ class Scenario(_OnlyFields):
     """Everything that defines a run; every field may be changed before `run`.
 
     Inputs are in the paper's order (eq. 22): delta_r, delta_s, delta_b, delta_bs, delta_bp
-    (rad) and n (rpm). The horizon policy is "literal" (time to the next integrator event),
-    "fixed" (horizon_length) or "at_least" (the larger of the two). envelope_on_violation
-    says what a run does when it leaves the plant's safe envelope: "warn" (record it in
-    stats["envelope_violations"]), "stop" (raise SimulationError there) or "ignore".
+    (rad) and n (rpm). The horizon policy is "adaptive" (the default: per actuator, from the
+    local linear model, at least horizon_length), "literal" (time to the next integrator
+    event), "fixed" (horizon_length) or "at_least" (the larger of the two). Angles (phi, theta,
+    psi) and their references may lie outside (-pi, pi]: the run normalises them.
+    envelope_on_violation says what a run does when it leaves the plant's safe envelope:
+    "warn" (record it in stats["envelope_violations"]), "stop" (raise SimulationError there)
+    or "ignore".
     """
 
     plant_variant: str
@@ -133,6 +136,7 @@ class Scenario(_OnlyFields):
     profile: bool = True
     boundary_layer: float = 0.5
     gradient: str = "predicted"
+    envelope_guard: bool = True
 
     def objective(self, name: str) -> Objective:
         """The objective called `name` (KeyError listing the names if there is none)."""
@@ -210,6 +214,7 @@ class Scenario(_OnlyFields):
             "series_terms": int(self.series_terms),
             "boundary_layer": float(self.boundary_layer),
             "gradient": self.gradient,
+            "envelope_guard": bool(self.envelope_guard),
             "t_end": float(self.t_end),
             "sample_period": float(self.sample_period),
             "reference_changes": [vars(e) for e in self.reference_changes],
@@ -245,6 +250,7 @@ class Scenario(_OnlyFields):
             series_terms=int(d["series_terms"]),
             boundary_layer=float(d["boundary_layer"]),
             gradient=d["gradient"],
+            envelope_guard=bool(d["envelope_guard"]),
             t_end=float(d["t_end"]),
             sample_period=float(d["sample_period"]),
             reference_changes=[ReferenceChange(**e) for e in d["reference_changes"]],

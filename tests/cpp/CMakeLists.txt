@@ -13,6 +13,7 @@ add_executable(qsscontrol_tests
   test_controller.cpp
   test_guidance.cpp
   test_slopes.cpp
+  test_gamma.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)

@@ -151,6 +151,7 @@ TEST(Controller, LawWithTwoObjectivesAMultiInputSetAndANonDiagonalPByHand) {
   config.u_f = u_f;
   config.horizon.policy = Horizon::Policy::Fixed;
   config.horizon.length = 0.8;
+  config.series_terms = 4;  // the paper's series (eq. 13), N = n
   LinearLoop loop(A, B, x0, u0, config);
   loop.controller->solve(0.0);
   const double tau = 0.8;
@@ -212,7 +213,8 @@ TEST(Controller, LawRunsTwelveTermsOnATwelveStatePlant) {
     config.u_f = u_f;
     config.horizon.policy = Horizon::Policy::Fixed;
     config.horizon.length = tau;
-    return config;  // series_terms = 0: N = n = 12
+    config.series_terms = 12;  // the paper's series (eq. 13), N = n = 12; 0 is the exact Gamma
+    return config;
   };
   // The gradients E_k of the two objectives, written out.
   Matrix E = Matrix::Zero(2, n);
@@ -285,6 +287,19 @@ TEST(Controller, LawRunsTwelveTermsOnATwelveStatePlant) {
         EXPECT_GT(std::abs(twelve[k][a] - eleven[k][a]), 1e-8);
         EXPECT_GT(std::abs(twelve[k][a] - thirteen[k][a]), 1e-8);
       }
+    // The default, series_terms = 0: the exact integral (exp of [[A, B], [0, 0]] tau).
+    Matrix augmented = Matrix::Zero(n + m, n + m);
+    augmented.topLeftCorner(n, n) = A;
+    augmented.topRightCorner(n, m) = B;
+    const auto exact = c_from((augmented * tau).exp().topRightCorner(n, m), tau);
+    ControllerConfig config = make_config(tau);
+    config.series_terms = 0;
+    LinearLoop exact_loop(A, B, x0, u0, config);
+    exact_loop.controller->solve(0.0);
+    for (int k = 0; k < 2; ++k)
+      for (Eigen::Index a = 0; a < exact[k].size(); ++a)
+        EXPECT_NEAR(exact_loop.controller->last_c()[k][a], exact[k][a], 1e-10 * std::abs(exact[k][a]))
+            << "objective " << k << " input " << a;
   }
 }
 
