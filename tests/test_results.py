@@ -433,12 +433,18 @@ def test_settling_time_overshoot_and_iae_on_a_known_signal() -> None:
 def test_term_response_of_the_paper_depth_step(paper_run: qc.RunResult) -> None:
     depth = term_response(paper_run, "depth.z", band=1.0)
     assert depth.start == 10.0 and depth.target == 30.0 and depth.unit == "m"
-    assert 80.0 < depth.settling_time < 150.0  # within 1 m by 150 s (the acceptance criterion)
-    # The adaptive horizon keeps the stern plane's sign right while the dive slows the vehicle,
-    # so it dives harder than the fixed 1.8 s did (2.4 m, 12 %, against 1.2 m).
+    # Lower bound from physics, not from the run: the last 19 m of the dive (to within the 1 m
+    # band) cannot go faster than u sin(theta) with u <= 1.5 m/s and |theta| <= 40 deg (the safe
+    # envelope), 19.7 s. Upper: within 1 m by 150 s, implied by issue 10's outcome (within
+    # 0.3 m from 150 s).
+    assert 19.0 / (1.5 * np.sin(np.radians(40.0))) < depth.settling_time < 150.0
+    # A regression guard, not a reference: the default dives past the reference by 2.13 m
+    # (10.7 % of the step; 1.03 m with the fixed 1.8 s horizon, README's outcome table); 2.5 m
+    # flags a change of the dive of more than about 0.4 m.
     assert 0.0 < depth.overshoot < 2.5
     assert depth.overshoot_percent == pytest.approx(100 * depth.overshoot / 20.0)
-    assert abs(depth.final_error) < 0.3
+    # Issue 10's outcome: within 0.16 m over the last 100 s, so at 300 s too.
+    assert abs(depth.final_error) < 0.16
     assert depth.iae == pytest.approx(iae_per_term(paper_run)["depth.z"])
     heading = term_response(paper_run, "heading.psi", band=0.02)
     assert heading.settling_time < 60.0
