@@ -180,6 +180,9 @@ class Scratch:
             return failed
         try:
             options = [] if every else ["-x"]
+            # The packaging tests check an installed wheel; the clone's package is only on
+            # PYTHONPATH, and they test nothing of the controller.
+            options.append("--ignore=tests/test_packaging.py")
             pytest = run([str(self.python), "-m", "pytest", "-q", "-rfE", "-p", "no:cacheprovider", *options, "tests"],
                          self.clone, self.test_env, TIMEOUT["pytest"])
             names = re.findall(r"^(?:FAILED|ERROR) (\S+)", pytest.stdout, re.MULTILINE)
