@@ -1,0 +1,98 @@
+// What a plant says about itself: names, units, limits, default penalties and quanta, trim,
+// reference ranges, safe envelope and the roles of its states. The scenario, guidance,
+// validation, bindings and Python layers read this instead of knowing the vehicle, so adding a
+// plant is its model file, its descriptor and one line in the registry (plants/registry.cpp).
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "plant.hpp"
+
+namespace qsscontrol {
+
+struct StateInfo {
+  std::string name, unit;
+  // The state's typical magnitude in a manoeuvre: the default minimum quantum is
+  // 0.3 dq_rel scale, so that every state is resolved to the same relative accuracy.
+  double scale = 1.0;
+  bool angle = false;  // x and x + 2 pi are the same attitude
+};
+
+struct InputInfo {
+  std::string name, unit;
+  double lower = -kUnbounded, upper = kUnbounded;  // saturation the controller keeps to
+  double rate_limit = kUnbounded;                  // |u_dot| <= rate_limit, > 0
+  double penalty = 0.0;                            // default diagonal of P
+  static constexpr double kUnbounded = 1e300;
+};
+
+// The values a reference of a state may take (e.g. a speed the propeller can sustain).
+struct ReferenceRange {
+  int state;
+  double lower, upper;
+  std::string reason;  // "what 0..1500 rpm sustain"
+};
+
+// Which state plays which part, for guidance and the speed feed-forward (-1: the plant has
+// no such state). Positions are NED; heading is the yaw angle.
+struct PlantRoles {
+  int surge = -1, heading = -1, north = -1, east = -1, depth = -1;
+  int thrust = -1;  // the input whose preset u_f follows the surge speed reference
+};
+
+struct PlantDescriptor {
+  std::string model;  // registry name, e.g. "npsauv"
+  std::vector<StateInfo> states;
+  std::vector<InputInfo> inputs;
+  std::vector<ReferenceRange> reference_ranges;
+  std::vector<EnvelopeRule> safe_envelope;
+  PlantRoles roles;
+  // The inputs that hold steady straight and level motion at the state x (for the AUVs: the
+  // propeller's trim speed for x's surge speed, planes at 0). A scenario that leaves the inputs
+  // out starts them at trim(x0) and takes u_f = trim(x0 with each reference put in its state).
+  std::function<Vector(const Vector& x)> trim;
+
+  int n_states() const { return static_cast<int>(states.size()); }
+  int n_inputs() const { return static_cast<int>(inputs.size()); }
+  std::vector<std::string> state_names() const;
+  std::vector<std::string> input_names() const;
+  // The reference range of a state, or nullptr.
+  const ReferenceRange* reference_range(int state) const;
+};
+
+// A plant model's parameters as a scenario gives them ([plant] table): the model's name, its
+// variant (if it has several) and named numeric parameters (e.g. REMUS 100's current).
+struct PlantConfig {
+  std::string model = "npsauv";
+  std::string variant;  // empty: the model's default
+  std::map<std::string, double> parameters;
+};
+
+struct PlantParameter {
+  std::string name, unit, help;
+  double default_value = 0.0;
+};
+
+// One registered plant model.
+struct PlantModel {
+  std::string name, description;
+  std::vector<std::string> variants;  // first is the default; empty when it has none
+  std::vector<PlantParameter> parameters;
+  std::function<std::shared_ptr<Plant>(const PlantConfig&)> make;
+  std::function<PlantDescriptor(const PlantConfig&)> describe;
+};
+
+// The registry. The built-in models are registered on first use; register_plant_model adds
+// one at run time (a test plant, a user's model in a C++ program). Errors name what is known.
+void register_plant_model(PlantModel model);
+const PlantModel& plant_model(const std::string& name);
+std::vector<std::string> plant_model_names();
+// Checks the config against the model (known variant, known parameter names) and builds it.
+std::shared_ptr<Plant> make_plant(const PlantConfig& config);
+PlantDescriptor describe_plant(const PlantConfig& config);
+
+}  // namespace qsscontrol
