@@ -49,7 +49,9 @@ def test_run_a_file_writes_results_figures_and_summary(tmp_path: Path) -> None:
     for text in ["control calculations", "mean update rate [Hz]", "real-time factor",
                  "split qss2/control/executor [%]", "waypoints reached: 2 of 4"]:
         assert text in done.stdout, text
-    for text in ["15334", "36/52/12", "35x", "paper"]:
+    # (The paper's split and real-time factor are left out of this check: a measured split can
+    # equal the paper's 36/52/12 by chance; the "paper" column header is what must be absent.)
+    for text in ["15334", "paper"]:
         assert text not in done.stdout, text
     assert f"written to {out}: result.npz, result.json, scenario.toml, summary.json and 8 figures" in done.stdout
     # What it wrote reads back.
