@@ -49,6 +49,7 @@ add_library(qsscontrol_core STATIC
   cpp/plants/basic.cpp
   cpp/plants/npsauv.cpp
   cpp/plants/remus100.cpp
+  cpp/controllers/pid_autopilot.cpp cpp/controllers/smc_autopilot.cpp
 )
 target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)
@@ -65,6 +66,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/npsauv.cpp
     bindings/remus100.cpp
     bindings/controller.cpp
+    bindings/baselines.cpp
   )
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)

@@ -1,0 +1,206 @@
+// Bindings of the baseline control laws (issue 12): the PID autopilots of SIMremus100.m and
+// the sliding-mode autopilots of Healey and Lienard (1993), as sampled-data laws with numpy
+// in and out. The closed-loop wrapping (period, zero-order hold) is the controller
+// interface's job; these give Python the laws themselves, for tests and tuning scripts.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+
+#include "controllers/pid_autopilot.hpp"
+#include "controllers/smc_autopilot.hpp"
+
+namespace py = pybind11;
+using namespace qsscontrol::baselines;
+
+namespace {
+
+using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
+
+void check_vector(const Array& a, int size, const char* what) {
+  if (a.ndim() != 1 || a.shape(0) != size)
+    throw std::invalid_argument(std::string(what) + " must be a 1-D array of " + std::to_string(size) +
+                                " values");
+}
+
+// One step of a law: x in, the input vector out (a copy of `u` with the driven entries
+// overwritten, or zeros elsewhere without `u`).
+template <class Law>
+py::array_t<double> step_law(Law& law, double t, const Array& x, const std::optional<Array>& u,
+                             int n_states, int n_inputs) {
+  check_vector(x, n_states, "x");
+  py::array_t<double> out(n_inputs);
+  double* o = out.mutable_data();
+  if (u) {
+    check_vector(*u, n_inputs, "u");
+    for (int i = 0; i < n_inputs; ++i) o[i] = u->data()[i];
+  } else {
+    for (int i = 0; i < n_inputs; ++i) o[i] = 0.0;
+  }
+  law.step(t, x.data(), o);
+  return out;
+}
+
+void bind_smc(py::module_& m) {
+  using C = SlidingModeChannelConfig;
+  py::class_<C>(m, "SlidingModeChannelConfig",
+                "One plane of the sliding-mode autopilot: u = input_trim - k.x_tilde - (eta / s_dot_b) "
+                "tanh(s.x_tilde / phi), clamped to +-limit.")
+      .def(py::init<>())
+      .def_readwrite("input", &C::input)
+      .def_readwrite("states", &C::states)
+      .def_readwrite("trim", &C::trim)
+      .def_readwrite("k", &C::k)
+      .def_readwrite("s", &C::s)
+      .def_readwrite("wrap", &C::wrap)
+      .def_readwrite("error_limit", &C::error_limit)
+      .def_readwrite("reference_slot", &C::reference_slot)
+      .def_readwrite("s_dot_b", &C::s_dot_b)
+      .def_readwrite("eta", &C::eta)
+      .def_readwrite("phi", &C::phi)
+      .def_readwrite("input_trim", &C::input_trim)
+      .def_readwrite("limit", &C::limit);
+
+  py::class_<SmcAutopilotConfig>(m, "SmcAutopilotConfig", "Sliding-mode autopilot: steering, diving, speed.")
+      .def(py::init<>())
+      .def("check", &SmcAutopilotConfig::check, "ValueError naming the field for a bad value.")
+      .def_readwrite("n_states", &SmcAutopilotConfig::n_states)
+      .def_readwrite("n_inputs", &SmcAutopilotConfig::n_inputs)
+      .def_readwrite("surge", &SmcAutopilotConfig::surge)
+      .def_readwrite("propeller", &SmcAutopilotConfig::propeller)
+      .def_readwrite("period", &SmcAutopilotConfig::period)
+      .def_readwrite("steering", &SmcAutopilotConfig::steering)
+      .def_readwrite("diving", &SmcAutopilotConfig::diving)
+      .def_readwrite("speed", &SmcAutopilotConfig::speed)
+      .def_readwrite("anti_windup", &SmcAutopilotConfig::anti_windup);
+
+  py::class_<SmcAutopilot>(m, "SmcAutopilot", R"doc(
+Sliding-mode autopilots after Healey and Lienard (1993): per plane, a linear state feedback that
+places the linearised subsystem's poles (one at zero) and a boundary-layer switching term on the
+sliding surface s (the left eigenvector of the zero pole). Sampled data: step() once per period.
+)doc")
+      .def(py::init<const SmcAutopilotConfig&>(), py::arg("config"))
+      .def_property_readonly("config", &SmcAutopilot::config)
+      .def("set_references", &SmcAutopilot::set_references, py::arg("depth"), py::arg("heading"),
+           py::arg("speed") = 0.0)
+      .def(
+          "reset",
+          [](SmcAutopilot& law, const Array& x) {
+            check_vector(x, law.config().n_states, "x");
+            law.reset(x.data());
+          },
+          py::arg("x"))
+      .def(
+          "step",
+          [](SmcAutopilot& law, double t, const Array& x, const std::optional<Array>& u) {
+            return step_law(law, t, x, u, law.config().n_states, law.config().n_inputs);
+          },
+          py::arg("t"), py::arg("x"), py::arg("u") = py::none(),
+          "One sample: the input vector to hold for one period (u's other entries copied, or 0).")
+      .def_property_readonly("steering_sigma", &SmcAutopilot::steering_sigma)
+      .def_property_readonly("diving_sigma", &SmcAutopilot::diving_sigma)
+      .def_property_readonly("propeller", &SmcAutopilot::propeller)
+      .def_property_readonly("steps", &SmcAutopilot::steps);
+}
+
+}  // namespace
+
+void bind_baselines(py::module_& m) {
+  py::class_<AutopilotIndices>(m, "AutopilotIndices",
+                               "Where a baseline law reads the state and writes the inputs (-1: input not driven).")
+      .def(py::init<>())
+      .def_readwrite("n_states", &AutopilotIndices::n_states)
+      .def_readwrite("n_inputs", &AutopilotIndices::n_inputs)
+      .def_readwrite("surge", &AutopilotIndices::surge)
+      .def_readwrite("heave", &AutopilotIndices::heave)
+      .def_readwrite("pitch_rate", &AutopilotIndices::pitch_rate)
+      .def_readwrite("yaw_rate", &AutopilotIndices::yaw_rate)
+      .def_readwrite("depth", &AutopilotIndices::depth)
+      .def_readwrite("pitch", &AutopilotIndices::pitch)
+      .def_readwrite("heading", &AutopilotIndices::heading)
+      .def_readwrite("rudder", &AutopilotIndices::rudder)
+      .def_readwrite("stern", &AutopilotIndices::stern)
+      .def_readwrite("propeller", &AutopilotIndices::propeller);
+
+  py::class_<SpeedLoopConfig>(m, "SpeedLoopConfig",
+                              "Propeller: rate-limited move towards feedforward + kp (u_ref - u) + ki int(u_ref - u).")
+      .def(py::init<>())
+      .def_readwrite("initial", &SpeedLoopConfig::initial)
+      .def_readwrite("feedforward", &SpeedLoopConfig::feedforward)
+      .def_readwrite("kp", &SpeedLoopConfig::kp)
+      .def_readwrite("ki", &SpeedLoopConfig::ki)
+      .def_readwrite("rate_per_step", &SpeedLoopConfig::rate_per_step)
+      .def_readwrite("limit", &SpeedLoopConfig::limit)
+      .def_readwrite("toolbox_dither", &SpeedLoopConfig::toolbox_dither);
+
+  py::class_<PidAutopilotConfig>(m, "PidAutopilotConfig",
+                                 "Gains and limits of the PID autopilots (defaults: SIMremus100.m's values, "
+                                 "with conditional-integration anti-windup).")
+      .def(py::init<>())
+      .def_static("simremus100", &PidAutopilotConfig::simremus100,
+                  "SIMremus100.m method 1 exactly: no anti-windup, the toolbox's dithering propeller ramp.")
+      .def("check", &PidAutopilotConfig::check, "ValueError naming the field for a bad value.")
+      .def_readwrite("indices", &PidAutopilotConfig::indices)
+      .def_readwrite("period", &PidAutopilotConfig::period)
+      .def_readwrite("heading_ref_omega", &PidAutopilotConfig::heading_ref_omega)
+      .def_readwrite("heading_ref_zeta", &PidAutopilotConfig::heading_ref_zeta)
+      .def_readwrite("heading_ref_rate_limit", &PidAutopilotConfig::heading_ref_rate_limit)
+      .def_readwrite("heading_lambda", &PidAutopilotConfig::heading_lambda)
+      .def_readwrite("heading_kd", &PidAutopilotConfig::heading_kd)
+      .def_readwrite("nomoto_gain", &PidAutopilotConfig::nomoto_gain)
+      .def_readwrite("nomoto_time", &PidAutopilotConfig::nomoto_time)
+      .def_readwrite("rudder_limit", &PidAutopilotConfig::rudder_limit)
+      .def_readwrite("rudder_sign", &PidAutopilotConfig::rudder_sign)
+      .def_readwrite("depth_filter_omega", &PidAutopilotConfig::depth_filter_omega)
+      .def_readwrite("depth_kp", &PidAutopilotConfig::depth_kp)
+      .def_readwrite("depth_integral_time", &PidAutopilotConfig::depth_integral_time)
+      .def_readwrite("depth_gradient_gain", &PidAutopilotConfig::depth_gradient_gain)
+      .def_readwrite("steep_ratio", &PidAutopilotConfig::steep_ratio)
+      .def_readwrite("pitch_command_limit", &PidAutopilotConfig::pitch_command_limit)
+      .def_readwrite("pitch_kp", &PidAutopilotConfig::pitch_kp)
+      .def_readwrite("pitch_kd", &PidAutopilotConfig::pitch_kd)
+      .def_readwrite("pitch_ki", &PidAutopilotConfig::pitch_ki)
+      .def_readwrite("stern_limit", &PidAutopilotConfig::stern_limit)
+      .def_readwrite("stern_sign", &PidAutopilotConfig::stern_sign)
+      .def_readwrite("speed", &PidAutopilotConfig::speed)
+      .def_readwrite("anti_windup", &PidAutopilotConfig::anti_windup);
+
+  py::class_<PidAutopilot>(m, "PidAutopilot", R"doc(
+PID autopilots in the structure of the MSS toolbox's SIMremus100.m (method 1): heading reference
+model and integral PID on the rudder, low-pass depth command, gradient pitch command and pitch PID
+on the stern plane, rate-limited propeller. Sampled data: call step() once per config.period.
+)doc")
+      .def(py::init<const PidAutopilotConfig&>(), py::arg("config"))
+      .def_property_readonly("config", &PidAutopilot::config)
+      .def("set_references", &PidAutopilot::set_references, py::arg("depth"), py::arg("heading"),
+           py::arg("speed") = 0.0, "Depth (m), heading (rad), surge speed (m/s, used by a speed PI).")
+      .def(
+          "reset",
+          [](PidAutopilot& law, const Array& x) {
+            check_vector(x, law.config().indices.n_states, "x");
+            law.reset(x.data());
+          },
+          py::arg("x"), "Start from state x (heading reference at x's heading, integrators at 0).")
+      .def(
+          "step",
+          [](PidAutopilot& law, double t, const Array& x, const std::optional<Array>& u) {
+            const auto& ix = law.config().indices;
+            return step_law(law, t, x, u, ix.n_states, ix.n_inputs);
+          },
+          py::arg("t"), py::arg("x"), py::arg("u") = py::none(),
+          "One sample: the input vector to hold for one period (u's other entries copied, or 0).")
+      .def_property_readonly("depth_command", &PidAutopilot::depth_command, "z_d used in the last step (m).")
+      .def_property_readonly("pitch_command", &PidAutopilot::pitch_command, "theta_d after the last step (rad).")
+      .def_property_readonly("heading_reference", &PidAutopilot::heading_reference, "psi_d after the last step.")
+      .def_property_readonly("yaw_rate_reference", &PidAutopilot::yaw_rate_reference, "r_d after the last step.")
+      .def_property_readonly("yaw_acceleration_reference", &PidAutopilot::yaw_acceleration_reference)
+      .def_property_readonly("propeller", &PidAutopilot::propeller, "n after the last step (rpm).")
+      .def_property_readonly("steps", &PidAutopilot::steps);
+
+  m.def("ssa", &ssa, py::arg("angle"), "The toolbox's smallest signed angle, in [-pi, pi).");
+
+  bind_smc(m);
+}
