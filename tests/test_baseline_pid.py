@@ -85,8 +85,11 @@ def test_reproduces_the_toolbox_to_rounding(runs: tuple[dict[str, np.ndarray], d
     # The structure is the script's, operation for operation; what remains is the plant's and the
     # law's rounding (1e-12 relative per evaluation) carried through 1400 s of a stable loop.
     toolbox, ours = runs
-    for name, tolerance in (("z", 1e-8), ("theta", 1e-9), ("psi", 1e-9), ("delta_r", 1e-9), ("delta_s", 1e-9),
-                            ("n", 1e-9), ("z_d", 1e-9), ("theta_d", 1e-9), ("psi_d", 1e-9)):
+    # Measured: 7e-15 m in depth, 3e-16 rad in pitch and heading, 3e-15 rad on the planes; the
+    # bounds leave room for another compiler's rounding, far below any structural difference
+    # (one step of delay in z_d alone moves the depth by 1e-3 m).
+    for name, tolerance in (("z", 1e-11), ("theta", 1e-12), ("psi", 1e-12), ("delta_r", 1e-12), ("delta_s", 1e-12),
+                            ("n", 1e-9), ("z_d", 1e-12), ("theta_d", 1e-12), ("psi_d", 1e-12)):
         error = np.abs(ours[name] - toolbox[name]).max()
         assert error < tolerance, (name, error)
 

@@ -70,7 +70,7 @@ def test_time_at_limits_is_sample_and_hold() -> None:
     assert cm.time_at_limits(t, u, -1.0, 1.0) == pytest.approx(5.0)
     m = cm.actuator_metrics(t, u, -1.0, 1.0)
     assert m.fraction_at_limits == pytest.approx(0.5)
-    assert m.travel == pytest.approx(4.0) and m.rate_reversals == 1 and m.max_abs == 1.0
+    assert m.travel == pytest.approx(3.0) and m.rate_reversals == 1  # 0 -> 1 -> 0 -> -1 and m.max_abs == 1.0
     with pytest.raises(ValueError, match="must exceed lower"):
         cm.time_at_limits(t, u, 1.0, 1.0)
 

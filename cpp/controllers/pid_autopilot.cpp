@@ -98,7 +98,7 @@ void PidAutopilotConfig::check() const {
   require_positive(nomoto_time, "nomoto_time");
   require_positive(rudder_limit, "rudder_limit");
   require_sign(rudder_sign, "rudder_sign");
-  require_nonnegative(depth_filter_omega, "depth_filter_omega");
+  require_positive(depth_filter_omega, "depth_filter_omega");  // 0 would freeze z_d at 0
   require_nonnegative(depth_kp, "depth_kp");
   require_positive(depth_integral_time, "depth_integral_time");
   require_nonnegative(depth_gradient_gain, "depth_gradient_gain");
