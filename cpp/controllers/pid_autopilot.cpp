@@ -100,7 +100,10 @@ void PidAutopilotConfig::check() const {
   require_sign(rudder_sign, "rudder_sign");
   require_positive(depth_filter_omega, "depth_filter_omega");  // 0 would freeze z_d at 0
   require_nonnegative(depth_kp, "depth_kp");
-  require_positive(depth_integral_time, "depth_integral_time");
+  // +inf turns the depth integral off (1 / T_z = 0).
+  if (!(depth_integral_time > 0.0))
+    throw std::invalid_argument("depth_integral_time must be > 0 (inf: no integral), got " +
+                                std::to_string(depth_integral_time));
   require_nonnegative(depth_gradient_gain, "depth_gradient_gain");
   require_nonnegative(steep_ratio, "steep_ratio");
   require_positive(pitch_command_limit, "pitch_command_limit");
@@ -141,8 +144,12 @@ void PidAutopilot::set_references(double depth, double heading, double speed) {
 
 void PidAutopilot::reset(const double* x) {
   const AutopilotIndices& ix = config_.indices;
-  theta_d_ = theta_int_ = 0.0;
-  z_filter_ = z_d_used_ = z_int_ = 0.0;
+  // The pitch command and the depth filter start at the current pitch and depth (SIMremus100
+  // starts at 0 from z = 0, theta = 0: the same); a filter at 0 would first command the surface.
+  theta_d_ = x[ix.pitch];
+  theta_int_ = 0.0;
+  z_filter_ = z_d_used_ = x[ix.depth];
+  z_int_ = 0.0;
   psi_d_ = x[ix.heading];
   r_d_ = a_d_ = psi_int_ = 0.0;
   n_ = config_.speed.initial;

@@ -69,7 +69,7 @@ struct PidAutopilotConfig {
   // and theta_d <- sat(theta_d - T k_grad gradJ sigma, theta_max).
   double depth_filter_omega = 0.05;  // rad/s
   double depth_kp = 0.1;             // 1/s
-  double depth_integral_time = 100.0;  // s
+  double depth_integral_time = 100.0;  // s; +inf: no depth integral
   double depth_gradient_gain = 0.1;
   double steep_ratio = 0.176;  // |w/u| above which the exact gradient is used (10 deg)
   double pitch_command_limit = 0.52359877559829882;  // rad (30 deg)
@@ -105,8 +105,9 @@ class PidAutopilot {
   // with a speed PI (kp or ki > 0).
   void set_references(double depth, double heading, double speed = 0.0);
 
-  // Starts from the state x: heading reference at x's heading, rates and integrators at 0,
-  // depth filter and pitch command at 0 (as the toolbox), the propeller at speed.initial.
+  // Starts from the state x: heading reference, depth filter and pitch command at x's heading,
+  // depth and pitch (the toolbox's zeros for its start at the surface), rates and integrators
+  // at 0, the propeller at speed.initial.
   void reset(const double* x);
 
   // One sample at time t (s): reads x (n_states), writes the driven entries of u
