@@ -74,12 +74,13 @@ TEST(Baselines, PidPitchLawAndStepZeroOutputs) {
   auto x = level(1.0, 0.0, 0.0);
   law.reset(x.data());
   law.set_references(10.0, 0.0);
-  x[10] = 0.1;
-  x[4] = 0.02;
+  x[10] = 0.02;
+  x[4] = 0.01;
   std::array<double, 3> u{};
   law.step(0.0, x.data(), u.data());
-  // theta_d = 0 at step 0; the plant gets minus the PID output.
-  EXPECT_NEAR(u[1], -(-c.pitch_kp * 0.1 - c.pitch_kd * 0.02), 1e-15);
+  // theta_d = 0 at step 0; the plant gets minus the PID output. ssa goes through theta + pi,
+  // which rounds theta to 4e-16 absolute: Kp times that is the tolerance.
+  EXPECT_NEAR(u[1], -(-c.pitch_kp * 0.02 - c.pitch_kd * 0.01), 1e-14);
   EXPECT_DOUBLE_EQ(u[2], 1000.1);  // the ramp moves before the first use
   EXPECT_DOUBLE_EQ(law.depth_command(), 0.0);  // the low pass lags one step
 }
@@ -109,8 +110,10 @@ TEST(Baselines, PidAntiWindupHoldsThePitchIntegral) {
   free_law.step(steps * c.period, x.data(), u_free.data());
   aw_law.step(steps * c.period, x.data(), u_aw.data());
   const double integral = steps * c.period * 0.5;
-  EXPECT_NEAR(u_aw[1], c.pitch_kp * 0.01, 1e-15);
-  EXPECT_NEAR(u_free[1], std::min(c.pitch_kp * 0.01 + c.pitch_ki * integral, c.stern_limit), 1e-15);
+  // 1e-14: the rounding of ssa (theta + pi, see above) times Kp and Ki.
+  EXPECT_NEAR(u_aw[1], c.pitch_kp * 0.01, 1e-14);
+  EXPECT_NEAR(u_free[1], c.pitch_kp * 0.01 + c.pitch_ki * integral, 1e-14);
+  EXPECT_LT(u_free[1], c.stern_limit);
 }
 
 TEST(Baselines, PidSpeedLoopLandsOnTarget) {
