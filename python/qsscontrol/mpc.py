@@ -1,0 +1,207 @@
+"""Linear time-varying MPC: a condensed QP over the input sequence, solved by OSQP with warm start.
+
+Prediction over N steps of length dt from x_0, with one affine model per step (or one for all):
+    x_{k+1} = A_k x_k + B_k u_k + c_k,   k = 0..N-1
+Cost:
+    sum_{k=1..N} (x_k - r_k)^T Q (x_k - r_k) + (x_N - r_N)^T (Q_N - Q) (x_N - r_N)
+  + sum_{k=0..N-1} (u_k - u_r)^T R (u_k - u_r) + (u_k - u_{k-1})^T S (u_k - u_{k-1}),  u_{-1} = u_prev
+Constraints: lower <= u_k <= upper, |u_k - u_{k-1}| <= rate_limit dt.
+
+`discretise(plant, x, u, dt)` gives the affine model of a plant re-linearised at (x, u) from its
+exact Jacobian (zero-order hold: A_d = e^{A dt}, B_d = int_0^dt e^{As} ds B, and the free motion
+c = x + int_0^dt e^{As} ds f(x, u) - A_d x - B_d u), so the LTV controller re-linearises at every
+update. Needs the optional dependency osqp (`pip install qsscontrol[mpc]`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["MpcConfig", "MpcConfigError", "LtvMpc", "discretise"]
+
+Array = NDArray[np.float64]
+
+
+class MpcConfigError(ValueError):
+    """A bad MPC configuration; the message names the field (mpc.<field>)."""
+
+
+@dataclass(frozen=True)
+class MpcConfig:
+    horizon: int = 20  # N steps
+    step: float = 0.1  # dt [s]
+    state_weights: Sequence[float] = ()  # diag Q (n)
+    input_weights: Sequence[float] = ()  # diag R (m)
+    rate_weights: Sequence[float] | None = None  # diag S (m); None: 0
+    terminal_weights: Sequence[float] | None = None  # diag Q_N (n); None: Q
+    lower: Sequence[float] = ()  # input box (m)
+    upper: Sequence[float] = ()
+    rate_limit: Sequence[float] | None = None  # per second (m); None: unlimited
+    eps: float = 1e-4  # OSQP eps_abs = eps_rel
+    max_iter: int = 4000
+    settings: dict[str, Any] = field(default_factory=dict)  # further OSQP settings
+
+    def check(self, n: int, m: int) -> None:
+        """MpcConfigError naming the field for: a horizon < 1, dt <= 0, weights of the wrong length,
+        negative or non-finite weights, lower > upper, a rate limit <= 0, and a horizon too short
+        for an input to cross its box at its rate limit (the plan could not use the whole range)."""
+        if not (isinstance(self.horizon, int) and self.horizon >= 1):
+            raise MpcConfigError(f"mpc.horizon must be an integer >= 1, got {self.horizon!r}")
+        if not (math.isfinite(self.step) and self.step > 0):
+            raise MpcConfigError(f"mpc.step must be > 0, got {self.step!r}")
+        if not self.eps > 0:
+            raise MpcConfigError(f"mpc.eps must be > 0, got {self.eps!r}")
+        for name, values, size in (("state_weights", self.state_weights, n), ("input_weights", self.input_weights, m),
+                                   ("rate_weights", self.rate_weights, m), ("terminal_weights", self.terminal_weights, n)):
+            if values is None:
+                continue
+            v = np.asarray(values, dtype=float)
+            if v.shape != (size,):
+                raise MpcConfigError(f"mpc.{name} must have {size} entries, got {v.size}")
+            for i, w in enumerate(v):
+                if not math.isfinite(w) or w < 0:
+                    raise MpcConfigError(f"mpc.{name}[{i}] must be a finite weight >= 0, got {w}")
+        lo, hi = np.asarray(self.lower, dtype=float), np.asarray(self.upper, dtype=float)
+        for name, v in (("lower", lo), ("upper", hi)):
+            if v.shape != (m,) or np.any(np.isnan(v)):
+                raise MpcConfigError(f"mpc.{name} must have {m} numbers")
+        for i in range(m):
+            if lo[i] > hi[i]:
+                raise MpcConfigError(f"mpc.lower[{i}] = {lo[i]} exceeds mpc.upper[{i}] = {hi[i]}")
+        if self.rate_limit is not None:
+            rate = np.asarray(self.rate_limit, dtype=float)
+            if rate.shape != (m,):
+                raise MpcConfigError(f"mpc.rate_limit must have {m} entries, got {rate.size}")
+            span = self.horizon * self.step
+            for i, r in enumerate(rate):
+                if not r > 0:
+                    raise MpcConfigError(f"mpc.rate_limit[{i}] must be > 0 (inf: none), got {r}")
+                needed = (hi[i] - lo[i]) / r
+                if needed > span * (1 + 1e-12):
+                    raise MpcConfigError(
+                        f"mpc.horizon: {self.horizon} steps of {self.step} s ({span:g} s) do not fit the rate limit "
+                        f"of input {i}: crossing its range [{lo[i]:g}, {hi[i]:g}] at {r:g}/s takes {needed:g} s")
+
+
+def discretise(plant: Any, x: ArrayLike, u: ArrayLike, dt: float) -> tuple[Array, Array, Array]:
+    """(A_d, B_d, c) of x_{k+1} = A_d x_k + B_d u_k + c, exact for the plant linearised at (x, u)."""
+    from scipy.linalg import expm
+
+    xx, uu = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
+    A, B = (np.asarray(M) for M in plant.jacobian(xx, uu))
+    f = np.asarray(plant.derivatives(xx, uu), dtype=float)
+    n, m = A.shape[0], B.shape[1]
+    M = np.zeros((n + m + 1, n + m + 1))
+    M[:n, :n], M[:n, n:n + m], M[:n, -1] = A, B, f
+    E = expm(M * dt)
+    Ad, Bd, free = E[:n, :n], E[:n, n:n + m], E[:n, -1]  # free = int_0^dt e^{As} ds f
+    return Ad, Bd, xx + free - Ad @ xx - Bd @ uu
+
+
+class LtvMpc:
+    """The condensed QP, set up once (sparsity fixed) and updated at each call."""
+
+    def __init__(self, config: MpcConfig, n_states: int, n_inputs: int) -> None:
+        try:
+            import osqp
+            from scipy import sparse
+        except ImportError as exc:  # pragma: no cover - depends on the environment
+            raise ImportError("LtvMpc needs osqp and scipy: pip install 'qsscontrol[mpc]'") from exc
+        config.check(n_states, n_inputs)
+        self.config, self.n, self.m = config, n_states, n_inputs
+        N, m = config.horizon, n_inputs
+        self._osqp, self._sparse = osqp, sparse
+        self._Q = np.diag(np.asarray(config.state_weights, dtype=float))
+        self._QN = np.diag(np.asarray(config.terminal_weights if config.terminal_weights is not None
+                                      else config.state_weights, dtype=float))
+        self._R = np.asarray(config.input_weights, dtype=float)
+        self._S = np.zeros(m) if config.rate_weights is None else np.asarray(config.rate_weights, dtype=float)
+        self._lo = np.tile(np.asarray(config.lower, dtype=float), N)
+        self._hi = np.tile(np.asarray(config.upper, dtype=float), N)
+        self._rate = None if config.rate_limit is None else np.asarray(config.rate_limit, dtype=float) * config.step
+        # Constraint rows: the box on U, then the differences D U (first row relative to u_prev).
+        D = np.eye(N * m) - np.eye(N * m, k=-m)
+        self._D = D
+        rows = [np.eye(N * m)] + ([D] if self._rate is not None else [])
+        self._Aineq = sparse.csc_matrix(np.vstack(rows))
+        self._upper = np.triu_indices(N * m)
+        self._solver: Any = None
+        self._last: Array | None = None
+        self.plan: Array | None = None  # the last solution, (N, m)
+        self.info: Any = None
+
+    def _prediction(self, x0: Array, A: Sequence[Array], B: Sequence[Array], c: Sequence[Array]) -> tuple[Array, Array]:
+        """X = F + G U with X = [x_1; ...; x_N]."""
+        n, m, N = self.n, self.m, self.config.horizon
+        F, G = np.zeros(N * n), np.zeros((N * n, N * m))
+        x = x0
+        for k in range(N):
+            x = A[k] @ x + c[k]
+            F[k * n:(k + 1) * n] = x
+            if k > 0:
+                G[k * n:(k + 1) * n, :k * m] = A[k] @ G[(k - 1) * n:k * n, :k * m]
+            G[k * n:(k + 1) * n, k * m:(k + 1) * m] = B[k]
+        return F, G
+
+    def solve(self, x0: ArrayLike, u_prev: ArrayLike, A: Array | Sequence[Array], B: Array | Sequence[Array],
+              c: ArrayLike | Sequence[ArrayLike] | None = None, reference: ArrayLike | None = None,
+              input_reference: ArrayLike | None = None) -> Array:
+        """The first input of the optimal plan. A, B, c: one model or N; reference: (n,) or (N, n)."""
+        n, m, N = self.n, self.m, self.config.horizon
+        x0 = np.asarray(x0, dtype=float)
+        up = np.asarray(u_prev, dtype=float)
+        As = [np.asarray(A, dtype=float)] * N if np.ndim(A) == 2 else [np.asarray(a, dtype=float) for a in A]
+        Bs = [np.asarray(B, dtype=float)] * N if np.ndim(B) == 2 else [np.asarray(b, dtype=float) for b in B]
+        if c is None:
+            cs = [np.zeros(n)] * N
+        elif np.ndim(c) == 1:
+            cs = [np.asarray(c, dtype=float)] * N
+        else:
+            cs = [np.asarray(ci, dtype=float) for ci in c]  # type: ignore[union-attr]
+        if len(As) != N or len(Bs) != N or len(cs) != N:
+            raise ValueError(f"mpc: give one model or {N} (one per step)")
+        r = np.zeros((N, n)) if reference is None else np.broadcast_to(np.asarray(reference, dtype=float), (N, n))
+        ur = np.zeros(m) if input_reference is None else np.asarray(input_reference, dtype=float)
+        F, G = self._prediction(x0, As, Bs, cs)
+        Qbar = np.kron(np.eye(N), self._Q)
+        Qbar[-n:, -n:] = self._QN
+        e0 = F - r.reshape(-1)
+        Rbar = np.diag(np.tile(self._R, N))
+        Sbar = np.diag(np.tile(self._S, N))
+        d0 = np.zeros(N * m)
+        d0[:m] = up  # D U - d0 are the input changes
+        H = G.T @ Qbar @ G + Rbar + self._D.T @ Sbar @ self._D
+        g = G.T @ Qbar @ e0 - Rbar @ np.tile(ur, N) - self._D.T @ Sbar @ d0
+        H = 0.5 * (H + H.T)
+        l, u = [self._lo], [self._hi]
+        if self._rate is not None:
+            rate = np.tile(self._rate, N)
+            l.append(d0 - rate)
+            u.append(d0 + rate)
+        lo, hi = np.concatenate(l), np.concatenate(u)
+        # Every upper-triangular entry is stored (zeros too), so the pattern never changes and
+        # OSQP's update takes the values in the same order each time.
+        rows, cols = self._upper
+        P = self._sparse.csc_matrix((2.0 * H[rows, cols], (rows, cols)), shape=H.shape)
+        if self._solver is None:
+            self._solver = self._osqp.OSQP()
+            settings = {"eps_abs": self.config.eps, "eps_rel": self.config.eps, "max_iter": self.config.max_iter,
+                        "verbose": False, "warm_starting": True, "polishing": True}
+            settings.update(self.config.settings)
+            self._solver.setup(P=P, q=2.0 * g, A=self._Aineq, l=lo, u=hi, **settings)
+        else:
+            self._solver.update(Px=P.data, q=2.0 * g, l=lo, u=hi)
+            if self._last is not None:  # the previous plan, shifted one step
+                self._solver.warm_start(x=np.concatenate([self._last[m:], self._last[-m:]]))
+        res = self._solver.solve()
+        self.info = res.info
+        if res.x is None or res.info.status_val not in (1, 2):  # solved, solved inaccurate
+            raise RuntimeError(f"mpc: OSQP did not solve the QP ({res.info.status})")
+        self._last = np.asarray(res.x, dtype=float)
+        self.plan = self._last.reshape(N, m)
+        return self.plan[0].copy()
