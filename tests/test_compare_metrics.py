@@ -97,3 +97,24 @@ def test_update_metrics_from_count_or_times() -> None:
 def test_bad_times() -> None:
     with pytest.raises(ValueError, match="non-decreasing"):
         cm.tracking_metrics([0.0, 2.0, 1.0], [0, 1, 2], 1.0)
+
+
+def test_run_metrics_agree_with_the_analysis_of_a_run() -> None:
+    # On a RunResult the table's figures are the package's existing definitions (analysis.py).
+    import qsscontrol as qc
+    from qsscontrol import analysis
+
+    s = qc.paper_scenario()
+    s.t_end = 30.0
+    result = qc.run(s)
+    m = cm.run_metrics(result)
+    for label, iae in analysis.iae_per_term(result).items():
+        assert m["terms"][label]["iae"] == iae
+    usage = analysis.actuator_usage(result)
+    for name, u in usage.items():
+        assert m["inputs"][name]["travel"] == pytest.approx(u.travel, rel=1e-15)
+        assert m["inputs"][name]["time_at_limits"] == pytest.approx(u.time_at_limit, rel=1e-15, abs=1e-15)
+    n = result.input("n")
+    assert m["energy_proxy"] == pytest.approx(cm.energy_proxy(result.t, n), rel=1e-15)
+    assert m["updates"]["updates"] == result.stats["control_calculations"]
+    assert m["updates"]["update_rate_hz"] == pytest.approx(result.stats["control_calculations"] / 30.0)

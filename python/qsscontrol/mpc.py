@@ -198,7 +198,7 @@ class LtvMpc:
             self._solver.update(Px=P.data, q=2.0 * g, l=lo, u=hi)
             if self._last is not None:  # the previous plan, shifted one step
                 self._solver.warm_start(x=np.concatenate([self._last[m:], self._last[-m:]]))
-        res = self._solver.solve()
+        res = self._solver.solve(raise_error=False)  # status checked below
         self.info = res.info
         if res.x is None or res.info.status_val not in (1, 2):  # solved, solved inaccurate
             raise RuntimeError(f"mpc: OSQP did not solve the QP ({res.info.status})")
