@@ -3,7 +3,8 @@
 Straight and level at 1.5 m/s and 10 m, then (t = 0) depth reference 30 m and heading 0.9 rad,
 300 s; the compiled laws sampled at 20 Hz, each command rate-limited to the paper scenario's
 actuator rates (rudder 0.2 rad/s, stern plane 0.4 rad/s, n 1.2 rpm/s) and held over one RK4 step
-(scripts/tuning/baseline_common.py). Issue 12's criteria: depth within 0.5 m from 150 s, heading
+(scripts/tuning/baseline_common.py); the MPC plans every 0.2 s (scripts/tuning/mpc_design.py)
+and its command is held over four loop steps. Issue 12's criteria: depth within 0.5 m from 150 s, heading
 within 0.02 rad from 90 s, no surface breach.
 """
 
@@ -26,13 +27,18 @@ MANOEUVRE = common.Manoeuvre(speed=1.5, depth0=10.0, depth_step=20.0, heading=0.
 
 
 def _law(kind: str, vehicle: str) -> common.Law:
+    if kind == "mpc":
+        pytest.importorskip("osqp")
+        import mpc_design
+
+        return mpc_design.autopilot(vehicle)
     if kind == "pid":
         return _core.PidAutopilot(pid_design.config(pid_design.design(vehicle)))
     return _core.SmcAutopilot(smc_design.config(smc_design.design(vehicle)))
 
 
 @pytest.mark.parametrize("vehicle", ["npsauv", "remus100"])
-@pytest.mark.parametrize("kind", ["pid", "smc"])
+@pytest.mark.parametrize("kind", ["pid", "smc", "mpc"])
 def test_paper_manoeuvre_criteria(kind: str, vehicle: str) -> None:
     v = common.vehicle(vehicle)
     run = common.simulate(v, _law(kind, vehicle), MANOEUVRE)

@@ -21,6 +21,7 @@ from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.linalg import expm  # scipy comes with osqp, the extra this module needs
 
 __all__ = ["MpcConfig", "MpcConfigError", "LtvMpc", "discretise"]
 
@@ -90,8 +91,6 @@ class MpcConfig:
 
 def discretise(plant: Any, x: ArrayLike, u: ArrayLike, dt: float) -> tuple[Array, Array, Array]:
     """(A_d, B_d, c) of x_{k+1} = A_d x_k + B_d u_k + c, exact for the plant linearised at (x, u)."""
-    from scipy.linalg import expm
-
     xx, uu = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
     A, B = (np.asarray(M) for M in plant.jacobian(xx, uu))
     f = np.asarray(plant.derivatives(xx, uu), dtype=float)
@@ -168,15 +167,17 @@ class LtvMpc:
         r = np.zeros((N, n)) if reference is None else np.broadcast_to(np.asarray(reference, dtype=float), (N, n))
         ur = np.zeros(m) if input_reference is None else np.asarray(input_reference, dtype=float)
         F, G = self._prediction(x0, As, Bs, cs)
-        Qbar = np.kron(np.eye(N), self._Q)
-        Qbar[-n:, -n:] = self._QN
+        # Diagonal weights as vectors: no dense N n x N n products.
+        qbar = np.tile(np.diag(self._Q), N)
+        qbar[-n:] = np.diag(self._QN)
         e0 = F - r.reshape(-1)
-        Rbar = np.diag(np.tile(self._R, N))
-        Sbar = np.diag(np.tile(self._S, N))
+        rbar = np.tile(self._R, N)
+        sbar = np.tile(self._S, N)
         d0 = np.zeros(N * m)
         d0[:m] = up  # D U - d0 are the input changes
-        H = G.T @ Qbar @ G + Rbar + self._D.T @ Sbar @ self._D
-        g = G.T @ Qbar @ e0 - Rbar @ np.tile(ur, N) - self._D.T @ Sbar @ d0
+        D = self._D
+        H = G.T @ (qbar[:, None] * G) + np.diag(rbar) + D.T @ (sbar[:, None] * D)
+        g = G.T @ (qbar * e0) - rbar * np.tile(ur, N) - D.T @ (sbar * d0)
         H = 0.5 * (H + H.T)
         l, u = [self._lo], [self._hi]
         if self._rate is not None:
@@ -191,7 +192,7 @@ class LtvMpc:
         if self._solver is None:
             self._solver = self._osqp.OSQP()
             settings = {"eps_abs": self.config.eps, "eps_rel": self.config.eps, "max_iter": self.config.max_iter,
-                        "verbose": False, "warm_starting": True, "polishing": True}
+                        "verbose": False, "warm_starting": True, "polishing": False}
             settings.update(self.config.settings)
             self._solver.setup(P=P, q=2.0 * g, A=self._Aineq, l=lo, u=hi, **settings)
         else:
@@ -204,4 +205,61 @@ class LtvMpc:
             raise RuntimeError(f"mpc: OSQP did not solve the QP ({res.info.status})")
         self._last = np.asarray(res.x, dtype=float)
         self.plan = self._last.reshape(N, m)
-        return self.plan[0].copy()
+        # ADMM meets the constraints only to eps (0.014 rad over the box seen at eps 1e-4): the
+        # command itself is kept inside them.
+        first = np.clip(self.plan[0], self._lo[:m], self._hi[:m])
+        if self._rate is not None:
+            first = np.clip(first, up - self._rate, up + self._rate)
+        return first
+
+
+@dataclass(frozen=True)
+class AutopilotRoles:
+    """Where the MPC autopilot finds depth, heading and surge in the state vector."""
+
+    surge: int = 0
+    depth: int = 8
+    heading: int = 11
+
+
+class MpcAutopilot:
+    """LTV MPC as a sampled-data autopilot with the baselines' interface (set_references, reset,
+    step): at every update the plant is re-linearised at the current state and the input held
+    since the last update (`discretise`), and the QP plans `config.horizon` steps of
+    `config.step` towards the depth, heading (shortest turn) and speed references. Inputs not in
+    `driven` are held at their trim values and excluded by a zero-width box."""
+
+    def __init__(self, plant: Any, config: MpcConfig, roles: AutopilotRoles = AutopilotRoles(),
+                 input_trim: ArrayLike | None = None) -> None:
+        self.plant, self.roles = plant, roles
+        self.n, self.m = int(plant.n_states), int(plant.n_inputs)
+        self.mpc = LtvMpc(config, self.n, self.m)
+        self.config = config
+        self._trim = np.zeros(self.m) if input_trim is None else np.asarray(input_trim, dtype=float)
+        self._refs = (0.0, 0.0, 0.0)
+        self._u = self._trim.copy()
+        self.updates = 0
+
+    def set_references(self, depth: float, heading: float, speed: float = 0.0) -> None:
+        self._refs = (float(depth), float(heading), float(speed))
+
+    def reset(self, x: ArrayLike) -> None:
+        self._u = self._trim.copy()
+        self.updates = 0
+
+    def step(self, t: float, x: ArrayLike, u: ArrayLike | None = None) -> Array:
+        xx = np.asarray(x, dtype=float)
+        held = self._u if u is None else np.asarray(u, dtype=float)
+        Ad, Bd, c = discretise(self.plant, xx, held, self.config.step)
+        depth, heading, speed = self._refs
+        r = xx.copy()  # unweighted states: their own value (no cost whatever the weight)
+        r[self.roles.depth] = depth
+        r[self.roles.surge] = speed
+        psi = xx[self.roles.heading]
+        r[self.roles.heading] = psi + ((heading - psi + math.pi) % (2 * math.pi) - math.pi)
+        for k in range(self.n):
+            if k not in (self.roles.depth, self.roles.surge, self.roles.heading):
+                r[k] = 0.0  # rates, sway, heave, roll and pitch regulated to zero where weighted
+        self._u = self.mpc.solve(xx, held, Ad, Bd, c, reference=r, input_reference=self._trim)
+        self.updates += 1
+        return self._u.copy()

@@ -1,0 +1,83 @@
+"""LTV MPC weights per vehicle (qsscontrol.mpc), for the paper-like manoeuvre.
+
+The plan: 10 steps of 0.2 s (2 s, the lookahead of issue 12's 20 x 0.1 s at half the QP size),
+re-linearised at every update from the exact Jacobian. Weights (state units): surge 10, depth
+0.2, heading 2, pitch and yaw rates 1; planes 1, n 1e-6 (n is free within +-300 rpm of trim, its
+cost is the surge error). The depth weight was chosen from a recorded sweep on the manoeuvre
+(depth weight 0.05 / 0.2 / 1.0: NPS AUV II settles to 0.5 m at 143 / 103 / 90 s with 0.08 / 1.8
+/ 2.5 m overshoot, REMUS 100 at 73 / 37 / 36 s; 0.2 is the compromise). Box: planes +-20 deg.
+Rate limits are left to the actuators (the loop's rate limiter), as for the other baselines.
+
+Usage: python scripts/tuning/mpc_design.py [npsauv|remus100 ...] prints the configuration.
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from baseline_common import STATE, Array, Vehicle, trim, vehicle  # noqa: E402
+
+from qsscontrol.mpc import MpcAutopilot, MpcConfig  # noqa: E402
+
+HORIZON, STEP = 10, 0.2
+WEIGHTS = {"u": 10.0, "z": 0.2, "psi": 2.0, "q": 1.0, "r": 1.0}
+PLANE_WEIGHT, PROPELLER_WEIGHT, PROPELLER_SPAN = 1.0, 1e-6, 300.0
+
+
+def config(v: Vehicle, u_trim: Array) -> MpcConfig:
+    Q = np.zeros(12)
+    for name, w in WEIGHTS.items():
+        Q[STATE[name]] = w
+    m = v.n_inputs
+    R = np.zeros(m)
+    lo, hi = np.zeros(m), np.zeros(m)  # undriven inputs (NPS bow planes) pinned at 0
+    for i in (v.rudder, v.stern):
+        R[i], lo[i], hi[i] = PLANE_WEIGHT, -v.plane_limit, v.plane_limit
+    n = float(u_trim[v.propeller])
+    R[v.propeller] = PROPELLER_WEIGHT
+    lo[v.propeller], hi[v.propeller] = max(0.0, n - PROPELLER_SPAN), min(v.propeller_limit, n + PROPELLER_SPAN)
+    return MpcConfig(horizon=HORIZON, step=STEP, state_weights=Q.tolist(), input_weights=R.tolist(),
+                     lower=lo.tolist(), upper=hi.tolist())
+
+
+class EveryNth:
+    """Runs a law every `every` loop steps and holds its command in between (zero-order hold)."""
+
+    def __init__(self, law: MpcAutopilot, every: int) -> None:
+        self.law, self.every, self.k = law, every, 0
+        self.u: Array | None = None
+
+    def set_references(self, depth: float, heading: float, speed: float = 0.0) -> None:
+        self.law.set_references(depth, heading, speed)
+
+    def reset(self, x: Array) -> None:
+        self.law.reset(x)
+        self.k = 0
+
+    def step(self, t: float, x: Array, u: Array | None = None) -> Array:
+        if self.k % self.every == 0 or self.u is None:
+            self.u = self.law.step(t, x, u)
+        self.k += 1
+        return self.u
+
+
+def autopilot(name: str, loop_period: float = 0.05, speed: float = 1.5) -> EveryNth:
+    v = vehicle(name)
+    _, u0 = trim(v, speed)
+    law = MpcAutopilot(v.plant, config(v, u0), input_trim=u0)
+    return EveryNth(law, int(round(STEP / loop_period)))
+
+
+def main(argv: list[str] | None = None) -> int:
+    for name in (argv if argv is not None else sys.argv[1:]) or ["npsauv", "remus100"]:
+        v = vehicle(name)
+        print(name, config(v, trim(v, 1.5)[1]))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
