@@ -45,6 +45,8 @@ add_library(qsscontrol_core STATIC
   cpp/simulation.cpp
   cpp/controller.cpp
   cpp/scenario.cpp
+  cpp/scenario_validation.cpp
+  cpp/plant_descriptor.cpp
   cpp/guidance.cpp
   cpp/plants/basic.cpp
   cpp/plants/npsauv.cpp

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "plants/npsauv.hpp"
+#include "scenario_validation.hpp"
 #include "simulation.hpp"
 
 namespace qsscontrol {
@@ -214,15 +215,6 @@ std::string describe_violation(const EnvelopeRule& rule, const EnvelopeViolation
   return msg.str();
 }
 
-namespace {
-
-constexpr double kLongestRun = 1e7;   // [s]
-constexpr double kMostSamples = 5e7;  // samples of a run, all held in memory
-// Every guidance update is a control calculation; faster than 1 kHz (20x the controller's own
-// rate) it only costs time: 1e-9 s would make a 10 s scenario run for minutes.
-constexpr double kShortestGuidancePeriod = 1e-3;  // [s]
-}  // namespace
-
 std::size_t scenario_sample_count(double t_end, double sample_period) {
   // As ScenarioSampler schedules them: 0, period, 2 period, ..., and t_end; one spare.
   return static_cast<std::size_t>(std::floor(t_end / sample_period + 1e-9)) + 2;
@@ -300,38 +292,12 @@ struct ScenarioRun::State {
 };
 
 ScenarioRun::State::State(const Scenario& s, std::size_t memory_budget) : scenario(s) {
-  plant = std::make_shared<NpsAuv>(s.plant_variant);
+  // Every value rule, with the scenario's key paths (scenario_validation.cpp).
+  validate_scenario(s, memory_budget);
+  plant = std::make_shared<NpsAuv>(s.plant.variant.empty() ? std::string("toolbox") : s.plant.variant);
   const auto state_names = plant->state_names();
   const auto input_names = plant->input_names();
   const int n = plant->n_states();
-  if (!(s.t_end > 0.0) || !std::isfinite(s.t_end)) throw std::invalid_argument("scenario: t_end must be finite and > 0");
-  if (!(s.sample_period > 0.0) || !std::isfinite(s.sample_period))
-    throw std::invalid_argument("scenario: sample_period must be finite and > 0");
-  if (s.dq_min.size() != n) throw std::invalid_argument("scenario: dq_min needs one value per state (12)");
-  if (s.t_end > kLongestRun)
-    throw std::invalid_argument("scenario: t_end = " + std::to_string(s.t_end) + " s; at most 1e7 s");
-  if (s.t_end / s.sample_period > kMostSamples)
-    throw std::invalid_argument("scenario: t_end / sample_period = " + std::to_string(s.t_end / s.sample_period) +
-                                " samples; at most 5e7 (choose a longer sample_period)");
-  if (!s.guidance.waypoints.empty() && s.guidance.period < kShortestGuidancePeriod)
-    throw std::invalid_argument("scenario: guidance period " + std::to_string(s.guidance.period) +
-                                " s is shorter than 1e-3 s");
-  {
-    const std::size_t budget = resolve_memory_budget(memory_budget);
-    const std::size_t samples = scenario_sample_count(s.t_end, s.sample_period);
-    const std::size_t bytes = scenario_sample_bytes(s);
-    const double need = static_cast<double>(samples) * static_cast<double>(bytes);
-    if (need > static_cast<double>(budget)) {
-      std::ostringstream msg;
-      msg << "scenario: sample_period: t_end / sample_period gives " << samples << " samples of " << bytes
-          << " bytes, " << format_bytes(need) << ", more than the memory budget of "
-          << format_bytes(static_cast<double>(budget)) << " ("
-          << (memory_budget ? std::string("memory_budget") : memory_budget_origin())
-          << "); choose a longer sample_period or a shorter t_end, or raise memory_budget";
-      throw MemoryBudgetError(msg.str());
-    }
-  }
-
   Qss2Options qss_options;
   qss_options.dq_rel = Vector::Constant(n, s.dq_rel);
   qss_options.dq_min = s.dq_min;
@@ -354,13 +320,6 @@ ScenarioRun::State::State(const Scenario& s, std::size_t memory_budget) : scenar
   for (const auto& change : s.reference_changes) {
     const int k = objective_named(change.objective);
     const int state = index_of(state_names, change.state, "state");
-    const auto& terms = s.objectives[k].states;
-    if (std::find(terms.begin(), terms.end(), change.state) == terms.end())
-      throw std::invalid_argument("scenario: objective '" + change.objective + "' has no term in " + change.state);
-    if (!std::isfinite(change.value)) throw std::invalid_argument("scenario: reference change to a non-finite value");
-    if (state == NpsAuv::kU && !(change.value > 0.0 && NpsAuv::trim_rpm(change.value) <= NpsAuv::kShaftSpeedLimit))
-      throw std::invalid_argument("scenario: speed reference " + std::to_string(change.value) +
-                                  " m/s is outside (0, 1.885] m/s, what 0..1500 rpm sustain");
     time_events.add(change.time, [this, k, state, value = change.value](double t) {
       quadratic[k]->set_reference(state, value);
       // With the paper's P for n the penalty term outweighs the speed objective, so the

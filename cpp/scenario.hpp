@@ -10,6 +10,7 @@
 
 #include "controller.hpp"
 #include "guidance.hpp"
+#include "plant_descriptor.hpp"
 
 namespace qsscontrol {
 
@@ -46,7 +47,8 @@ EnvelopeAction envelope_action(const std::string& name);  // "ignore", "warn" or
 std::string envelope_action_name(EnvelopeAction action);
 
 struct Scenario {
-  std::string plant_variant = "toolbox";
+  // The [plant] table: model (registry name, default "npsauv"), variant, named parameters.
+  PlantConfig plant;
   Vector x0;  // 12 states
   Vector u0;  // 6 inputs, paper order
   std::vector<ObjectiveSpec> objectives;

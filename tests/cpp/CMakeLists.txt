@@ -14,6 +14,7 @@ add_executable(qsscontrol_tests
   test_guidance.cpp
   test_slopes.cpp
   test_gamma.cpp
+  test_scenario_validation.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)
