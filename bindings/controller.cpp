@@ -1,10 +1,11 @@
-// Bindings of the controller's building blocks and of closed-loop scenario runs. Scenarios
-// cross the boundary as plain dicts; the Python package gives them their dataclasses.
+// Bindings of the controller's building blocks and of closed-loop scenario runs. The scenario
+// structures are bound field by field; the Python package gives them their dataclasses.
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <atomic>
 #include <optional>
 
@@ -12,6 +13,7 @@
 
 #include "plants/npsauv.hpp"
 #include "scenario.hpp"
+#include "scenario_validation.hpp"
 #include "simulation.hpp"
 
 namespace py = pybind11;
@@ -22,114 +24,73 @@ using qsscontrol::bindings::take_rows;
 namespace {
 
 
-template <class T>
-T required(const py::dict& d, const char* key) {
-  if (!d.contains(key)) throw std::invalid_argument(std::string("scenario: missing key '") + key + "'");
-  try {
-    return d[key].cast<T>();
-  } catch (const py::cast_error&) {
-    throw std::invalid_argument(std::string("scenario: key '") + key + "' has the wrong type");
-  }
+// An enum field as its name, refused with the names there are (and a near miss) otherwise.
+template <class Enum>
+Enum named(const std::string& name, const char* what, const std::vector<std::string>& names,
+           Enum (*parse)(const std::string&)) {
+  if (std::find(names.begin(), names.end(), name) == names.end())
+    throw std::invalid_argument("unknown " + std::string(what) + " '" + name + "'" + suggest_name(name, names));
+  return parse(name);
 }
 
-Scenario scenario_from_dict(const py::dict& d) {
-  Scenario s;
-  s.plant_variant = required<std::string>(d, "plant_variant");
-  s.x0 = required<Vector>(d, "x0");
-  s.u0 = required<Vector>(d, "u0");
-  for (const auto& item : required<py::list>(d, "objectives")) {
-    const py::dict o = item.cast<py::dict>();
-    s.objectives.push_back({required<std::string>(o, "name"), required<std::vector<std::string>>(o, "states"),
-                            required<std::vector<double>>(o, "weights"), required<std::vector<double>>(o, "references"),
-                            required<std::vector<std::string>>(o, "actuators")});
+const std::vector<std::string> kHorizonPolicies{"adaptive", "literal", "fixed", "at_least"};
+const std::vector<std::string> kGradientPoints{"predicted", "current"};
+const std::vector<std::string> kEnvelopeActions{"warn", "stop", "ignore"};
+
+ControllerConfig::Gradient parse_gradient(const std::string& name) { return gradient_point(name); }
+Horizon::Policy parse_policy(const std::string& name) { return horizon_policy(name); }
+EnvelopeAction parse_action(const std::string& name) { return envelope_action(name); }
+
+// The parts of a plant's descriptor a scenario file is written in: names, units, the inputs'
+// limits and defaults, the states' scales.
+py::dict descriptor_dict(const PlantDescriptor& d) {
+  py::dict out;
+  out["model"] = d.model;
+  py::list states, inputs;
+  for (const auto& x : d.states) {
+    py::dict sd;
+    sd["name"] = x.name;
+    sd["unit"] = x.unit;
+    sd["scale"] = x.scale;
+    sd["angle"] = x.angle;
+    states.append(sd);
   }
-  s.rate_limit = required<Vector>(d, "rate_limit");
-  s.lower = required<Vector>(d, "lower");
-  s.upper = required<Vector>(d, "upper");
-  s.u_f = required<Vector>(d, "u_f");
-  s.P = required<Matrix>(d, "P");
-  s.dq_rel = required<double>(d, "dq_rel");
-  s.dq_min = required<Vector>(d, "dq_min");
-  s.horizon.policy = horizon_policy(required<std::string>(d, "horizon_policy"));
-  s.horizon.length = required<double>(d, "horizon_length");
-  s.horizon.max_length = required<double>(d, "horizon_max_length");
-  s.series_terms = required<int>(d, "series_terms");
-  s.boundary_layer = required<double>(d, "boundary_layer");
-  s.gradient = gradient_point(required<std::string>(d, "gradient"));
-  s.envelope_guard = required<bool>(d, "envelope_guard");
-  s.t_end = required<double>(d, "t_end");
-  s.sample_period = required<double>(d, "sample_period");
-  for (const auto& item : required<py::list>(d, "reference_changes")) {
-    const py::dict e = item.cast<py::dict>();
-    s.reference_changes.push_back({required<double>(e, "time"), required<std::string>(e, "objective"),
-                                   required<std::string>(e, "state"), required<double>(e, "value")});
+  for (const auto& u : d.inputs) {
+    py::dict ud;
+    ud["name"] = u.name;
+    ud["unit"] = u.unit;
+    ud["lower"] = u.lower;
+    ud["upper"] = u.upper;
+    ud["rate_limit"] = u.rate_limit;
+    ud["penalty"] = u.penalty;
+    inputs.append(ud);
   }
-  for (const auto& item : required<py::list>(d, "faults")) {
-    const py::dict e = item.cast<py::dict>();
-    s.faults.push_back({required<double>(e, "time"), required<std::string>(e, "input"), required<double>(e, "value")});
-  }
-  for (const auto& item : required<py::list>(d, "reallocations")) {
-    const py::dict e = item.cast<py::dict>();
-    s.reallocations.push_back({required<double>(e, "time"), required<std::string>(e, "objective"),
-                               required<std::vector<std::string>>(e, "actuators")});
-  }
-  for (const auto& item : required<py::list>(d, "waypoints")) {
-    const py::dict w = item.cast<py::dict>();
-    s.guidance.waypoints.push_back({required<double>(w, "x"), required<double>(w, "y"), required<double>(w, "z"),
-                                    required<double>(w, "speed")});
-  }
-  s.guidance.acceptance_radius = required<double>(d, "acceptance_radius");
-  s.guidance.lookahead = required<double>(d, "lookahead");
-  s.guidance.period = required<double>(d, "guidance_period");
-  s.guidance.crab_gain = required<double>(d, "crab_gain");
-  s.on_violation = envelope_action(required<std::string>(d, "envelope_on_violation"));
-  s.profile = required<bool>(d, "profile");
-  return s;
+  out["states"] = states;
+  out["inputs"] = inputs;
+  return out;
 }
 
-py::dict scenario_to_dict(const Scenario& s) {
-  py::dict d;
-  d["plant_variant"] = s.plant_variant;
-  d["x0"] = s.x0;
-  d["u0"] = s.u0;
-  py::list objectives;
-  for (const auto& o : s.objectives) {
-    py::dict od;
-    od["name"] = o.name;
-    od["states"] = o.states;
-    od["weights"] = o.weights;
-    od["references"] = o.references;
-    od["actuators"] = o.actuators;
-    objectives.append(od);
+py::list plant_models_list() {
+  py::list out;
+  for (const auto& name : plant_model_names()) {
+    const PlantModel& model = plant_model(name);
+    py::dict md;
+    md["name"] = model.name;
+    md["description"] = model.description;
+    md["variants"] = model.variants;
+    py::list parameters;
+    for (const auto& p : model.parameters) {
+      py::dict pd;
+      pd["name"] = p.name;
+      pd["unit"] = p.unit;
+      pd["help"] = p.help;
+      pd["default"] = p.default_value;
+      parameters.append(pd);
+    }
+    md["parameters"] = parameters;
+    out.append(md);
   }
-  d["objectives"] = objectives;
-  d["rate_limit"] = s.rate_limit;
-  d["lower"] = s.lower;
-  d["upper"] = s.upper;
-  d["u_f"] = s.u_f;
-  d["P"] = s.P;
-  d["dq_rel"] = s.dq_rel;
-  d["dq_min"] = s.dq_min;
-  d["horizon_policy"] = horizon_policy_name(s.horizon.policy);
-  d["horizon_length"] = s.horizon.length;
-  d["horizon_max_length"] = s.horizon.max_length;
-  d["series_terms"] = s.series_terms;
-  d["boundary_layer"] = s.boundary_layer;
-  d["gradient"] = gradient_point_name(s.gradient);
-  d["envelope_guard"] = s.envelope_guard;
-  d["t_end"] = s.t_end;
-  d["sample_period"] = s.sample_period;
-  d["reference_changes"] = py::list();
-  d["faults"] = py::list();
-  d["reallocations"] = py::list();
-  d["waypoints"] = py::list();
-  d["acceptance_radius"] = s.guidance.acceptance_radius;
-  d["lookahead"] = s.guidance.lookahead;
-  d["guidance_period"] = s.guidance.period;
-  d["crab_gain"] = s.guidance.crab_gain;
-  d["envelope_on_violation"] = envelope_action_name(s.on_violation);
-  d["profile"] = s.profile;
-  return d;
+  return out;
 }
 
 // The sample arrays move into numpy (no copy); the small lists are converted.
@@ -215,8 +176,7 @@ class GuardedScenarioRun {
   std::optional<py::dict> result_;
 };
 
-py::dict run(const py::dict& scenario_dict, std::size_t memory_budget) {
-  const Scenario scenario = scenario_from_dict(scenario_dict);
+py::dict run(const Scenario& scenario, std::size_t memory_budget) {
   ScenarioRun runner(scenario, memory_budget);
   {
     py::gil_scoped_release release;
@@ -242,12 +202,135 @@ std::pair<std::size_t, std::size_t> scenario_record(double t_end, double sample_
 
 }  // namespace
 
+// The scenario structures are bound as they are in C++ (scenario.hpp), one line per field:
+// the Python package's dataclasses convert to and from them by the table in schema.py.
+void bind_scenario(py::module_& m) {
+  static py::exception<ScenarioValueError> value_error(m, "ScenarioValueError", PyExc_ValueError);
+  // The key path and the problem as attributes, so that Python re-raises them as its
+  // ScenarioError with the file's name.
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const ScenarioValueError& error) {
+      py::object type = value_error;
+      py::object instance = type(error.what());
+      instance.attr("key_path") = error.key_path();
+      instance.attr("problem") = error.problem();
+      PyErr_SetObject(type.ptr(), instance.ptr());
+    }
+  });
+  py::class_<PlantConfig>(m, "PlantConfig", "The [plant] table: model, variant, named parameters.")
+      .def(py::init<>())
+      .def_readwrite("model", &PlantConfig::model)
+      .def_readwrite("variant", &PlantConfig::variant)
+      .def_readwrite("parameters", &PlantConfig::parameters);
+  py::class_<ObjectiveSpec>(m, "ObjectiveSpec")
+      .def(py::init<>())
+      .def_readwrite("name", &ObjectiveSpec::name)
+      .def_readwrite("states", &ObjectiveSpec::states)
+      .def_readwrite("weights", &ObjectiveSpec::weights)
+      .def_readwrite("references", &ObjectiveSpec::references)
+      .def_readwrite("actuators", &ObjectiveSpec::actuators);
+  py::class_<ReferenceChange>(m, "ReferenceChange")
+      .def(py::init<>())
+      .def_readwrite("time", &ReferenceChange::time)
+      .def_readwrite("objective", &ReferenceChange::objective)
+      .def_readwrite("state", &ReferenceChange::state)
+      .def_readwrite("value", &ReferenceChange::value);
+  py::class_<InputFault>(m, "InputFault")
+      .def(py::init<>())
+      .def_readwrite("time", &InputFault::time)
+      .def_readwrite("input", &InputFault::input)
+      .def_readwrite("value", &InputFault::value);
+  py::class_<Reallocation>(m, "Reallocation")
+      .def(py::init<>())
+      .def_readwrite("time", &Reallocation::time)
+      .def_readwrite("objective", &Reallocation::objective)
+      .def_readwrite("actuators", &Reallocation::actuators);
+  py::class_<Waypoint>(m, "Waypoint")
+      .def(py::init<>())
+      .def_readwrite("x", &Waypoint::x)
+      .def_readwrite("y", &Waypoint::y)
+      .def_readwrite("z", &Waypoint::z)
+      .def_readwrite("speed", &Waypoint::speed);
+  py::class_<Horizon>(m, "Horizon")
+      .def(py::init<>())
+      .def_property(
+          "policy", [](const Horizon& h) { return std::string(horizon_policy_name(h.policy)); },
+          [](Horizon& h, const std::string& name) {
+            h.policy = named(name, "horizon policy", kHorizonPolicies, parse_policy);
+          })
+      .def_readwrite("length", &Horizon::length)
+      .def_readwrite("max_length", &Horizon::max_length);
+  py::class_<GuidanceConfig>(m, "GuidanceConfig")
+      .def(py::init<>())
+      .def_readwrite("waypoints", &GuidanceConfig::waypoints)
+      .def_readwrite("acceptance_radius", &GuidanceConfig::acceptance_radius)
+      .def_readwrite("lookahead", &GuidanceConfig::lookahead)
+      .def_readwrite("period", &GuidanceConfig::period)
+      .def_readwrite("crab_gain", &GuidanceConfig::crab_gain);
+  py::class_<Scenario>(m, "Scenario", "A closed-loop scenario as the core holds it (cpp/scenario.hpp).")
+      .def(py::init<>())
+      .def_readwrite("plant", &Scenario::plant)
+      .def_readwrite("x0", &Scenario::x0)
+      .def_readwrite("u0", &Scenario::u0)
+      .def_readwrite("objectives", &Scenario::objectives)
+      .def_readwrite("rate_limit", &Scenario::rate_limit)
+      .def_readwrite("lower", &Scenario::lower)
+      .def_readwrite("upper", &Scenario::upper)
+      .def_readwrite("u_f", &Scenario::u_f)
+      .def_readwrite("P", &Scenario::P)
+      .def_readwrite("dq_rel", &Scenario::dq_rel)
+      .def_readwrite("dq_min", &Scenario::dq_min)
+      .def_readwrite("horizon", &Scenario::horizon)
+      .def_readwrite("series_terms", &Scenario::series_terms)
+      .def_readwrite("boundary_layer", &Scenario::boundary_layer)
+      .def_property(
+          "gradient", [](const Scenario& s) { return std::string(gradient_point_name(s.gradient)); },
+          [](Scenario& s, const std::string& name) {
+            s.gradient = named(name, "gradient point", kGradientPoints, parse_gradient);
+          })
+      .def_readwrite("envelope_guard", &Scenario::envelope_guard)
+      .def_readwrite("t_end", &Scenario::t_end)
+      .def_readwrite("sample_period", &Scenario::sample_period)
+      .def_readwrite("reference_changes", &Scenario::reference_changes)
+      .def_readwrite("faults", &Scenario::faults)
+      .def_readwrite("reallocations", &Scenario::reallocations)
+      .def_readwrite("guidance", &Scenario::guidance)
+      .def_property(
+          "on_violation", [](const Scenario& s) { return envelope_action_name(s.on_violation); },
+          [](Scenario& s, const std::string& name) {
+            s.on_violation = named(name, "envelope action", kEnvelopeActions, parse_action);
+          })
+      .def_readwrite("profile", &Scenario::profile);
+  m.def("validate_scenario", [](const Scenario& s, std::size_t memory_budget) { validate_scenario(s, memory_budget); },
+        py::arg("scenario"), py::arg("memory_budget") = 0,
+        "Every value rule of the scenario against its plant; ScenarioValueError (key_path, problem) or "
+        "MemoryBudgetError for the first problem.");
+  m.def("validate_plant_config", [](const PlantConfig& c) { validate_plant_config(c); }, py::arg("plant"),
+        "A known model, one of its variants, only its parameters; ScenarioValueError naming plant.<key>.");
+  m.def("scenario_limits", [] {
+          py::dict d;
+          d["horizon_longest"] = Horizon::kLongest;
+          d["horizon_longest_cap"] = Horizon::kLongestCap;
+          d["longest_run"] = ScenarioLimits::kLongestRun;
+          d["most_samples"] = ScenarioLimits::kMostSamples;
+          d["shortest_guidance_period"] = ScenarioLimits::kShortestGuidancePeriod;
+          return d;
+        }, "The bounds every scenario keeps, whatever its plant (scenario_validation.hpp).");
+  m.def("memory_budget_origin", &memory_budget_origin, "Where the default memory budget comes from, for messages.");
+  m.def("scenario_plant_models", &plant_models_list, "The registered plant models: name, variants, parameters.");
+  m.def("scenario_plant", [](const PlantConfig& c) { return descriptor_dict(describe_plant(c)); }, py::arg("plant"),
+        "The names, units, limits and scales of a plant, as scenario files use them.");
+}
+
 void bind_controller(py::module_& m) {
+  bind_scenario(m);
   py::class_<GuardedScenarioRun>(m, "ScenarioRun",
                                  "A closed-loop run advanced in pieces (for progress reports). One thread at a time: "
                                  "a call while another thread advances it raises RuntimeError.")
-      .def(py::init([](const py::dict& d, std::size_t memory_budget) {
-             return std::make_unique<GuardedScenarioRun>(scenario_from_dict(d), memory_budget);
+      .def(py::init([](const Scenario& s, std::size_t memory_budget) {
+             return std::make_unique<GuardedScenarioRun>(s, memory_budget);
            }),
            py::arg("scenario"), py::arg("memory_budget") = 0)
       .def("advance", &GuardedScenarioRun::advance, py::arg("until"),
@@ -256,10 +339,9 @@ void bind_controller(py::module_& m) {
       .def_property_readonly("t_end", &GuardedScenarioRun::t_end)
       .def("result", &GuardedScenarioRun::result,
            "The result (its arrays moved out of the run, no copy); the run cannot go on afterwards.");
-  m.def("paper_scenario", [] { return scenario_to_dict(paper_scenario()); },
-        "The paper's manoeuvre as a dict of plain values (the C++ definition).");
+  m.def("paper_scenario", [] { return paper_scenario(); }, "The paper's manoeuvre (the C++ definition).");
   m.def("run_scenario", &run, py::arg("scenario"), py::arg("memory_budget") = 0,
-        "Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.");
+        "Runs a closed-loop scenario; memory_budget in bytes, 0 for the default.");
   m.def("scenario_record", &scenario_record, py::arg("t_end"), py::arg("sample_period"), py::arg("n_objectives"),
         py::arg("n_terms"), "(samples, bytes per sample) of a scenario's result, as the memory budget counts them.");
   m.def("gamma_exact",

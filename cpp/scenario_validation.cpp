@@ -433,8 +433,9 @@ std::string suggest_name(const std::string& name, const std::vector<std::string>
   const std::string* close = nullptr;
   for (const auto& candidate : known) {
     const double total = static_cast<double>(name.size() + candidate.size());
-    const double ratio = total > 0 ? 2.0 * static_cast<double>(matching_characters(name, candidate)) / total : 1.0;
-    if (ratio >= best && (!close || ratio > best)) {
+    const double ratio = total > 0 ? 2.0 * static_cast<double>(matching_characters(candidate, name)) / total : 1.0;
+    // Ties go to the larger name, as get_close_matches' nlargest over (ratio, name) does.
+    if (ratio >= best && (!close || ratio > best || candidate > *close)) {
       best = ratio;
       close = &candidate;
     }
@@ -462,11 +463,14 @@ void validate_scenario(const Scenario& scenario, const PlantDescriptor& plant, s
   Checker(scenario, plant, memory_budget).run();
 }
 
-void validate_scenario(const Scenario& scenario, std::size_t memory_budget) {
+void validate_plant_config(const PlantConfig& config) {
   const auto names = plant_model_names();
-  if (!contains(names, scenario.plant.model))
-    throw ScenarioValueError("plant.model", unknown("plant model", scenario.plant.model, names));
-  validate_plant_config(scenario.plant, plant_model(scenario.plant.model));
+  if (!contains(names, config.model)) throw ScenarioValueError("plant.model", unknown("plant model", config.model, names));
+  validate_plant_config(config, plant_model(config.model));
+}
+
+void validate_scenario(const Scenario& scenario, std::size_t memory_budget) {
+  validate_plant_config(scenario.plant);
   validate_scenario(scenario, describe_plant(scenario.plant), memory_budget);
 }
 

@@ -44,6 +44,8 @@ struct ScenarioLimits {
 // The plant part: a known model (plant.model), one of its variants (plant.variant) and only
 // its parameters, finite (plant.<name>).
 void validate_plant_config(const PlantConfig& config, const PlantModel& model);
+// The same against the registry, plant.model first.
+void validate_plant_config(const PlantConfig& config);
 
 // Every value rule of the scenario against the plant it runs (the first problem found, in the
 // order a reader of the file meets the keys). memory_budget in bytes (0: the default) bounds

@@ -139,7 +139,7 @@ def test_the_horizon_never_passes_the_cap() -> None:
 
 def test_the_paper_run_records_its_horizons_per_objective() -> None:
     d = _core.paper_scenario()
-    assert d["horizon_policy"] == "adaptive"
+    assert d.horizon.policy == "adaptive"
     r = _core.run_scenario(d)
     per_objective = r["objective_horizons"][1:]  # 0 before the first calculation
     assert per_objective.shape[1] == 3
@@ -156,7 +156,8 @@ def test_an_adaptive_grid_too_wide_is_refused_by_name() -> None:
     with pytest.raises(qc.ScenarioError, match="horizon.length: the adaptive horizon's grid"):
         s.validate()
     d = s.to_core()
-    with pytest.raises(ValueError, match="doubles at most 40 times"):
+    with pytest.raises(_core.ScenarioValueError, match=r"^scenario: horizon\.length: the adaptive horizon's grid "
+                       "doubles from length to max_length at most 40 times"):
         _core.ScenarioRun(d)
 
 

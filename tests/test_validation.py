@@ -222,8 +222,10 @@ def test_guidance_period_has_a_floor() -> None:
     with pytest.raises(ScenarioError, match=r"^scenario: guidance\.period: 1e-09 s is shorter than 0\.001 s: every "
                        "guidance update is a control calculation"):
         s.validate()
-    with pytest.raises(ValueError, match="guidance period .* is shorter than 1e-3 s"):
+    # The core's own refusal is the same rule with the same key (it is the one definition).
+    with pytest.raises(_core.ScenarioValueError, match=r"^scenario: guidance\.period: 1e-09 s is shorter than 0\.001 s") as error:
         _core.ScenarioRun(s.to_core())
+    assert error.value.key_path == "guidance.period"
     with_floor = _with_waypoints(SHORTEST_GUIDANCE_PERIOD)
     with_floor.validate()
     assert _core_accepts(with_floor)

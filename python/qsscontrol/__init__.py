@@ -25,8 +25,11 @@ from .analysis import gamma
 from .results import RunResult
 from .runner import PAPER_STATS, run
 from .scenario import (
+    GuidanceSpec,
+    HorizonSpec,
     InputFault,
     Objective,
+    PlantSpec,
     Reallocation,
     ReferenceChange,
     Scenario,
@@ -36,7 +39,7 @@ from .scenario import (
 from .simulation import SimulationResult, simulate
 from .sweep import load_sweep, sweep
 from .sweep_spec import Distribution, SweepSpec, SweepSpecError
-from .validation import ScenarioError
+from .schema import ScenarioError
 
 # The error types come from the C++ module; give them the words a user looks for in help().
 # (MemoryBudgetError may not exist in this build: the table is looked up by name.)
@@ -59,12 +62,15 @@ del _name, _doc, _error
 __all__ = [
     "LinearPlant",
     "LotkaVolterra",
+    "GuidanceSpec",
+    "HorizonSpec",
     "InputFault",
     "MemoryBudgetError",
     "ModelDomainError",
     "NpsAuv",
     "Objective",
     "PAPER_STATS",
+    "PlantSpec",
     "Reallocation",
     "Remus100",
     "ReferenceChange",

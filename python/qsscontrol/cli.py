@@ -134,7 +134,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     spec = _scenario(args.scenario)
     scenario = spec.scenario
-    scenario.validate(spec.source)  # a bad scenario is refused before --out is even looked at
+    if spec.source == "scenario":  # files were validated as they were read, the preset is valid
+        scenario.validate(spec.source)
     out = Path(args.out) if args.out else Path("out") / spec.label
     _check_out(out)
     paper = _is_paper(scenario)

@@ -14,7 +14,7 @@ from .auv import INPUT_NAMES, STATE_NAMES
 from .results import RunResult
 from .scenario import Scenario, resolve_scenario
 from .simulation import memory_budget_bytes
-from .validation import validate
+from .validation import core_errors, core_scenario
 
 # The paper's own statistics (section 4.2), shown next to ours.
 PAPER_STATS = {
@@ -52,11 +52,15 @@ def run(
         raise ValueError(f"chunks must be a positive integer, got {chunks!r}")
     scenario = resolve_scenario(scenario).scenario
     budget = memory_budget_bytes(memory_budget)
-    validate(scenario, "scenario", memory_budget)
+    # Python checks the types and shapes; the core checks every value once, as it builds the
+    # run (before anything runs), and its refusal names the key.
+    core = core_scenario(scenario, "scenario")
     if progress is None:
-        raw = _core.run_scenario(scenario.to_core(), budget)
+        with core_errors("scenario"):
+            raw = _core.run_scenario(core, budget)
     else:
-        runner = _core.ScenarioRun(scenario.to_core(), budget)
+        with core_errors("scenario"):
+            runner = _core.ScenarioRun(core, budget)
         for k in range(1, chunks + 1):
             reached = runner.advance(scenario.t_end * k / chunks)
             progress(reached, scenario.t_end)

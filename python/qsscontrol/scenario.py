@@ -1,10 +1,16 @@
-"""Closed-loop scenarios: the NPS AUV II under objective directed control."""
+"""Closed-loop scenarios: a plant (the NPS AUV II by default) under objective directed control.
+
+The fields are defined by the C++ structure (cpp/scenario.hpp, bound as `_core.Scenario`) and
+by one table in schema.py that says where each lives in the file, here and in the core.
+"""
 
 from __future__ import annotations
 
 import copy
-import functools
-from dataclasses import dataclass, field, fields
+import dataclasses
+import difflib
+import importlib.resources
+from dataclasses import dataclass, field
 from importlib.resources.abc import Traversable
 from pathlib import Path
 from typing import Any
@@ -14,129 +20,102 @@ from numpy.typing import NDArray
 
 from . import _core
 from .auv import INPUT_NAMES, STATE_NAMES  # noqa: F401  (re-exported: older imports use them from here)
-from .validation import HORIZON_POLICIES, suggest, validate  # noqa: F401
+from .scenario_files import PAPER_TOML_HEADER, dumps_scenario, read_scenario
+from .schema import (
+    FLAT_ALIASES,
+    LIST_PATHS,
+    LISTS,
+    SCALARS,
+    Alias,
+    GuidanceSpec,
+    HorizonSpec,
+    InputFault,
+    Objective,
+    OnlyFields,
+    PlantSpec,
+    Reallocation,
+    ReferenceChange,
+    ScenarioError,
+    Waypoint,
+    get_path,
+    set_path,
+    suggest,
+)
+from .validation import validate
+
+__all__ = ["GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec", "Reallocation", "ReferenceChange",
+           "Scenario", "ScenarioSpec", "Waypoint", "load_scenario", "loads_scenario", "paper_scenario",
+           "plant_scenario", "resolve_scenario", "scenario_names", "shipped_scenarios", "suggest"]
+
+HORIZON_POLICIES = ("adaptive", "literal", "fixed", "at_least")  # re-exported for older imports
+
+# The per-state and per-input vectors, as the core names them too.
+_VECTORS = ("x0", "u0", "rate_limit", "lower", "upper", "u_f", "dq_min")
 
 
-@functools.cache
-def _field_names(cls: type) -> tuple[str, ...]:
-    return tuple(f.name for f in fields(cls))
+def _empty() -> NDArray[np.float64]:
+    return np.zeros(0)
 
 
-class _OnlyFields:
-    """Assigning a name that is no field raises AttributeError (with a did-you-mean).
-
-    A typo such as `s.horizon_lenght = 2.0` would otherwise add a new attribute and leave the
-    field unchanged, silently; the TOML reader refuses unknown keys the same way.
-    """
-
-    __slots__ = ()
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        known = _field_names(type(self))
-        if name not in known:
-            error = AttributeError(f"{type(self).__name__} has no field {name!r}{suggest(name, known)}")
-            error.name, error.obj = name, self
-            raise error
-        object.__setattr__(self, name, value)
-
-
-@dataclass
-class Objective(_OnlyFields):
-    """v(x) = sum_i weights[i] (x[states[i]] - references[i])^2, driven by `actuators`."""
-
-    name: str
-    states: list[str]
-    weights: list[float]
-    references: list[float]
-    actuators: list[str]
-
-    def reference(self, state: str) -> float:
-        """The reference of the term in `state` (ValueError if the objective has no such term)."""
-        return self.references[self.states.index(state)]
-
-
-@dataclass
-class ReferenceChange(_OnlyFields):
-    """At `time` the term of `objective` in `state` gets the reference `value`."""
-
-    time: float
-    objective: str
-    state: str
-    value: float
+_CONVERT: dict[type, Any] = {float: float, int: int, bool: bool, str: str}
 
 
 @dataclass
-class InputFault(_OnlyFields):
-    """At `time` the input sticks at `value` and leaves every actuator set."""
-
-    time: float
-    input: str
-    value: float = 0.0
-
-
-@dataclass
-class Reallocation(_OnlyFields):
-    """At `time` the objective is given a new actuator set."""
-
-    time: float
-    objective: str
-    actuators: list[str]
-
-
-@dataclass
-class Waypoint(_OnlyFields):
-    """A point to pass within the acceptance radius; `speed` is u_r on the leg towards it."""
-
-    x: float
-    y: float
-    z: float
-    speed: float
-
-
-@dataclass
-class Scenario(_OnlyFields):
+class Scenario(OnlyFields):
     """Everything that defines a run; every field may be changed before `run`.
 
-    Inputs are in the paper's order (eq. 22): delta_r, delta_s, delta_b, delta_bs, delta_bp
-    (rad) and n (rpm). The horizon policy is "adaptive" (the default: per actuator, from the
-    local linear model, at least horizon_length), "literal" (time to the next integrator
-    event), "fixed" (horizon_length) or "at_least" (the larger of the two). Angles (phi, theta,
-    psi) and their references may lie outside (-pi, pi]: the run normalises them.
-    envelope_on_violation says what a run does when it leaves the plant's safe envelope:
-    "warn" (record it in stats["envelope_violations"]), "stop" (raise SimulationError there)
-    or "ignore".
+    It nests like the scenario file and the C++ structure: `plant` ([plant]: model, variant,
+    parameters), `horizon` ([horizon]: policy, length, max_length) and `guidance` ([guidance]
+    and [[waypoints]]: waypoints, acceptance_radius, lookahead, period, crab_gain); the other
+    fields are the core's own. The flat names of before (plant_variant, horizon_policy,
+    horizon_length, horizon_max_length, waypoints, acceptance_radius, lookahead,
+    guidance_period, crab_gain) still read and write the nested fields; they are deprecated.
+
+    For the NPS AUV II the inputs are in the paper's order (eq. 22): delta_r, delta_s,
+    delta_b, delta_bs, delta_bp (rad) and n (rpm). The horizon policy is "adaptive" (the
+    default: per actuator, from the local linear model, at least horizon.length), "literal"
+    (time to the next integrator event), "fixed" (horizon.length) or "at_least" (the larger of
+    the two). Angles (phi, theta, psi) and their references may lie outside (-pi, pi]: the run
+    normalises them. envelope_on_violation says what a run does when it leaves the plant's
+    safe envelope: "warn" (record it in stats["envelope_violations"]), "stop" (raise
+    SimulationError there) or "ignore".
     """
 
-    plant_variant: str
-    x0: NDArray[np.float64]
-    u0: NDArray[np.float64]
-    objectives: list[Objective]
-    rate_limit: NDArray[np.float64]
-    lower: NDArray[np.float64]
-    upper: NDArray[np.float64]
-    u_f: NDArray[np.float64]
-    P: NDArray[np.float64]
-    dq_rel: float
-    dq_min: NDArray[np.float64]
-    horizon_policy: str
-    horizon_length: float
-    horizon_max_length: float
-    series_terms: int
-    t_end: float
-    sample_period: float
+    plant: PlantSpec = field(default_factory=PlantSpec)
+    x0: NDArray[np.float64] = field(default_factory=_empty)
+    u0: NDArray[np.float64] = field(default_factory=_empty)
+    objectives: list[Objective] = field(default_factory=list)
+    rate_limit: NDArray[np.float64] = field(default_factory=_empty)
+    lower: NDArray[np.float64] = field(default_factory=_empty)
+    upper: NDArray[np.float64] = field(default_factory=_empty)
+    u_f: NDArray[np.float64] = field(default_factory=_empty)
+    P: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
+    dq_rel: float = 1e-3
+    dq_min: NDArray[np.float64] = field(default_factory=_empty)
+    horizon: HorizonSpec = field(default_factory=HorizonSpec)
+    series_terms: int = 0
+    t_end: float = 300.0
+    sample_period: float = 0.1
     reference_changes: list[ReferenceChange] = field(default_factory=list)
     faults: list[InputFault] = field(default_factory=list)
     reallocations: list[Reallocation] = field(default_factory=list)
-    waypoints: list[Waypoint] = field(default_factory=list)
-    acceptance_radius: float = 5.0
-    lookahead: float = 20.0
-    guidance_period: float = 0.5
-    crab_gain: float = 0.0
+    guidance: GuidanceSpec = field(default_factory=GuidanceSpec)
     envelope_on_violation: str = "warn"
     profile: bool = True
     boundary_layer: float = 0.5
     gradient: str = "predicted"
     envelope_guard: bool = True
+
+    # Deprecated flat names (schema.FLAT_ALIASES); not fields.
+    plant_variant = Alias(FLAT_ALIASES["plant_variant"])
+    horizon_policy = Alias(FLAT_ALIASES["horizon_policy"])
+    horizon_length = Alias(FLAT_ALIASES["horizon_length"])
+    horizon_max_length = Alias(FLAT_ALIASES["horizon_max_length"])
+    waypoints = Alias(FLAT_ALIASES["waypoints"])
+    acceptance_radius = Alias(FLAT_ALIASES["acceptance_radius"])
+    lookahead = Alias(FLAT_ALIASES["lookahead"])
+    guidance_period = Alias(FLAT_ALIASES["guidance_period"])
+    crab_gain = Alias(FLAT_ALIASES["crab_gain"])
 
     def objective(self, name: str) -> Objective:
         """The objective called `name` (KeyError listing the names if there is none)."""
@@ -153,30 +132,24 @@ class Scenario(_OnlyFields):
         # Field by field, arrays exactly: the dataclass default would ask numpy for one bool.
         if not isinstance(other, Scenario):
             return NotImplemented
-        return _same(self.to_core(), other.to_core())
+        return _same(dataclasses.asdict(self), dataclasses.asdict(other))
 
-    def validate(self, source: str = "scenario") -> None:
+    def validate(self, source: str = "scenario", memory_budget: int | None = None) -> None:
         """Raises ScenarioError naming `source` and the TOML key of the first problem."""
-        validate(self, source)
+        validate(self, source, memory_budget)
 
     @classmethod
     def from_toml(cls, path: str | Path) -> Scenario:
         """Reads a scenario file: what it leaves out is the paper preset's (see scenarios/paper.toml)."""
-        from .scenario_files import load_scenario
-
         return load_scenario(path)
 
     @classmethod
     def from_toml_string(cls, text: str, source: str = "<string>") -> Scenario:
         """Reads scenario TOML text; `source` names it in error messages."""
-        from .scenario_files import loads_scenario
-
         return loads_scenario(text, source)
 
     def to_toml_string(self) -> str:
         """Every field, commented; reading it back gives an equal scenario."""
-        from .scenario_files import dumps_scenario
-
         return dumps_scenario(self)
 
     def to_toml(self, path: str | Path) -> Path:
@@ -185,90 +158,128 @@ class Scenario(_OnlyFields):
         path.write_text(self.to_toml_string(), encoding="utf-8")
         return path
 
-    def to_core(self) -> dict[str, Any]:
-        """The plain dict the C++ core takes (numpy arrays, lists, floats)."""
-        return {
-            "plant_variant": self.plant_variant,
-            "x0": np.asarray(self.x0, dtype=float),
-            "u0": np.asarray(self.u0, dtype=float),
-            "objectives": [
-                {
-                    "name": o.name,
-                    "states": list(o.states),
-                    "weights": [float(w) for w in o.weights],
-                    "references": [float(r) for r in o.references],
-                    "actuators": list(o.actuators),
-                }
-                for o in self.objectives
-            ],
-            "rate_limit": np.asarray(self.rate_limit, dtype=float),
-            "lower": np.asarray(self.lower, dtype=float),
-            "upper": np.asarray(self.upper, dtype=float),
-            "u_f": np.asarray(self.u_f, dtype=float),
-            "P": np.asarray(self.P, dtype=float),
-            "dq_rel": float(self.dq_rel),
-            "dq_min": np.asarray(self.dq_min, dtype=float),
-            "horizon_policy": self.horizon_policy,
-            "horizon_length": float(self.horizon_length),
-            "horizon_max_length": float(self.horizon_max_length),
-            "series_terms": int(self.series_terms),
-            "boundary_layer": float(self.boundary_layer),
-            "gradient": self.gradient,
-            "envelope_guard": bool(self.envelope_guard),
-            "t_end": float(self.t_end),
-            "sample_period": float(self.sample_period),
-            "reference_changes": [vars(e) for e in self.reference_changes],
-            "faults": [vars(e) for e in self.faults],
-            "reallocations": [vars(e) for e in self.reallocations],
-            "waypoints": [{k: float(v) for k, v in vars(w).items()} for w in self.waypoints],
-            "acceptance_radius": float(self.acceptance_radius),
-            "lookahead": float(self.lookahead),
-            "guidance_period": float(self.guidance_period),
-            "crab_gain": float(self.crab_gain),
-            "envelope_on_violation": self.envelope_on_violation,
-            "profile": bool(self.profile),
-        }
+    def plant_config(self) -> Any:
+        """The [plant] table as the core's `_core.PlantConfig`."""
+        config = _core.PlantConfig()
+        config.model = self.plant.model
+        config.variant = self.plant.variant
+        config.parameters = {str(k): float(v) for k, v in self.plant.parameters.items()}
+        return config
+
+    def to_core(self) -> Any:
+        """The scenario as the C++ core's `_core.Scenario` (cpp/scenario.hpp), by the table in schema.py.
+
+        A name the core does not know (an unknown horizon policy) raises ScenarioError with its key.
+        """
+        core = _core.Scenario()
+        core.plant = self.plant_config()
+        for name in _VECTORS:
+            setattr(core, name, np.asarray(getattr(self, name), dtype=float))
+        core.P = np.asarray(self.P, dtype=float)
+        for scalar in SCALARS:
+            if scalar.attr.startswith("plant."):
+                continue  # plant_config() above
+            try:
+                set_path(core, scalar.core_path, _CONVERT[scalar.kind](get_path(self, scalar.attr)))
+            except ValueError as error:
+                raise ScenarioError("scenario", scalar.path, str(error)) from None
+        for name, keys in LISTS.items():
+            path, _, core_class = LIST_PATHS[name]
+            items = []
+            for item in get_path(self, path):
+                converted = getattr(_core, core_class)()
+                for key, spec in keys.items():
+                    value = getattr(item, key)
+                    setattr(converted, key, list(value) if spec.kind.endswith("_list") else value)
+                items.append(converted)
+            set_path(core, path, items)
+        return core
 
     @classmethod
-    def from_core(cls, d: dict[str, Any]) -> Scenario:
+    def from_core(cls, core: Any) -> Scenario:
         """The inverse of `to_core`."""
-        return cls(
-            plant_variant=d["plant_variant"],
-            x0=np.asarray(d["x0"], dtype=float),
-            u0=np.asarray(d["u0"], dtype=float),
-            objectives=[Objective(**o) for o in d["objectives"]],
-            rate_limit=np.asarray(d["rate_limit"], dtype=float),
-            lower=np.asarray(d["lower"], dtype=float),
-            upper=np.asarray(d["upper"], dtype=float),
-            u_f=np.asarray(d["u_f"], dtype=float),
-            P=np.asarray(d["P"], dtype=float),
-            dq_rel=float(d["dq_rel"]),
-            dq_min=np.asarray(d["dq_min"], dtype=float),
-            horizon_policy=d["horizon_policy"],
-            horizon_length=float(d["horizon_length"]),
-            horizon_max_length=float(d["horizon_max_length"]),
-            series_terms=int(d["series_terms"]),
-            boundary_layer=float(d["boundary_layer"]),
-            gradient=d["gradient"],
-            envelope_guard=bool(d["envelope_guard"]),
-            t_end=float(d["t_end"]),
-            sample_period=float(d["sample_period"]),
-            reference_changes=[ReferenceChange(**e) for e in d["reference_changes"]],
-            faults=[InputFault(**e) for e in d["faults"]],
-            reallocations=[Reallocation(**e) for e in d["reallocations"]],
-            waypoints=[Waypoint(**w) for w in d["waypoints"]],
-            acceptance_radius=float(d["acceptance_radius"]),
-            lookahead=float(d["lookahead"]),
-            guidance_period=float(d["guidance_period"]),
-            crab_gain=float(d["crab_gain"]),
-            envelope_on_violation=d["envelope_on_violation"],
-            profile=bool(d["profile"]),
-        )
+        s = cls()
+        variant = core.plant.variant or _default_variant(core.plant.model)
+        s.plant = PlantSpec(core.plant.model, variant, dict(core.plant.parameters))
+        for name in _VECTORS:
+            setattr(s, name, np.array(getattr(core, name), dtype=float))
+        s.P = np.array(core.P, dtype=float)
+        for scalar in SCALARS:
+            if not scalar.attr.startswith("plant."):
+                set_path(s, scalar.attr, _CONVERT[scalar.kind](get_path(core, scalar.core_path)))
+        for name, keys in LISTS.items():
+            path, item_type, _ = LIST_PATHS[name]
+            set_path(s, path, [item_type(**{key: getattr(item, key) for key in keys}) for item in get_path(core, path)])
+        return s
+
+
+def _default_variant(model: str) -> str:
+    for entry in _core.scenario_plant_models():
+        if entry["name"] == model:
+            return str(entry["variants"][0]) if entry["variants"] else ""
+    return ""
 
 
 def paper_scenario() -> Scenario:
     """The paper's section 4 manoeuvre: dive 20 m, turn 0.9 rad, speed up to 1.5 m/s, 300 s."""
     return Scenario.from_core(_core.paper_scenario())
+
+
+def plant_scenario(plant: PlantSpec) -> Scenario:
+    """What a scenario file for `plant` starts from: the paper preset for the NPS AUV II; for
+    another model the preset's run settings with the plant's own limits, rates, penalties and
+    quanta (0.3 dq_rel times the state scales), the state at rest and no objectives (a file
+    must give them) or events."""
+    if plant.model == "npsauv":
+        s = paper_scenario()
+        s.plant = copy.deepcopy(plant)
+        return s
+    s = paper_scenario()
+    s.plant = PlantSpec(plant.model, plant.variant, dict(plant.parameters))
+    described = _core.scenario_plant(s.plant_config())
+    states, inputs = described["states"], described["inputs"]
+    s.x0 = np.zeros(len(states))
+    # Rounded, so that the file shows 0.003 and not 0.0029999999999999996.
+    s.dq_min = np.array([float(f"{0.3 * s.dq_rel * x['scale']:.12g}") for x in states])
+    s.u0 = np.zeros(len(inputs))
+    s.u_f = np.zeros(len(inputs))
+    s.lower = np.array([u["lower"] for u in inputs], dtype=float)
+    s.upper = np.array([u["upper"] for u in inputs], dtype=float)
+    s.rate_limit = np.array([u["rate_limit"] for u in inputs], dtype=float)
+    s.P = np.diag([u["penalty"] for u in inputs]).astype(float)
+    s.objectives, s.reference_changes, s.faults, s.reallocations = [], [], [], []
+    s.guidance.waypoints = []
+    return s
+
+
+def loads_scenario(text: str, source: str = "<string>") -> Scenario:
+    """Parses and validates TOML text; errors are ScenarioError naming `source` and the key."""
+    scenario = read_scenario(text, source, plant_scenario)
+    scenario.validate(source)
+    return scenario
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        # TOML is UTF-8 by definition; a file in another encoding (or no text at all) is no scenario.
+        raise ScenarioError(str(path), None, f"not UTF-8 text ({error.reason} at byte {error.start}); "
+                            "a scenario file is TOML, which is UTF-8") from None
+    return loads_scenario(text, str(path))
+
+
+def write_paper_toml(path: str | Path) -> Path:
+    """Writes scenarios/paper.toml: the preset with the schema notes on top.
+
+    The file must equal the C++ preset field for field; after a change of the preset,
+    regenerate it with `python -c "from qsscontrol.scenario import write_paper_toml;
+    write_paper_toml('scenarios/paper.toml')"`.
+    """
+    path = Path(path)
+    path.write_text(dumps_scenario(paper_scenario(), header=PAPER_TOML_HEADER), encoding="utf-8")
+    return path
 
 
 def _same(a: Any, b: Any) -> bool:
@@ -289,8 +300,6 @@ _PRESET_DESCRIPTION = "the paper's manoeuvre: dive 20 m, turn 0.9 rad, speed up 
 
 def _scenarios_root() -> Traversable | None:
     """The folder of scenario files shipped inside the package (qsscontrol/scenarios/), if any."""
-    import importlib.resources
-
     root = importlib.resources.files("qsscontrol") / "scenarios"
     return root if root.is_dir() else None
 
@@ -372,8 +381,6 @@ def resolve_scenario(spec: Scenario | str | Path) -> ScenarioSpec:
             return ScenarioSpec(paper_scenario(), PRESET_NAME, "built-in preset")
         files = shipped_scenarios()
         if spec in files:
-            from .scenario_files import loads_scenario
-
             source = str(files[spec])
             return ScenarioSpec(loads_scenario(files[spec].read_text(encoding="utf-8"), source), spec,
                                 f"shipped scenario {spec!r}")
@@ -386,8 +393,6 @@ def resolve_scenario(spec: Scenario | str | Path) -> ScenarioSpec:
     names = scenario_names()
     listed = ", ".join(names)
     if isinstance(spec, str) and not spec.endswith(".toml") and not path.exists():
-        import difflib
-
         close = difflib.get_close_matches(spec, names, n=1, cutoff=0.6)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         raise ValueError(f"unknown scenario {spec!r}{hint}: give a name ({listed}) or a scenario .toml file")

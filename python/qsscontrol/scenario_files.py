@@ -1,9 +1,12 @@
 """Scenario files in TOML: read with the standard library, written by a small writer of our own.
 
-A file states only what differs from the paper preset (`paper_scenario()`): scalars and the
-per-state / per-input entries override one by one, an array of tables ([[objectives]],
-[[waypoints]], ...) replaces the preset's list. The layout is in `schema.py`; the writer puts
-every field out, so reading its output gives back an equal scenario.
+A file states only what differs from the preset of its plant (`paper_scenario()` for the
+default NPS AUV II, `plant_scenario()` for another `[plant] model`): scalars and the per-state /
+per-input entries override one by one, an array of tables ([[objectives]], [[waypoints]], ...)
+replaces the preset's list. The layout is in `schema.py`; the writer puts every field out, so
+reading its output gives back an equal scenario. The state and input names are the plant's
+(its descriptor in the core). This module works on any Scenario it is given and imports no
+module above it (scenario.py imports this one).
 """
 
 from __future__ import annotations
@@ -12,26 +15,36 @@ import datetime
 import json
 import math
 import tomllib
-from collections.abc import Iterable
-from pathlib import Path
-from typing import Any
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
-from . import __version__
-from .auv import (
-    INPUT_INDEX,
-    INPUT_MEANINGS,
-    INPUT_NAMES,
-    INPUT_UNITS,
-    STATE_INDEX,
-    STATE_MEANINGS,
-    STATE_NAMES,
-    STATE_UNITS,
+from . import __version__, _core
+from .auv import INPUT_MEANINGS, STATE_MEANINGS
+from .schema import (
+    FULL_P_PATH,
+    INPUT_KEYS,
+    LIST_PATHS,
+    LISTS,
+    SCALARS,
+    SECTIONS,
+    STATE_KEYS,
+    TOP_LEVEL_KEYS,
+    ItemKey,
+    Objective,
+    PlantSpec,
+    ScenarioError,
+    get_path,
+    set_path,
+    unknown,
 )
-from .scenario import InputFault, Objective, Reallocation, ReferenceChange, Scenario, Waypoint, paper_scenario
-from .schema import FULL_P_PATH, INPUT_KEYS, LISTS, SCALARS, SECTIONS, STATE_KEYS, TOP_LEVEL_KEYS, ItemKey
-from .validation import ScenarioError, unknown
+from .validation import core_errors
+
+if TYPE_CHECKING:  # for the annotations only
+    from .scenario import Scenario
+
+S = TypeVar("S", bound="Scenario")
 
 # ---------------------------------------------------------------------------------- reading
 
@@ -60,6 +73,8 @@ def _short(value: int) -> str:
 class _Reader:
     def __init__(self, source: str) -> None:
         self.source = source
+        self.state_names: list[str] = []  # the plant's, once [plant] is read
+        self.input_names: list[str] = []
 
     def fail(self, key: str | None, problem: str) -> None:
         raise ScenarioError(self.source, key, problem)
@@ -118,19 +133,44 @@ class _Reader:
 
     # -- the file --
 
-    def scenario(self, data: dict[str, Any]) -> Scenario:
-        s = paper_scenario()
+    def plant(self, data: dict[str, Any]) -> PlantSpec:
+        """The [plant] table: its model first, since the model says which parameters it has."""
+        value = data.get("plant", {})
+        table = self.table(value, "plant", "[plant] with keys model, variant and the model's parameters")
+        model = self.string(table.get("model", "npsauv"), "plant.model")
+        models = {m["name"]: m for m in _core.scenario_plant_models()}
+        if model not in models:
+            self.fail("plant.model", unknown("plant model", model, list(models)))
+        entry = models[model]
+        parameters = [p["name"] for p in entry["parameters"]]
+        self.known_keys(table, ["model", "variant", *parameters], "plant.")
+        variant = self.string(table.get("variant", entry["variants"][0] if entry["variants"] else ""), "plant.variant")
+        values = {name: self.number(table[name], f"plant.{name}") for name in parameters if name in table}
+        return PlantSpec(model, variant, values)
+
+    def scenario(self, data: dict[str, Any], base_for: Callable[[PlantSpec], S]) -> S:
         self.known_keys(data, TOP_LEVEL_KEYS, "")
+        plant = self.plant(data)
+        config = _core.PlantConfig()
+        config.model, config.variant, config.parameters = plant.model, plant.variant, plant.parameters
+        with core_errors(self.source):
+            _core.validate_plant_config(config)  # plant.variant and the parameters' values
+            s = base_for(plant)
+            described = _core.scenario_plant(s.plant_config())
+        self.state_names = [x["name"] for x in described["states"]]
+        self.input_names = [u["name"] for u in described["inputs"]]
         section_keys = {name: [x.key for x in SCALARS if x.section == name] for name in SECTIONS}
         section_keys["controller"].append("P")
-        for name in ("plant", "quantum", "horizon", "controller", "guidance", "envelope"):
+        for name in ("quantum", "horizon", "controller", "guidance", "envelope"):
             if name in data:
                 table = self.table(data[name], name, f"[{name}] with keys {', '.join(section_keys[name])}")
                 self.known_keys(table, section_keys[name], f"{name}.")
         for scalar in SCALARS:
+            if scalar.section == "plant":
+                continue  # read above
             table = data if scalar.section is None else data.get(scalar.section, {})
             if scalar.key in table:
-                setattr(s, scalar.attr, self.typed(table[scalar.key], scalar.kind, scalar.path))
+                set_path(s, scalar.attr, self.typed(table[scalar.key], scalar.kind, scalar.path))
         self.states(data.get("states"), s)
         self.inputs(data.get("inputs"), data.get("controller", {}).get("P"), s)
         self.lists(data, s)
@@ -154,8 +194,8 @@ class _Reader:
 
     def states(self, value: Any, s: Scenario) -> None:
         x0, dq_min = np.array(s.x0, dtype=float), np.array(s.dq_min, dtype=float)
-        for name, entry in self.per_name(value, "states", STATE_NAMES, STATE_KEYS, "state").items():
-            i = STATE_INDEX[name]
+        for name, entry in self.per_name(value, "states", self.state_names, STATE_KEYS, "state").items():
+            i = self.state_names.index(name)
             x0[i] = entry.get("initial", x0[i])
             dq_min[i] = entry.get("dq_min", dq_min[i])
         s.x0, s.dq_min = x0, dq_min
@@ -163,9 +203,9 @@ class _Reader:
     def inputs(self, value: Any, full_P: Any, s: Scenario) -> None:
         vectors = {attr: np.array(getattr(s, attr), dtype=float) for attr in ("u0", "lower", "upper", "rate_limit", "u_f")}
         P = np.array(s.P, dtype=float)
-        entries = self.per_name(value, "inputs", INPUT_NAMES, INPUT_KEYS, "input")
+        entries = self.per_name(value, "inputs", self.input_names, INPUT_KEYS, "input")
         if full_P is not None:
-            m = len(INPUT_NAMES)
+            m = len(self.input_names)
             if not isinstance(full_P, list) or len(full_P) != m:
                 self.fail(FULL_P_PATH, f"expected {m} rows of {m} numbers, got {_describe(full_P)}")
             rows = [self.numbers(row, f"{FULL_P_PATH}[{i}]") for i, row in enumerate(full_P)]
@@ -176,7 +216,7 @@ class _Reader:
                 if "P" in entry:
                     self.fail(f"inputs.{name}.P", f"give P either per input or as the full matrix {FULL_P_PATH}, not both")
         for name, entry in entries.items():
-            i = INPUT_INDEX[name]
+            i = self.input_names.index(name)
             for key, value_ in entry.items():
                 attr = INPUT_KEYS[key][0]
                 if attr == "P":
@@ -209,25 +249,24 @@ class _Reader:
             for item in self.items(data, "objectives"):
                 states = item["states"]
                 # Unknown states get a placeholder; the validator names them.
-                initial = [float(s.x0[STATE_INDEX[x]]) if x in STATE_INDEX else 0.0 for x in states]
+                initial = [float(s.x0[self.state_names.index(x)]) if x in self.state_names else 0.0 for x in states]
                 s.objectives.append(Objective(
                     name=item["name"], states=states,
                     weights=item.get("weights", [1.0] * len(states)),
                     references=item.get("references", initial),
                     actuators=item["actuators"],
                 ))
-        if "reference_changes" in data:
-            s.reference_changes = [ReferenceChange(**item) for item in self.items(data, "reference_changes")]
-        if "faults" in data:
-            s.faults = [InputFault(**item) for item in self.items(data, "faults")]
-        if "reallocations" in data:
-            s.reallocations = [Reallocation(**item) for item in self.items(data, "reallocations")]
+        for name in ("reference_changes", "faults", "reallocations"):
+            if name in data:
+                path, item_type, _ = LIST_PATHS[name]
+                set_path(s, path, [item_type(**item) for item in self.items(data, name)])
         if "waypoints" in data:
-            speed = _speed_reference(s)
-            s.waypoints = [Waypoint(**{"speed": speed, **item}) for item in self.items(data, "waypoints")]
+            speed = _speed_reference(s, self.state_names)
+            path, item_type, _ = LIST_PATHS["waypoints"]
+            set_path(s, path, [item_type(**{"speed": speed, **item}) for item in self.items(data, "waypoints")])
 
 
-def _speed_reference(s: Scenario) -> float:
+def _speed_reference(s: Scenario, state_names: list[str]) -> float:
     """The default speed of a waypoint: the u reference of the objectives, else u's initial value.
 
     An objective whose references are fewer than its states has no u reference to give; the
@@ -238,31 +277,22 @@ def _speed_reference(s: Scenario) -> float:
             k = o.states.index("u")
             if k < len(o.references):
                 return float(o.references[k])
-    return float(s.x0[STATE_INDEX["u"]])
+    return float(s.x0[state_names.index("u")]) if "u" in state_names else 0.0
 
 
-def loads_scenario(text: str, source: str = "<string>") -> Scenario:
-    """Parses and validates TOML text; errors are ScenarioError naming `source` and the key."""
+def read_scenario(text: str, source: str, base_for: Callable[[PlantSpec], S]) -> S:
+    """Parses TOML text into the scenario `base_for(plant)` with the file's keys put in.
+
+    Types, shapes and names of keys are checked here (ScenarioError naming `source` and the
+    key); the values are the core's to check (Scenario.validate).
+    """
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as error:
         raise ScenarioError(source, None, f"not valid TOML: {error}") from None
     except RecursionError:  # tomllib recurses into nested arrays and inline tables
         raise ScenarioError(source, None, "not a scenario: arrays or tables nested too deeply to read") from None
-    scenario = _Reader(source).scenario(data)
-    scenario.validate(source)
-    return scenario
-
-
-def load_scenario(path: str | Path) -> Scenario:
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as error:
-        # TOML is UTF-8 by definition; a file in another encoding (or no text at all) is no scenario.
-        raise ScenarioError(str(path), None, f"not UTF-8 text ({error.reason} at byte {error.start}); "
-                            "a scenario file is TOML, which is UTF-8") from None
-    return loads_scenario(text, str(path))
+    return _Reader(source).scenario(data, base_for)
 
 
 # ---------------------------------------------------------------------------------- writing
@@ -307,8 +337,14 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
                   "a file needs only what differs from the paper preset (see scenarios/paper.toml).")
     out += [f"# {line}".rstrip() for line in header.splitlines()]
 
+    models = {m["name"]: m for m in _core.scenario_plant_models()}
+    parameters = models[s.plant.model]["parameters"] if s.plant.model in models else []
+
     def scalars(section: str | None) -> None:
-        rows = [(x.key, _toml(getattr(s, x.attr)), f"{x.help}{_unit(x.unit)}") for x in SCALARS if x.section == section]
+        rows = [(x.key, _toml(get_path(s, x.attr)), f"{x.help}{_unit(x.unit)}") for x in SCALARS if x.section == section]
+        if section == "plant":  # the model's parameters, each with its default when not given
+            rows += [(p["name"], _toml(float(s.plant.parameters.get(p["name"], p["default"]))),
+                      f"{p['help']}{_unit(p['unit'])}") for p in parameters]
         out.extend(_aligned(rows))
 
     out.append("")
@@ -328,22 +364,28 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
 
     out += ["", "[states]  # name = { initial = x0, dq_min = minimum quantum (> 0) }, in the state's unit"]
     rows = []
-    for i, name in enumerate(STATE_NAMES):
+    with core_errors("scenario"):
+        described = _core.scenario_plant(s.plant_config())
+    state_names = [x["name"] for x in described["states"]]
+    state_units = [x["unit"] for x in described["states"]]
+    input_names = [u["name"] for u in described["inputs"]]
+    input_units = [u["unit"] for u in described["inputs"]]
+    for i, name in enumerate(state_names):
         entry = {"initial": s.x0[i], "dq_min": s.dq_min[i]}
         rows.append((name, "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in entry.items()) + " }",
-                     f"{STATE_MEANINGS[name]}{_unit(STATE_UNITS[i])}"))
+                     f"{STATE_MEANINGS.get(name, name)}{_unit(state_units[i])}"))
     out += _aligned(rows)
 
     diagonal_P = not np.count_nonzero(np.asarray(s.P) - np.diag(np.diag(s.P)))
     out += ["", "[inputs]  # name = { initial = u0, lower, upper limits, rate_limit (per s), u_f preset level, P penalty }"]
     rows = []
-    for i, name in enumerate(INPUT_NAMES):
+    for i, name in enumerate(input_names):
         fields: dict[str, Any] = {"initial": s.u0[i], "lower": s.lower[i], "upper": s.upper[i],
                                   "rate_limit": s.rate_limit[i], "u_f": s.u_f[i]}
         if diagonal_P:
             fields["P"] = s.P[i][i]
         rows.append((name, "{ " + ", ".join(f"{k} = {_toml(v)}" for k, v in fields.items()) + " }",
-                     f"{INPUT_MEANINGS[name]}{_unit(INPUT_UNITS[i])}"))
+                     f"{INPUT_MEANINGS.get(name, name)}{_unit(input_units[i])}"))
     out += _aligned(rows)
 
     def tables(name: str, items: list[Any], note: str) -> None:
@@ -362,7 +404,7 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
     tables("reference_changes", s.reference_changes, "add [[reference_changes]] with time, objective, state, value")
     tables("faults", s.faults, "add [[faults]] with time, input, value (the input sticks and leaves every set)")
     tables("reallocations", s.reallocations, "add [[reallocations]] with time, objective, actuators")
-    tables("waypoints", s.waypoints, "add [[waypoints]] with x, y, z, speed to follow them")
+    tables("waypoints", s.guidance.waypoints, "add [[waypoints]] with x, y, z, speed to follow them")
     return "\n".join(out).rstrip() + "\n"
 
 
@@ -394,15 +436,3 @@ Keys of the tables that start empty:
   [[waypoints]]         x, y, z [m], speed [m/s] (default: the u reference): guidance sets
                         the u, psi and z references leg by leg (see scenarios/box.toml)
 """
-
-
-def write_paper_toml(path: str | Path) -> Path:
-    """Writes scenarios/paper.toml: the preset with the schema notes on top.
-
-    The file must equal the C++ preset field for field; after a change of the preset,
-    regenerate it with `python -c "from qsscontrol.scenario_files import write_paper_toml;
-    write_paper_toml('scenarios/paper.toml')"`.
-    """
-    path = Path(path)
-    path.write_text(dumps_scenario(paper_scenario(), header=PAPER_TOML_HEADER), encoding="utf-8")
-    return path

@@ -1,17 +1,194 @@
-"""The layout of a scenario file: which TOML key holds which `Scenario` field.
+"""The layout of a scenario: its classes, and which TOML key holds which field.
 
-One table here serves the reader, the writer (its comments), the validator (the key it names
-in an error) and the README, so the four cannot drift apart.
+One table here (SCALARS, STATE_KEYS, INPUT_KEYS, LISTS) serves the reader, the writer (its
+comments), the validator (the key it names in an error), the conversion to and from the C++
+core's `_core.Scenario` (each entry names the core's attribute) and the README, so that none of
+them can drift apart. The classes nest like the file and the C++ structure: `plant`, `horizon`
+and `guidance` are tables of their own in both. This module imports nothing of the package: it
+is the bottom of the import graph (schema -> validation -> scenario_files -> scenario).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import difflib
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass, field, fields
+from typing import Any
+
+
+class ScenarioError(ValueError):
+    """A scenario that cannot run: `source` (file), `key` (TOML path) and what was expected."""
+
+    def __init__(self, source: str, key: str | None, problem: str) -> None:
+        self.source, self.key, self.problem = source, key, problem
+        super().__init__(f"{source}: {key}: {problem}" if key else f"{source}: {problem}")
+
+
+def suggest(name: str, known: Sequence[str]) -> str:
+    """' (did you mean 'x'?)' for a near miss, otherwise the list of what exists."""
+    close = difflib.get_close_matches(name, list(known), n=1, cutoff=0.6)
+    if close:
+        return f" (did you mean {close[0]!r}?)"
+    return "; expected one of: " + ", ".join(known)
+
+
+def unknown(what: str, name: str, known: Sequence[str]) -> str:
+    return f"unknown {what} {name!r}{suggest(name, known)}"
+
+
+# ------------------------------------------------------------------------------ classes
+
+
+@functools.cache
+def _field_names(cls: type) -> frozenset[str]:
+    aliases = {name for klass in cls.__mro__ for name, value in vars(klass).items() if isinstance(value, Alias)}
+    return frozenset(f.name for f in fields(cls)) | aliases
+
+
+class OnlyFields:
+    """Assigning a name that is no field raises AttributeError (with a did-you-mean).
+
+    A typo such as `s.horizon.lenght = 2.0` would otherwise add a new attribute and leave the
+    field unchanged, silently; the TOML reader refuses unknown keys the same way.
+    """
+
+    __slots__ = ()
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        known = _field_names(type(self))
+        if name not in known:
+            error = AttributeError(f"{type(self).__name__} has no field {name!r}{suggest(name, sorted(known))}")
+            error.name, error.obj = name, self
+            raise error
+        object.__setattr__(self, name, value)
+
+
+class Alias:
+    """A deprecated flat name for a nested field (`s.horizon_length` for `s.horizon.length`).
+
+    Kept readable and writable because scripts and tests written before the nesting use them.
+    """
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def __get__(self, obj: Any, owner: type | None = None) -> Any:
+        if obj is None:
+            return self
+        return get_path(obj, self.path)
+
+    def __set__(self, obj: Any, value: Any) -> None:
+        set_path(obj, self.path, value)
+
+
+def get_path(obj: Any, path: str) -> Any:
+    """obj.a.b for the path "a.b"."""
+    for name in path.split("."):
+        obj = getattr(obj, name)
+    return obj
+
+
+def set_path(obj: Any, path: str, value: Any) -> None:
+    *parents, name = path.split(".")
+    for parent in parents:
+        obj = getattr(obj, parent)
+    setattr(obj, name, value)
+
+
+@dataclass
+class Objective(OnlyFields):
+    """v(x) = sum_i weights[i] (x[states[i]] - references[i])^2, driven by `actuators`."""
+
+    name: str
+    states: list[str]
+    weights: list[float]
+    references: list[float]
+    actuators: list[str]
+
+    def reference(self, state: str) -> float:
+        """The reference of the term in `state` (ValueError if the objective has no such term)."""
+        return self.references[self.states.index(state)]
+
+
+@dataclass
+class ReferenceChange(OnlyFields):
+    """At `time` the term of `objective` in `state` gets the reference `value`."""
+
+    time: float
+    objective: str
+    state: str
+    value: float
+
+
+@dataclass
+class InputFault(OnlyFields):
+    """At `time` the input sticks at `value` and leaves every actuator set."""
+
+    time: float
+    input: str
+    value: float = 0.0
+
+
+@dataclass
+class Reallocation(OnlyFields):
+    """At `time` the objective is given a new actuator set."""
+
+    time: float
+    objective: str
+    actuators: list[str]
+
+
+@dataclass
+class Waypoint(OnlyFields):
+    """A point to pass within the acceptance radius; `speed` is u_r on the leg towards it."""
+
+    x: float
+    y: float
+    z: float
+    speed: float
+
+
+@dataclass
+class PlantSpec(OnlyFields):
+    """The [plant] table: the registered model, its variant and its named parameters.
+
+    "npsauv" (the NPS AUV II, variants "toolbox" and "corrected_crossflow") or "remus100"
+    (parameters current_speed [m/s], current_direction [rad], current_vertical [m/s]).
+    """
+
+    model: str = "npsauv"
+    variant: str = "toolbox"
+    parameters: dict[str, float] = field(default_factory=dict)
+
+
+@dataclass
+class HorizonSpec(OnlyFields):
+    """The [horizon] table: the policy and its lengths (see Scenario)."""
+
+    policy: str = "adaptive"
+    length: float = 1.8
+    max_length: float = 60.0
+
+
+@dataclass
+class GuidanceSpec(OnlyFields):
+    """Waypoint guidance ([[waypoints]] and the [guidance] table); none when `waypoints` is empty."""
+
+    waypoints: list[Waypoint] = field(default_factory=list)
+    acceptance_radius: float = 5.0
+    lookahead: float = 20.0
+    period: float = 0.5
+    crab_gain: float = 0.0
+
+
+# ------------------------------------------------------------------------------ the table
 
 
 @dataclass(frozen=True)
 class Scalar:
-    """A single value: `key` in `[section]` (top level when section is None) is `Scenario.attr`."""
+    """A single value: `key` in `[section]` (top level when section is None) is the Scenario's
+    attribute path `attr` and the core's `_core.Scenario` attribute path `core`."""
 
     section: str | None
     key: str
@@ -19,6 +196,11 @@ class Scalar:
     kind: type
     unit: str
     help: str
+    core: str = ""
+
+    @property
+    def core_path(self) -> str:
+        return self.core or self.attr
 
     @property
     def path(self) -> str:
@@ -29,13 +211,15 @@ SCALARS: list[Scalar] = [
     Scalar(None, "t_end", "t_end", float, "s", "length of the run"),
     Scalar(None, "sample_period", "sample_period", float, "s", "the results are sampled this often (exact QSS2 polynomials)"),
     Scalar(None, "profile", "profile", bool, "", "time the QSS2 / control / executor split (costs a little)"),
-    Scalar("plant", "variant", "plant_variant", str, "", '"toolbox" (npsauv.m as it is) or "corrected_crossflow"'),
+    Scalar("plant", "model", "plant.model", str, "", 'the plant: "npsauv" (NPS AUV II) or "remus100" (REMUS 100)'),
+    Scalar("plant", "variant", "plant.variant", str, "",
+           'npsauv: "toolbox" (npsauv.m as it is) or "corrected_crossflow"; "" for a model without variants'),
     Scalar("quantum", "dq_rel", "dq_rel", float, "-", "relative quantum: dQ_i = max(dq_min_i, dq_rel |x_i|); >= 0"),
-    Scalar("horizon", "policy", "horizon_policy", str, "",
+    Scalar("horizon", "policy", "horizon.policy", str, "",
            '"adaptive" (per actuator, from the local model), "literal" (time to the next event), '
            '"fixed" (length) or "at_least" (the larger)'),
-    Scalar("horizon", "length", "horizon_length", float, "s", "T of fixed and at_least; the shortest adaptive horizon"),
-    Scalar("horizon", "max_length", "horizon_max_length", float, "s", "cap of the adaptive, literal and at_least horizons"),
+    Scalar("horizon", "length", "horizon.length", float, "s", "T of fixed and at_least; the shortest adaptive horizon"),
+    Scalar("horizon", "max_length", "horizon.max_length", float, "s", "cap of the adaptive, literal and at_least horizons"),
     Scalar("controller", "series_terms", "series_terms", int, "-",
            "0: Gamma exact; N: the paper's series truncated at N terms (for comparison; not with adaptive)"),
     Scalar("controller", "boundary_layer", "boundary_layer", float, "-",
@@ -44,15 +228,34 @@ SCALARS: list[Scalar] = [
            '"predicted" (E where the free response is after tau) or "current" (at x_bar, eq. 10)'),
     Scalar("controller", "envelope_guard", "envelope_guard", bool, "",
            "an input turns back toward the plant's safe envelope when the prediction leaves it"),
-    Scalar("guidance", "acceptance_radius", "acceptance_radius", float, "m", "switching circle (3-D): the next leg begins inside it, or once past the waypoint"),
-    Scalar("guidance", "lookahead", "lookahead", float, "m", "ALOS look-ahead distance Delta along the leg"),
-    Scalar("guidance", "period", "guidance_period", float, "s", "the references are updated this often"),
-    Scalar("guidance", "crab_gain", "crab_gain", float, "1/(m s)",
+    Scalar("guidance", "acceptance_radius", "guidance.acceptance_radius", float, "m", "switching circle (3-D): the next leg begins inside it, or once past the waypoint"),
+    Scalar("guidance", "lookahead", "guidance.lookahead", float, "m", "ALOS look-ahead distance Delta along the leg"),
+    Scalar("guidance", "period", "guidance.period", float, "s", "the references are updated this often"),
+    Scalar("guidance", "crab_gain", "guidance.crab_gain", float, "1/(m s)",
            "ALOS adaptation gain of the crab-angle estimate; 0 is plain line of sight"),
     Scalar("envelope", "on_violation", "envelope_on_violation", str, "",
-           '"warn" (record; the command line warns), "stop" (error at the first violation) or "ignore"'),
+           '"warn" (record; the command line warns), "stop" (error at the first violation) or "ignore"',
+           "on_violation"),
 ]
-SCALAR_BY_ATTR = {s.attr: s for s in SCALARS}
+SCALAR_BY_PATH = {s.path: s for s in SCALARS}
+
+# The deprecated flat attribute names of the fields that now nest (Scenario.horizon_length is
+# Scenario.horizon.length).
+FLAT_ALIASES: dict[str, str] = {
+    "plant_variant": "plant.variant",
+    "horizon_policy": "horizon.policy",
+    "horizon_length": "horizon.length",
+    "horizon_max_length": "horizon.max_length",
+    "waypoints": "guidance.waypoints",
+    "acceptance_radius": "guidance.acceptance_radius",
+    "lookahead": "guidance.lookahead",
+    "guidance_period": "guidance.period",
+    "crab_gain": "guidance.crab_gain",
+}
+
+# [plant] holds model and variant, and the model's named parameters beside them (REMUS 100:
+# current_speed = 0.5); the core's registry lists them (_core.scenario_plant_models()).
+PLANT_PARAMETERS_ATTR = "plant.parameters"
 
 # Per state, in [states]: name = { initial = ..., dq_min = ... }.
 STATE_KEYS: dict[str, tuple[str, str]] = {
@@ -71,6 +274,16 @@ INPUT_KEYS: dict[str, tuple[str, str]] = {
 
 # [controller] P = [[...]] holds a full P; it is written only when P is not diagonal.
 FULL_P_PATH = "controller.P"
+
+
+# The arrays of tables: the Scenario's attribute path, the Python class and the core's class.
+LIST_PATHS: dict[str, tuple[str, type, str]] = {
+    "objectives": ("objectives", Objective, "ObjectiveSpec"),
+    "reference_changes": ("reference_changes", ReferenceChange, "ReferenceChange"),
+    "faults": ("faults", InputFault, "InputFault"),
+    "reallocations": ("reallocations", Reallocation, "Reallocation"),
+    "waypoints": ("guidance.waypoints", Waypoint, "Waypoint"),
+}
 
 
 @dataclass(frozen=True)

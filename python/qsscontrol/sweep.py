@@ -61,7 +61,7 @@ def run_row(index: int, seed: int, scenario_toml: str, save_series: bool = False
     row: dict[str, Any] = {"index": index, "seed": seed}
     try:
         from .runner import run
-        from .scenario_files import loads_scenario
+        from .scenario import loads_scenario
 
         scenario = loads_scenario(scenario_toml, f"run {index}")
         result = run(scenario)

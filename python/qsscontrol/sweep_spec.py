@@ -45,8 +45,8 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from .scenario import Scenario, paper_scenario
-from .scenario_files import dumps_scenario, loads_scenario
+from .scenario import Scenario, loads_scenario, paper_scenario
+from .scenario_files import dumps_scenario
 from .validation import ScenarioError
 
 PRESETS = {"paper": paper_scenario}
