@@ -124,7 +124,7 @@ def test_fields_stay_settable_and_scenarios_copy_and_pickle() -> None:
     assert s.horizon_length == 2.0 and s.objectives[0].weights == [3.0]
     for twin in (s.copy(), copy.deepcopy(s), pickle.loads(pickle.dumps(s))):
         assert twin == s and twin is not s
-    with pytest.raises(AttributeError, match="no field 'nonsense'; expected one of: plant_variant, x0"):
+    with pytest.raises(AttributeError, match="no field 'nonsense'; expected one of: plant, x0, u0"):
         s.nonsense = 1
 
 

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
+__all__: list[str] = ['EventKind', 'GuidanceConfig', 'Horizon', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SimulationError', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'memory_budget_origin', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_limits', 'scenario_plant', 'scenario_plant_models', 'scenario_record', 'simulate', 'validate_plant_config', 'validate_scenario']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -305,11 +305,295 @@ class Remus100(Plant):
         """
         Units of the states: m/s, rad/s, m, rad.
         """
+class ScenarioValueError(ValueError):
+    pass
+class PlantConfig:
+    """
+    The [plant] table: model, variant, named parameters.
+    """
+    model: str
+    variant: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def parameters(self) -> dict[str, float]:
+        ...
+    @parameters.setter
+    def parameters(self, arg0: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+class ObjectiveSpec:
+    name: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def actuators(self) -> list[str]:
+        ...
+    @actuators.setter
+    def actuators(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def references(self) -> list[float]:
+        ...
+    @references.setter
+    def references(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def states(self) -> list[str]:
+        ...
+    @states.setter
+    def states(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def weights(self) -> list[float]:
+        ...
+    @weights.setter
+    def weights(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+class ReferenceChange:
+    objective: str
+    state: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @time.setter
+    def time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def value(self) -> float:
+        ...
+    @value.setter
+    def value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class InputFault:
+    input: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @time.setter
+    def time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def value(self) -> float:
+        ...
+    @value.setter
+    def value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Reallocation:
+    objective: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def actuators(self) -> list[str]:
+        ...
+    @actuators.setter
+    def actuators(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @time.setter
+    def time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Waypoint:
+    def __init__(self) -> None:
+        ...
+    @property
+    def speed(self) -> float:
+        ...
+    @speed.setter
+    def speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def x(self) -> float:
+        ...
+    @x.setter
+    def x(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def y(self) -> float:
+        ...
+    @y.setter
+    def y(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def z(self) -> float:
+        ...
+    @z.setter
+    def z(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Horizon:
+    policy: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def length(self) -> float:
+        ...
+    @length.setter
+    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_length(self) -> float:
+        ...
+    @max_length.setter
+    def max_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GuidanceConfig:
+    def __init__(self) -> None:
+        ...
+    @property
+    def acceptance_radius(self) -> float:
+        ...
+    @acceptance_radius.setter
+    def acceptance_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def crab_gain(self) -> float:
+        ...
+    @crab_gain.setter
+    def crab_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lookahead(self) -> float:
+        ...
+    @lookahead.setter
+    def lookahead(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def waypoints(self) -> list[Waypoint]:
+        ...
+    @waypoints.setter
+    def waypoints(self, arg0: collections.abc.Sequence[Waypoint]) -> None:
+        ...
+class Scenario:
+    """
+    A closed-loop scenario as the core holds it (cpp/scenario.hpp).
+    """
+    envelope_guard: bool
+    gradient: str
+    guidance: GuidanceConfig
+    horizon: Horizon
+    on_violation: str
+    plant: PlantConfig
+    profile: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def P(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @P.setter
+    def P(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def boundary_layer(self) -> float:
+        ...
+    @boundary_layer.setter
+    def boundary_layer(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dq_min(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @dq_min.setter
+    def dq_min(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def dq_rel(self) -> float:
+        ...
+    @dq_rel.setter
+    def dq_rel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def faults(self) -> list[InputFault]:
+        ...
+    @faults.setter
+    def faults(self, arg0: collections.abc.Sequence[InputFault]) -> None:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @lower.setter
+    def lower(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def objectives(self) -> list[ObjectiveSpec]:
+        ...
+    @objectives.setter
+    def objectives(self, arg0: collections.abc.Sequence[ObjectiveSpec]) -> None:
+        ...
+    @property
+    def rate_limit(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @rate_limit.setter
+    def rate_limit(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def reallocations(self) -> list[Reallocation]:
+        ...
+    @reallocations.setter
+    def reallocations(self, arg0: collections.abc.Sequence[Reallocation]) -> None:
+        ...
+    @property
+    def reference_changes(self) -> list[ReferenceChange]:
+        ...
+    @reference_changes.setter
+    def reference_changes(self, arg0: collections.abc.Sequence[ReferenceChange]) -> None:
+        ...
+    @property
+    def sample_period(self) -> float:
+        ...
+    @sample_period.setter
+    def sample_period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def series_terms(self) -> int:
+        ...
+    @series_terms.setter
+    def series_terms(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def t_end(self) -> float:
+        ...
+    @t_end.setter
+    def t_end(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def u0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @u0.setter
+    def u0(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def u_f(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @u_f.setter
+    def u_f(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @upper.setter
+    def upper(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def x0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @x0.setter
+    def x0(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
 class ScenarioRun:
     """
     A closed-loop run advanced in pieces (for progress reports). One thread at a time: a call while another thread advances it raises RuntimeError.
     """
-    def __init__(self, scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    def __init__(self, scenario: Scenario, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
     def advance(self, until: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
@@ -341,17 +625,33 @@ def gamma_exact(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 
     """
     Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.
     """
-def paper_scenario() -> dict:
+def memory_budget_origin() -> str:
     """
-    The paper's manoeuvre as a dict of plain values (the C++ definition).
+    Where the default memory budget comes from, for messages.
+    """
+def paper_scenario() -> Scenario:
+    """
+    The paper's manoeuvre (the C++ definition).
     """
 def physical_memory() -> int:
     """
     The machine's physical memory in bytes (0 if unknown).
     """
-def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+def run_scenario(scenario: Scenario, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
-    Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
+    Runs a closed-loop scenario; memory_budget in bytes, 0 for the default.
+    """
+def scenario_limits() -> dict:
+    """
+    The bounds every scenario keeps, whatever its plant (scenario_validation.hpp).
+    """
+def scenario_plant(plant: PlantConfig) -> dict:
+    """
+    The names, units, limits and scales of a plant, as scenario files use them.
+    """
+def scenario_plant_models() -> list:
+    """
+    The registered plant models: name, variants, parameters.
     """
 def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex) -> tuple[int, int]:
     """
@@ -360,5 +660,13 @@ def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_p
 def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
     Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
+    """
+def validate_plant_config(plant: PlantConfig) -> None:
+    """
+    A known model, one of its variants, only its parameters; ScenarioValueError naming plant.<key>.
+    """
+def validate_scenario(scenario: Scenario, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    """
+    Every value rule of the scenario against its plant; ScenarioValueError (key_path, problem) or MemoryBudgetError for the first problem.
     """
 __version__: str = '0.1.0'

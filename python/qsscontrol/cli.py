@@ -334,7 +334,7 @@ def parser() -> argparse.ArgumentParser:
     # Every command takes --debug as well; SUPPRESS keeps a command's default from hiding the top one.
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=debug_help)
-    commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND",
+    commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND",  # type: ignore[call-overload]
                                   parser_class=lambda **kw: _Parser(parents=[common], **kw))
     scenario_help = "'paper' (the built-in preset), a shipped scenario's name (see `qsscontrol scenarios`) or a .toml file"
 

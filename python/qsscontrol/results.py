@@ -185,7 +185,7 @@ class RunResult:
         npz.parent.mkdir(parents=True, exist_ok=True)
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
         with _temporary(npz) as (file, npz_temp):
-            np.savez_compressed(file, **arrays)
+            np.savez_compressed(file, **arrays)  # type: ignore[arg-type]  # numpy's stub reads ** as allow_pickle
             file.flush()
             os.fsync(file.fileno())
             meta = self.summary(arrays_file=npz.name)
@@ -468,13 +468,14 @@ def _check_arrays(npz: Path, summary: Path, meta: dict[str, Any], arrays: dict[s
                              f"{summary.name} says {tuple(meta['array_shapes'][name])} and "
                              f"{meta['array_dtypes'][name]}")
         if array.dtype.kind != _ARRAYS[name]:
-            expected = "floating-point" if _ARRAYS[name] == "f" else "integer"
-            raise ValueError(f"{npz}: array {name!r} has dtype {array.dtype}, expected {expected} numbers")
+            kind = "floating-point" if _ARRAYS[name] == "f" else "integer"
+            raise ValueError(f"{npz}: array {name!r} has dtype {array.dtype}, expected {kind} numbers")
     if arrays["t"].ndim != 1:
         raise ValueError(f"{npz}: array 't' has shape {arrays['t'].shape}, expected one dimension (the sample times)")
     n = len(arrays["t"])
     widths = {"x": "state_names", "u": "input_names", "u_dot": "input_names", "references": "reference_labels"}
     for name, array in arrays.items():
+        expected: tuple[int, ...]
         if name in widths:
             key = widths[name]
             expected, why = (n, len(meta[key])), f"one row per sample time and one column per entry of {key!r}"
@@ -490,9 +491,9 @@ def _check_arrays(npz: Path, summary: Path, meta: dict[str, Any], arrays: dict[s
         raise ValueError(f"{summary}: 'state_names' must be the NPS AUV II's {STATE_NAMES}, got {meta['state_names']}")
     if meta["input_names"] != INPUT_NAMES:
         raise ValueError(f"{summary}: 'input_names' must be the NPS AUV II's {INPUT_NAMES}, got {meta['input_names']}")
-    for key, expected in (("state_units", STATE_UNITS), ("input_units", INPUT_UNITS)):
-        if meta[key] != expected:
-            raise ValueError(f"{summary}: {key!r} must be {expected}, got {meta[key]}")
+    for key, units in (("state_units", STATE_UNITS), ("input_units", INPUT_UNITS)):
+        if meta[key] != units:
+            raise ValueError(f"{summary}: {key!r} must be {units}, got {meta[key]}")
 
 
 def _check_against_scenario(summary: Path, meta: dict[str, Any], scenario: Scenario) -> None:

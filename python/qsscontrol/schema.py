@@ -11,7 +11,6 @@ is the bottom of the import graph (schema -> validation -> scenario_files -> sce
 from __future__ import annotations
 
 import difflib
-import functools
 from collections.abc import Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -40,10 +39,15 @@ def unknown(what: str, name: str, known: Sequence[str]) -> str:
 # ------------------------------------------------------------------------------ classes
 
 
-@functools.cache
-def _field_names(cls: type) -> frozenset[str]:
-    aliases = {name for klass in cls.__mro__ for name, value in vars(klass).items() if isinstance(value, Alias)}
-    return frozenset(f.name for f in fields(cls)) | aliases
+_FIELD_NAMES: dict[type, tuple[str, ...]] = {}
+
+
+def _field_names(cls: type) -> tuple[str, ...]:
+    """The fields in their order, then the deprecated flat aliases (computed once per class)."""
+    if cls not in _FIELD_NAMES:
+        aliases = [name for klass in cls.__mro__ for name, value in vars(klass).items() if isinstance(value, Alias)]
+        _FIELD_NAMES[cls] = tuple(f.name for f in fields(cls)) + tuple(aliases)
+    return _FIELD_NAMES[cls]
 
 
 class OnlyFields:
@@ -58,7 +62,7 @@ class OnlyFields:
     def __setattr__(self, name: str, value: Any) -> None:
         known = _field_names(type(self))
         if name not in known:
-            error = AttributeError(f"{type(self).__name__} has no field {name!r}{suggest(name, sorted(known))}")
+            error = AttributeError(f"{type(self).__name__} has no field {name!r}{suggest(name, known)}")
             error.name, error.obj = name, self
             raise error
         object.__setattr__(self, name, value)

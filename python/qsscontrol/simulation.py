@@ -156,7 +156,7 @@ def simulate(
         _per_state(dq_rel, n, "dq_rel"),
         _per_state(dq_min, n, "dq_min"),
         u0_array,
-        times,
+        times,  # type: ignore[arg-type]  # an array of times; the stub says Sequence
         jacobian,
         second_derivative,
         log_events,
