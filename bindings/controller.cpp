@@ -185,21 +185,6 @@ py::dict run(const Scenario& scenario, std::size_t memory_budget) {
   return result_to_dict(runner.take_result());
 }
 
-// (samples, bytes per sample) of a scenario's result, as ScenarioRun checks them against the
-// memory budget: the Python validation uses the same figures.
-std::pair<std::size_t, std::size_t> scenario_record(double t_end, double sample_period, int n_objectives,
-                                                    int n_terms) {
-  if (!(t_end > 0.0) || !(sample_period > 0.0) || !std::isfinite(t_end / sample_period) || n_objectives < 0 ||
-      n_terms < 0)
-    throw std::invalid_argument("scenario_record: t_end, sample_period > 0, counts >= 0");
-  Scenario s;
-  s.x0 = Vector::Zero(NpsAuv::kStates);
-  s.u0 = Vector::Zero(NpsAuv::kInputs);
-  s.objectives.resize(static_cast<std::size_t>(n_objectives));
-  if (n_objectives > 0) s.objectives.front().states.resize(static_cast<std::size_t>(n_terms));
-  return {scenario_sample_count(t_end, sample_period), scenario_sample_bytes(s)};
-}
-
 }  // namespace
 
 // The scenario structures are bound as they are in C++ (scenario.hpp), one line per field:
@@ -342,8 +327,6 @@ void bind_controller(py::module_& m) {
   m.def("paper_scenario", [] { return paper_scenario(); }, "The paper's manoeuvre (the C++ definition).");
   m.def("run_scenario", &run, py::arg("scenario"), py::arg("memory_budget") = 0,
         "Runs a closed-loop scenario; memory_budget in bytes, 0 for the default.");
-  m.def("scenario_record", &scenario_record, py::arg("t_end"), py::arg("sample_period"), py::arg("n_objectives"),
-        py::arg("n_terms"), "(samples, bytes per sample) of a scenario's result, as the memory budget counts them.");
   m.def("gamma_exact",
         [](const Matrix& A, const Matrix& B, double tau, const std::optional<Matrix>& E) {
           return Controller::gamma_exact(A, B, tau, E ? &*E : nullptr);

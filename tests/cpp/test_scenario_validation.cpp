@@ -187,3 +187,11 @@ TEST(ScenarioValidation, PlantConfigAgainstTheRegistry) {
     EXPECT_EQ(error.problem(), "unknown parameter of m 'gian' (did you mean 'gain'?)");
   }
 }
+
+TEST(ScenarioValidation, SuggestionsFollowDifflib) {
+  // difflib.get_close_matches(name, known, n=1, cutoff=0.6): the best ratio, ties to the larger name.
+  EXPECT_EQ(suggest_name("delta_x", {"delta_r", "delta_s", "n"}), " (did you mean 'delta_s'?)");
+  EXPECT_EQ(suggest_name("atleast", {"adaptive", "literal", "fixed", "at_least"}), " (did you mean 'at_least'?)");
+  EXPECT_EQ(suggest_name("future", {"predicted", "current"}), "; expected one of: predicted, current");
+  EXPECT_EQ(suggest_name("stp", {"warn", "stop", "ignore"}), " (did you mean 'stop'?)");
+}
