@@ -170,6 +170,16 @@ def test_to_core_and_back_is_the_identity() -> None:
     assert back.guidance.waypoints == s.guidance.waypoints and len(back.guidance.waypoints) > 0
 
 
+def test_the_flat_dict_of_before_still_converts() -> None:
+    # What Scenario.to_core() returned before the core's structure was bound.
+    old = {"plant_variant": "corrected_crossflow", "horizon_length": 2.0, "waypoints": [{"x": 1.0, "y": 2.0, "z": 3.0,
+                                                                                        "speed": 1.2}],
+           "guidance_period": 0.25, "x0": [1.1] + [0.0] * 11}
+    s = qc.Scenario.from_core(old)
+    assert s.plant.variant == "corrected_crossflow" and s.horizon.length == 2.0 and s.guidance.period == 0.25
+    assert s.guidance.waypoints == [qc.Waypoint(1.0, 2.0, 3.0, 1.2)] and s.x0.dtype == np.float64
+
+
 # ------------------------------------------------------------------------------ validation once
 
 def test_a_file_is_validated_once_and_a_run_checks_its_values_in_the_core_only(monkeypatch: pytest.MonkeyPatch) -> None:

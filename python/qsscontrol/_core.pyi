@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'GuidanceConfig', 'Horizon', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SimulationError', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'memory_budget_origin', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_limits', 'scenario_plant', 'scenario_plant_models', 'scenario_record', 'simulate', 'validate_plant_config', 'validate_scenario']
+__all__: list[str] = ['EventKind', 'GuidanceConfig', 'Horizon', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SimulationError', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'memory_budget_origin', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_limits', 'scenario_plant', 'scenario_plant_models', 'simulate', 'validate_plant_config', 'validate_scenario']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -652,10 +652,6 @@ def scenario_plant(plant: PlantConfig) -> dict:
 def scenario_plant_models() -> list:
     """
     The registered plant models: name, variants, parameters.
-    """
-def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex) -> tuple[int, int]:
-    """
-    (samples, bytes per sample) of a scenario's result, as the memory budget counts them.
     """
 def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """

@@ -166,10 +166,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     print(f"{spec.label}: {scenario.t_end:g} s simulated in {result.stats['wall_time_s'] * 1e3:.1f} ms")
     print(_statistics_table(result.stats, with_paper=paper))
-    if scenario.waypoints:
+    if scenario.guidance.waypoints:
         reached = result.waypoint_reached_times
         last = f", the last at {reached[-1]:.1f} s" if reached else ""
-        print(f"waypoints reached: {len(reached)} of {len(scenario.waypoints)}{last}")
+        print(f"waypoints reached: {len(reached)} of {len(scenario.guidance.waypoints)}{last}")
         legs = summary["analysis"]["cross_track"]
         print("cross-track error per leg, max / RMS [m]: "
               + ", ".join("-" if leg["max_m"] is None else f"{leg['max_m']:.1f} / {leg['rms_m']:.1f}" for leg in legs))

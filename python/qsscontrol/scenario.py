@@ -197,7 +197,9 @@ class Scenario(OnlyFields):
 
     @classmethod
     def from_core(cls, core: Any) -> Scenario:
-        """The inverse of `to_core`."""
+        """The inverse of `to_core`; also takes the plain dict of before (flat keys, "plant_variant")."""
+        if isinstance(core, dict):
+            return cls._from_flat_dict(core)
         s = cls()
         variant = core.plant.variant or _default_variant(core.plant.model)
         s.plant = PlantSpec(core.plant.model, variant, dict(core.plant.parameters))
@@ -210,6 +212,20 @@ class Scenario(OnlyFields):
         for name, keys in LISTS.items():
             path, item_type, _ = LIST_PATHS[name]
             set_path(s, path, [item_type(**{key: getattr(item, key) for key in keys}) for item in get_path(core, path)])
+        return s
+
+
+    @classmethod
+    def _from_flat_dict(cls, d: dict[str, Any]) -> Scenario:
+        """A scenario from the dict `to_core` returned before the core's structure was bound."""
+        s = cls()
+        items = {name: item_type for name, (_, item_type, _) in LIST_PATHS.items()}
+        for key, value in d.items():
+            if key in items:
+                value = [items[key](**item) for item in value]
+            elif isinstance(value, np.ndarray) or key in _VECTORS:
+                value = np.array(value, dtype=float)
+            setattr(s, key, value)  # an unknown key raises AttributeError naming the fields
         return s
 
 

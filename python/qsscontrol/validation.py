@@ -30,6 +30,7 @@ from .schema import (
     suggest,
     unknown,
 )
+from .simulation import memory_budget_bytes
 
 if TYPE_CHECKING:  # for the annotations only: scenario.py imports this module
     from .scenario import Scenario
@@ -202,7 +203,7 @@ def validate(scenario: Scenario, source: str = "scenario", memory_budget: int | 
     """
     core = core_scenario(scenario, source)
     with core_errors(source):
-        _core.validate_scenario(core, 0 if memory_budget is None else int(memory_budget))
+        _core.validate_scenario(core, memory_budget_bytes(memory_budget))
 
 
 def memory_budget_origin() -> str:
