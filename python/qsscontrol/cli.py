@@ -134,7 +134,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
     spec = _scenario(args.scenario)
     scenario = spec.scenario
-    scenario.validate(spec.source)  # a bad scenario is refused before --out is even looked at
+    if spec.source == "scenario":  # files were validated as they were read, the preset is valid
+        scenario.validate(spec.source)
     out = Path(args.out) if args.out else Path("out") / spec.label
     _check_out(out)
     paper = _is_paper(scenario)
@@ -165,10 +166,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
     print(f"{spec.label}: {scenario.t_end:g} s simulated in {result.stats['wall_time_s'] * 1e3:.1f} ms")
     print(_statistics_table(result.stats, with_paper=paper))
-    if scenario.waypoints:
+    if scenario.guidance.waypoints:
         reached = result.waypoint_reached_times
         last = f", the last at {reached[-1]:.1f} s" if reached else ""
-        print(f"waypoints reached: {len(reached)} of {len(scenario.waypoints)}{last}")
+        print(f"waypoints reached: {len(reached)} of {len(scenario.guidance.waypoints)}{last}")
         legs = summary["analysis"]["cross_track"]
         print("cross-track error per leg, max / RMS [m]: "
               + ", ".join("-" if leg["max_m"] is None else f"{leg['max_m']:.1f} / {leg['rms_m']:.1f}" for leg in legs))
@@ -333,7 +334,7 @@ def parser() -> argparse.ArgumentParser:
     # Every command takes --debug as well; SUPPRESS keeps a command's default from hiding the top one.
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS, help=debug_help)
-    commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND",
+    commands = top.add_subparsers(dest="command", required=True, metavar="COMMAND",  # type: ignore[call-overload]
                                   parser_class=lambda **kw: _Parser(parents=[common], **kw))
     scenario_help = "'paper' (the built-in preset), a shipped scenario's name (see `qsscontrol scenarios`) or a .toml file"
 

@@ -15,6 +15,7 @@ add_executable(qsscontrol_tests
   test_slopes.cpp
   test_gamma.cpp
   test_baselines.cpp
+  test_scenario_validation.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)
