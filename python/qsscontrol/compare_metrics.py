@@ -165,7 +165,7 @@ def update_metrics(updates: int | ArrayLike, duration: float) -> UpdateMetrics:
     """Control updates over a run of `duration` seconds: a count, or the update times."""
     if not duration > 0:
         raise ValueError(f"update_metrics: duration must be > 0, got {duration}")
-    count = int(updates) if np.ndim(updates) == 0 else int(np.size(updates))
+    count = int(updates) if isinstance(updates, (int, np.integer)) else int(np.size(updates))
     if count < 0:
         raise ValueError("update_metrics: a negative number of updates")
     return UpdateMetrics(

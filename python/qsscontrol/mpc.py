@@ -154,14 +154,11 @@ class LtvMpc:
         n, m, N = self.n, self.m, self.config.horizon
         x0 = np.asarray(x0, dtype=float)
         up = np.asarray(u_prev, dtype=float)
-        As = [np.asarray(A, dtype=float)] * N if np.ndim(A) == 2 else [np.asarray(a, dtype=float) for a in A]
-        Bs = [np.asarray(B, dtype=float)] * N if np.ndim(B) == 2 else [np.asarray(b, dtype=float) for b in B]
-        if c is None:
-            cs = [np.zeros(n)] * N
-        elif np.ndim(c) == 1:
-            cs = [np.asarray(c, dtype=float)] * N
-        else:
-            cs = [np.asarray(ci, dtype=float) for ci in c]  # type: ignore[union-attr]
+        A_array, B_array = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
+        As = [A_array] * N if A_array.ndim == 2 else list(A_array)
+        Bs = [B_array] * N if B_array.ndim == 2 else list(B_array)
+        c_array = np.zeros(n) if c is None else np.asarray(c, dtype=float)
+        cs = [c_array] * N if c_array.ndim == 1 else list(c_array)
         if len(As) != N or len(Bs) != N or len(cs) != N:
             raise ValueError(f"mpc: give one model or {N} (one per step)")
         r = np.zeros((N, n)) if reference is None else np.broadcast_to(np.asarray(reference, dtype=float), (N, n))
