@@ -46,6 +46,11 @@ add_library(qsscontrol_core STATIC
   cpp/controller.cpp
   cpp/scenario.cpp
   cpp/guidance.cpp
+  cpp/actuators.cpp
+  cpp/control.cpp
+  cpp/closed_loop.cpp
+  cpp/plant_descriptor.cpp
+  cpp/plants/registry.cpp
   cpp/plants/basic.cpp
   cpp/plants/npsauv.cpp
   cpp/plants/remus100.cpp
@@ -65,6 +70,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/npsauv.cpp
     bindings/remus100.cpp
     bindings/controller.cpp
+    bindings/descriptor.cpp
   )
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)

@@ -10,7 +10,6 @@
 
 #include "arrays.hpp"
 
-#include "plants/npsauv.hpp"
 #include "scenario.hpp"
 #include "simulation.hpp"
 
@@ -32,9 +31,17 @@ T required(const py::dict& d, const char* key) {
   }
 }
 
+template <class T>
+T optional_key(const py::dict& d, const char* key, T fallback) {
+  return d.contains(key) ? required<T>(d, key) : fallback;
+}
+
 Scenario scenario_from_dict(const py::dict& d) {
   Scenario s;
-  s.plant_variant = required<std::string>(d, "plant_variant");
+  // The plant: `plant_variant` as before, `plant_model` and `plant_parameters` optional.
+  s.plant.model = optional_key<std::string>(d, "plant_model", "npsauv");
+  s.plant.variant = required<std::string>(d, "plant_variant");
+  s.plant.parameters = optional_key<std::map<std::string, double>>(d, "plant_parameters", {});
   s.x0 = required<Vector>(d, "x0");
   s.u0 = required<Vector>(d, "u0");
   for (const auto& item : required<py::list>(d, "objectives")) {
@@ -89,7 +96,9 @@ Scenario scenario_from_dict(const py::dict& d) {
 
 py::dict scenario_to_dict(const Scenario& s) {
   py::dict d;
-  d["plant_variant"] = s.plant_variant;
+  d["plant_variant"] = s.plant.variant;
+  d["plant_model"] = s.plant.model;
+  d["plant_parameters"] = s.plant.parameters;
   d["x0"] = s.x0;
   d["u0"] = s.u0;
   py::list objectives;
@@ -135,11 +144,16 @@ py::dict scenario_to_dict(const Scenario& s) {
 // The sample arrays move into numpy (no copy); the small lists are converted.
 py::dict result_to_dict(ScenarioResult&& r) {
   const auto terms = static_cast<py::ssize_t>(r.reference_labels.size());
+  // The plant's sizes, from the result (any registered plant).
+  const auto n = static_cast<py::ssize_t>(r.state_names.size());
+  const auto m = static_cast<py::ssize_t>(r.input_names.size());
   py::dict out;
+  out["state_names"] = r.state_names;
+  out["input_names"] = r.input_names;
   out["t"] = take(std::move(r.t));
-  out["x"] = take_rows(std::move(r.x), 12);
-  out["u"] = take_rows(std::move(r.u), 6);
-  out["u_dot"] = take_rows(std::move(r.u_dot), 6);
+  out["x"] = take_rows(std::move(r.x), n);
+  out["u"] = take_rows(std::move(r.u), m);
+  out["u_dot"] = take_rows(std::move(r.u_dot), m);
   out["horizon"] = take(std::move(r.horizon));
   out["objective_horizons"] = take_rows(std::move(r.objective_horizons), r.n_objectives);
   out["control_counts"] = take(std::move(r.control_counts));
@@ -150,19 +164,18 @@ py::dict result_to_dict(ScenarioResult&& r) {
   out["waypoint_reached_times"] = r.waypoint_reached_times;
   out["waypoint_reached_distances"] = r.waypoint_reached_distances;
   // Each violation with its rule, the full state and the message a stopped run would raise.
-  const NpsAuv plant;
   py::list violations;
   for (const auto& v : r.envelope_violations) {
     const EnvelopeRule& rule = r.envelope_rules[v.rule];
     py::dict vd;
     vd["rule"] = rule.description;
-    vd["state"] = plant.state_names()[rule.state];
+    vd["state"] = r.state_names[rule.state];
     vd["lower"] = rule.lower;
     vd["upper"] = rule.upper;
     vd["time"] = v.time;
     vd["value"] = v.value;
     vd["x"] = v.x;
-    vd["message"] = describe_violation(rule, v, plant.state_names(), plant.state_units());
+    vd["message"] = describe_violation(rule, v, r.state_names, r.state_units);
     violations.append(vd);
   }
   out["envelope_violations"] = violations;
@@ -228,13 +241,13 @@ py::dict run(const py::dict& scenario_dict, std::size_t memory_budget) {
 // (samples, bytes per sample) of a scenario's result, as ScenarioRun checks them against the
 // memory budget: the Python validation uses the same figures.
 std::pair<std::size_t, std::size_t> scenario_record(double t_end, double sample_period, int n_objectives,
-                                                    int n_terms) {
+                                                    int n_terms, int n_states, int n_inputs) {
   if (!(t_end > 0.0) || !(sample_period > 0.0) || !std::isfinite(t_end / sample_period) || n_objectives < 0 ||
-      n_terms < 0)
-    throw std::invalid_argument("scenario_record: t_end, sample_period > 0, counts >= 0");
+      n_terms < 0 || n_states < 1 || n_inputs < 1)
+    throw std::invalid_argument("scenario_record: t_end, sample_period > 0, counts >= 0, sizes >= 1");
   Scenario s;
-  s.x0 = Vector::Zero(NpsAuv::kStates);
-  s.u0 = Vector::Zero(NpsAuv::kInputs);
+  s.x0 = Vector::Zero(n_states);
+  s.u0 = Vector::Zero(n_inputs);
   s.objectives.resize(static_cast<std::size_t>(n_objectives));
   if (n_objectives > 0) s.objectives.front().states.resize(static_cast<std::size_t>(n_terms));
   return {scenario_sample_count(t_end, sample_period), scenario_sample_bytes(s)};
@@ -261,7 +274,9 @@ void bind_controller(py::module_& m) {
   m.def("run_scenario", &run, py::arg("scenario"), py::arg("memory_budget") = 0,
         "Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.");
   m.def("scenario_record", &scenario_record, py::arg("t_end"), py::arg("sample_period"), py::arg("n_objectives"),
-        py::arg("n_terms"), "(samples, bytes per sample) of a scenario's result, as the memory budget counts them.");
+        py::arg("n_terms"), py::arg("n_states") = 12, py::arg("n_inputs") = 6,
+        "(samples, bytes per sample) of a scenario's result, as the memory budget counts them (the plant's sizes "
+        "default to the NPS AUV's).");
   m.def("gamma_exact",
         [](const Matrix& A, const Matrix& B, double tau, const std::optional<Matrix>& E) {
           return Controller::gamma_exact(A, B, tau, E ? &*E : nullptr);

@@ -12,6 +12,7 @@ void bind_npsauv(py::module_& m);
 void bind_remus100(py::module_& m);
 void bind_qss2(py::module_& m);
 void bind_controller(py::module_& m);
+void bind_descriptor(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "qsscontrol C++ core: executor, QSS2, plants, controller";
@@ -26,4 +27,5 @@ PYBIND11_MODULE(_core, m) {
   bind_remus100(m);
   bind_qss2(m);
   bind_controller(m);
+  bind_descriptor(m);
 }

@@ -95,11 +95,35 @@ const char* horizon_policy_name(Horizon::Policy policy) {
   return "unknown";
 }
 
-Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(std::move(config)) {
-  n_ = qss.n_states();
-  m_ = qss.n_inputs();
+struct OdcController::Owned {
+  Owned(Integrator& integrator, const ControllerConfig& config)
+      : actuators(integrator, ActuatorLimits{config.rate_limit, config.lower, config.upper}), source(integrator) {}
+  Actuators actuators;
+  TrueState source;
+  std::unique_ptr<ControllerDriver> driver;
+};
+
+OdcController::OdcController(Integrator& integrator, ControllerConfig config)
+    // A copy for the delegated constructor: the order in which arguments are evaluated is
+    // unspecified, so `config` must not be moved from while Owned still reads its limits.
+    : OdcController(integrator, std::make_unique<Owned>(integrator, config), ControllerConfig(config)) {}
+
+OdcController::OdcController(Integrator& integrator, std::unique_ptr<Owned> owned, ControllerConfig config)
+    : OdcController(integrator, owned->actuators, owned->source, std::move(config)) {
+  owned_ = std::move(owned);
+  owned_->driver = std::make_unique<ControllerDriver>(integrator, *this);
+}
+
+OdcController::~OdcController() = default;
+
+OdcController::OdcController(Integrator& integrator, Actuators& actuators, const StateSource& source,
+                             ControllerConfig config)
+    : qss_(integrator), actuators_(actuators), source_(source), config_(std::move(config)) {
+  n_ = integrator.n_states();
+  m_ = integrator.n_inputs();
+  if (source.n_states() != n_) throw std::invalid_argument("controller: the state source has another number of states");
+  if (actuators.n_inputs() != m_) throw std::invalid_argument("controller: the actuators have another number of inputs");
   validate();
-  failed_.assign(m_, 0);
   const auto objectives = static_cast<Eigen::Index>(config_.objectives.size());
   gradients_.resize(objectives, n_);
   sums_.resize(objectives, n_);
@@ -109,6 +133,7 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   x_bar_.resize(n_);
   gradient_point_.resize(n_);
   state_rate_.resize(n_);
+  x_now_.resize(n_);
   new_slope_.resize(m_);
   values_.resize(m_);
   changed_.reserve(m_);
@@ -148,7 +173,7 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
     else
       effect_rows_[k] = term_rows_[k];
   if (config_.envelope_guard)
-    for (const EnvelopeRule& rule : qss.plant().safe_envelope())
+    for (const EnvelopeRule& rule : integrator.plant().safe_envelope())
       if (rule.state >= 0 && rule.state < n_) guards_.push_back({unit_row(rule.state), rule.lower, rule.upper});
   guard_direction_.assign(m_, 0);
   guard_effect_.assign(m_, 0.0);
@@ -163,13 +188,44 @@ Controller::Controller(Qss2& qss, ControllerConfig config) : qss_(qss), config_(
   for (std::size_t r = 0; r < unit_states_.size(); ++r) ladder_rows_(static_cast<Eigen::Index>(r), unit_states_[r]) = 1.0;
   ladder_ = GammaLadder(n_, rows);
   rows_at_.resize(rows, n_);
-  id_ = qss.executor().attach(*this, EventKind::Controller, m_ + 1);
-  qss.add_observer(this);
-  qss.prefetch_input_columns(true);
-  qss.executor().schedule(id_, m_, qss.executor().now());
+  integrator.prefetch_input_columns(true);
 }
 
-void Controller::validate() {
+void OdcController::start(double) {}
+
+QuadraticObjective* OdcController::term_objective(int state) const {
+  for (const auto& objective : config_.objectives)
+    if (auto* quadratic = dynamic_cast<QuadraticObjective*>(objective.get()))
+      if (std::find(quadratic->states().begin(), quadratic->states().end(), state) != quadratic->states().end())
+        return quadratic;
+  return nullptr;
+}
+
+bool OdcController::has_reference(int state) const { return term_objective(state) != nullptr; }
+
+void OdcController::set_reference(int state, double value) {
+  QuadraticObjective* objective = term_objective(state);
+  if (!objective) throw std::invalid_argument("controller: no objective has a term in state " + std::to_string(state));
+  objective->set_reference(state, value);
+}
+
+double OdcController::reference(int state) const {
+  const QuadraticObjective* objective = term_objective(state);
+  if (!objective) throw std::invalid_argument("controller: no objective has a term in state " + std::to_string(state));
+  for (std::size_t i = 0; i < objective->states().size(); ++i)
+    if (objective->states()[i] == state) return objective->references()[i];
+  return 0.0;  // not reached: term_objective found the term
+}
+
+void OdcController::set_reference(int objective, int state, double value) {
+  if (objective < 0 || objective >= static_cast<int>(config_.objectives.size()))
+    throw std::invalid_argument("controller: no objective " + std::to_string(objective));
+  auto* quadratic = dynamic_cast<QuadraticObjective*>(config_.objectives[static_cast<std::size_t>(objective)].get());
+  if (!quadratic) throw std::invalid_argument("controller: objective " + std::to_string(objective) + " has no references");
+  quadratic->set_reference(state, value);
+}
+
+void OdcController::validate() {
   const auto& input_names = qss_.plant().input_names();
   auto fail = [](const std::string& what) { throw std::invalid_argument("controller: " + what); };
   if (config_.objectives.empty()) fail("no objectives");
@@ -182,21 +238,8 @@ void Controller::validate() {
     if (v.size() != m_) fail(std::string(what) + " needs " + std::to_string(m_) + " values, got " + std::to_string(v.size()));
     if (!v.allFinite()) fail(std::string(what) + " has non-finite values");
   };
-  check_vector(config_.rate_limit, "rate_limit");
-  check_vector(config_.lower, "lower");
-  check_vector(config_.upper, "upper");
+  // The rate and saturation limits and the initial inputs are the actuators' to check.
   check_vector(config_.u_f, "u_f");
-  for (int i = 0; i < m_; ++i) {
-    if (!(config_.rate_limit[i] > 0.0)) fail("rate limit of " + input_names[i] + " must be > 0");
-    if (!(config_.lower[i] < config_.upper[i])) fail("lower limit of " + input_names[i] + " must lie below its upper limit");
-    const double u = qss_.input(i, qss_.executor().now());
-    if (u < config_.lower[i] || u > config_.upper[i]) {
-      std::ostringstream msg;
-      msg << "initial " << input_names[i] << " = " << u << " lies outside its limits [" << config_.lower[i]
-          << ", " << config_.upper[i] << "]";
-      fail(msg.str());
-    }
-  }
   if (config_.P.rows() != m_ || config_.P.cols() != m_) fail("P must be " + std::to_string(m_) + "x" + std::to_string(m_));
   if (!config_.P.allFinite()) fail("P has non-finite entries");
   if (!config_.P.isApprox(config_.P.transpose(), 1e-12)) fail("P must be symmetric");
@@ -219,7 +262,7 @@ void Controller::validate() {
     fail("the adaptive horizon's grid from length to max_length doubles at most 40 times (max_length <= 2^40 length)");
 }
 
-void Controller::set_actuator_sets(std::vector<std::vector<int>> sets) {
+void OdcController::set_actuator_sets(std::vector<std::vector<int>> sets) {
   const auto& input_names = qss_.plant().input_names();
   if (sets.size() != config_.objectives.size())
     throw std::invalid_argument("controller: one actuator set per objective needed");
@@ -233,7 +276,7 @@ void Controller::set_actuator_sets(std::vector<std::vector<int>> sets) {
         throw std::invalid_argument("controller: actuator sets overlap (eq. 19): " + input_names[i] +
                                     " is in the sets of '" + config_.objectives[owner[i]]->name() + "' and '" +
                                     config_.objectives[k]->name() + "'");
-      if (!failed_.empty() && failed_[i])
+      if (actuators_.failed(i))
         throw std::invalid_argument("controller: " + input_names[i] + " has failed and cannot be allocated");
       owner[i] = static_cast<int>(k);
     }
@@ -241,22 +284,23 @@ void Controller::set_actuator_sets(std::vector<std::vector<int>> sets) {
   config_.actuator_sets = std::move(sets);
 }
 
-void Controller::fail_input(double time, int input, double value) {
-  if (input < 0 || input >= m_) throw std::invalid_argument("controller: no input " + std::to_string(input));
-  failed_[input] = 1;
-  for (auto& set : config_.actuator_sets) set.erase(std::remove(set.begin(), set.end(), input), set.end());
-  qss_.executor().cancel(id_, input);
-  const double slope = 0.0;
-  qss_.set_inputs(time, {input}, &value, &slope);
+void OdcController::fail_input(double time, int input, double value) {
+  actuators_.fail(time, input, value);
+  input_failed(input);
 }
 
-void Controller::set_preset(int input, double value) {
+void OdcController::input_failed(int input) {
+  if (input < 0 || input >= m_) throw std::invalid_argument("controller: no input " + std::to_string(input));
+  for (auto& set : config_.actuator_sets) set.erase(std::remove(set.begin(), set.end(), input), set.end());
+}
+
+void OdcController::set_preset(int input, double value) {
   if (input < 0 || input >= m_) throw std::invalid_argument("controller: no input " + std::to_string(input));
   if (!std::isfinite(value)) throw std::invalid_argument("controller: preset level is not finite");
   config_.u_f[input] = value;
 }
 
-double Controller::horizon(double time) const {
+double OdcController::horizon(double time) const {
   const Horizon& h = config_.horizon;
   if (h.policy == Horizon::Policy::Fixed) return h.length;
   if (h.policy == Horizon::Policy::Adaptive) return last_horizon_;
@@ -265,7 +309,7 @@ double Controller::horizon(double time) const {
   return std::max(to_next, h.length);
 }
 
-Matrix Controller::gamma(const Matrix& A, const Matrix& B, double tau, int terms) {
+Matrix OdcController::gamma(const Matrix& A, const Matrix& B, double tau, int terms) {
   if (A.rows() != A.cols() || A.rows() == 0)
     throw std::invalid_argument("gamma: A must be square and non-empty, got " + std::to_string(A.rows()) + "x" +
                                 std::to_string(A.cols()));
@@ -563,7 +607,7 @@ void check_model(const Matrix& A, const Matrix& B, const char* who) {
 }
 }  // namespace
 
-Matrix Controller::gamma_exact(const Matrix& A, const Matrix& B, double tau, const Matrix* E) {
+Matrix OdcController::gamma_exact(const Matrix& A, const Matrix& B, double tau, const Matrix* E) {
   check_model(A, B, "gamma_exact");
   if (!(tau > 0.0) || !std::isfinite(tau)) throw std::invalid_argument("gamma_exact: tau must be finite and > 0");
   const int n = static_cast<int>(A.rows());
@@ -579,7 +623,7 @@ Matrix Controller::gamma_exact(const Matrix& A, const Matrix& B, double tau, con
   return w * B;
 }
 
-std::vector<double> Controller::adaptive_horizons(const Matrix& A, const Matrix& B,
+std::vector<double> OdcController::adaptive_horizons(const Matrix& A, const Matrix& B,
                                                   const std::vector<std::vector<int>>& term_states,
                                                   const std::vector<std::vector<int>>& actuator_sets,
                                                   const Horizon& horizon) {
@@ -620,32 +664,6 @@ std::vector<double> Controller::adaptive_horizons(const Matrix& A, const Matrix&
     taus.push_back(static_cast<double>(longest) * step);
   }
   return taus;
-}
-
-void Controller::after_event(Qss2&, EventKind kind, int, double time) {
-  if (kind == EventKind::Integrator) solve(time);
-}
-
-void Controller::on_event(int slot, double time) {
-  if (slot == m_) {
-    qss_.executor().cancel(id_, m_);
-    solve(time);
-    return;
-  }
-  // The ramp reached its limit: stop exactly there.
-  const int input = slot;
-  const double limit = qss_.input_slope(input) > 0.0 ? config_.upper[input] : config_.lower[input];
-  const double slope = 0.0;
-  qss_.executor().cancel(id_, input);
-  qss_.set_inputs(time, {input}, &limit, &slope);
-}
-
-void Controller::schedule_limit(int input, double time) {
-  const double slope = qss_.input_slope(input);
-  double when = kNever;
-  if (slope > 0.0) when = time + (config_.upper[input] - qss_.input(input, time)) / slope;
-  if (slope < 0.0) when = time + (config_.lower[input] - qss_.input(input, time)) / slope;
-  qss_.executor().schedule(id_, input, std::max(when, time));
 }
 
 namespace {
@@ -699,7 +717,7 @@ void series_gamma_rows(const double* a_rows, int n, const double* e_rows, int ro
       series_row(a_rows, n, e_rows + r * n, tau, terms, out + r * n, term.data(), next.data());
 }
 
-void Controller::solve(double time) {
+void OdcController::solve(double time) {
   Profile* profile = qss_.profile();
   const double started = profile ? Profile::now() : 0.0;
   const double qss2_before = profile ? profile->qss2 : 0.0;
@@ -709,8 +727,8 @@ void Controller::solve(double time) {
   const Matrix& J = qss_.jacobian();
   const auto A = J.leftCols(n_);
   const auto B = J.rightCols(m_);
-  for (int i = 0; i < n_; ++i) x_bar_[i] = qss_.quantised(i, time);
-  for (int i = 0; i < m_; ++i) values_[i] = qss_.input(i, time);
+  source_.quantised(time, x_bar_.data());
+  for (int i = 0; i < m_; ++i) values_[i] = actuators_.value(i, time);
   new_slope_.setZero();
 
   // c sees the state only through E: at x_bar, for the depth objective, the error and the
@@ -742,11 +760,11 @@ void Controller::solve(double time) {
     ladder_.build(a_rows_.data(), ladder_rows_.data(), step, s);
     std::fill(multiples_.begin(), multiples_.end(), std::uint64_t{1} << s);
   }
-  if (predicted || !guards_.empty())
-    for (int i = 0; i < n_; ++i) {
-      state_rate_[i] = qss_.state_derivative(i, time);
-      gradient_point_[i] = qss_.state(i, time);
-    }
+  if (predicted || !guards_.empty()) {
+    source_.rate(time, state_rate_.data());
+    source_.state(time, x_now_.data());
+    gradient_point_ = x_now_;
+  }
 
   for (Eigen::Index k = 0; k < objectives; ++k) {
     const auto& set = config_.actuator_sets[static_cast<std::size_t>(k)];
@@ -767,7 +785,7 @@ void Controller::solve(double time) {
         for (int t : rows) ladder_.row_at(t, held, rows_at_.row(t).data());
         if (predicted) {
           // The objective reads only its term states: each at x_t + e_t W(tau_i) x_dot.
-          for (int t : rows) gradient_point_[unit_states_[t]] = qss_.state(unit_states_[t], time) +
+          for (int t : rows) gradient_point_[unit_states_[t]] = x_now_[unit_states_[t]] +
                                                                rows_at_.row(t).dot(state_rate_.transpose());
           gradients_.row(k).setZero();
           objective.gradient(gradient_point_.data(), gradients_.row(k).data());
@@ -809,7 +827,7 @@ void Controller::solve(double time) {
           ladder_.row_at(guard.row, multiples_[i], row_scratch_.data());
           const double* b = J.data() + static_cast<std::size_t>(n_ + i) * n_;
           guard_effect_[i] = row_scratch_.dot(Eigen::Map<const Vector>(b, n_));
-          guard_predicted_[i] = qss_.state(unit_states_[guard.row], time) + row_scratch_.dot(state_rate_);
+          guard_predicted_[i] = x_now_[unit_states_[guard.row]] + row_scratch_.dot(state_rate_);
           largest = std::max(largest, std::abs(guard_effect_[i]));
         }
       if (!(largest > 0.0)) continue;
@@ -823,6 +841,9 @@ void Controller::solve(double time) {
     }
   }
 
+  const Vector& rate_limit = actuators_.rate_limit();
+  const Vector& lower = actuators_.lower();
+  const Vector& upper = actuators_.upper();
   for (std::size_t k = 0; k < config_.objectives.size(); ++k) {
     const auto& set = config_.actuator_sets[k];
     Vector& c = last_c_[k];
@@ -838,8 +859,8 @@ void Controller::solve(double time) {
                               config_.objectives[k]->name() + "' is not finite at t = " + std::to_string(time) +
                               " s (horizon " + std::to_string(tau) + " s)");
       // Bounds that respect the rate limit and keep the ramp inside the limits over tau.
-      const double up = std::min(config_.rate_limit[i], (config_.upper[i] - values_[i]) / tau);
-      const double down = std::max(-config_.rate_limit[i], (config_.lower[i] - values_[i]) / tau);
+      const double up = std::min(rate_limit[i], (upper[i] - values_[i]) / tau);
+      const double down = std::max(-rate_limit[i], (lower[i] - values_[i]) / tau);
       // Eq. (15) keeps only the first-order part of the penalty's change over the horizon,
       // tau (u - u_f) P u_dot; the second-order part, (tau u_dot)^T P (tau u_dot) / 2, makes the
       // minimiser -c / kappa inside a layer |c_i| < kappa |bound| and the bound outside it, with
@@ -860,15 +881,12 @@ void Controller::solve(double time) {
   changed_values_.clear();
   changed_slopes_.clear();
   for (int i = 0; i < m_; ++i)
-    if (new_slope_[i] != qss_.input_slope(i)) {
+    if (new_slope_[i] != actuators_.slope(i)) {
       changed_.push_back(i);
       changed_values_.push_back(values_[i]);
       changed_slopes_.push_back(new_slope_[i]);
     }
-  if (!changed_.empty()) {
-    qss_.set_inputs(time, changed_, changed_values_.data(), changed_slopes_.data());
-    for (int i : changed_) schedule_limit(i, time);
-  }
+  actuators_.apply_slopes(time, changed_, changed_values_.data(), changed_slopes_.data());
   // The model update that the new slopes cause counts as QSS2 time, not control time.
   if (profile) profile->control += (Profile::now() - started) - (profile->qss2 - qss2_before);
 }

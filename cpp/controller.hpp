@@ -10,8 +10,12 @@
 #include <string>
 #include <vector>
 
+#include "actuators.hpp"
+#include "control.hpp"
 #include "executor.hpp"
-#include "qss2.hpp"
+#include "integrator.hpp"
+#include "qss2.hpp"  // the integrator most users build the controller on
+#include "state_source.hpp"
 
 namespace qsscontrol {
 
@@ -145,26 +149,46 @@ const char* gradient_point_name(ControllerConfig::Gradient point);
 // [down, up] (given down <= up): the bounds of eq. (16) hold as in the paper.
 double objective_directed_slope(double c, double down, double up, double curvature);
 
-class Controller : public Component, public Qss2Observer {
+// Objective directed control as a ClosedLoopController: event-driven (period 0), it computes
+// after every integrator event. It reads the state through a StateSource and the linear model
+// (the held Jacobian) from the integrator, and applies its slopes through the Actuators, whose
+// limits it respects in its bounds.
+class OdcController final : public ClosedLoopController {
  public:
   using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  Controller(Qss2& qss, ControllerConfig config);
+  // A component of a closed loop assembled elsewhere (closed_loop.hpp): the caller owns the
+  // actuators and the state source and runs the controller with a ControllerDriver. The
+  // config's rate_limit, lower and upper are not used (the actuators' are).
+  OdcController(Integrator& integrator, Actuators& actuators, const StateSource& source, ControllerConfig config);
+  // Stand-alone: its own actuators (the config's limits), the true state and a driver, so that
+  // it runs as soon as the executor does.
+  OdcController(Integrator& integrator, ControllerConfig config);
+  ~OdcController() override;
 
-  // Integrator events trigger a control calculation; the controller's own input events do not.
-  void after_event(Qss2& qss, EventKind kind, int index, double time) override;
-  // Slot 0..m-1: input i reaches its limit and stops there; slot m: the first calculation.
-  void on_event(int slot, double time) override;
-
+  std::string name() const override { return "odc"; }
+  void start(double time) override;
   // One control calculation at `time`: solves eq. (17) per objective and applies the slopes.
+  void update(double time) override { solve(time); }
   void solve(double time);
+
+  bool has_reference(int state) const override;
+  // The first objective with a term in `state` (as the waypoint guidance needs: one term each
+  // in the surge speed, the heading and the depth).
+  void set_reference(int state, double value) override;
+  double reference(int state) const override;
+  // The term in `state` of objective k (a scenario's reference change names its objective).
+  void set_reference(int objective, int state, double value);
 
   // Changes the allocation (e.g. an actuator failed); takes effect at the next calculation.
   void set_actuator_sets(std::vector<std::vector<int>> sets);
-  // An input that failed: held at `value` with zero slope, in no actuator set.
+  // An input that failed: held at `value` with zero slope (by the actuators), in no actuator set.
   void fail_input(double time, int input, double value);
+  void input_failed(int input) override;
 
   // The preset level u_f of one input (e.g. the trim rpm for a new speed reference).
-  void set_preset(int input, double value);
+  void set_preset(int input, double value) override;
+  std::int64_t calculations() const override { return calculations_; }
+  Actuators& actuators() { return actuators_; }
 
   double horizon(double time) const;
   // c_k for objective k at the current operating point, over its actuator set (in order).
@@ -186,14 +210,17 @@ class Controller : public Component, public Qss2Observer {
   const std::vector<double>& last_horizons() const { return last_horizons_; }
 
  private:
+  struct Owned;  // what the stand-alone form owns: actuators, true state, driver
+  OdcController(Integrator& integrator, std::unique_ptr<Owned> owned, ControllerConfig config);
   void validate();
-  void schedule_limit(int input, double time);
+  QuadraticObjective* term_objective(int state) const;
 
-  Qss2& qss_;
+  std::unique_ptr<Owned> owned_;
+  Integrator& qss_;
+  Actuators& actuators_;
+  const StateSource& source_;
   ControllerConfig config_;
-  int id_ = -1;
   int n_ = 0, m_ = 0;
-  std::vector<char> failed_;
   std::int64_t calculations_ = 0;
   double last_horizon_ = 0.0;
   std::vector<double> last_horizons_;
@@ -222,10 +249,13 @@ class Controller : public Component, public Qss2Observer {
   // with A; row-major so that a row is the contiguous gradient an objective writes.
   RowMajorMatrix gradients_, sums_, a_rows_;
   Vector x_bar_, new_slope_, values_, term_, next_term_;
-  Vector gradient_point_, state_rate_;
+  Vector gradient_point_, state_rate_, x_now_;
   RowMajorMatrix rows_at_;  // e_t W(tau_i) of the ladder's rows at one input's horizon
   std::vector<int> changed_;
   std::vector<double> changed_values_, changed_slopes_;
 };
+
+// The name the code before the controller interface used.
+using Controller = OdcController;
 
 }  // namespace qsscontrol

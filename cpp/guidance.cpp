@@ -2,7 +2,6 @@
 
 #include <cmath>
 
-#include "plants/npsauv.hpp"
 
 namespace qsscontrol {
 
@@ -39,9 +38,14 @@ void AlosLaw::update(double cross_track, double dt) {
   crab_ += dt * gain_ * lookahead_ * cross_track / std::hypot(lookahead_, cross_track);
 }
 
-Guidance::Guidance(Qss2& qss, Controller& controller, GuidanceTargets targets, GuidanceConfig config)
-    : qss_(qss), controller_(controller), targets_(targets), config_(std::move(config)),
+Guidance::Guidance(Integrator& qss, ClosedLoopController& controller, const PlantDescriptor& plant,
+                   GuidanceConfig config)
+    : qss_(qss), controller_(controller), roles_(plant.roles), trim_(plant.trim), config_(std::move(config)),
       alos_(config_.lookahead, config_.crab_gain) {
+  const PlantRoles& r = roles_;
+  if (r.surge < 0 || r.heading < 0 || r.north < 0 || r.east < 0 || r.depth < 0)
+    throw std::invalid_argument("guidance: plant '" + plant.model +
+                                "' names no surge, heading, north, east and depth states (PlantRoles)");
   if (config_.waypoints.empty()) throw std::invalid_argument("guidance: no waypoints");
   if (!positive_finite(config_.acceptance_radius))
     throw std::invalid_argument("guidance: acceptance_radius must be finite and > 0");
@@ -53,15 +57,19 @@ Guidance::Guidance(Qss2& qss, Controller& controller, GuidanceTargets targets, G
     const Waypoint& w = config_.waypoints[k];
     if (!std::isfinite(w.x) || !std::isfinite(w.y) || !std::isfinite(w.z) || !positive_finite(w.speed))
       throw std::invalid_argument("guidance: waypoint " + std::to_string(k) + " needs finite x, y, z and a speed > 0");
-    if (NpsAuv::trim_rpm(w.speed) > NpsAuv::kShaftSpeedLimit)
-      throw std::invalid_argument("guidance: waypoint " + std::to_string(k) + " speed " + std::to_string(w.speed) +
-                                  " m/s is beyond what 1500 rpm sustain (1.885 m/s)");
+    if (const ReferenceRange* range = plant.reference_range(r.surge))
+      if (w.speed < range->lower || w.speed > range->upper)
+        throw std::invalid_argument("guidance: waypoint " + std::to_string(k) + " speed " + std::to_string(w.speed) +
+                                    " m/s is outside [" + std::to_string(range->lower) + ", " +
+                                    std::to_string(range->upper) + "] m/s, " + range->reason);
   }
-  if (!targets_.speed || !targets_.heading || !targets_.depth)
-    throw std::invalid_argument("guidance: needs objectives with terms in u, psi and z");
+  if (!controller.has_reference(r.surge) || !controller.has_reference(r.heading) || !controller.has_reference(r.depth))
+    throw std::invalid_argument("guidance: needs objectives with terms in " + plant.states[r.surge].name + ", " +
+                                plant.states[r.heading].name + " and " + plant.states[r.depth].name);
+  trim_state_ = Vector::Zero(plant.n_states());
   const double t0 = qss.executor().now();
-  leg_start_x_ = qss.state(NpsAuv::kX, t0);
-  leg_start_y_ = qss.state(NpsAuv::kY, t0);
+  leg_start_x_ = qss.state(r.north, t0);
+  leg_start_y_ = qss.state(r.east, t0);
   last_update_ = t0;
   id_ = qss.executor().attach(*this, EventKind::Time, 1);
   update(t0);
@@ -70,13 +78,13 @@ Guidance::Guidance(Qss2& qss, Controller& controller, GuidanceTargets targets, G
 
 void Guidance::on_event(int, double time) {
   update(time);
-  controller_.solve(time);
+  controller_.update(time);
   qss_.executor().schedule(id_, 0, active_ < static_cast<int>(config_.waypoints.size()) ? time + config_.period : kNever);
 }
 
 void Guidance::update(double time) {
-  const double x = qss_.state(NpsAuv::kX, time), y = qss_.state(NpsAuv::kY, time), z = qss_.state(NpsAuv::kZ, time);
-  const double psi = qss_.state(NpsAuv::kPsi, time);
+  const double x = qss_.state(roles_.north, time), y = qss_.state(roles_.east, time), z = qss_.state(roles_.depth, time);
+  const double psi = qss_.state(roles_.heading, time);
   const int count = static_cast<int>(config_.waypoints.size());
   // The crab-angle estimate integrates the cross-track error of the leg that was followed
   // since the last update, before any switch.
@@ -103,11 +111,16 @@ void Guidance::update(double time) {
   const Waypoint& w = config_.waypoints[active_];
   const double los = alos_.heading(leg.path_angle, leg.cross_track);
   // The heading objective is (psi_r - psi)^2: keep psi_r within half a turn of psi.
-  targets_.heading->set_reference(NpsAuv::kPsi, psi + wrap_to_pi(los - psi));
-  targets_.depth->set_reference(NpsAuv::kZ, w.z);
-  targets_.speed->set_reference(NpsAuv::kU, w.speed);
-  // The propeller's preset level follows the speed reference (steady flight: n = 2500 u / pi).
-  controller_.set_preset(NpsAuv::kShaftSpeed, NpsAuv::trim_rpm(w.speed));
+  controller_.set_reference(roles_.heading, psi + wrap_to_pi(los - psi));
+  controller_.set_reference(roles_.depth, w.z);
+  controller_.set_reference(roles_.surge, w.speed);
+  // The thrust's preset level follows the speed reference: the plant's trim at that speed
+  // (for the NPS AUV n = 2500 u / pi).
+  if (roles_.thrust >= 0 && trim_) {
+    qss_.states(time, trim_state_.data());
+    trim_state_[roles_.surge] = w.speed;
+    controller_.set_preset(roles_.thrust, trim_(trim_state_)[roles_.thrust]);
+  }
 }
 
 }  // namespace qsscontrol

@@ -6,9 +6,12 @@
 // A periodic executor component, so it runs inside the simulation, not around it.
 #pragma once
 
+#include <functional>
 #include <vector>
 
-#include "controller.hpp"
+#include "control.hpp"
+#include "integrator.hpp"
+#include "plant_descriptor.hpp"
 
 namespace qsscontrol {
 
@@ -57,16 +60,13 @@ class AlosLaw {
   double crab_ = 0.0;
 };
 
-// Where the references go: the objective term that holds each one.
-struct GuidanceTargets {
-  QuadraticObjective* speed = nullptr;    // term in u
-  QuadraticObjective* heading = nullptr;  // term in psi
-  QuadraticObjective* depth = nullptr;    // term in z
-};
-
+// A reference source: every period it sets the controller's references in the plant's surge,
+// heading and depth states (PlantRoles) and the thrust input's preset to the trim of the leg's
+// speed, then asks the controller for a calculation.
 class Guidance : public Component {
  public:
-  Guidance(Qss2& qss, Controller& controller, GuidanceTargets targets, GuidanceConfig config);
+  Guidance(Integrator& integrator, ClosedLoopController& controller, const PlantDescriptor& plant,
+           GuidanceConfig config);
   void on_event(int slot, double time) override;
 
   int active_waypoint() const { return active_; }  // == waypoints.size() when all are reached
@@ -76,9 +76,11 @@ class Guidance : public Component {
 
  private:
   void update(double time);
-  Qss2& qss_;
-  Controller& controller_;
-  GuidanceTargets targets_;
+  Integrator& qss_;
+  ClosedLoopController& controller_;
+  PlantRoles roles_;
+  std::function<Vector(const Vector&)> trim_;
+  Vector trim_state_;  // the state trim is asked about (its surge the leg's speed)
   GuidanceConfig config_;
   AlosLaw alos_;
   int id_ = -1;

@@ -166,6 +166,14 @@ void Qss2::states(double t, double* out) const {
   for (int i = 0; i < n_; ++i) out[i] = state(i, t);
 }
 
+void Qss2::state_derivatives(double t, double* out) const {
+  for (int i = 0; i < n_; ++i) out[i] = state_derivative(i, t);
+}
+
+void Qss2::quantised_states(double t, double* out) const {
+  for (int i = 0; i < n_; ++i) out[i] = quantised(i, t);
+}
+
 void Qss2::advance_state(int i, double time) {
   const double tau = time - tx_[i];
   if (tau != 0.0) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "executor.hpp"
+#include "integrator.hpp"
 #include "plant.hpp"
 
 namespace qsscontrol {
@@ -79,25 +80,12 @@ struct EventRecord {
   int index;  // the state for integrator events, the input for input events
 };
 
-class Qss2;
+// The observer of the first integrator keeps its name.
+using Qss2Observer = IntegratorObserver;
 
-// Wall time spent in QSS2 model updates and in control calculations; the executor's share is
-// what remains of a run's wall time.
-struct Profile {
-  double qss2 = 0.0;
-  double control = 0.0;
-  static double now();
-};
-
-// Told after every integrator or input event, once the model has been updated. The
-// controller (section 3.3) is one; output sampling at every requantisation is another.
-class Qss2Observer {
- public:
-  virtual ~Qss2Observer() = default;
-  virtual void after_event(Qss2& qss, EventKind kind, int index, double time) = 0;
-};
-
-class Qss2 : public Component {
+// Final, so that calls through a Qss2& (the engine's own tests, the plain simulation) bind
+// statically; the closed loop holds it as an Integrator&.
+class Qss2 final : public Component, public Integrator {
  public:
   Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector& x0,
        const Vector& u0, const Qss2Options& options);
@@ -108,7 +96,7 @@ class Qss2 : public Component {
   // Input event at `time` (the executor's now): inputs[i] takes `values[i]` and ramps with
   // `slopes[i]` from there. Re-evaluates the function block once for all of them.
   void set_inputs(double time, const std::vector<int>& inputs, const double* values,
-                  const double* slopes);
+                  const double* slopes) override;
   void set_input_slope(double time, int input, double slope);
 
   // For a controller that changes input slopes right after every integrator event: the
@@ -116,41 +104,43 @@ class Qss2 : public Component {
   // point, held aside, and a slope change at the same instant needs no plant pass of its own:
   // f is unchanged, the changed inputs' columns are the ones held aside, and (df/dz) zdot
   // follows by linearity.
-  void prefetch_input_columns(bool on) { prefetch_inputs_ = on; }
+  void prefetch_input_columns(bool on) override { prefetch_inputs_ = on; }
 
-  void add_observer(Qss2Observer* observer) { observers_.push_back(observer); }
-  void set_profile(Profile* profile) { profile_ = profile; }
-  Profile* profile() const { return profile_; }
+  void add_observer(IntegratorObserver* observer) override { observers_.push_back(observer); }
+  void set_profile(Profile* profile) override { profile_ = profile; }
+  Profile* profile() const override { return profile_; }
 
-  const Plant& plant() const { return *plant_; }
-  int n_states() const { return n_; }
-  int n_inputs() const { return m_; }
+  const Plant& plant() const override { return *plant_; }
+  int n_states() const override { return n_; }
+  int n_inputs() const override { return m_; }
   int component_id() const { return id_; }
-  Executor& executor() { return executor_; }
+  Executor& executor() override { return executor_; }
 
   // The second-order state trajectory at time t >= the state's last update (exact).
-  double state(int i, double t) const {
+  double state(int i, double t) const override {
     const double tau = t - tx_[i];
     return x0_[i] + (x1_[i] + x2_[i] * tau) * tau;
   }
-  void states(double t, double* out) const;
+  void states(double t, double* out) const override;
   // Its time derivative at t.
-  double state_derivative(int i, double t) const { return x1_[i] + 2.0 * x2_[i] * (t - tx_[i]); }
-  double quantised(int i, double t) const { return q0_[i] + q1_[i] * (t - tq_[i]); }
+  double state_derivative(int i, double t) const override { return x1_[i] + 2.0 * x2_[i] * (t - tx_[i]); }
+  void state_derivatives(double t, double* out) const override;
+  double quantised(int i, double t) const override { return q0_[i] + q1_[i] * (t - tq_[i]); }
+  void quantised_states(double t, double* out) const override;
   double quantised_slope(int i) const { return q1_[i]; }
-  double input(int k, double t) const { return u0_[k] + u1_[k] * (t - tu_[k]); }
-  double input_slope(int k) const { return u1_[k]; }
+  double input(int k, double t) const override { return u0_[k] + u1_[k] * (t - tu_[k]); }
+  double input_slope(int k) const override { return u1_[k]; }
   double quantum(int i) const { return dq_[i]; }
   // The time of the next scheduled integrator event (for the controller's horizon).
-  double next_integrator_time() const { return executor_.next_time(id_); }
+  double next_integrator_time() const override { return executor_.next_time(id_); }
 
   // df/dz, z = [x; u], as the function block holds it: A = leftCols(n), B = rightCols(m).
-  const Matrix& jacobian() const { return jacobian_; }
+  const Matrix& jacobian() const override { return jacobian_; }
   // Column k: the operating point z at which Jacobian column k was last evaluated.
   const Matrix& jacobian_points() const { return jacobian_points_; }
-  const std::vector<std::int64_t>& events_per_state() const { return events_per_state_; }
-  std::int64_t input_events() const { return input_events_; }
-  std::int64_t f_evaluations() const { return f_evaluations_; }
+  const std::vector<std::int64_t>& events_per_state() const override { return events_per_state_; }
+  std::int64_t input_events() const override { return input_events_; }
+  std::int64_t f_evaluations() const override { return f_evaluations_; }
   const std::vector<EventRecord>& event_log() const { return event_log_; }
   const DependencyPattern& pattern() const { return pattern_; }
 
@@ -212,7 +202,7 @@ class Qss2 : public Component {
   std::vector<int> changed_, affected_, columns_;
   std::vector<char> is_affected_;
 
-  std::vector<Qss2Observer*> observers_;
+  std::vector<IntegratorObserver*> observers_;
   Profile* profile_ = nullptr;
   std::vector<std::int64_t> events_per_state_;
   std::int64_t input_events_ = 0;

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "plants/npsauv.hpp"
+#include "closed_loop.hpp"
 #include "simulation.hpp"
 
 namespace qsscontrol {
@@ -21,23 +21,36 @@ int index_of(const std::vector<std::string>& names, const std::string& name, con
 
 Scenario paper_scenario() {
   Scenario s;
+  s.plant = {"npsauv", "toolbox", {}};
+  const PlantDescriptor nps = describe_plant(s.plant);
+  const auto states = nps.state_names();
+  const int u = index_of(states, "u", "state"), z = index_of(states, "z", "state");
   const double u_start = 1.1, u_ref = 1.5, z_start = 10.0;
-  s.x0 = Vector::Zero(12);
-  s.x0[NpsAuv::kU] = u_start;
-  s.x0[NpsAuv::kZ] = z_start;
-  s.u0 = Vector::Zero(6);
-  s.u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(u_start);
+  s.x0 = Vector::Zero(nps.n_states());
+  s.x0[u] = u_start;
+  s.x0[z] = z_start;
+  s.u0 = nps.trim(s.x0);
   s.objectives = {
       {"speed", {"u"}, {10.0}, {u_ref}, {"n"}},
       {"heading", {"psi"}, {2.0}, {0.9}, {"delta_r", "delta_b"}},
       {"depth", {"z", "q"}, {1.0, 3.0}, {z_start + 20.0, 0.0}, {"delta_s", "delta_bs", "delta_bp"}},
   };
-  s.rate_limit = (Vector(6) << 0.2, 0.4, 0.2, 0.4, 0.4, 1.2).finished();
-  s.lower = NpsAuv::input_lower();
-  s.upper = NpsAuv::input_upper();
-  s.P = (Vector(6) << 0.2, 0.1, 0.2, 0.1, 0.1, 0.001).finished().asDiagonal();
-  s.u_f = Vector::Zero(6);
-  s.u_f[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(u_ref);
+  // The paper's limits, rate limits and penalties, as the descriptor holds them.
+  const int m = nps.n_inputs();
+  s.rate_limit.resize(m);
+  s.lower.resize(m);
+  s.upper.resize(m);
+  Vector penalties(m);
+  for (int i = 0; i < m; ++i) {
+    s.rate_limit[i] = nps.inputs[i].rate_limit;
+    s.lower[i] = nps.inputs[i].lower;
+    s.upper[i] = nps.inputs[i].upper;
+    penalties[i] = nps.inputs[i].penalty;
+  }
+  s.P = penalties.asDiagonal();
+  Vector target = s.x0;
+  target[u] = u_ref;
+  s.u_f = nps.trim(target);
   s.dq_rel = 1e-3;
   // 0.3 dq_rel times the state scales: velocities 0.3 mm/s, rates 3e-5 rad/s, positions 3 mm,
   // angles 3e-4 rad. Small against the manoeuvre's tolerances, and an update rate of the
@@ -50,132 +63,6 @@ Scenario paper_scenario() {
   s.sample_period = 0.1;
   return s;
 }
-
-namespace {
-
-// Checks every rule of the safe envelope after every integrator and input event of any state
-// (the controller's calculations happen there too) and at every sample time, on the exact
-// state polynomials. A state's own events alone would not do: its quantised trajectory is a
-// ramp, so it may cross a bound and go on for seconds without an event of its own. A check
-// costs one polynomial evaluation per rule (4 for the AUV) against about 14 plant passes per
-// event; a rule is recorded once, at its first violation.
-class EnvelopeMonitor : public Qss2Observer {
- public:
-  EnvelopeMonitor(Qss2& qss, std::vector<EnvelopeRule> rules, EnvelopeAction action, std::vector<std::string> names,
-                  std::vector<std::string> units, std::vector<EnvelopeViolation>& out)
-      : qss_(qss), rules_(std::move(rules)), action_(action), names_(std::move(names)), units_(std::move(units)),
-        violated_(rules_.size(), 0), out_(out) {
-    for (const auto& rule : rules_)
-      if (rule.state < 0 || rule.state >= qss.n_states())
-        throw std::invalid_argument("safe envelope: rule '" + rule.description + "' names no state");
-    out_.reserve(rules_.size());
-  }
-
-  void check_all(double time) {
-    for (std::size_t r = 0; r < rules_.size(); ++r) check(static_cast<int>(r), time);
-  }
-
-  void after_event(Qss2&, EventKind, int, double time) override { check_all(time); }
-
- private:
-  void check(int r, double time) {
-    if (violated_[r]) return;
-    const EnvelopeRule& rule = rules_[r];
-    const double value = qss_.state(rule.state, time);
-    if (value >= rule.lower && value <= rule.upper) return;
-    violated_[r] = 1;
-    EnvelopeViolation violation{r, time, value, std::vector<double>(static_cast<std::size_t>(qss_.n_states()))};
-    qss_.states(time, violation.x.data());
-    out_.push_back(std::move(violation));
-    if (action_ == EnvelopeAction::Stop) throw SimulationError(describe_violation(rule, out_.back(), names_, units_));
-  }
-
-  Qss2& qss_;
-  std::vector<EnvelopeRule> rules_;
-  EnvelopeAction action_;
-  std::vector<std::string> names_, units_;
-  std::vector<char> violated_;
-  std::vector<EnvelopeViolation>& out_;
-};
-
-// Records the closed loop at fixed times: the exact state polynomials, the input ramps.
-class ScenarioSampler : public Component {
- public:
-  ScenarioSampler(Executor& executor, Qss2& qss, Controller& controller,
-                  const std::vector<std::shared_ptr<QuadraticObjective>>& objectives, const Guidance* guidance,
-                  double period, double t_end, ScenarioResult& out)
-      : executor_(executor), qss_(qss), controller_(controller), objectives_(objectives), guidance_(guidance),
-        period_(period), t_end_(t_end), out_(out) {
-    id_ = executor.attach(*this, EventKind::Sample, 1);
-    // Every array at its final size at once: what the memory budget was checked against, and
-    // no doubling that would hold up to three times the samples while a vector grows.
-    const std::size_t count = scenario_sample_count(t_end, period);
-    std::size_t terms = 0;
-    for (const auto& objective : objectives) terms += objective->references().size();
-    out_.t.reserve(count);
-    out_.x.reserve(count * qss.n_states());
-    out_.u.reserve(count * qss.n_inputs());
-    out_.u_dot.reserve(count * qss.n_inputs());
-    out_.horizon.reserve(count);
-    out_.control_counts.reserve(count);
-    out_.objective_values.reserve(count * objectives.size());
-    out_.objective_horizons.reserve(count * objectives.size());
-    out_.references.reserve(count * terms);
-    out_.waypoint_index.reserve(count);
-    executor.schedule(id_, 0, executor.now());
-  }
-
-  void set_envelope(EnvelopeMonitor* envelope) { envelope_ = envelope; }
-
-  void on_event(int, double time) override {
-    record(time);
-    if (envelope_) envelope_->check_all(time);
-    ++samples_;
-    // Every period, and t_end itself even when the period does not divide it.
-    double next = std::min(samples_ * period_, t_end_);
-    if (t_end_ - next < 1e-9 * period_) next = t_end_;  // no sliver of an interval before t_end
-    executor_.schedule(id_, 0, time < t_end_ ? next : kNever);
-  }
-
- private:
-  void record(double time) {
-    out_.t.push_back(time);
-    const std::size_t row = out_.x.size();
-    for (int i = 0; i < qss_.n_states(); ++i) out_.x.push_back(qss_.state(i, time));
-    for (int k = 0; k < qss_.n_inputs(); ++k) {
-      out_.u.push_back(qss_.input(k, time));
-      out_.u_dot.push_back(qss_.input_slope(k));
-    }
-    out_.horizon.push_back(controller_.last_horizon());
-    for (double tau : controller_.last_horizons()) out_.objective_horizons.push_back(tau);
-    out_.control_counts.push_back(controller_.control_calculations());
-    for (const auto& objective : objectives_) {
-      const double* x = out_.x.data() + row;
-      out_.objective_values.push_back(objective->value(x));
-      for (std::size_t i = 0; i < objective->references().size(); ++i) {
-        const double reference = objective->references()[i];
-        // An angle's reference on the branch of the (unwrapped) state, so that state minus
-        // reference is the wrapped error the objective uses.
-        const double state = x[objective->states()[i]];
-        out_.references.push_back(objective->angles()[i] ? state - wrap_angle(state - reference) : reference);
-      }
-    }
-    out_.waypoint_index.push_back(guidance_ ? guidance_->active_waypoint() : -1);
-  }
-
-  Executor& executor_;
-  Qss2& qss_;
-  Controller& controller_;
-  const std::vector<std::shared_ptr<QuadraticObjective>>& objectives_;
-  const Guidance* guidance_;
-  double period_, t_end_;
-  ScenarioResult& out_;
-  EnvelopeMonitor* envelope_ = nullptr;
-  int id_ = -1;
-  std::int64_t samples_ = 0;
-};
-
-}  // namespace
 
 EnvelopeAction envelope_action(const std::string& name) {
   if (name == "ignore") return EnvelopeAction::Ignore;
@@ -214,14 +101,6 @@ std::string describe_violation(const EnvelopeRule& rule, const EnvelopeViolation
   return msg.str();
 }
 
-namespace {
-
-constexpr double kLongestRun = 1e7;   // [s]
-constexpr double kMostSamples = 5e7;  // samples of a run, all held in memory
-// Every guidance update is a control calculation; faster than 1 kHz (20x the controller's own
-// rate) it only costs time: 1e-9 s would make a 10 s scenario run for minutes.
-constexpr double kShortestGuidancePeriod = 1e-3;  // [s]
-}  // namespace
 
 std::size_t scenario_sample_count(double t_end, double sample_period) {
   // As ScenarioSampler schedules them: 0, period, 2 period, ..., and t_end; one spare.
@@ -268,146 +147,10 @@ ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
   return config;
 }
 
-struct ScenarioRun::State {
-  Scenario scenario;
-  std::shared_ptr<NpsAuv> plant;
-  Executor executor;
-  std::unique_ptr<Qss2> qss;
-  Profile profile;
-  std::vector<std::shared_ptr<QuadraticObjective>> quadratic;
-  std::map<std::string, int> objective_index;
-  std::unique_ptr<Controller> controller;
-  TimeEvents time_events;
-  std::unique_ptr<Guidance> guidance;
-  ScenarioResult result;
-  std::unique_ptr<ScenarioSampler> sampler;
-  std::unique_ptr<EnvelopeMonitor> envelope;
-  double wall_time = 0.0;
-
-  State(const Scenario& s, std::size_t memory_budget);
-  bool taken = false;
-  int objective_named(const std::string& name) const {
-    auto found = objective_index.find(name);
-    if (found == objective_index.end()) throw std::invalid_argument("scenario: unknown objective '" + name + "'");
-    return found->second;
-  }
-  QuadraticObjective* term_in(int state) const {
-    for (const auto& objective : quadratic)
-      if (std::find(objective->states().begin(), objective->states().end(), state) != objective->states().end())
-        return objective.get();
-    return nullptr;
-  }
+// The run's state is the assembled closed loop.
+struct ScenarioRun::State : ClosedLoop {
+  using ClosedLoop::ClosedLoop;
 };
-
-ScenarioRun::State::State(const Scenario& s, std::size_t memory_budget) : scenario(s) {
-  plant = std::make_shared<NpsAuv>(s.plant_variant);
-  const auto state_names = plant->state_names();
-  const auto input_names = plant->input_names();
-  const int n = plant->n_states();
-  if (!(s.t_end > 0.0) || !std::isfinite(s.t_end)) throw std::invalid_argument("scenario: t_end must be finite and > 0");
-  if (!(s.sample_period > 0.0) || !std::isfinite(s.sample_period))
-    throw std::invalid_argument("scenario: sample_period must be finite and > 0");
-  if (s.dq_min.size() != n) throw std::invalid_argument("scenario: dq_min needs one value per state (12)");
-  if (s.t_end > kLongestRun)
-    throw std::invalid_argument("scenario: t_end = " + std::to_string(s.t_end) + " s; at most 1e7 s");
-  if (s.t_end / s.sample_period > kMostSamples)
-    throw std::invalid_argument("scenario: t_end / sample_period = " + std::to_string(s.t_end / s.sample_period) +
-                                " samples; at most 5e7 (choose a longer sample_period)");
-  if (!s.guidance.waypoints.empty() && s.guidance.period < kShortestGuidancePeriod)
-    throw std::invalid_argument("scenario: guidance period " + std::to_string(s.guidance.period) +
-                                " s is shorter than 1e-3 s");
-  {
-    const std::size_t budget = resolve_memory_budget(memory_budget);
-    const std::size_t samples = scenario_sample_count(s.t_end, s.sample_period);
-    const std::size_t bytes = scenario_sample_bytes(s);
-    const double need = static_cast<double>(samples) * static_cast<double>(bytes);
-    if (need > static_cast<double>(budget)) {
-      std::ostringstream msg;
-      msg << "scenario: sample_period: t_end / sample_period gives " << samples << " samples of " << bytes
-          << " bytes, " << format_bytes(need) << ", more than the memory budget of "
-          << format_bytes(static_cast<double>(budget)) << " ("
-          << (memory_budget ? std::string("memory_budget") : memory_budget_origin())
-          << "); choose a longer sample_period or a shorter t_end, or raise memory_budget";
-      throw MemoryBudgetError(msg.str());
-    }
-  }
-
-  Qss2Options qss_options;
-  qss_options.dq_rel = Vector::Constant(n, s.dq_rel);
-  qss_options.dq_min = s.dq_min;
-  // Initial angles in (-pi, pi]: 6.0 rad and 6.0 - 2 pi are the same heading.
-  Vector x0 = s.x0;
-  if (x0.size() == n)
-    for (int i = 0; i < n; ++i)
-      if (plant->is_angle(i) && std::isfinite(x0[i])) x0[i] = wrap_angle(x0[i]);
-  qss = std::make_unique<Qss2>(plant, executor, x0, s.u0, qss_options);
-  if (s.profile) qss->set_profile(&profile);
-
-  const ControllerConfig config = controller_config(s, *plant);
-  for (std::size_t k = 0; k < config.objectives.size(); ++k) {
-    objective_index[s.objectives[k].name] = static_cast<int>(k);
-    quadratic.push_back(std::static_pointer_cast<QuadraticObjective>(config.objectives[k]));
-  }
-  controller = std::make_unique<Controller>(*qss, config);
-
-  time_events.attach(executor);
-  for (const auto& change : s.reference_changes) {
-    const int k = objective_named(change.objective);
-    const int state = index_of(state_names, change.state, "state");
-    const auto& terms = s.objectives[k].states;
-    if (std::find(terms.begin(), terms.end(), change.state) == terms.end())
-      throw std::invalid_argument("scenario: objective '" + change.objective + "' has no term in " + change.state);
-    if (!std::isfinite(change.value)) throw std::invalid_argument("scenario: reference change to a non-finite value");
-    if (state == NpsAuv::kU && !(change.value > 0.0 && NpsAuv::trim_rpm(change.value) <= NpsAuv::kShaftSpeedLimit))
-      throw std::invalid_argument("scenario: speed reference " + std::to_string(change.value) +
-                                  " m/s is outside (0, 1.885] m/s, what 0..1500 rpm sustain");
-    time_events.add(change.time, [this, k, state, value = change.value](double t) {
-      quadratic[k]->set_reference(state, value);
-      // With the paper's P for n the penalty term outweighs the speed objective, so the
-      // propeller settles at its preset level: u_f must follow the speed reference (the
-      // feed-forward of section 4.1), as the waypoint guidance does.
-      if (state == NpsAuv::kU) controller->set_preset(NpsAuv::kShaftSpeed, NpsAuv::trim_rpm(value));
-      controller->solve(t);
-    });
-  }
-  for (const auto& fault : s.faults) {
-    const int input = index_of(input_names, fault.input, "input");
-    time_events.add(fault.time, [this, input, value = fault.value](double t) {
-      controller->fail_input(t, input, value);
-      controller->solve(t);
-    });
-  }
-  for (const auto& change : s.reallocations) {
-    const int k = objective_named(change.objective);
-    std::vector<int> actuators;
-    for (const auto& name : change.actuators) actuators.push_back(index_of(input_names, name, "input"));
-    time_events.add(change.time, [this, k, actuators](double t) {
-      auto sets = controller->config().actuator_sets;
-      sets[k] = actuators;
-      controller->set_actuator_sets(sets);
-      controller->solve(t);
-    });
-  }
-  if (!s.guidance.waypoints.empty()) {
-    GuidanceTargets targets{term_in(NpsAuv::kU), term_in(NpsAuv::kPsi), term_in(NpsAuv::kZ)};
-    guidance = std::make_unique<Guidance>(*qss, *controller, targets, s.guidance);
-  }
-
-  result.t_end = s.t_end;
-  result.n_objectives = static_cast<int>(s.objectives.size());
-  for (const auto& spec : s.objectives)
-    for (const auto& state : spec.states) result.reference_labels.push_back(spec.name + "." + state);
-  sampler = std::make_unique<ScenarioSampler>(executor, *qss, *controller, quadratic, guidance.get(), s.sample_period,
-                                              s.t_end, result);
-  if (s.on_violation != EnvelopeAction::Ignore) {
-    result.envelope_rules = plant->safe_envelope();
-    envelope = std::make_unique<EnvelopeMonitor>(*qss, result.envelope_rules, s.on_violation, state_names,
-                                                 plant->state_units(), result.envelope_violations);
-    qss->add_observer(envelope.get());
-    sampler->set_envelope(envelope.get());
-    envelope->check_all(executor.now());
-  }
-}
 
 ScenarioRun::ScenarioRun(const Scenario& scenario, std::size_t memory_budget)
     : state_(std::make_unique<State>(scenario, memory_budget)) {}

@@ -1,5 +1,6 @@
-// A closed-loop scenario: the NPS AUV II under objective directed control, with reference
-// changes, actuator faults and reallocations as time events. Runs without Python.
+// A closed-loop scenario: a registered plant (the NPS AUV II by default) under objective
+// directed control, with reference changes, actuator faults and reallocations as time events.
+// Runs without Python; closed_loop.hpp assembles it.
 #pragma once
 
 #include <functional>
@@ -10,6 +11,7 @@
 
 #include "controller.hpp"
 #include "guidance.hpp"
+#include "plant_descriptor.hpp"
 
 namespace qsscontrol {
 
@@ -46,9 +48,12 @@ EnvelopeAction envelope_action(const std::string& name);  // "ignore", "warn" or
 std::string envelope_action_name(EnvelopeAction action);
 
 struct Scenario {
-  std::string plant_variant = "toolbox";
-  Vector x0;  // 12 states
-  Vector u0;  // 6 inputs, paper order
+  PlantConfig plant{"npsauv", "toolbox", {}};
+  Vector x0;  // one value per state of the plant
+  // One value per input; empty: the plant's trim at x0. Empty rate_limit, lower, upper, P,
+  // u_f or dq_min: the plant descriptor's (u_f: the trim at the references), see
+  // complete_scenario in closed_loop.hpp.
+  Vector u0;
   std::vector<ObjectiveSpec> objectives;
   Vector rate_limit, lower, upper, u_f;
   Matrix P;
@@ -93,6 +98,7 @@ struct EnvelopeViolation {
 };
 
 struct ScenarioResult {
+  std::vector<std::string> state_names, state_units, input_names;  // the plant's
   std::vector<double> t;
   std::vector<double> x, u, u_dot;  // row-major (len(t), n) / (len(t), m)
   std::vector<double> horizon;      // tau of the last control calculation before each sample (largest over objectives)

@@ -96,7 +96,7 @@ void TimeEvents::on_event(int, double time) {
   action(time);
 }
 
-Sampler::Sampler(Qss2& qss, Executor& executor, std::vector<double> times, double t_end, RecordBudget* budget)
+Sampler::Sampler(Integrator& qss, Executor& executor, std::vector<double> times, double t_end, RecordBudget* budget)
     : qss_(qss), executor_(executor), requested_(std::move(times)), budget_(budget) {
   for (std::size_t i = 0; i < requested_.size(); ++i) {
     if (!std::isfinite(requested_[i]) || requested_[i] < executor.now() || requested_[i] > t_end)
@@ -130,7 +130,11 @@ void Sampler::record(double time) {
     }
   }
   t_.push_back(time);
-  for (int i = 0; i < qss_.n_states(); ++i) x_.push_back(qss_.state(i, time));
+  // One call for the whole row (resize within the reserved capacity allocates nothing when the
+  // budget reserved it; otherwise the vector grows as push_back would).
+  const std::size_t row = x_.size();
+  x_.resize(row + static_cast<std::size_t>(qss_.n_states()));
+  qss_.states(time, x_.data() + row);
 }
 
 void Sampler::on_event(int, double time) {
@@ -142,7 +146,7 @@ void Sampler::on_event(int, double time) {
   executor_.schedule(id_, 0, next_ < requested_.size() ? requested_[next_] : kNever);
 }
 
-void Sampler::after_event(Qss2&, EventKind kind, int, double time) {
+void Sampler::after_event(Integrator&, EventKind kind, int, double time) {
   if (kind == EventKind::Integrator) record(time);
 }
 

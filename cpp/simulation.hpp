@@ -61,10 +61,10 @@ class TimeEvents : public Component {
 // Records the exact QSS2 state trajectory at the requested times.
 class Sampler : public Component, public Qss2Observer {
  public:
-  Sampler(Qss2& qss, Executor& executor, std::vector<double> times, double t_end,
+  Sampler(Integrator& qss, Executor& executor, std::vector<double> times, double t_end,
           RecordBudget* budget = nullptr);
   void on_event(int slot, double time) override;
-  void after_event(Qss2& qss, EventKind kind, int index, double time) override;
+  void after_event(Integrator& qss, EventKind kind, int index, double time) override;
   void finish(double t_end);
   const std::vector<double>& times() const { return t_; }
   const std::vector<double>& values() const { return x_; }  // row-major (len(t), n)
@@ -75,7 +75,7 @@ class Sampler : public Component, public Qss2Observer {
 
  private:
   void record(double time);
-  Qss2& qss_;
+  Integrator& qss_;
   Executor& executor_;
   int id_ = -1;
   std::vector<double> requested_;

@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "dual.hpp"
+#include "plants/dual_plant.hpp"
 
 namespace qsscontrol {
 
@@ -541,90 +542,42 @@ void NpsAuv::derivatives(const double* x, const double* u, double* xdot) const {
     if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
 }
 
-void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
-                                    const double* du, double* out) const {
-  double seed[kStates + kInputs], value[kStates];
-  std::copy(dx, dx + kStates, seed);
-  std::copy(du, du + kInputs, seed + kStates);
-  derivatives_and_tangents(x, u, 1, seed, value, out);
-}
-
 namespace {
 
-// One pass with `count` <= K seeds; unused tangent slots stay zero.
-template <int K>
-void tangent_pass(Variant variant, const double* x, const double* u, int count, const double* seeds,
-                  double* xdot, double* tangents) {
-  constexpr int n = NpsAuv::kStates, z = NpsAuv::kStates + NpsAuv::kInputs;
-  Duals<K> xd[n], ud[NpsAuv::kInputs], fd[n];
-  for (int i = 0; i < n; ++i) xd[i] = Duals<K>(x[i]);
-  for (int i = 0; i < NpsAuv::kInputs; ++i) ud[i] = Duals<K>(u[i]);
-  for (int j = 0; j < count; ++j) {
-    for (int i = 0; i < n; ++i) xd[i].d[j] = seeds[j * z + i];
-    for (int i = 0; i < NpsAuv::kInputs; ++i) ud[i].d[j] = seeds[j * z + n + i];
+// The model as dual_plant.hpp's passes need it.
+struct Model {
+  static constexpr int kStates = NpsAuv::kStates, kInputs = NpsAuv::kInputs;
+  Variant variant;
+  template <class T>
+  void evaluate(const T* x, const T* u, T* xdot) const {
+    evaluate_model(variant, x, u, xdot);
   }
-  evaluate_model(variant, xd, ud, fd);
-  for (int i = 0; i < n; ++i) {
-    xdot[i] = fd[i].value;
-    if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
-    for (int j = 0; j < count; ++j) {
-      tangents[j * n + i] = fd[i].d[j];
-      if (!std::isfinite(fd[i].d[j]))
-        throw_non_finite(x, u, "d" + rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
-    }
+  [[noreturn]] void non_finite(const double* x, const double* u, const std::string& quantity, double value) const {
+    throw_non_finite(x, u, quantity, value);
   }
-}
+  std::string rate_name(int i) const { return qsscontrol::rate_name(i); }
+  std::string variable_name(int k) const { return k < kStates ? kStateNames[k] : kInputNames[k - kStates]; }
+  const char* name() const { return "NpsAuv"; }
+};
 
 }  // namespace
 
+void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
+                                    const double* du, double* out) const {
+  dual_plant::directional_derivative(Model{variant_}, x, u, dx, du, out);
+}
+
 void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
                                       double* xdot, double* tangents) const {
-  // Widths 1, 2, 4, 6 and 8: the value part is computed once per pass, so fewer, wider passes
-  // are cheaper than one pass per seed.
-  constexpr int z = kStates + kInputs;
   if (count <= 0) {
     derivatives(x, u, xdot);
     return;
   }
-  for (int done = 0; done < count;) {
-    const int width = std::min(count - done, 8);
-    const double* s = seeds + done * z;
-    double* t = tangents + done * kStates;
-    if (width == 1)
-      tangent_pass<1>(variant_, x, u, width, s, xdot, t);
-    else if (width == 2)
-      tangent_pass<2>(variant_, x, u, width, s, xdot, t);
-    else if (width <= 4)
-      tangent_pass<4>(variant_, x, u, width, s, xdot, t);
-    else if (width <= 6)
-      tangent_pass<6>(variant_, x, u, width, s, xdot, t);
-    else
-      tangent_pass<8>(variant_, x, u, width, s, xdot, t);
-    done += width;
-  }
+  dual_plant::derivatives_and_tangents<true>(Model{variant_}, x, u, count, seeds, xdot, tangents);
 }
 
 void NpsAuv::jacobian_column(const double* x, const double* u, int k, double* column) const {
-  if (k < 0 || k >= kStates + kInputs)
-    throw std::out_of_range("NpsAuv::jacobian_column: k = " + std::to_string(k) +
-                            " outside [0, 18)");
-  Dual xd[kStates], ud[kInputs], fd[kStates];
-  for (int i = 0; i < kStates; ++i) xd[i] = Dual(x[i]);
-  for (int i = 0; i < kInputs; ++i) ud[i] = Dual(u[i]);
-  if (k < kStates)
-    xd[k].d[0] = 1.0;
-  else
-    ud[k - kStates].d[0] = 1.0;
-  evaluate_model(variant_, xd, ud, fd);
-  for (int i = 0; i < kStates; ++i) column[i] = fd[i].deriv();
-  for (int i = 0; i < kStates; ++i) {
-    if (!std::isfinite(fd[i].value)) throw_non_finite(x, u, rate_name(i), fd[i].value);
-    if (!std::isfinite(column[i]))
-      throw_non_finite(x, u,
-                       "d" + rate_name(i) + "/d" +
-                           (k < kStates ? kStateNames[k] : kInputNames[k - kStates]),
-                       column[i]);
-  }
+  dual_plant::jacobian_column(Model{variant_}, x, u, k, column);
 }
 
 DependencyPattern NpsAuv::dependency_pattern() const {
@@ -680,6 +633,33 @@ NpsAuv::CrossFlowVector NpsAuv::crossflow_forces(const double* x) const {
   CrossFlowVector out;
   out << cf.Y, cf.Z, cf.M, cf.N;
   return out;
+}
+
+PlantDescriptor NpsAuv::descriptor() const {
+  PlantDescriptor d;
+  d.model = "npsauv";
+  const StateVector scales = state_scales();
+  for (int i = 0; i < kStates; ++i) d.states.push_back({kStateNames[i], kStateUnits[i], scales[i], is_angle(i)});
+  const InputVector lower = input_lower(), upper = input_upper();
+  for (int i = 0; i < kInputs; ++i)
+    d.inputs.push_back({kInputNames[i], kInputUnits[i], lower[i], upper[i], kRateLimits[i], kPenalties[i]});
+  // A speed reference needs a trim rpm within 0..1500: u <= 1500 pi / 2500 = 1.885 m/s; above
+  // the model's domain threshold at the low end.
+  d.reference_ranges.push_back({kU, kMinSurgeSpeed, kShaftSpeedLimit * kPi / 2500.0, "what 0..1500 rpm sustain"});
+  d.safe_envelope = safe_envelope();
+  d.roles.surge = kU;
+  d.roles.heading = kPsi;
+  d.roles.north = kX;
+  d.roles.east = kY;
+  d.roles.depth = kZ;
+  d.roles.thrust = kShaftSpeed;
+  d.trim = [](const Vector& x) {
+    if (x.size() != kStates) throw std::invalid_argument("NpsAuv trim: the state needs 12 values");
+    Vector u = Vector::Zero(kInputs);
+    u[kShaftSpeed] = trim_rpm(x[kU]);
+    return u;
+  };
+  return d;
 }
 
 }  // namespace qsscontrol

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "plant.hpp"
+#include "plant_descriptor.hpp"
 
 namespace qsscontrol {
 
@@ -110,6 +111,12 @@ class NpsAuv : public Plant {
   static constexpr double kSafePitch = 0.6981317007977318;  // rad, 40 deg
   static constexpr double kSafeRoll = 0.17453292519943295;  // rad, 10 deg
   static constexpr double kSafeSurgeSpeed = 0.3;            // m/s
+
+  // Names, units, limits, the paper's rate limits and penalties, scales, trim (trim_rpm on n,
+  // planes at 0), the speed range 0..1500 rpm sustain, the safe envelope and the roles.
+  PlantDescriptor descriptor() const;
+  static constexpr double kRateLimits[kInputs] = {0.2, 0.4, 0.2, 0.4, 0.4, 1.2};      // rad/s, rpm/s
+  static constexpr double kPenalties[kInputs] = {0.2, 0.1, 0.2, 0.1, 0.1, 0.001};     // diagonal of P
 
   // Diagnostics for tests and users (not on the hot path).
   ForceVector generalized_forces(const double* x, const double* u) const;

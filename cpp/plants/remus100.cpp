@@ -6,11 +6,13 @@
 #include <initializer_list>
 #include <iomanip>
 #include <iterator>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 #include <type_traits>
 
 #include "dual.hpp"
+#include "plants/dual_plant.hpp"
 
 namespace qsscontrol {
 
@@ -527,30 +529,6 @@ void evaluate_model(const Current& current, const T* x, const T* ui, T* xdot) {
   xdot[Remus100::kPsi] = s_phi / c_th * q + c_phi / c_th * r;
 }
 
-// One pass with `count` <= K seeds; unused tangent slots stay zero.
-template <int K>
-void tangent_pass(const Current& current, const double* x, const double* u, int count,
-                  const double* seeds, double* xdot, double* tangents) {
-  constexpr int n = Remus100::kStates, z = Remus100::kStates + Remus100::kInputs;
-  Duals<K> xd[n], ud[Remus100::kInputs], fd[n];
-  for (int i = 0; i < n; ++i) xd[i] = Duals<K>(x[i]);
-  for (int i = 0; i < Remus100::kInputs; ++i) ud[i] = Duals<K>(u[i]);
-  for (int j = 0; j < count; ++j) {
-    for (int i = 0; i < n; ++i) xd[i].d[j] = seeds[j * z + i];
-    for (int i = 0; i < Remus100::kInputs; ++i) ud[i].d[j] = seeds[j * z + n + i];
-  }
-  evaluate_model(current, xd, ud, fd);
-  for (int i = 0; i < n; ++i) {
-    xdot[i] = fd[i].value;
-    if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
-    for (int j = 0; j < count; ++j) {
-      tangents[j * n + i] = fd[i].d[j];
-      if (!std::isfinite(fd[i].d[j]))
-        throw_non_finite(x, u, "d" + rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
-    }
-  }
-}
-
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -605,62 +583,46 @@ void Remus100::derivatives(const double* x, const double* u, double* xdot) const
     if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
 }
 
+namespace {
+
+// The model as dual_plant.hpp's passes need it.
+struct Model {
+  static constexpr int kStates = Remus100::kStates, kInputs = Remus100::kInputs;
+  Current current;
+  template <class T>
+  void evaluate(const T* x, const T* u, T* xdot) const {
+    evaluate_model(current, x, u, xdot);
+  }
+  [[noreturn]] void non_finite(const double* x, const double* u, const std::string& quantity, double value) const {
+    throw_non_finite(x, u, quantity, value);
+  }
+  std::string rate_name(int i) const { return qsscontrol::rate_name(i); }
+  std::string variable_name(int k) const { return k < kStates ? kStateNames[k] : kInputNames[k - kStates]; }
+  const char* name() const { return "Remus100"; }
+};
+
+}  // namespace
+
 void Remus100::directional_derivative(const double* x, const double* u, const double* dx,
                                       const double* du, double* out) const {
-  double seed[kStates + kInputs], value[kStates];
-  std::copy(dx, dx + kStates, seed);
-  std::copy(du, du + kInputs, seed + kStates);
-  derivatives_and_tangents(x, u, 1, seed, value, out);
+  dual_plant::directional_derivative(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, dx, du,
+                                     out);
 }
 
 void Remus100::derivatives_and_tangents(const double* x, const double* u, int count,
                                         const double* seeds, double* xdot,
                                         double* tangents) const {
-  // Widths 1, 2, 4, 8: f is computed once per pass, so fewer, wider passes are cheaper.
-  constexpr int z = kStates + kInputs;
-  const Current current{current_speed_, current_direction_, current_vertical_};
   if (count <= 0) {
     derivatives(x, u, xdot);
     return;
   }
-  for (int done = 0; done < count;) {
-    const int width = std::min(count - done, 8);
-    const double* s = seeds + done * z;
-    double* t = tangents + done * kStates;
-    if (width == 1)
-      tangent_pass<1>(current, x, u, width, s, xdot, t);
-    else if (width == 2)
-      tangent_pass<2>(current, x, u, width, s, xdot, t);
-    else if (width <= 4)
-      tangent_pass<4>(current, x, u, width, s, xdot, t);
-    else
-      tangent_pass<8>(current, x, u, width, s, xdot, t);
-    done += width;
-  }
+  // Widths 1, 2, 4, 8 (no 6: REMUS's passes were timed that way).
+  dual_plant::derivatives_and_tangents<false>(Model{{current_speed_, current_direction_, current_vertical_}}, x, u,
+                                              count, seeds, xdot, tangents);
 }
 
 void Remus100::jacobian_column(const double* x, const double* u, int k, double* column) const {
-  if (k < 0 || k >= kStates + kInputs)
-    throw std::out_of_range("Remus100::jacobian_column: k = " + std::to_string(k) +
-                            " outside [0, 15)");
-  const Current current{current_speed_, current_direction_, current_vertical_};
-  Dual xd[kStates], ud[kInputs], fd[kStates];
-  for (int i = 0; i < kStates; ++i) xd[i] = Dual(x[i]);
-  for (int i = 0; i < kInputs; ++i) ud[i] = Dual(u[i]);
-  if (k < kStates)
-    xd[k].d[0] = 1.0;
-  else
-    ud[k - kStates].d[0] = 1.0;
-  evaluate_model(current, xd, ud, fd);
-  for (int i = 0; i < kStates; ++i) column[i] = fd[i].deriv();
-  for (int i = 0; i < kStates; ++i) {
-    if (!std::isfinite(fd[i].value)) throw_non_finite(x, u, rate_name(i), fd[i].value);
-    if (!std::isfinite(column[i]))
-      throw_non_finite(x, u,
-                       "d" + rate_name(i) + "/d" +
-                           (k < kStates ? kStateNames[k] : kInputNames[k - kStates]),
-                       column[i]);
-  }
+  dual_plant::jacobian_column(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, k, column);
 }
 
 DependencyPattern Remus100::dependency_pattern() const {
@@ -710,6 +672,81 @@ Remus100::ForceVector Remus100::generalized_forces(const double* x, const double
     out[i] = rhs[i];
   }
   return out;
+}
+
+std::vector<EnvelopeRule> Remus100::safe_envelope() const {
+  const double inf = std::numeric_limits<double>::infinity();
+  return {
+      {kZ, 0.0, inf, "no surface breach: z >= 0 m (z is depth)"},
+      {kTheta, -kSafePitch, kSafePitch, "pitch within +-40 deg"},
+      {kPhi, -kSafeRoll, kSafeRoll, "roll within +-10 deg"},
+      {kU, kSafeSurgeSpeed, inf, "surge speed above 0.3 m/s (the fins' authority)"},
+  };
+}
+
+double Remus100::trim_rpm(double u, double psi) const {
+  if (!std::isfinite(u)) throw std::invalid_argument("Remus100::trim_rpm: u is not finite");
+  double x[kStates] = {};
+  x[kU] = u;
+  x[kPsi] = psi;
+  double input[kInputs] = {};
+  double xdot[kStates];
+  auto surge_acceleration = [&](double n) {
+    input[kShaftSpeed] = n;
+    derivatives(x, input, xdot);
+    return xdot[kU];
+  };
+  // The thrust grows with n on [0, 1525] at a given speed, so udot(n) has one sign change.
+  double lo = 0.0, hi = kShaftSpeedLimit;
+  if (surge_acceleration(hi) <= 0.0) return hi;
+  if (surge_acceleration(lo) >= 0.0) return lo;
+  while (true) {
+    const double mid = 0.5 * (lo + hi);
+    if (!(mid > lo && mid < hi)) break;  // adjacent doubles: the last bit
+    (surge_acceleration(mid) < 0.0 ? lo : hi) = mid;
+  }
+  return hi;
+}
+
+double Remus100::top_speed() const {
+  // trim_rpm(u) < 1525 holds below the top speed: bisect on u.
+  double lo = 0.0, hi = 5.0;
+  while (true) {
+    const double mid = 0.5 * (lo + hi);
+    if (!(mid > lo && mid < hi)) break;
+    (trim_rpm(mid) < kShaftSpeedLimit ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+PlantDescriptor Remus100::descriptor() const {
+  PlantDescriptor d;
+  d.model = "remus100";
+  // Scales as the NPS AUV's (1 m/s, 0.1 rad/s, 10 m, 1 rad): the two vehicles fly the same
+  // speeds and manoeuvres.
+  const double scales[kStates] = {1, 1, 1, 0.1, 0.1, 0.1, 10, 10, 10, 1, 1, 1};
+  for (int i = 0; i < kStates; ++i) d.states.push_back({kStateNames[i], kStateUnits[i], scales[i], is_angle(i)});
+  // The controller keeps n forward (0..1525 rpm); the model would also brake with n < 0.
+  const double lower[kInputs] = {-kPlaneLimit, -kPlaneLimit, 0.0};
+  const double upper[kInputs] = {kPlaneLimit, kPlaneLimit, kShaftSpeedLimit};
+  for (int i = 0; i < kInputs; ++i)
+    d.inputs.push_back({kInputNames[i], kInputUnits[i], lower[i], upper[i], kRateLimits[i], kPenalties[i]});
+  d.reference_ranges.push_back({kU, kSafeSurgeSpeed, top_speed(), "what 0..1525 rpm sustain"});
+  d.safe_envelope = safe_envelope();
+  d.roles.surge = kU;
+  d.roles.heading = kPsi;
+  d.roles.north = kX;
+  d.roles.east = kY;
+  d.roles.depth = kZ;
+  d.roles.thrust = kShaftSpeed;
+  const Remus100 plant = *this;
+  d.trim = [plant](const Vector& x) {
+    if (x.size() != kStates) throw std::invalid_argument("Remus100 trim: the state needs 12 values");
+    Vector u = Vector::Zero(kInputs);
+    u[kShaftSpeed] = plant.trim_rpm(x[kU], x[kPsi]);
+    return u;
+  };
+  return d;
 }
 
 }  // namespace qsscontrol

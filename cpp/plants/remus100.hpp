@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "plant.hpp"
+#include "plant_descriptor.hpp"
 
 namespace qsscontrol {
 
@@ -47,6 +48,28 @@ class Remus100 : public Plant {
   std::vector<std::string> input_names() const override;
   std::vector<std::string> state_units() const;
   std::vector<std::string> input_units() const;
+  bool is_angle(int state) const override { return state == kPhi || state == kTheta || state == kPsi; }
+
+  // The same bounds as the NPS AUV's (z >= 0, |theta| <= 40 deg, |phi| <= 10 deg) with the
+  // lower speed where the fins keep authority; see docs/remus100.md.
+  std::vector<EnvelopeRule> safe_envelope() const override;
+  static constexpr double kSafePitch = 0.6981317007977318;  // rad, 40 deg
+  static constexpr double kSafeRoll = 0.17453292519943295;  // rad, 10 deg
+  static constexpr double kSafeSurgeSpeed = 0.3;            // m/s
+
+  // The propeller speed [rpm] at which the surge acceleration vanishes for straight level
+  // motion at the surge speed u (fins at 0, v = w = p = q = r = 0, level attitude, this
+  // plant's current): udot(n) = 0 solved by bisection on [0, 1525] rpm to the last bit. Returns
+  // 1525 when even that does not hold u (u beyond the top speed).
+  double trim_rpm(double u, double psi = 0.0) const;
+  // The largest surge speed 1525 rpm hold (about 2.54 m/s without current).
+  double top_speed() const;
+
+  // Names, units, the toolbox's limits (20 deg, n in [0, 1525] rpm), rate limits and
+  // penalties chosen in docs/remus100.md, scales, trim, the speed range, envelope, roles.
+  PlantDescriptor descriptor() const;
+  static constexpr double kRateLimits[kInputs] = {0.4, 0.4, 10.0};     // rad/s, rad/s, rpm/s
+  static constexpr double kPenalties[kInputs] = {0.2, 0.1, 1e-5};      // diagonal of P
 
   // The symmetric clip applied inside f.
   static InputVector saturation_lower();

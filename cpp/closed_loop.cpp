@@ -1,0 +1,328 @@
+#include "closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace qsscontrol {
+
+// Checks every rule of the safe envelope after every integrator and input event of any state
+// (the controller's calculations happen there too) and at every sample time, on the exact
+// state polynomials. A state's own events alone would not do: its quantised trajectory is a
+// ramp, so it may cross a bound and go on for seconds without an event of its own. A check
+// costs one polynomial evaluation per rule (4 for the AUV) against about 14 plant passes per
+// event; a rule is recorded once, at its first violation.
+class EnvelopeMonitor : public IntegratorObserver {
+ public:
+  EnvelopeMonitor(Integrator& qss, std::vector<EnvelopeRule> rules, EnvelopeAction action, std::vector<std::string> names,
+                  std::vector<std::string> units, std::vector<EnvelopeViolation>& out)
+      : qss_(qss), rules_(std::move(rules)), action_(action), names_(std::move(names)), units_(std::move(units)),
+        violated_(rules_.size(), 0), out_(out) {
+    for (const auto& rule : rules_)
+      if (rule.state < 0 || rule.state >= qss.n_states())
+        throw std::invalid_argument("safe envelope: rule '" + rule.description + "' names no state");
+    out_.reserve(rules_.size());
+  }
+
+  void check_all(double time) {
+    for (std::size_t r = 0; r < rules_.size(); ++r) check(static_cast<int>(r), time);
+  }
+
+  void after_event(Integrator&, EventKind, int, double time) override { check_all(time); }
+
+ private:
+  void check(int r, double time) {
+    if (violated_[r]) return;
+    const EnvelopeRule& rule = rules_[r];
+    const double value = qss_.state(rule.state, time);
+    if (value >= rule.lower && value <= rule.upper) return;
+    violated_[r] = 1;
+    EnvelopeViolation violation{r, time, value, std::vector<double>(static_cast<std::size_t>(qss_.n_states()))};
+    qss_.states(time, violation.x.data());
+    out_.push_back(std::move(violation));
+    if (action_ == EnvelopeAction::Stop) throw SimulationError(describe_violation(rule, out_.back(), names_, units_));
+  }
+
+  Integrator& qss_;
+  std::vector<EnvelopeRule> rules_;
+  EnvelopeAction action_;
+  std::vector<std::string> names_, units_;
+  std::vector<char> violated_;
+  std::vector<EnvelopeViolation>& out_;
+};
+
+// Records the closed loop at fixed times: the exact state polynomials, the input ramps.
+class ScenarioSampler : public Component {
+ public:
+  ScenarioSampler(Executor& executor, Integrator& qss, OdcController& controller,
+                  const std::vector<std::shared_ptr<QuadraticObjective>>& objectives, const Guidance* guidance,
+                  double period, double t_end, ScenarioResult& out)
+      : executor_(executor), qss_(qss), controller_(controller), objectives_(objectives), guidance_(guidance),
+        period_(period), t_end_(t_end), out_(out) {
+    id_ = executor.attach(*this, EventKind::Sample, 1);
+    // Every array at its final size at once: what the memory budget was checked against, and
+    // no doubling that would hold up to three times the samples while a vector grows.
+    const std::size_t count = scenario_sample_count(t_end, period);
+    std::size_t terms = 0;
+    for (const auto& objective : objectives) terms += objective->references().size();
+    out_.t.reserve(count);
+    out_.x.reserve(count * qss.n_states());
+    out_.u.reserve(count * qss.n_inputs());
+    out_.u_dot.reserve(count * qss.n_inputs());
+    out_.horizon.reserve(count);
+    out_.control_counts.reserve(count);
+    out_.objective_values.reserve(count * objectives.size());
+    out_.objective_horizons.reserve(count * objectives.size());
+    out_.references.reserve(count * terms);
+    out_.waypoint_index.reserve(count);
+    executor.schedule(id_, 0, executor.now());
+  }
+
+  void set_envelope(EnvelopeMonitor* envelope) { envelope_ = envelope; }
+
+  void on_event(int, double time) override {
+    record(time);
+    if (envelope_) envelope_->check_all(time);
+    ++samples_;
+    // Every period, and t_end itself even when the period does not divide it.
+    double next = std::min(samples_ * period_, t_end_);
+    if (t_end_ - next < 1e-9 * period_) next = t_end_;  // no sliver of an interval before t_end
+    executor_.schedule(id_, 0, time < t_end_ ? next : kNever);
+  }
+
+ private:
+  void record(double time) {
+    out_.t.push_back(time);
+    const std::size_t row = out_.x.size();
+    out_.x.resize(row + static_cast<std::size_t>(qss_.n_states()));  // within the reserved size
+    qss_.states(time, out_.x.data() + row);
+    for (int k = 0; k < qss_.n_inputs(); ++k) {
+      out_.u.push_back(qss_.input(k, time));
+      out_.u_dot.push_back(qss_.input_slope(k));
+    }
+    out_.horizon.push_back(controller_.last_horizon());
+    for (double tau : controller_.last_horizons()) out_.objective_horizons.push_back(tau);
+    out_.control_counts.push_back(controller_.control_calculations());
+    for (const auto& objective : objectives_) {
+      const double* x = out_.x.data() + row;
+      out_.objective_values.push_back(objective->value(x));
+      for (std::size_t i = 0; i < objective->references().size(); ++i) {
+        const double reference = objective->references()[i];
+        // An angle's reference on the branch of the (unwrapped) state, so that state minus
+        // reference is the wrapped error the objective uses.
+        const double state = x[objective->states()[i]];
+        out_.references.push_back(objective->angles()[i] ? state - wrap_angle(state - reference) : reference);
+      }
+    }
+    out_.waypoint_index.push_back(guidance_ ? guidance_->active_waypoint() : -1);
+  }
+
+  Executor& executor_;
+  Integrator& qss_;
+  OdcController& controller_;
+  const std::vector<std::shared_ptr<QuadraticObjective>>& objectives_;
+  const Guidance* guidance_;
+  double period_, t_end_;
+  ScenarioResult& out_;
+  EnvelopeMonitor* envelope_ = nullptr;
+  int id_ = -1;
+  std::int64_t samples_ = 0;
+};
+
+
+
+constexpr double kLongestRun = 1e7;   // [s]
+constexpr double kMostSamples = 5e7;  // samples of a run, all held in memory
+// Every guidance update is a control calculation; faster than 1 kHz (20x the controller's own
+// rate) it only costs time: 1e-9 s would make a 10 s scenario run for minutes.
+constexpr double kShortestGuidancePeriod = 1e-3;  // [s]
+
+Scenario complete_scenario(const Scenario& scenario, const PlantDescriptor& plant) {
+  Scenario s = scenario;
+  const int n = plant.n_states(), m = plant.n_inputs();
+  const std::string counts = " (" + std::to_string(n) + ")";
+  if (s.x0.size() != n) throw std::invalid_argument("scenario: x0 needs one value per state" + counts);
+  if (s.u0.size() == 0) {
+    if (!plant.trim) throw std::invalid_argument("scenario: u0 is needed: plant '" + plant.model + "' has no trim");
+    s.u0 = plant.trim(s.x0);
+  }
+  if (s.u_f.size() == 0) {
+    if (!plant.trim) throw std::invalid_argument("scenario: u_f is needed: plant '" + plant.model + "' has no trim");
+    // The trim of the state the objectives ask for: each reference put in its state.
+    Vector target = s.x0;
+    const auto names = plant.state_names();
+    for (const auto& objective : s.objectives)
+      for (std::size_t i = 0; i < objective.states.size() && i < objective.references.size(); ++i)
+        target[index_of(names, objective.states[i], "state")] = objective.references[i];
+    s.u_f = plant.trim(target);
+  }
+  auto from_inputs = [&](Vector& v, double InputInfo::*field) {
+    if (v.size() != 0) return;
+    v.resize(m);
+    for (int i = 0; i < m; ++i) v[i] = plant.inputs[i].*field;
+  };
+  from_inputs(s.rate_limit, &InputInfo::rate_limit);
+  from_inputs(s.lower, &InputInfo::lower);
+  from_inputs(s.upper, &InputInfo::upper);
+  if (s.P.size() == 0) {
+    Vector penalties(m);
+    for (int i = 0; i < m; ++i) penalties[i] = plant.inputs[i].penalty;
+    s.P = penalties.asDiagonal();
+  }
+  if (s.dq_min.size() == 0) {
+    s.dq_min.resize(n);
+    for (int i = 0; i < n; ++i) s.dq_min[i] = 0.3 * s.dq_rel * plant.states[i].scale;
+  }
+  if (s.dq_min.size() != n) throw std::invalid_argument("scenario: dq_min needs one value per state" + counts);
+  if (s.u0.size() != m) throw std::invalid_argument("scenario: u0 needs one value per input (" + std::to_string(m) + ")");
+  return s;
+}
+
+int ClosedLoop::objective_named(const std::string& name) const {
+  auto found = objective_index.find(name);
+  if (found == objective_index.end()) throw std::invalid_argument("scenario: unknown objective '" + name + "'");
+  return found->second;
+}
+
+double ClosedLoop::thrust_preset(double speed, double time) const {
+  Vector x(qss->n_states());
+  qss->states(time, x.data());
+  x[descriptor.roles.surge] = speed;
+  return descriptor.trim(x)[descriptor.roles.thrust];
+}
+
+void ClosedLoop::check_run_lengths(std::size_t memory_budget) const {
+  const Scenario& s = scenario;
+  if (!(s.t_end > 0.0) || !std::isfinite(s.t_end)) throw std::invalid_argument("scenario: t_end must be finite and > 0");
+  if (!(s.sample_period > 0.0) || !std::isfinite(s.sample_period))
+    throw std::invalid_argument("scenario: sample_period must be finite and > 0");
+  if (s.t_end > kLongestRun)
+    throw std::invalid_argument("scenario: t_end = " + std::to_string(s.t_end) + " s; at most 1e7 s");
+  if (s.t_end / s.sample_period > kMostSamples)
+    throw std::invalid_argument("scenario: t_end / sample_period = " + std::to_string(s.t_end / s.sample_period) +
+                                " samples; at most 5e7 (choose a longer sample_period)");
+  if (!s.guidance.waypoints.empty() && s.guidance.period < kShortestGuidancePeriod)
+    throw std::invalid_argument("scenario: guidance period " + std::to_string(s.guidance.period) +
+                                " s is shorter than 1e-3 s");
+  const std::size_t budget = resolve_memory_budget(memory_budget);
+  const std::size_t samples = scenario_sample_count(s.t_end, s.sample_period);
+  const std::size_t bytes = scenario_sample_bytes(s);
+  const double need = static_cast<double>(samples) * static_cast<double>(bytes);
+  if (need > static_cast<double>(budget)) {
+    std::ostringstream msg;
+    msg << "scenario: sample_period: t_end / sample_period gives " << samples << " samples of " << bytes
+        << " bytes, " << format_bytes(need) << ", more than the memory budget of "
+        << format_bytes(static_cast<double>(budget)) << " ("
+        << (memory_budget ? std::string("memory_budget") : memory_budget_origin())
+        << "); choose a longer sample_period or a shorter t_end, or raise memory_budget";
+    throw MemoryBudgetError(msg.str());
+  }
+}
+
+ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget)
+    : descriptor(describe_plant(s.plant)), plant(make_plant(s.plant)) {
+  // The plant's values where the scenario leaves them out, then the run's own checks.
+  scenario = complete_scenario(s, descriptor);
+  check_run_lengths(memory_budget);
+  const int n = plant->n_states();
+
+  // The integrator. Initial angles in (-pi, pi]: 6.0 rad and 6.0 - 2 pi are the same heading.
+  Qss2Options qss_options;
+  qss_options.dq_rel = Vector::Constant(n, scenario.dq_rel);
+  qss_options.dq_min = scenario.dq_min;
+  Vector x0 = scenario.x0;
+  for (int i = 0; i < n; ++i)
+    if (plant->is_angle(i) && std::isfinite(x0[i])) x0[i] = wrap_angle(x0[i]);
+  qss = std::make_unique<Qss2>(plant, executor, x0, scenario.u0, qss_options);
+  if (scenario.profile) qss->set_profile(&profile);
+
+  // The actuators, the state source and the controller, run by its driver.
+  const ControllerConfig config = controller_config(scenario, *plant);
+  for (std::size_t k = 0; k < config.objectives.size(); ++k) {
+    objective_index[scenario.objectives[k].name] = static_cast<int>(k);
+    quadratic.push_back(std::static_pointer_cast<QuadraticObjective>(config.objectives[k]));
+  }
+  actuators = std::make_unique<Actuators>(*qss, ActuatorLimits{config.rate_limit, config.lower, config.upper});
+  source = std::make_unique<TrueState>(*qss);
+  controller = std::make_unique<OdcController>(*qss, *actuators, *source, config);
+  driver = std::make_unique<ControllerDriver>(*qss, *controller);
+
+  // Reference changes, faults and reallocations, then guidance: the reference sources.
+  time_events.attach(executor);
+  add_scenario_events();
+  if (!scenario.guidance.waypoints.empty())
+    guidance = std::make_unique<Guidance>(*qss, *controller, descriptor, scenario.guidance);
+
+  // What is recorded: samples, and the safe envelope.
+  result.t_end = scenario.t_end;
+  result.n_objectives = static_cast<int>(scenario.objectives.size());
+  result.state_names = descriptor.state_names();
+  result.input_names = descriptor.input_names();
+  for (const auto& state : descriptor.states) result.state_units.push_back(state.unit);
+  for (const auto& spec : scenario.objectives)
+    for (const auto& state : spec.states) result.reference_labels.push_back(spec.name + "." + state);
+  sampler = std::make_unique<ScenarioSampler>(executor, *qss, *controller, quadratic, guidance.get(),
+                                              scenario.sample_period, scenario.t_end, result);
+  if (scenario.on_violation != EnvelopeAction::Ignore) {
+    result.envelope_rules = descriptor.safe_envelope;
+    envelope = std::make_unique<EnvelopeMonitor>(*qss, result.envelope_rules, scenario.on_violation,
+                                                 result.state_names, result.state_units, result.envelope_violations);
+    qss->add_observer(envelope.get());
+    sampler->set_envelope(envelope.get());
+    envelope->check_all(executor.now());
+  }
+}
+
+ClosedLoop::~ClosedLoop() = default;
+
+void ClosedLoop::add_scenario_events() {
+  const Scenario& s = scenario;
+  const auto state_names = descriptor.state_names();
+  const auto input_names = descriptor.input_names();
+  const PlantRoles& roles = descriptor.roles;
+  for (const auto& change : s.reference_changes) {
+    const int k = objective_named(change.objective);
+    const int state = index_of(state_names, change.state, "state");
+    const auto& terms = s.objectives[k].states;
+    if (std::find(terms.begin(), terms.end(), change.state) == terms.end())
+      throw std::invalid_argument("scenario: objective '" + change.objective + "' has no term in " + change.state);
+    if (!std::isfinite(change.value)) throw std::invalid_argument("scenario: reference change to a non-finite value");
+    if (const ReferenceRange* range = descriptor.reference_range(state))
+      if (change.value < range->lower || change.value > range->upper) {
+        std::ostringstream msg;
+        msg << "scenario: reference " << change.state << " = " << change.value << " is outside [" << range->lower
+            << ", " << range->upper << "], " << range->reason;
+        throw std::invalid_argument(msg.str());
+      }
+    // With the paper's P for n the penalty term outweighs the speed objective, so the
+    // propeller settles at its preset level: u_f must follow the speed reference (the
+    // feed-forward of section 4.1), as the waypoint guidance does.
+    const bool feed_forward = state == roles.surge && roles.thrust >= 0 && descriptor.trim;
+    time_events.add(change.time, [this, k, state, feed_forward, value = change.value](double t) {
+      controller->set_reference(k, state, value);
+      if (feed_forward) controller->set_preset(descriptor.roles.thrust, thrust_preset(value, t));
+      controller->update(t);
+    });
+  }
+  for (const auto& fault : s.faults) {
+    const int input = index_of(input_names, fault.input, "input");
+    time_events.add(fault.time, [this, input, value = fault.value](double t) {
+      actuators->fail(t, input, value);
+      controller->input_failed(input);
+      controller->update(t);
+    });
+  }
+  for (const auto& change : s.reallocations) {
+    const int k = objective_named(change.objective);
+    std::vector<int> inputs;
+    for (const auto& name : change.actuators) inputs.push_back(index_of(input_names, name, "input"));
+    time_events.add(change.time, [this, k, inputs](double t) {
+      auto sets = controller->config().actuator_sets;
+      sets[k] = inputs;
+      controller->set_actuator_sets(sets);
+      controller->update(t);
+    });
+  }
+}
+
+}  // namespace qsscontrol
