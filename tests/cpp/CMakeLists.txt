@@ -14,6 +14,8 @@ add_executable(qsscontrol_tests
   test_guidance.cpp
   test_slopes.cpp
   test_gamma.cpp
+  test_descriptor.cpp
+  test_closed_loop.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)
