@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'run_scenario', 'scenario_record', 'simulate']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -349,13 +349,25 @@ def physical_memory() -> int:
     """
     The machine's physical memory in bytes (0 if unknown).
     """
+def plant_descriptor(model: str, variant: str = '', parameters: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> dict:
+    """
+    The descriptor of a registered plant model as a dict: states (name, unit, scale, angle), inputs (name, unit, lower, upper, rate_limit, penalty), reference_ranges, safe_envelope and roles (state and input names or None), with the model's description, variants and parameters. ValueError for an unknown model, variant or parameter.
+    """
+def plant_models() -> list[str]:
+    """
+    The names of the registered plant models.
+    """
+def plant_trim(model: str, x: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], variant: str = '', parameters: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> list[float]:
+    """
+    The plant's trim inputs at the state x (the inputs a scenario without u0 starts from).
+    """
 def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
     Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
     """
-def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex) -> tuple[int, int]:
+def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex, n_states: typing.SupportsInt | typing.SupportsIndex = 12, n_inputs: typing.SupportsInt | typing.SupportsIndex = 6) -> tuple[int, int]:
     """
-    (samples, bytes per sample) of a scenario's result, as the memory budget counts them.
+    (samples, bytes per sample) of a scenario's result, as the memory budget counts them (the plant's sizes default to the NPS AUV's).
     """
 def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
