@@ -69,7 +69,7 @@ class Remus100 : public Plant {
   // penalties chosen in docs/remus100.md, scales, trim, the speed range, envelope, roles.
   PlantDescriptor descriptor() const;
   static constexpr double kRateLimits[kInputs] = {0.4, 0.4, 10.0};     // rad/s, rad/s, rpm/s
-  static constexpr double kPenalties[kInputs] = {0.2, 0.1, 1e-5};      // diagonal of P
+  static constexpr double kPenalties[kInputs] = {0.2, 0.1, 0.001};     // diagonal of P (the NPS AUV's)
 
   // The symmetric clip applied inside f.
   static InputVector saturation_lower();
