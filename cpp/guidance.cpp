@@ -117,9 +117,13 @@ void Guidance::update(double time) {
   // The thrust's preset level follows the speed reference: the plant's trim at that speed
   // (for the NPS AUV n = 2500 u / pi).
   if (roles_.thrust >= 0 && trim_) {
-    qss_.states(time, trim_state_.data());
-    trim_state_[roles_.surge] = w.speed;
-    controller_.set_preset(roles_.thrust, trim_(trim_state_)[roles_.thrust]);
+    if (preset_leg_ != active_) {
+      qss_.states(time, trim_state_.data());
+      trim_state_[roles_.surge] = w.speed;
+      preset_ = trim_(trim_state_)[roles_.thrust];
+      preset_leg_ = active_;
+    }
+    controller_.set_preset(roles_.thrust, preset_);
   }
 }
 

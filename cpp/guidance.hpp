@@ -81,6 +81,10 @@ class Guidance : public Component {
   PlantRoles roles_;
   std::function<Vector(const Vector&)> trim_;
   Vector trim_state_;  // the state trim is asked about (its surge the leg's speed)
+  // The thrust preset of the active leg, taken from the trim when the leg begins (so that an
+  // update allocates nothing: trim returns a new vector).
+  int preset_leg_ = -1;
+  double preset_ = 0.0;
   GuidanceConfig config_;
   AlosLaw alos_;
   int id_ = -1;
