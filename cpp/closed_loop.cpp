@@ -54,10 +54,10 @@ class EnvelopeMonitor : public IntegratorObserver {
 // Records the closed loop at fixed times: the exact state polynomials, the input ramps.
 class ScenarioSampler : public Component {
  public:
-  ScenarioSampler(Executor& executor, Integrator& qss, OdcController& controller,
+  ScenarioSampler(Executor& executor, Integrator& qss, const ClosedLoopController& controller, const OdcController* odc,
                   const std::vector<std::shared_ptr<QuadraticObjective>>& objectives, const Guidance* guidance,
                   double period, double t_end, ScenarioResult& out)
-      : executor_(executor), qss_(qss), controller_(controller), objectives_(objectives), guidance_(guidance),
+      : executor_(executor), qss_(qss), controller_(controller), odc_(odc), objectives_(objectives), guidance_(guidance),
         period_(period), t_end_(t_end), out_(out) {
     id_ = executor.attach(*this, EventKind::Sample, 1);
     // Every array at its final size at once: what the memory budget was checked against, and
@@ -100,9 +100,13 @@ class ScenarioSampler : public Component {
       out_.u.push_back(qss_.input(k, time));
       out_.u_dot.push_back(qss_.input_slope(k));
     }
-    out_.horizon.push_back(controller_.last_horizon());
-    for (double tau : controller_.last_horizons()) out_.objective_horizons.push_back(tau);
-    out_.control_counts.push_back(controller_.control_calculations());
+    // Horizons are ODC's; another controller records 0.
+    out_.horizon.push_back(odc_ ? odc_->last_horizon() : 0.0);
+    if (odc_)
+      for (double tau : odc_->last_horizons()) out_.objective_horizons.push_back(tau);
+    else
+      out_.objective_horizons.resize(out_.objective_horizons.size() + objectives_.size(), 0.0);
+    out_.control_counts.push_back(controller_.calculations());
     for (const auto& objective : objectives_) {
       const double* x = out_.x.data() + row;
       out_.objective_values.push_back(objective->value(x));
@@ -119,7 +123,8 @@ class ScenarioSampler : public Component {
 
   Executor& executor_;
   Integrator& qss_;
-  OdcController& controller_;
+  const ClosedLoopController& controller_;
+  const OdcController* odc_;
   const std::vector<std::shared_ptr<QuadraticObjective>>& objectives_;
   const Guidance* guidance_;
   double period_, t_end_;
@@ -219,7 +224,7 @@ void ClosedLoop::check_run_lengths(std::size_t memory_budget) const {
   }
 }
 
-ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget)
+ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget, const ControllerFactory& make_controller)
     : descriptor(describe_plant(s.plant)), plant(make_plant(s.plant)) {
   // The plant's values where the scenario leaves them out, then the run's own checks.
   scenario = complete_scenario(s, descriptor);
@@ -244,7 +249,14 @@ ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget)
   }
   actuators = std::make_unique<Actuators>(*qss, ActuatorLimits{config.rate_limit, config.lower, config.upper});
   source = std::make_unique<TrueState>(*qss);
-  controller = std::make_unique<OdcController>(*qss, *actuators, *source, config);
+  if (make_controller) {
+    controller = make_controller(*qss, *actuators, *source, config);
+    if (!controller) throw std::invalid_argument("scenario: the controller factory returned no controller");
+  } else {
+    auto objective_directed = std::make_unique<OdcController>(*qss, *actuators, *source, config);
+    odc = objective_directed.get();
+    controller = std::move(objective_directed);
+  }
   driver = std::make_unique<ControllerDriver>(*qss, *controller);
 
   // Reference changes, faults and reallocations, then guidance: the reference sources.
@@ -261,7 +273,7 @@ ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget)
   for (const auto& state : descriptor.states) result.state_units.push_back(state.unit);
   for (const auto& spec : scenario.objectives)
     for (const auto& state : spec.states) result.reference_labels.push_back(spec.name + "." + state);
-  sampler = std::make_unique<ScenarioSampler>(executor, *qss, *controller, quadratic, guidance.get(),
+  sampler = std::make_unique<ScenarioSampler>(executor, *qss, *controller, odc, quadratic, guidance.get(),
                                               scenario.sample_period, scenario.t_end, result);
   if (scenario.on_violation != EnvelopeAction::Ignore) {
     result.envelope_rules = descriptor.safe_envelope;
@@ -299,7 +311,10 @@ void ClosedLoop::add_scenario_events() {
     // feed-forward of section 4.1), as the waypoint guidance does.
     const bool feed_forward = state == roles.surge && roles.thrust >= 0 && descriptor.trim;
     time_events.add(change.time, [this, k, state, feed_forward, value = change.value](double t) {
-      controller->set_reference(k, state, value);
+      if (odc)
+        odc->set_reference(k, state, value);  // the term of the named objective
+      else
+        controller->set_reference(state, value);
       if (feed_forward) controller->set_preset(descriptor.roles.thrust, thrust_preset(value, t));
       controller->update(t);
     });
@@ -312,14 +327,16 @@ void ClosedLoop::add_scenario_events() {
       controller->update(t);
     });
   }
+  if (!s.reallocations.empty() && !odc)
+    throw std::invalid_argument("scenario: reallocations need objective directed control (actuator sets)");
   for (const auto& change : s.reallocations) {
     const int k = objective_named(change.objective);
     std::vector<int> inputs;
     for (const auto& name : change.actuators) inputs.push_back(index_of(input_names, name, "input"));
     time_events.add(change.time, [this, k, inputs](double t) {
-      auto sets = controller->config().actuator_sets;
+      auto sets = odc->config().actuator_sets;
       sets[k] = inputs;
-      controller->set_actuator_sets(sets);
+      odc->set_actuator_sets(sets);
       controller->update(t);
     });
   }

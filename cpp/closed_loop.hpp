@@ -39,7 +39,8 @@ class ScenarioSampler;
 Scenario complete_scenario(const Scenario& scenario, const PlantDescriptor& plant);
 
 struct ClosedLoop {
-  ClosedLoop(const Scenario& scenario, std::size_t memory_budget);
+  // make_controller empty: objective directed control (OdcController).
+  ClosedLoop(const Scenario& scenario, std::size_t memory_budget, const ControllerFactory& make_controller = {});
   ~ClosedLoop();
   ClosedLoop(const ClosedLoop&) = delete;
   ClosedLoop& operator=(const ClosedLoop&) = delete;
@@ -54,7 +55,8 @@ struct ClosedLoop {
   std::unique_ptr<TrueState> source;
   std::vector<std::shared_ptr<QuadraticObjective>> quadratic;
   std::map<std::string, int> objective_index;
-  std::unique_ptr<OdcController> controller;
+  std::unique_ptr<ClosedLoopController> controller;
+  OdcController* odc = nullptr;  // the controller when it is ODC (horizons, reallocations)
   std::unique_ptr<ControllerDriver> driver;
   TimeEvents time_events;
   std::unique_ptr<Guidance> guidance;

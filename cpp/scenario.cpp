@@ -152,8 +152,8 @@ struct ScenarioRun::State : ClosedLoop {
   using ClosedLoop::ClosedLoop;
 };
 
-ScenarioRun::ScenarioRun(const Scenario& scenario, std::size_t memory_budget)
-    : state_(std::make_unique<State>(scenario, memory_budget)) {}
+ScenarioRun::ScenarioRun(const Scenario& scenario, std::size_t memory_budget, const ControllerFactory& make_controller)
+    : state_(std::make_unique<State>(scenario, memory_budget, make_controller)) {}
 ScenarioRun::~ScenarioRun() = default;
 
 double ScenarioRun::now() const { return state_->executor.now(); }
@@ -179,7 +179,7 @@ ScenarioResult ScenarioRun::take_result() {
   st.taken = true;
   ScenarioResult result = std::move(st.result);
   result.wall_time = st.wall_time;
-  result.control_calculations = st.controller->control_calculations();
+  result.control_calculations = st.controller->calculations();
   result.integrator_events = st.executor.counters().per_kind[static_cast<int>(EventKind::Integrator)];
   result.input_events = st.qss->input_events();
   result.f_evaluations = st.qss->f_evaluations();
@@ -196,8 +196,9 @@ ScenarioResult ScenarioRun::take_result() {
   return result;
 }
 
-ScenarioResult run_scenario(const Scenario& scenario, std::size_t memory_budget) {
-  ScenarioRun run(scenario, memory_budget);
+ScenarioResult run_scenario(const Scenario& scenario, std::size_t memory_budget,
+                            const ControllerFactory& make_controller) {
+  ScenarioRun run(scenario, memory_budget, make_controller);
   run.advance(scenario.t_end);
   return run.take_result();
 }

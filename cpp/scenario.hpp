@@ -129,12 +129,18 @@ struct ScenarioResult {
 std::size_t scenario_sample_count(double t_end, double sample_period);
 std::size_t scenario_sample_bytes(const Scenario& scenario);
 
+// Builds the controller of a closed loop from its components and the scenario's controller
+// settings (objectives, actuator sets, P, u_f, horizon). Empty: objective directed control.
+using ControllerFactory = std::function<std::unique_ptr<ClosedLoopController>(
+    Integrator& integrator, Actuators& actuators, const StateSource& source, const ControllerConfig& config)>;
+
 // A run that can be advanced in pieces (for progress reports); the pieces change nothing.
 class ScenarioRun {
  public:
   // memory_budget in bytes, 0: default_memory_budget() (simulation.hpp). A run whose samples
   // would take more is refused here with MemoryBudgetError, before anything runs.
-  explicit ScenarioRun(const Scenario& scenario, std::size_t memory_budget = 0);
+  explicit ScenarioRun(const Scenario& scenario, std::size_t memory_budget = 0,
+                       const ControllerFactory& make_controller = {});
   ~ScenarioRun();
   ScenarioRun(const ScenarioRun&) = delete;
   ScenarioRun& operator=(const ScenarioRun&) = delete;
@@ -151,7 +157,8 @@ class ScenarioRun {
   std::unique_ptr<State> state_;
 };
 
-ScenarioResult run_scenario(const Scenario& scenario, std::size_t memory_budget = 0);
+ScenarioResult run_scenario(const Scenario& scenario, std::size_t memory_budget = 0,
+                            const ControllerFactory& make_controller = {});
 
 // "safe envelope left at t = ... s: <rule>: z = -0.01 m (bound 0 m); state u = ..., ..."
 std::string describe_violation(const EnvelopeRule& rule, const EnvelopeViolation& violation,

@@ -476,3 +476,60 @@ TEST(Remus100ClosedLoop, DepthStepAndTurnConverge) {
     EXPECT_LE(r.u[k * 3 + 2], 1525.0 + 1e-9);
   }
 }
+
+// ---------------------------------------------------------------------------------------------
+// Another controller in the scenario's closed loop (ControllerFactory): a 10 Hz proportional
+// speed law with the trim as feed-forward on the test plant, F = trim(v_r) + k (v_r - v).
+
+namespace {
+class SampledSpeedLaw final : public ClosedLoopController {
+ public:
+  SampledSpeedLaw(Actuators& actuators, const StateSource& source, double v_ref)
+      : actuators_(actuators), source_(source), reference_(v_ref), x_(2) {}
+  std::string name() const override { return "p_speed_10hz"; }
+  double period() const override { return 0.1; }
+  void update(double time) override {
+    source_.state(time, x_.data());
+    actuators_.hold(time, 0, preset_ + 2.0 * (reference_ - x_[0]));
+    ++calculations_;
+  }
+  bool has_reference(int state) const override { return state == 0; }
+  void set_reference(int, double value) override { reference_ = value; }
+  double reference(int) const override { return reference_; }
+  void set_preset(int, double value) override { preset_ = value; }
+  void input_failed(int) override {}
+  std::int64_t calculations() const override { return calculations_; }
+
+ private:
+  Actuators& actuators_;
+  const StateSource& source_;
+  double reference_, preset_ = 0.0;
+  Vector x_;
+  std::int64_t calculations_ = 0;
+};
+}  // namespace
+
+TEST(TestPlant, SampledControllerThroughTheFactory) {
+  register_cart();
+  Scenario s = cart_scenario(0.5, 2.0);
+  s.reference_changes.push_back({0.0, "speed", "v", 2.0});  // sets the preset: trim(2) = 2 N
+  s.reference_changes.push_back({60.0, "speed", "v", 3.0});
+  const ScenarioResult r = run_scenario(s, 0, [](Integrator&, Actuators& actuators, const StateSource& source,
+                                                 const ControllerConfig&) {
+    return std::make_unique<SampledSpeedLaw>(actuators, source, 2.0);
+  });
+  // 10 Hz over 120 s from 0: 1201 ticks, plus one update per reference change.
+  EXPECT_EQ(r.control_calculations, 1201 + 2);
+  const std::size_t before = 119;
+  EXPECT_NEAR(r.x[before * 2], 2.0, 1e-3);  // proportional law with the exact trim: no offset
+  EXPECT_NEAR(r.u[before], 2.0, 2e-3);
+  EXPECT_EQ(r.u_dot[before], 0.0);  // held, not ramped
+  EXPECT_NEAR(last(r, 2, 0), 3.0, 1e-3);
+  EXPECT_NEAR(r.u.back(), 4.5, 2e-3);
+  // Reallocations are ODC's (actuator sets): refused for another controller.
+  s.reallocations.push_back({10.0, "speed", {"F"}});
+  EXPECT_THROW(run_scenario(s, 0, [](Integrator&, Actuators& a, const StateSource& src, const ControllerConfig&) {
+                 return std::make_unique<SampledSpeedLaw>(a, src, 2.0);
+               }),
+               std::invalid_argument);
+}
