@@ -95,6 +95,7 @@ const char* horizon_policy_name(Horizon::Policy policy) {
   return "unknown";
 }
 
+// The stand-alone form's parts.
 struct OdcController::Owned {
   Owned(Integrator& integrator, const ControllerConfig& config)
       : actuators(integrator, ActuatorLimits{config.rate_limit, config.lower, config.upper}), source(integrator) {}
@@ -106,7 +107,10 @@ struct OdcController::Owned {
 OdcController::OdcController(Integrator& integrator, ControllerConfig config)
     // A copy for the delegated constructor: the order in which arguments are evaluated is
     // unspecified, so `config` must not be moved from while Owned still reads its limits.
-    : OdcController(integrator, std::make_unique<Owned>(integrator, config), ControllerConfig(config)) {}
+    // The controller's own checks first, so that a refused config attaches no actuators to
+    // the executor (the comma sequences them before Owned is built).
+    : OdcController(integrator, (validate(integrator, config, nullptr), std::make_unique<Owned>(integrator, config)),
+                    ControllerConfig(config)) {}
 
 OdcController::OdcController(Integrator& integrator, std::unique_ptr<Owned> owned, ControllerConfig config)
     : OdcController(integrator, owned->actuators, owned->source, std::move(config)) {
@@ -123,7 +127,7 @@ OdcController::OdcController(Integrator& integrator, Actuators& actuators, const
   m_ = integrator.n_inputs();
   if (source.n_states() != n_) throw std::invalid_argument("controller: the state source has another number of states");
   if (actuators.n_inputs() != m_) throw std::invalid_argument("controller: the actuators have another number of inputs");
-  validate();
+  validate(integrator, config_, &actuators);
   const auto objectives = static_cast<Eigen::Index>(config_.objectives.size());
   gradients_.resize(objectives, n_);
   sums_.resize(objectives, n_);
@@ -225,35 +229,35 @@ void OdcController::set_reference(int objective, int state, double value) {
   quadratic->set_reference(state, value);
 }
 
-void OdcController::validate() {
-  const auto& input_names = qss_.plant().input_names();
+void OdcController::validate(const Integrator& integrator, const ControllerConfig& config, const Actuators* actuators) {
+  const int m = integrator.n_inputs();
   auto fail = [](const std::string& what) { throw std::invalid_argument("controller: " + what); };
-  if (config_.objectives.empty()) fail("no objectives");
-  if (config_.actuator_sets.size() != config_.objectives.size())
-    fail("one actuator set per objective needed (" + std::to_string(config_.objectives.size()) + ")");
-  for (auto& objective : config_.objectives)
+  if (config.objectives.empty()) fail("no objectives");
+  if (config.actuator_sets.size() != config.objectives.size())
+    fail("one actuator set per objective needed (" + std::to_string(config.objectives.size()) + ")");
+  for (auto& objective : config.objectives)
     if (!objective) fail("an objective is null");
-  set_actuator_sets(config_.actuator_sets);
+  check_sets(integrator, config, config.actuator_sets, actuators);
   auto check_vector = [&](const Vector& v, const char* what) {
-    if (v.size() != m_) fail(std::string(what) + " needs " + std::to_string(m_) + " values, got " + std::to_string(v.size()));
+    if (v.size() != m) fail(std::string(what) + " needs " + std::to_string(m) + " values, got " + std::to_string(v.size()));
     if (!v.allFinite()) fail(std::string(what) + " has non-finite values");
   };
   // The rate and saturation limits and the initial inputs are the actuators' to check.
-  check_vector(config_.u_f, "u_f");
-  if (config_.P.rows() != m_ || config_.P.cols() != m_) fail("P must be " + std::to_string(m_) + "x" + std::to_string(m_));
-  if (!config_.P.allFinite()) fail("P has non-finite entries");
-  if (!config_.P.isApprox(config_.P.transpose(), 1e-12)) fail("P must be symmetric");
-  Eigen::LLT<Matrix> cholesky(config_.P);
+  check_vector(config.u_f, "u_f");
+  if (config.P.rows() != m || config.P.cols() != m) fail("P must be " + std::to_string(m) + "x" + std::to_string(m));
+  if (!config.P.allFinite()) fail("P has non-finite entries");
+  if (!config.P.isApprox(config.P.transpose(), 1e-12)) fail("P must be symmetric");
+  Eigen::LLT<Matrix> cholesky(config.P);
   if (cholesky.info() != Eigen::Success) fail("P must be positive definite");
-  if (config_.series_terms < 0 || config_.series_terms > 200)
+  if (config.series_terms < 0 || config.series_terms > 200)
     fail("series_terms must be 0 (exact Gamma) or lie in 1..200");
-  if (config_.series_terms > 0 && config_.horizon.policy == Horizon::Policy::Adaptive)
+  if (config.series_terms > 0 && config.horizon.policy == Horizon::Policy::Adaptive)
     fail("the adaptive horizon needs the exact Gamma (series_terms = 0)");
-  if (!(config_.boundary_layer >= 0.0 && config_.boundary_layer <= ControllerConfig::kWidestBoundaryLayer))
+  if (!(config.boundary_layer >= 0.0 && config.boundary_layer <= ControllerConfig::kWidestBoundaryLayer))
     fail("boundary_layer must lie in [0, " + std::to_string(static_cast<int>(ControllerConfig::kWidestBoundaryLayer)) +
          "]");
   // Gamma is exact for any horizon; these bounds only catch settings that cannot be meant.
-  const Horizon& h = config_.horizon;
+  const Horizon& h = config.horizon;
   if (!(h.length > 0.0 && h.length <= Horizon::kLongest))
     fail("horizon length must lie in (0, " + std::to_string(static_cast<int>(Horizon::kLongest)) + "] s");
   if (!(h.max_length >= h.length && h.max_length <= Horizon::kLongestCap))
@@ -263,25 +267,31 @@ void OdcController::validate() {
 }
 
 void OdcController::set_actuator_sets(std::vector<std::vector<int>> sets) {
-  const auto& input_names = qss_.plant().input_names();
-  if (sets.size() != config_.objectives.size())
+  check_sets(qss_, config_, sets, &actuators_);
+  config_.actuator_sets = std::move(sets);
+}
+
+void OdcController::check_sets(const Integrator& integrator, const ControllerConfig& config,
+                               const std::vector<std::vector<int>>& sets, const Actuators* actuators) {
+  const auto input_names = integrator.plant().input_names();
+  const int m = integrator.n_inputs();
+  if (sets.size() != config.objectives.size())
     throw std::invalid_argument("controller: one actuator set per objective needed");
-  std::vector<int> owner(m_, -1);
+  std::vector<int> owner(m, -1);
   for (std::size_t k = 0; k < sets.size(); ++k) {
     if (sets[k].empty())
-      throw std::invalid_argument("controller: objective '" + config_.objectives[k]->name() + "' has no actuator");
+      throw std::invalid_argument("controller: objective '" + config.objectives[k]->name() + "' has no actuator");
     for (int i : sets[k]) {
-      if (i < 0 || i >= m_) throw std::invalid_argument("controller: no input " + std::to_string(i));
+      if (i < 0 || i >= m) throw std::invalid_argument("controller: no input " + std::to_string(i));
       if (owner[i] >= 0)
         throw std::invalid_argument("controller: actuator sets overlap (eq. 19): " + input_names[i] +
-                                    " is in the sets of '" + config_.objectives[owner[i]]->name() + "' and '" +
-                                    config_.objectives[k]->name() + "'");
-      if (actuators_.failed(i))
+                                    " is in the sets of '" + config.objectives[owner[i]]->name() + "' and '" +
+                                    config.objectives[k]->name() + "'");
+      if (actuators && actuators->failed(i))
         throw std::invalid_argument("controller: " + input_names[i] + " has failed and cannot be allocated");
       owner[i] = static_cast<int>(k);
     }
   }
-  config_.actuator_sets = std::move(sets);
 }
 
 void OdcController::fail_input(double time, int input, double value) {

@@ -212,7 +212,11 @@ class OdcController final : public ClosedLoopController {
  private:
   struct Owned;  // what the stand-alone form owns: actuators, true state, driver
   OdcController(Integrator& integrator, std::unique_ptr<Owned> owned, ControllerConfig config);
-  void validate();
+  // Everything the controller checks (objectives, allocation, u_f, P, horizon); actuators may
+  // be null (before they exist: nothing has failed).
+  static void validate(const Integrator& integrator, const ControllerConfig& config, const Actuators* actuators);
+  static void check_sets(const Integrator& integrator, const ControllerConfig& config,
+                         const std::vector<std::vector<int>>& sets, const Actuators* actuators);
   QuadraticObjective* term_objective(int state) const;
 
   std::unique_ptr<Owned> owned_;
