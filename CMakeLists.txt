@@ -46,8 +46,12 @@ add_library(qsscontrol_core STATIC
   cpp/controller.cpp
   cpp/scenario.cpp
   cpp/scenario_validation.cpp
-  cpp/plant_descriptor.cpp
   cpp/guidance.cpp
+  cpp/actuators.cpp
+  cpp/control.cpp
+  cpp/closed_loop.cpp
+  cpp/plant_descriptor.cpp
+  cpp/plants/registry.cpp
   cpp/plants/basic.cpp
   cpp/plants/npsauv.cpp
   cpp/plants/remus100.cpp
@@ -69,6 +73,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/remus100.cpp
     bindings/controller.cpp
     bindings/baselines.cpp
+    bindings/descriptor.cpp
   )
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)

@@ -11,7 +11,6 @@
 
 #include "arrays.hpp"
 
-#include "plants/npsauv.hpp"
 #include "scenario.hpp"
 #include "scenario_validation.hpp"
 #include "simulation.hpp"
@@ -96,11 +95,16 @@ py::list plant_models_list() {
 // The sample arrays move into numpy (no copy); the small lists are converted.
 py::dict result_to_dict(ScenarioResult&& r) {
   const auto terms = static_cast<py::ssize_t>(r.reference_labels.size());
+  // The plant's sizes, from the result (any registered plant).
+  const auto n = static_cast<py::ssize_t>(r.state_names.size());
+  const auto m = static_cast<py::ssize_t>(r.input_names.size());
   py::dict out;
+  out["state_names"] = r.state_names;
+  out["input_names"] = r.input_names;
   out["t"] = take(std::move(r.t));
-  out["x"] = take_rows(std::move(r.x), 12);
-  out["u"] = take_rows(std::move(r.u), 6);
-  out["u_dot"] = take_rows(std::move(r.u_dot), 6);
+  out["x"] = take_rows(std::move(r.x), n);
+  out["u"] = take_rows(std::move(r.u), m);
+  out["u_dot"] = take_rows(std::move(r.u_dot), m);
   out["horizon"] = take(std::move(r.horizon));
   out["objective_horizons"] = take_rows(std::move(r.objective_horizons), r.n_objectives);
   out["control_counts"] = take(std::move(r.control_counts));
@@ -111,19 +115,18 @@ py::dict result_to_dict(ScenarioResult&& r) {
   out["waypoint_reached_times"] = r.waypoint_reached_times;
   out["waypoint_reached_distances"] = r.waypoint_reached_distances;
   // Each violation with its rule, the full state and the message a stopped run would raise.
-  const NpsAuv plant;
   py::list violations;
   for (const auto& v : r.envelope_violations) {
     const EnvelopeRule& rule = r.envelope_rules[v.rule];
     py::dict vd;
     vd["rule"] = rule.description;
-    vd["state"] = plant.state_names()[rule.state];
+    vd["state"] = r.state_names[rule.state];
     vd["lower"] = rule.lower;
     vd["upper"] = rule.upper;
     vd["time"] = v.time;
     vd["value"] = v.value;
     vd["x"] = v.x;
-    vd["message"] = describe_violation(rule, v, plant.state_names(), plant.state_units());
+    vd["message"] = describe_violation(rule, v, r.state_names, r.state_units);
     violations.append(vd);
   }
   out["envelope_violations"] = violations;

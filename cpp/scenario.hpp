@@ -1,5 +1,6 @@
-// A closed-loop scenario: the NPS AUV II under objective directed control, with reference
-// changes, actuator faults and reallocations as time events. Runs without Python.
+// A closed-loop scenario: a registered plant (the NPS AUV II by default) under objective
+// directed control, with reference changes, actuator faults and reallocations as time events.
+// Runs without Python; closed_loop.hpp assembles it.
 #pragma once
 
 #include <functional>
@@ -47,10 +48,14 @@ EnvelopeAction envelope_action(const std::string& name);  // "ignore", "warn" or
 std::string envelope_action_name(EnvelopeAction action);
 
 struct Scenario {
-  // The [plant] table: model (registry name, default "npsauv"), variant, named parameters.
+  // The [plant] table: model (registry name, default "npsauv"), variant (empty: the model's
+  // default), named parameters.
   PlantConfig plant;
-  Vector x0;  // 12 states
-  Vector u0;  // 6 inputs, paper order
+  Vector x0;  // one value per state of the plant
+  // One value per input; empty: the plant's trim at x0. Empty rate_limit, lower, upper, P,
+  // u_f or dq_min: the plant descriptor's (u_f: the trim at the references), see
+  // complete_scenario in closed_loop.hpp.
+  Vector u0;
   std::vector<ObjectiveSpec> objectives;
   Vector rate_limit, lower, upper, u_f;
   Matrix P;
@@ -95,6 +100,7 @@ struct EnvelopeViolation {
 };
 
 struct ScenarioResult {
+  std::vector<std::string> state_names, state_units, input_names;  // the plant's
   std::vector<double> t;
   std::vector<double> x, u, u_dot;  // row-major (len(t), n) / (len(t), m)
   std::vector<double> horizon;      // tau of the last control calculation before each sample (largest over objectives)
@@ -125,12 +131,18 @@ struct ScenarioResult {
 std::size_t scenario_sample_count(double t_end, double sample_period);
 std::size_t scenario_sample_bytes(const Scenario& scenario);
 
+// Builds the controller of a closed loop from its components and the scenario's controller
+// settings (objectives, actuator sets, P, u_f, horizon). Empty: objective directed control.
+using ControllerFactory = std::function<std::unique_ptr<ClosedLoopController>(
+    Integrator& integrator, Actuators& actuators, const StateSource& source, const ControllerConfig& config)>;
+
 // A run that can be advanced in pieces (for progress reports); the pieces change nothing.
 class ScenarioRun {
  public:
   // memory_budget in bytes, 0: default_memory_budget() (simulation.hpp). A run whose samples
   // would take more is refused here with MemoryBudgetError, before anything runs.
-  explicit ScenarioRun(const Scenario& scenario, std::size_t memory_budget = 0);
+  explicit ScenarioRun(const Scenario& scenario, std::size_t memory_budget = 0,
+                       const ControllerFactory& make_controller = {});
   ~ScenarioRun();
   ScenarioRun(const ScenarioRun&) = delete;
   ScenarioRun& operator=(const ScenarioRun&) = delete;
@@ -147,7 +159,8 @@ class ScenarioRun {
   std::unique_ptr<State> state_;
 };
 
-ScenarioResult run_scenario(const Scenario& scenario, std::size_t memory_budget = 0);
+ScenarioResult run_scenario(const Scenario& scenario, std::size_t memory_budget = 0,
+                            const ControllerFactory& make_controller = {});
 
 // "safe envelope left at t = ... s: <rule>: z = -0.01 m (bound 0 m); state u = ..., ..."
 std::string describe_violation(const EnvelopeRule& rule, const EnvelopeViolation& violation,

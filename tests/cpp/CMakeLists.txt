@@ -16,6 +16,8 @@ add_executable(qsscontrol_tests
   test_gamma.cpp
   test_baselines.cpp
   test_scenario_validation.cpp
+  test_descriptor.cpp
+  test_closed_loop.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)
