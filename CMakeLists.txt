@@ -71,6 +71,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/remus100.cpp
     bindings/controller.cpp
     bindings/descriptor.cpp
+    bindings/plant_registry.cpp
   )
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)

@@ -7,6 +7,7 @@
 
 #include <atomic>
 #include <optional>
+#include <sstream>
 
 #include "arrays.hpp"
 
@@ -191,6 +192,16 @@ py::dict result_to_dict(ScenarioResult&& r) {
   return out;
 }
 
+// A Python exception raised inside a run (a PythonPlant's f, a registered model's trim, Ctrl-C)
+// keeps its type and traceback; the note says when in the run it came (the plant's own note
+// gives the state). Called with the GIL held.
+void note_run_time(py::error_already_set& error, double now) {
+  std::ostringstream note;
+  note.precision(10);
+  note << "in the closed-loop run at t = " << now << " s";
+  if (py::hasattr(error.value(), "add_note")) error.value().attr("add_note")(note.str());
+}
+
 // A ScenarioRun as Python sees it. advance() releases the GIL, so without a guard two Python
 // threads could step the same executor at once (garbage states, hangs). A flag taken with an
 // atomic exchange, never waited on: the second caller gets an error at once, and no lock is
@@ -201,8 +212,13 @@ class GuardedScenarioRun {
 
   double advance(double until) {
     const Busy busy(busy_);
-    py::gil_scoped_release release;
-    return run_.advance(until, qsscontrol::bindings::check_python_signals);
+    try {
+      py::gil_scoped_release release;
+      return run_.advance(until, qsscontrol::bindings::check_python_signals);
+    } catch (py::error_already_set& error) {
+      note_run_time(error, run_.now());
+      throw;
+    }
   }
   // The first call moves the result out of the run (no copy); later calls return the same dict.
   py::dict result() {
@@ -231,9 +247,12 @@ class GuardedScenarioRun {
 py::dict run(const py::dict& scenario_dict, std::size_t memory_budget) {
   const Scenario scenario = scenario_from_dict(scenario_dict);
   ScenarioRun runner(scenario, memory_budget);
-  {
+  try {
     py::gil_scoped_release release;
     runner.advance(scenario.t_end, qsscontrol::bindings::check_python_signals);
+  } catch (py::error_already_set& error) {
+    note_run_time(error, runner.now());
+    throw;
   }
   return result_to_dict(runner.take_result());
 }

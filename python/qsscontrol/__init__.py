@@ -22,6 +22,7 @@ from ._core import (
     __version__,
 )
 from .analysis import gamma
+from .plant_models import EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles, ReferenceRange, StateInfo, register_plant_model
 from .results import RunResult
 from .runner import PAPER_STATS, run
 from .scenario import (
@@ -77,6 +78,14 @@ __all__ = [
     "run",
     "Plant",
     "PythonPlant",
+    "EnvelopeRule",
+    "InputInfo",
+    "PlantDescription",
+    "PlantParameter",
+    "PlantRoles",
+    "ReferenceRange",
+    "StateInfo",
+    "register_plant_model",
     "SimulationError",
     "SimulationResult",
     "VanDerPol",

@@ -1,0 +1,391 @@
+// Plant models registered from Python: a `make(variant, parameters)` callable and a descriptor
+// given as a dict (the keys `_core.plant_descriptor` returns), put into the C++ registry so that
+// a scenario with `plant_model = name` builds them like a built-in. Slow (every f crosses into
+// Python when the plant is a PythonPlant), for prototyping.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <cmath>
+#include <memory>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "plant_descriptor.hpp"
+
+namespace py = pybind11;
+using namespace qsscontrol;
+
+namespace {
+
+// A Python object held by the registry for the life of the process. The registry is a static
+// that outlives the interpreter, so its references are never dropped: a Py_DECREF after
+// Py_Finalize would crash at exit. (Registered models cannot be removed, so nothing leaks
+// that would otherwise be freed.)
+class ForeverRef {
+ public:
+  explicit ForeverRef(const py::object& object) : handle_(object.inc_ref()) {}
+  py::handle get() const { return handle_; }
+
+ private:
+  py::handle handle_;
+};
+
+// ---------------------------------------------------------------------------------------------
+// The descriptor dict, read with the key path in every error ("descriptor.inputs[1].rate_limit").
+
+std::string type_name(const py::handle& value) { return py::str(py::type::of(value).attr("__name__")); }
+
+py::object item(const py::dict& d, const char* key, const std::string& path, bool needed) {
+  if (!d.contains(key)) {
+    if (needed) throw std::invalid_argument(path + ": missing key '" + key + "'");
+    return py::none();
+  }
+  return d[key];
+}
+
+std::string text(const py::dict& d, const char* key, const std::string& path, bool needed) {
+  const py::object value = item(d, key, path, needed);
+  if (value.is_none()) return "";
+  if (!py::isinstance<py::str>(value))
+    throw std::invalid_argument(path + "." + key + " must be a str, got a " + type_name(value));
+  return value.cast<std::string>();
+}
+
+// A number; +-inf stands for the descriptor's "unbounded" marker.
+double number(const py::dict& d, const char* key, const std::string& path, bool needed, double fallback) {
+  const py::object value = item(d, key, path, needed);
+  if (value.is_none()) return fallback;
+  if (py::isinstance<py::bool_>(value) || !(py::isinstance<py::float_>(value) || py::isinstance<py::int_>(value)))
+    throw std::invalid_argument(path + "." + key + " must be a number, got a " + type_name(value));
+  const double x = value.cast<double>();
+  if (std::isnan(x)) throw std::invalid_argument(path + "." + key + " is NaN");
+  if (x == INFINITY) return InputInfo::kUnbounded;
+  if (x == -INFINITY) return -InputInfo::kUnbounded;
+  return x;
+}
+
+double finite(const py::dict& d, const char* key, const std::string& path, bool needed, double fallback) {
+  const double x = number(d, key, path, needed, fallback);
+  if (std::abs(x) >= InputInfo::kUnbounded) throw std::invalid_argument(path + "." + key + " must be finite");
+  return x;
+}
+
+bool flag(const py::dict& d, const char* key, const std::string& path) {
+  const py::object value = item(d, key, path, false);
+  if (value.is_none()) return false;
+  if (!py::isinstance<py::bool_>(value))
+    throw std::invalid_argument(path + "." + key + " must be a bool, got a " + type_name(value));
+  return value.cast<bool>();
+}
+
+std::vector<py::dict> entries(const py::dict& d, const char* key, const std::string& path, bool needed) {
+  const py::object value = item(d, key, path, needed);
+  std::vector<py::dict> out;
+  if (value.is_none()) return out;
+  if (!(py::isinstance<py::list>(value) || py::isinstance<py::tuple>(value)))
+    throw std::invalid_argument(path + "." + key + " must be a list, got a " + type_name(value));
+  int i = 0;
+  for (const auto& entry : value) {
+    const std::string here = path + "." + key + "[" + std::to_string(i++) + "]";
+    if (!py::isinstance<py::dict>(entry))
+      throw std::invalid_argument(here + " must be a dict, got a " + type_name(entry));
+    out.push_back(py::reinterpret_borrow<py::dict>(entry));
+  }
+  return out;
+}
+
+int index_in(const std::vector<std::string>& names, const std::string& name, const std::string& path,
+             const char* what) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return static_cast<int>(i);
+  std::string known;
+  for (const auto& n : names) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument(path + ": unknown " + what + " '" + name + "'; known: " + known);
+}
+
+std::vector<std::string> unique_names(const std::vector<py::dict>& list, const std::string& path) {
+  std::vector<std::string> names;
+  std::set<std::string> seen;
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const std::string here = path + "[" + std::to_string(i) + "]";
+    const std::string name = text(list[i], "name", here, true);
+    if (name.empty()) throw std::invalid_argument(here + ".name is empty");
+    if (!seen.insert(name).second) throw std::invalid_argument(here + ".name '" + name + "' is used twice");
+    names.push_back(name);
+  }
+  return names;
+}
+
+PlantDescriptor descriptor_from_dict(const py::dict& d, const std::string& model) {
+  const std::string path = "descriptor";
+  PlantDescriptor out;
+  out.model = model;
+  const auto states = entries(d, "states", path, true);
+  const auto inputs = entries(d, "inputs", path, true);
+  if (states.empty()) throw std::invalid_argument(path + ".states is empty: a plant has at least one state");
+  const auto state_names = unique_names(states, path + ".states");
+  const auto input_names = unique_names(inputs, path + ".inputs");
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    const std::string here = path + ".states[" + std::to_string(i) + "]";
+    StateInfo s;
+    s.name = state_names[i];
+    s.unit = text(states[i], "unit", here, false);
+    s.scale = finite(states[i], "scale", here, false, 1.0);
+    if (!(s.scale > 0.0)) throw std::invalid_argument(here + ".scale must be > 0");
+    s.angle = flag(states[i], "angle", here);
+    out.states.push_back(s);
+  }
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    const std::string here = path + ".inputs[" + std::to_string(i) + "]";
+    InputInfo u;
+    u.name = input_names[i];
+    u.unit = text(inputs[i], "unit", here, false);
+    u.lower = number(inputs[i], "lower", here, false, -InputInfo::kUnbounded);
+    u.upper = number(inputs[i], "upper", here, false, InputInfo::kUnbounded);
+    if (!(u.lower < u.upper)) throw std::invalid_argument(here + ": lower must be < upper");
+    u.rate_limit = number(inputs[i], "rate_limit", here, false, InputInfo::kUnbounded);
+    if (!(u.rate_limit > 0.0)) throw std::invalid_argument(here + ".rate_limit must be > 0");
+    u.penalty = finite(inputs[i], "penalty", here, false, 0.0);
+    if (u.penalty < 0.0) throw std::invalid_argument(here + ".penalty must be >= 0");
+    out.inputs.push_back(u);
+  }
+  const auto ranges = entries(d, "reference_ranges", path, false);
+  for (std::size_t i = 0; i < ranges.size(); ++i) {
+    const std::string here = path + ".reference_ranges[" + std::to_string(i) + "]";
+    ReferenceRange r;
+    r.state = index_in(state_names, text(ranges[i], "state", here, true), here + ".state", "state");
+    r.lower = number(ranges[i], "lower", here, true, 0.0);
+    r.upper = number(ranges[i], "upper", here, true, 0.0);
+    if (!(r.lower <= r.upper)) throw std::invalid_argument(here + ": lower must be <= upper");
+    r.reason = text(ranges[i], "reason", here, false);
+    out.reference_ranges.push_back(r);
+  }
+  const auto envelope = entries(d, "safe_envelope", path, false);
+  for (std::size_t i = 0; i < envelope.size(); ++i) {
+    const std::string here = path + ".safe_envelope[" + std::to_string(i) + "]";
+    EnvelopeRule e;
+    e.state = index_in(state_names, text(envelope[i], "state", here, true), here + ".state", "state");
+    // The envelope compares against infinities directly (a one-sided rule).
+    const double lower = number(envelope[i], "lower", here, false, -InputInfo::kUnbounded);
+    const double upper = number(envelope[i], "upper", here, false, InputInfo::kUnbounded);
+    e.lower = lower <= -InputInfo::kUnbounded ? -INFINITY : lower;
+    e.upper = upper >= InputInfo::kUnbounded ? INFINITY : upper;
+    if (!(e.lower <= e.upper)) throw std::invalid_argument(here + ": lower must be <= upper");
+    e.description = text(envelope[i], "description", here, false);
+    out.safe_envelope.push_back(e);
+  }
+  const py::object roles_value = item(d, "roles", path, false);
+  if (!roles_value.is_none()) {
+    if (!py::isinstance<py::dict>(roles_value))
+      throw std::invalid_argument(path + ".roles must be a dict, got a " + type_name(roles_value));
+    const py::dict roles = roles_value.cast<py::dict>();
+    const std::string here = path + ".roles";
+    for (const auto& [key, value] : roles) {
+      const std::string role = py::str(key);
+      if (role != "surge" && role != "heading" && role != "north" && role != "east" && role != "depth" &&
+          role != "thrust")
+        throw std::invalid_argument(here + ": unknown role '" + role +
+                                    "'; known: surge, heading, north, east, depth, thrust");
+      (void)value;
+    }
+    auto state_role = [&](const char* role, int& index) {
+      const std::string name = text(roles, role, here, false);
+      if (!name.empty()) index = index_in(state_names, name, here + "." + role, "state");
+    };
+    state_role("surge", out.roles.surge);
+    state_role("heading", out.roles.heading);
+    state_role("north", out.roles.north);
+    state_role("east", out.roles.east);
+    state_role("depth", out.roles.depth);
+    const std::string thrust = text(roles, "thrust", here, false);
+    if (!thrust.empty()) out.roles.thrust = index_in(input_names, thrust, here + ".thrust", "input");
+  }
+  return out;
+}
+
+std::string describe(const Vector& v) {
+  std::ostringstream out;
+  out.precision(17);
+  out << '[';
+  for (Eigen::Index i = 0; i < v.size(); ++i) out << (i ? ", " : "") << v[i];
+  out << ']';
+  return out.str();
+}
+
+// The trim through Python. It runs inside a closed-loop run (the guidance's thrust preset) where
+// the GIL is released, so it takes the GIL itself; a Python exception keeps its type and
+// traceback with a note of the model and the state.
+std::function<Vector(const Vector&)> python_trim(const std::shared_ptr<ForeverRef>& trim, const std::string& model,
+                                                 int n, int m) {
+  return [trim, model, n, m](const Vector& x) -> Vector {
+    py::gil_scoped_acquire gil;
+    const std::string where = "plant model '" + model + "': trim(x)";
+    py::object result;
+    try {
+      result = trim->get()(py::array_t<double>(n, x.data()));
+    } catch (py::error_already_set& error) {
+      const std::string note = where + " raised at x = " + describe(x);
+      if (py::hasattr(error.value(), "add_note")) error.value().attr("add_note")(note);
+      throw;
+    }
+    if (result.is_none()) throw std::invalid_argument(where + " must return " + std::to_string(m) + " values, got None");
+    const auto u = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(result);
+    if (!u || u.ndim() != 1 || u.shape(0) != m)
+      throw std::invalid_argument(where + " must return an array of shape (" + std::to_string(m) + ",), got " +
+                                  (u ? "shape with " + std::to_string(u.size()) + " values" : "a " + type_name(result)));
+    Vector out = Eigen::Map<const Vector>(u.data(), m);
+    if (!out.allFinite())
+      throw std::invalid_argument(where + " returned a non-finite value at x = " + describe(x) + ": " + describe(out));
+    return out;
+  };
+}
+
+// A plant whose `is_angle` comes from the descriptor: the closed loop asks the plant which states
+// are angles (wrapped errors and quanta), and a PythonPlant cannot say. Every other call is
+// forwarded unchanged, so the run follows the same floating-point path as the plant itself.
+class AngleFlags final : public Plant {
+ public:
+  AngleFlags(std::shared_ptr<Plant> plant, std::vector<bool> angles)
+      : plant_(std::move(plant)), angles_(std::move(angles)) {}
+  int n_states() const override { return plant_->n_states(); }
+  int n_inputs() const override { return plant_->n_inputs(); }
+  std::string name() const override { return plant_->name(); }
+  std::vector<std::string> state_names() const override { return plant_->state_names(); }
+  std::vector<std::string> input_names() const override { return plant_->input_names(); }
+  bool is_angle(int state) const override { return angles_[static_cast<std::size_t>(state)]; }
+  void derivatives(const double* x, const double* u, double* xdot) const override { plant_->derivatives(x, u, xdot); }
+  bool has_jacobian() const override { return plant_->has_jacobian(); }
+  void jacobian_column(const double* x, const double* u, int k, double* column) const override {
+    plant_->jacobian_column(x, u, k, column);
+  }
+  void directional_derivative(const double* x, const double* u, const double* dx, const double* du,
+                              double* out) const override {
+    plant_->directional_derivative(x, u, dx, du, out);
+  }
+  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
+                                double* tangents) const override {
+    plant_->derivatives_and_tangents(x, u, count, seeds, xdot, tangents);
+  }
+  DependencyPattern dependency_pattern() const override { return plant_->dependency_pattern(); }
+  std::vector<EnvelopeRule> safe_envelope() const override { return plant_->safe_envelope(); }
+
+ private:
+  std::shared_ptr<Plant> plant_;
+  std::vector<bool> angles_;
+};
+
+bool default_names(const std::vector<std::string>& names, char prefix) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] != prefix + std::to_string(i)) return false;
+  return true;
+}
+
+// make(variant, parameters) through Python, checked against the descriptor. The plant may be a
+// PythonPlant or any bound C++ plant. It can be called with the GIL released (a ScenarioRun built
+// in a C++ thread), so it takes the GIL; the plant it returns is released under the GIL too,
+// because a PythonPlant holds Python callables.
+std::shared_ptr<Plant> python_make(const ForeverRef& make, const PlantConfig& config, const PlantDescriptor& d) {
+  py::gil_scoped_acquire gil;
+  const std::string where = "plant model '" + config.model + "': make(" +
+                            (config.variant.empty() ? std::string("''") : "'" + config.variant + "'") + ", parameters)";
+  py::dict parameters;
+  for (const auto& [name, value] : config.parameters) parameters[py::str(name)] = value;
+  py::object made;
+  try {
+    made = make.get()(config.variant, parameters);
+  } catch (py::error_already_set& error) {
+    if (py::hasattr(error.value(), "add_note")) error.value().attr("add_note")(where + " raised");
+    throw;
+  }
+  if (!py::isinstance<Plant>(made))
+    throw std::invalid_argument(where + " must return a qsscontrol Plant (PythonPlant, LinearPlant, ...), got " +
+                                (made.is_none() ? std::string("None") : "a " + type_name(made)));
+  auto held = made.cast<std::shared_ptr<Plant>>();
+  made = py::object();
+  if (held->n_states() != d.n_states() || held->n_inputs() != d.n_inputs())
+    throw std::invalid_argument(where + ": the plant has " + std::to_string(held->n_states()) + " states and " +
+                                std::to_string(held->n_inputs()) + " inputs, its descriptor " +
+                                std::to_string(d.n_states()) + " (descriptor.states) and " +
+                                std::to_string(d.n_inputs()) + " (descriptor.inputs)");
+  // Names the plant chose itself must be the descriptor's (a PythonPlant without names has x0, x1, ...).
+  const auto states = held->state_names(), inputs = held->input_names();
+  for (int i = 0; i < d.n_states(); ++i)
+    if (!default_names(states, 'x') && states[i] != d.states[i].name)
+      throw std::invalid_argument(where + ": the plant's state " + std::to_string(i) + " is '" + states[i] +
+                                  "', descriptor.states[" + std::to_string(i) + "].name is '" + d.states[i].name + "'");
+  for (int i = 0; i < d.n_inputs(); ++i)
+    if (!default_names(inputs, 'u') && inputs[i] != d.inputs[i].name)
+      throw std::invalid_argument(where + ": the plant's input " + std::to_string(i) + " is '" + inputs[i] +
+                                  "', descriptor.inputs[" + std::to_string(i) + "].name is '" + d.inputs[i].name + "'");
+  std::vector<bool> angles;
+  bool differ = false;
+  for (int i = 0; i < d.n_states(); ++i) {
+    angles.push_back(d.states[i].angle);
+    if (held->is_angle(i) && !d.states[i].angle)
+      throw std::invalid_argument(where + ": the plant's state '" + d.states[i].name +
+                                  "' is an angle, descriptor.states[" + std::to_string(i) + "].angle is False");
+    differ = differ || held->is_angle(i) != d.states[i].angle;
+  }
+  // The last reference may go in a thread without the GIL: drop it under the GIL.
+  std::shared_ptr<Plant> plant(held.get(), [keep = held](Plant*) mutable {
+    py::gil_scoped_acquire release_gil;
+    keep.reset();
+  });
+  if (differ) return std::make_shared<AngleFlags>(std::move(plant), std::move(angles));
+  return plant;
+}
+
+void register_python_model(const std::string& name, const py::function& make, const py::dict& descriptor,
+                           const std::optional<py::function>& trim, const std::vector<std::string>& variants,
+                           const std::vector<py::dict>& parameters, const std::string& description) {
+  if (name.empty()) throw std::invalid_argument("register_plant_model: the model needs a name");
+  for (const auto& known : plant_model_names())
+    if (known == name)
+      throw std::invalid_argument("register_plant_model: a model named '" + name +
+                                  "' is registered already (models cannot be replaced; choose another name)");
+  PlantDescriptor d = descriptor_from_dict(descriptor, name);
+  const std::set<std::string> distinct(variants.begin(), variants.end());
+  if (distinct.size() != variants.size()) throw std::invalid_argument("register_plant_model: variants has a duplicate");
+  for (const auto& v : variants)
+    if (v.empty()) throw std::invalid_argument("register_plant_model: a variant name is empty");
+  PlantModel model;
+  model.name = name;
+  model.description = description;
+  model.variants = variants;
+  std::set<std::string> parameter_names;
+  for (std::size_t i = 0; i < parameters.size(); ++i) {
+    const std::string here = "parameters[" + std::to_string(i) + "]";
+    PlantParameter p;
+    p.name = text(parameters[i], "name", here, true);
+    if (p.name.empty() || !parameter_names.insert(p.name).second)
+      throw std::invalid_argument(here + ".name '" + p.name + "' is empty or used twice");
+    p.unit = text(parameters[i], "unit", here, false);
+    p.help = text(parameters[i], "help", here, false);
+    p.default_value = finite(parameters[i], "default", here, false, 0.0);
+    model.parameters.push_back(p);
+  }
+  if (trim) d.trim = python_trim(std::make_shared<ForeverRef>(*trim), name, d.n_states(), d.n_inputs());
+  const auto maker = std::make_shared<ForeverRef>(make);
+  const auto shared = std::make_shared<const PlantDescriptor>(std::move(d));
+  model.make = [maker, shared](const PlantConfig& config) { return python_make(*maker, config, *shared); };
+  model.describe = [shared](const PlantConfig&) { return *shared; };
+  // Build the default plant once now, so that a descriptor that disagrees with the plant is
+  // reported at registration rather than at the first run.
+  PlantConfig probe{name, variants.empty() ? std::string() : variants.front(), {}};
+  for (const auto& p : model.parameters) probe.parameters[p.name] = p.default_value;
+  (void)model.make(probe);
+  register_plant_model(std::move(model));
+}
+
+}  // namespace
+
+void bind_plant_registry(py::module_& m) {
+  m.def("register_plant_model", &register_python_model, py::arg("name"), py::arg("make"), py::arg("descriptor"),
+        py::arg("trim") = py::none(), py::arg("variants") = std::vector<std::string>{},
+        py::arg("parameters") = std::vector<py::dict>{}, py::arg("description") = "",
+        "Registers a plant model built by the Python callable make(variant, parameters) -> Plant, with its "
+        "descriptor as a dict (the keys plant_descriptor returns) and an optional trim(x) -> u. Use "
+        "qsscontrol.register_plant_model, which also takes the typed descriptor.");
+}
