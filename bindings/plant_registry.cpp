@@ -242,18 +242,21 @@ std::function<Vector(const Vector&)> python_trim(const std::shared_ptr<ForeverRe
   };
 }
 
-// A plant whose `is_angle` comes from the descriptor: the closed loop asks the plant which states
-// are angles (wrapped errors and quanta), and a PythonPlant cannot say. Every other call is
-// forwarded unchanged, so the run follows the same floating-point path as the plant itself.
-class AngleFlags final : public Plant {
+// A plant whose names and angles come from the descriptor: the closed loop asks the plant for
+// its state names (objectives) and angles (wrapped errors and quanta), and a PythonPlant without
+// names, or a LinearPlant, cannot give them. Every other call is forwarded unchanged, so the run
+// follows the same floating-point path as the plant itself.
+class DescribedPlant final : public Plant {
  public:
-  AngleFlags(std::shared_ptr<Plant> plant, std::vector<bool> angles)
-      : plant_(std::move(plant)), angles_(std::move(angles)) {}
+  DescribedPlant(std::shared_ptr<Plant> plant, const PlantDescriptor& d)
+      : plant_(std::move(plant)), states_(d.state_names()), inputs_(d.input_names()) {
+    for (const auto& s : d.states) angles_.push_back(s.angle);
+  }
   int n_states() const override { return plant_->n_states(); }
   int n_inputs() const override { return plant_->n_inputs(); }
   std::string name() const override { return plant_->name(); }
-  std::vector<std::string> state_names() const override { return plant_->state_names(); }
-  std::vector<std::string> input_names() const override { return plant_->input_names(); }
+  std::vector<std::string> state_names() const override { return states_; }
+  std::vector<std::string> input_names() const override { return inputs_; }
   bool is_angle(int state) const override { return angles_[static_cast<std::size_t>(state)]; }
   void derivatives(const double* x, const double* u, double* xdot) const override { plant_->derivatives(x, u, xdot); }
   bool has_jacobian() const override { return plant_->has_jacobian(); }
@@ -273,6 +276,7 @@ class AngleFlags final : public Plant {
 
  private:
   std::shared_ptr<Plant> plant_;
+  std::vector<std::string> states_, inputs_;
   std::vector<bool> angles_;
 };
 
@@ -319,10 +323,8 @@ std::shared_ptr<Plant> python_make(const ForeverRef& make, const PlantConfig& co
     if (!default_names(inputs, 'u') && inputs[i] != d.inputs[i].name)
       throw std::invalid_argument(where + ": the plant's input " + std::to_string(i) + " is '" + inputs[i] +
                                   "', descriptor.inputs[" + std::to_string(i) + "].name is '" + d.inputs[i].name + "'");
-  std::vector<bool> angles;
-  bool differ = false;
+  bool differ = states != d.state_names() || inputs != d.input_names();
   for (int i = 0; i < d.n_states(); ++i) {
-    angles.push_back(d.states[i].angle);
     if (held->is_angle(i) && !d.states[i].angle)
       throw std::invalid_argument(where + ": the plant's state '" + d.states[i].name +
                                   "' is an angle, descriptor.states[" + std::to_string(i) + "].angle is False");
@@ -333,7 +335,7 @@ std::shared_ptr<Plant> python_make(const ForeverRef& make, const PlantConfig& co
     py::gil_scoped_acquire release_gil;
     keep.reset();
   });
-  if (differ) return std::make_shared<AngleFlags>(std::move(plant), std::move(angles));
+  if (differ) return std::make_shared<DescribedPlant>(std::move(plant), d);
   return plant;
 }
 
