@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'run_scenario', 'scenario_record', 'simulate']
+__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'run_scenario', 'scenario_record', 'simulate']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -360,6 +360,10 @@ def plant_models() -> list[str]:
 def plant_trim(model: str, x: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], variant: str = '', parameters: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> list[float]:
     """
     The plant's trim inputs at the state x (the inputs a scenario without u0 starts from).
+    """
+def register_plant_model(name: str, make: collections.abc.Callable, descriptor: dict, trim: collections.abc.Callable | None = None, variants: collections.abc.Sequence[str] = [], parameters: collections.abc.Sequence[dict] = [], description: str = '') -> None:
+    """
+    Registers a plant model built by the Python callable make(variant, parameters) -> Plant, with its descriptor as a dict (the keys plant_descriptor returns) and an optional trim(x) -> u. Use qsscontrol.register_plant_model, which also takes the typed descriptor.
     """
 def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
