@@ -8,6 +8,7 @@ its references; errors raised in Python inside a run keep their type and say whe
 
 from __future__ import annotations
 
+import concurrent.futures
 import math
 import re
 import signal
@@ -183,6 +184,21 @@ def test_nonlinear_python_plant_converges_under_odc(cart_model: str) -> None:
         _core.run_scenario(odc_scenario(cart_model, [0.5, 0.0], speed, t_end=20.0,
                                         reference_changes=[{"time": 10.0, "objective": "speed", "state": "v",
                                                             "value": 5.0}]))
+
+
+def test_python_plant_runs_in_threads(cart_model: str) -> None:
+    """Two runs of the Python cart at once: each run releases the GIL, its f, Jacobian and trim
+    take it, so both finish and give the run made alone (the runs are deterministic)."""
+    speed = [{"name": "speed", "states": ["v"], "weights": [10.0], "references": [2.0], "actuators": ["F"]}]
+    scenario = odc_scenario(cart_model, [0.5, 0.0], speed, t_end=30.0,
+                            reference_changes=[{"time": 10.0, "objective": "speed", "state": "v", "value": 3.0}])
+    alone = _core.run_scenario(scenario)
+    with concurrent.futures.ThreadPoolExecutor(2) as pool:
+        results = list(pool.map(lambda _: _core.run_scenario(scenario), range(2)))
+    for r in results:
+        assert r["integrator_events"] == alone["integrator_events"]
+        np.testing.assert_array_equal(r["x"], alone["x"])
+        np.testing.assert_array_equal(r["u"], alone["u"])
 
 
 # ------------------------------------------------------------------------------ errors in a run
