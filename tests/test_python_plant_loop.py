@@ -201,6 +201,26 @@ def test_python_plant_runs_in_threads(cart_model: str) -> None:
         np.testing.assert_array_equal(r["u"], alone["u"])
 
 
+def test_descriptor_angle_reaches_the_loop() -> None:
+    """A PythonPlant cannot declare an angle; its descriptor's `angle=True` is the run's: a heading
+    psi' = r from -3.0 rad to 3.0 rad turns the short way, through -pi (0.28 rad), and settles at
+    3.0 - 2 pi. Declared a plain state, the same plant turns the long way, through 0."""
+    runs = {}
+    for angle in (True, False):
+        name = f"test_py_heading_{'angle' if angle else 'plain'}"
+        _register(name,
+                  lambda variant, parameters: qc.PythonPlant(lambda x, u: np.array([u[0]]), 1, 1,
+                                                             jacobian=lambda x, u: (np.zeros((1, 1)), np.ones((1, 1)))),
+                  qc.PlantDescription([qc.StateInfo("psi", "rad", angle=angle)],
+                                      [qc.InputInfo("r", "rad/s", -0.5, 0.5, rate_limit=1.0, penalty=0.1)],
+                                      trim=lambda x: np.zeros(1)))
+        heading = [{"name": "heading", "states": ["psi"], "weights": [1.0], "references": [3.0], "actuators": ["r"]}]
+        runs[angle] = _core.run_scenario(odc_scenario(name, [-3.0], heading, t_end=40.0, dq_rel=1e-4))["x"][:, 0]
+    short, long = runs[True], runs[False]
+    assert short.max() <= -3.0 and abs(short[-1] - (3.0 - 2.0 * math.pi)) < 1e-3
+    assert long.max() > 0.0
+
+
 # ------------------------------------------------------------------------------ errors in a run
 
 
