@@ -252,6 +252,27 @@ def test_python_exception_in_f_names_time_and_state(linear_models: tuple[str, st
         assert reference["t"][k - 1] <= when <= reference["t"][k]
 
 
+def test_python_exception_in_trim_inside_the_run() -> None:
+    """The trim runs inside the run when a speed reference changes (the thrust preset): its error
+    keeps its type, with the state it was asked for and the time of the change."""
+    def trim(x: np.ndarray) -> np.ndarray:
+        if x[0] > 2.5:
+            raise Boom("no trim table above 2.5 m/s")
+        return np.array([DRAG * x[0] * abs(x[0])])
+
+    _register("test_py_cart_trim", lambda variant, parameters: qc.PythonPlant(cart_f, 2, 1, jacobian=cart_jacobian),
+              dict(CART, trim=trim))
+    speed = [{"name": "speed", "states": ["v"], "weights": [10.0], "references": [2.0], "actuators": ["F"]}]
+    run = _core.ScenarioRun(odc_scenario("test_py_cart_trim", [0.5, 0.0], speed, t_end=20.0,
+                                         reference_changes=[{"time": 7.25, "objective": "speed", "state": "v",
+                                                             "value": 3.0}]))
+    with pytest.raises(Boom) as info:
+        run.advance(20.0)
+    notes = info.value.__notes__
+    assert any(n.startswith("plant model 'test_py_cart_trim': trim(x) raised at x = [3, ") for n in notes), notes
+    assert "in the closed-loop run at t = 7.25 s" in notes
+
+
 def test_registration_errors_name_the_key(linear_models: tuple[str, str]) -> None:
     make = lambda variant, parameters: qc.LinearPlant(A, B)  # noqa: E731
     with pytest.raises(ValueError, match="'test_linear_cpp' is registered already"):
