@@ -230,11 +230,13 @@ std::function<Vector(const Vector&)> python_trim(const std::shared_ptr<ForeverRe
       if (py::hasattr(error.value(), "add_note")) error.value().attr("add_note")(note);
       throw;
     }
-    if (result.is_none()) throw std::invalid_argument(where + " must return " + std::to_string(m) + " values, got None");
+    const std::string expected = where + " must return an array of shape (" + std::to_string(m) + ",), got ";
+    if (result.is_none()) throw std::invalid_argument(expected + "None");
     const auto u = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(result);
-    if (!u || u.ndim() != 1 || u.shape(0) != m)
-      throw std::invalid_argument(where + " must return an array of shape (" + std::to_string(m) + ",), got " +
-                                  (u ? "shape with " + std::to_string(u.size()) + " values" : "a " + type_name(result)));
+    if (!u) throw std::invalid_argument(expected + "a " + type_name(result));
+    if (u.ndim() != 1 || u.shape(0) != m)
+      throw std::invalid_argument(expected + std::to_string(u.ndim()) + " dimension(s) and " +
+                                  std::to_string(u.size()) + " values");
     Vector out = Eigen::Map<const Vector>(u.data(), m);
     if (!out.allFinite())
       throw std::invalid_argument(where + " returned a non-finite value at x = " + describe(x) + ": " + describe(out));

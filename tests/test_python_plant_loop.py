@@ -16,6 +16,7 @@ import subprocess
 import sys
 import textwrap
 import time
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -74,7 +75,7 @@ def linear_models() -> tuple[str, str]:
 
 
 def odc_scenario(model: str, x0: list[float], objectives: list[dict[str, Any]], *, t_end: float,
-                 reference_changes: list[dict[str, Any]] = (), dq_rel: float = 1e-3) -> dict[str, Any]:
+                 reference_changes: Sequence[dict[str, Any]] = (), dq_rel: float = 1e-3) -> dict[str, Any]:
     """The paper scenario's controller settings (the C++ definition) on another plant; the inputs,
     limits, penalties and quanta are left to the plant's descriptor."""
     s = _core.paper_scenario()
@@ -289,11 +290,16 @@ def test_registration_errors_name_the_key(linear_models: tuple[str, str]) -> Non
     with pytest.raises(ValueError, match=r"descriptor\.inputs\[0\]\.rate_limit must be > 0"):
         qc.register_plant_model("test_bad", make, qc.PlantDescription(LINEAR.states, [qc.InputInfo("F", rate_limit=0)]))
     # Sizes that disagree with the plant: found at registration, on the default plant.
-    with pytest.raises(ValueError, match=r"the plant has 2 states and 1 inputs, its descriptor 3 \(descriptor\.states\)"):
+    with pytest.raises(ValueError,
+                       match=r"the plant has 2 states and 1 inputs, its descriptor 3 \(descriptor\.states\)"):
         qc.register_plant_model("test_bad", make, qc.PlantDescription([*LINEAR.states, qc.StateInfo("q")],
                                                                       LINEAR.inputs))
     with pytest.raises(ValueError, match="must return a qsscontrol Plant .*got a str"):
         qc.register_plant_model("test_bad", lambda variant, parameters: "plant", LINEAR)
+    # A trim of the wrong shape is found when it is called.
+    _register("test_py_bad_trim", make, qc.PlantDescription(LINEAR.states, LINEAR.inputs, trim=lambda x: np.zeros(2)))
+    with pytest.raises(ValueError, match=r"trim\(x\) must return an array of shape \(1,\), got 1 dimension\(s\) and 2"):
+        _core.plant_trim("test_py_bad_trim", [0.0, 0.0])
     assert "test_bad" not in _core.plant_models()
     # A registered model's descriptor reads back as the built-ins' do.
     d = _core.plant_descriptor("test_linear_py")

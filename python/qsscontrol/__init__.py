@@ -22,7 +22,8 @@ from ._core import (
     __version__,
 )
 from .analysis import gamma
-from .plant_models import EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles, ReferenceRange, StateInfo, register_plant_model
+from .plant_models import (EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles, ReferenceRange,
+                           StateInfo, register_plant_model)
 from .results import RunResult
 from .runner import PAPER_STATS, run
 from .scenario import (
