@@ -134,6 +134,30 @@ def test_python_plant_gives_the_cpp_plants_run(linear_models: tuple[str, str]) -
     assert u[0, 0] == 0.0  # u0 = trim(x0)
 
 
+def test_builtin_descriptor_as_a_dict_round_trips() -> None:
+    """The dict `plant_descriptor` returns registers as it is: the NPS AUV II registered from Python
+    with its own descriptor dict (and its trim through `plant_trim`) runs the paper's manoeuvre,
+    with u0, u_f, limits, rate limits, P and dq_min left to the descriptor, exactly as the
+    built-in does (same events, same samples)."""
+    d = _core.plant_descriptor("npsauv")
+    _register("test_npsauv_copy", lambda variant, parameters: qc.NpsAuv(variant), d, variants=d["variants"],
+              trim=lambda x: np.array(_core.plant_trim("npsauv", x)))
+    copied = _core.plant_descriptor("test_npsauv_copy")
+    for key in ("states", "inputs", "reference_ranges", "safe_envelope", "roles", "variants"):
+        assert copied[key] == d[key], key
+    runs = []
+    for model in ("npsauv", "test_npsauv_copy"):
+        s = _core.paper_scenario()
+        s.update(plant_model=model, u0=[], u_f=[], rate_limit=[], lower=[], upper=[], P=np.zeros((0, 0)),
+                 dq_min=[], t_end=20.0)
+        runs.append(_core.run_scenario(s))
+    builtin, copy = runs
+    for key in EVENT_COUNTS:
+        assert builtin[key] == copy[key], key
+    for key in ("t", "x", "u"):
+        np.testing.assert_array_equal(builtin[key], copy[key], err_msg=key)
+
+
 # ------------------------------------------------------------------------------ a nonlinear plant
 # A cart with quadratic drag (as the C++ test plant of tests/cpp/test_closed_loop.cpp), written in
 # Python: v' = (F - c v |v|) / mass, p' = v; trim F = c v |v|.
