@@ -41,58 +41,6 @@ ControllerConfig::Gradient parse_gradient(const std::string& name) { return grad
 Horizon::Policy parse_policy(const std::string& name) { return horizon_policy(name); }
 EnvelopeAction parse_action(const std::string& name) { return envelope_action(name); }
 
-// The parts of a plant's descriptor a scenario file is written in: names, units, the inputs'
-// limits and defaults, the states' scales.
-py::dict descriptor_dict(const PlantDescriptor& d) {
-  py::dict out;
-  out["model"] = d.model;
-  py::list states, inputs;
-  for (const auto& x : d.states) {
-    py::dict sd;
-    sd["name"] = x.name;
-    sd["unit"] = x.unit;
-    sd["scale"] = x.scale;
-    sd["angle"] = x.angle;
-    states.append(sd);
-  }
-  for (const auto& u : d.inputs) {
-    py::dict ud;
-    ud["name"] = u.name;
-    ud["unit"] = u.unit;
-    ud["lower"] = u.lower;
-    ud["upper"] = u.upper;
-    ud["rate_limit"] = u.rate_limit;
-    ud["penalty"] = u.penalty;
-    inputs.append(ud);
-  }
-  out["states"] = states;
-  out["inputs"] = inputs;
-  return out;
-}
-
-py::list plant_models_list() {
-  py::list out;
-  for (const auto& name : plant_model_names()) {
-    const PlantModel& model = plant_model(name);
-    py::dict md;
-    md["name"] = model.name;
-    md["description"] = model.description;
-    md["variants"] = model.variants;
-    py::list parameters;
-    for (const auto& p : model.parameters) {
-      py::dict pd;
-      pd["name"] = p.name;
-      pd["unit"] = p.unit;
-      pd["help"] = p.help;
-      pd["default"] = p.default_value;
-      parameters.append(pd);
-    }
-    md["parameters"] = parameters;
-    out.append(md);
-  }
-  return out;
-}
-
 // The sample arrays move into numpy (no copy); the small lists are converted.
 py::dict result_to_dict(ScenarioResult&& r) {
   const auto terms = static_cast<py::ssize_t>(r.reference_labels.size());
@@ -326,9 +274,6 @@ void bind_scenario(py::module_& m) {
           return d;
         }, "The bounds every scenario keeps, whatever its plant (scenario_validation.hpp).");
   m.def("memory_budget_origin", &memory_budget_origin, "Where the default memory budget comes from, for messages.");
-  m.def("scenario_plant_models", &plant_models_list, "The registered plant models: name, variants, parameters.");
-  m.def("scenario_plant", [](const PlantConfig& c) { return descriptor_dict(describe_plant(c)); }, py::arg("plant"),
-        "The names, units, limits and scales of a plant, as scenario files use them.");
 }
 
 void bind_controller(py::module_& m) {

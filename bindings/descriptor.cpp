@@ -54,6 +54,8 @@ py::dict descriptor_dict(const std::string& model, const std::string& variant,
     id["unit"] = i.unit;
     id["lower"] = bound(i.lower);
     id["upper"] = bound(i.upper);
+    id["model_lower"] = bound(i.model_lower);
+    id["model_upper"] = bound(i.model_upper);
     id["rate_limit"] = bound(i.rate_limit);
     id["penalty"] = i.penalty;
     inputs.append(id);

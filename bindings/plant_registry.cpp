@@ -149,6 +149,10 @@ PlantDescriptor descriptor_from_dict(const py::dict& d, const std::string& model
     if (!(u.rate_limit > 0.0)) throw std::invalid_argument(here + ".rate_limit must be > 0");
     u.penalty = finite(inputs[i], "penalty", here, false, 0.0);
     if (u.penalty < 0.0) throw std::invalid_argument(here + ".penalty must be >= 0");
+    u.model_lower = number(inputs[i], "model_lower", here, false, -InputInfo::kUnbounded);
+    u.model_upper = number(inputs[i], "model_upper", here, false, InputInfo::kUnbounded);
+    if (!(u.model_lower <= u.lower && u.upper <= u.model_upper))
+      throw std::invalid_argument(here + ": lower..upper must lie within model_lower..model_upper");
     out.inputs.push_back(u);
   }
   const auto ranges = entries(d, "reference_ranges", path, false);

@@ -24,6 +24,15 @@ std::vector<std::string> PlantDescriptor::input_names() const {
   return names;
 }
 
+std::vector<ReferenceRange> depth_and_pitch_ranges(int depth, int pitch) {
+  const double half_pi = 1.5707963267948966;
+  return {
+      {depth, 0.0, InputInfo::kUnbounded, "a depth >= 0 m (z points down; z < 0 is above the surface)"},
+      {pitch, std::nextafter(-half_pi, 0.0), std::nextafter(half_pi, 0.0),
+       "a pitch angle with |theta| < pi/2 rad (the Euler angles are singular there)"},
+  };
+}
+
 const ReferenceRange* PlantDescriptor::reference_range(int state) const {
   for (const auto& range : reference_ranges)
     if (range.state == state) return &range;

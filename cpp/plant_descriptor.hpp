@@ -24,9 +24,12 @@ struct StateInfo {
 
 struct InputInfo {
   std::string name, unit;
-  double lower = -kUnbounded, upper = kUnbounded;  // saturation the controller keeps to
+  double lower = -kUnbounded, upper = kUnbounded;  // saturation the controller keeps to (default)
   double rate_limit = kUnbounded;                  // |u_dot| <= rate_limit, > 0
   double penalty = 0.0;                            // default diagonal of P
+  // Where the model itself clips the input (npsauv.m's +-1500 rpm): a scenario's limits must
+  // lie within, since beyond it a slope would move nothing.
+  double model_lower = -kUnbounded, model_upper = kUnbounded;
   static constexpr double kUnbounded = 1e300;
 };
 
@@ -43,6 +46,11 @@ struct PlantRoles {
   int surge = -1, heading = -1, north = -1, east = -1, depth = -1;
   int thrust = -1;  // the input whose preset u_f follows the surge speed reference
 };
+
+// The reference ranges of a vehicle whose state holds a depth (z down, NED) and a pitch angle
+// (Euler angles): a depth at or below the surface, a pitch short of the singularity at
+// |theta| = pi/2.
+std::vector<ReferenceRange> depth_and_pitch_ranges(int depth, int pitch);
 
 struct PlantDescriptor {
   std::string model;  // registry name, e.g. "npsauv"

@@ -223,10 +223,10 @@ class Checker {
       if (!(lower < upper))
         fail(key + ".lower", "the lower limit " + fmt(lower) + " must lie below the upper limit " + fmt(upper));
       const InputInfo& info = d_.inputs[i];
-      const std::string model = "[" + fmt(info.lower) + ", " + fmt(info.upper) + "]";
-      if (lower < info.lower)
+      const std::string model = "[" + fmt(info.model_lower) + ", " + fmt(info.model_upper) + "]";
+      if (lower < info.model_lower)
         fail(key + ".lower", fmt(lower) + " is outside the model's range " + model + " (the model clips there)");
-      if (upper > info.upper)
+      if (upper > info.model_upper)
         fail(key + ".upper", fmt(upper) + " is outside the model's range " + model + " (the model clips there)");
       const std::string limits = "[" + fmt(lower) + ", " + fmt(upper) + "]";
       if (!(lower <= u0 && u0 <= upper)) fail(key + ".initial", fmt(u0) + " lies outside its limits " + limits);

@@ -74,18 +74,47 @@ def linear_models() -> tuple[str, str]:
     return "test_linear_cpp", "test_linear_py"
 
 
-def odc_scenario(model: str, x0: list[float], objectives: list[dict[str, Any]], *, t_end: float,
-                 reference_changes: Sequence[dict[str, Any]] = (), dq_rel: float = 1e-3) -> dict[str, Any]:
-    """The paper scenario's controller settings (the C++ definition) on another plant; the inputs,
-    limits, penalties and quanta are left to the plant's descriptor."""
+def core_scenario(model: str, **values: Any) -> Any:
+    """The paper scenario (the C++ definition, `_core.Scenario`) on another plant: the inputs,
+    limits, penalties and quanta left to the plant's descriptor, then `values` set."""
     s = _core.paper_scenario()
-    s.update(
-        plant_model=model, plant_variant="", plant_parameters={}, x0=x0, u0=[], u_f=[], rate_limit=[],
-        lower=[], upper=[], P=np.zeros((0, 0)), dq_min=[], dq_rel=dq_rel, objectives=objectives,
-        reference_changes=list(reference_changes), faults=[], reallocations=[], waypoints=[], t_end=t_end,
-        sample_period=0.5, gradient="predicted", horizon_policy="fixed", horizon_length=1.0,
-        horizon_max_length=16.0, envelope_on_violation="warn", profile=False,
-    )
+    s.plant.model, s.plant.variant, s.plant.parameters = model, "", {}
+    for name in ("u0", "u_f", "rate_limit", "lower", "upper", "dq_min"):
+        setattr(s, name, np.zeros(0))
+    s.P = np.zeros((0, 0))
+    for name, value in values.items():
+        setattr(s, name, value)
+    return s
+
+
+def objective_specs(objectives: Sequence[dict[str, Any]]) -> list[Any]:
+    specs = []
+    for o in objectives:
+        spec = _core.ObjectiveSpec()
+        for key, value in o.items():
+            setattr(spec, key, value)
+        specs.append(spec)
+    return specs
+
+
+def reference_change_specs(changes: Sequence[dict[str, Any]]) -> list[Any]:
+    specs = []
+    for c in changes:
+        spec = _core.ReferenceChange()
+        for key, value in c.items():
+            setattr(spec, key, value)
+        specs.append(spec)
+    return specs
+
+
+def odc_scenario(model: str, x0: list[float], objectives: list[dict[str, Any]], *, t_end: float,
+                 reference_changes: Sequence[dict[str, Any]] = (), dq_rel: float = 1e-3) -> Any:
+    """The paper scenario's controller settings on another plant, a fixed 1 s horizon."""
+    s = core_scenario(model, x0=np.asarray(x0, dtype=float), dq_rel=dq_rel, objectives=objective_specs(objectives),
+                      reference_changes=reference_change_specs(reference_changes), faults=[], reallocations=[],
+                      t_end=t_end, sample_period=0.5, gradient="predicted", on_violation="warn", profile=False)
+    s.guidance.waypoints = []
+    s.horizon.policy, s.horizon.length, s.horizon.max_length = "fixed", 1.0, 16.0
     return s
 
 
@@ -147,10 +176,7 @@ def test_builtin_descriptor_as_a_dict_round_trips() -> None:
         assert copied[key] == d[key], key
     runs = []
     for model in ("npsauv", "test_npsauv_copy"):
-        s = _core.paper_scenario()
-        s.update(plant_model=model, u0=[], u_f=[], rate_limit=[], lower=[], upper=[], P=np.zeros((0, 0)),
-                 dq_min=[], t_end=20.0)
-        runs.append(_core.run_scenario(s))
+        runs.append(_core.run_scenario(core_scenario(model, t_end=20.0)))
     builtin, copy = runs
     for key in EVENT_COUNTS:
         assert builtin[key] == copy[key], key
@@ -343,7 +369,7 @@ def test_variants_and_parameters_reach_make() -> None:
     _register("test_linear_variants", make, LINEAR, variants=("soft", "stiff"),
               parameters=[qc.PlantParameter("k", 2.0, "N/m", "spring constant")])
     scenario = odc_scenario("test_linear_variants", [0.0, 0.0], POSITION, t_end=1.0)
-    scenario.update(plant_variant="stiff", plant_parameters={"k": 3.0})
+    scenario.plant.variant, scenario.plant.parameters = "stiff", {"k": 3.0}
     _core.run_scenario(scenario)
     assert seen[-1] == ("stiff", {"k": 3.0})
     with pytest.raises(ValueError, match="unknown variant 'hard'; known: soft, stiff"):

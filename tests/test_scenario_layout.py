@@ -56,10 +56,11 @@ def test_remus100_is_read_with_its_own_names_limits_and_current() -> None:
     s = qc.Scenario.from_toml_string(REMUS, "remus.toml")
     assert s.plant == qc.PlantSpec("remus100", "", {"current_speed": 0.5, "current_direction": -1.2,
                                                     "current_vertical": 0.1})
-    # Its three inputs, limited where remus100.m clips them (+-20 deg, +-1525 rpm).
+    # Its three inputs, limited where remus100.m clips them (+-20 deg, 1525 rpm), the propeller
+    # kept forward (the descriptor's controller limits).
     assert s.u0.shape == s.lower.shape == s.rate_limit.shape == (3,) and s.P.shape == (3, 3)
     np.testing.assert_array_equal(s.upper, [np.deg2rad(20.0), np.deg2rad(20.0), 1525.0])
-    np.testing.assert_array_equal(s.lower, -s.upper)
+    np.testing.assert_array_equal(s.lower, [-np.deg2rad(20.0), -np.deg2rad(20.0), 0.0])
     assert s.x0[0] == 1.0 and s.x0[8] == 5.0
     assert [o.actuators for o in s.objectives] == [["n"], ["delta_s"], ["delta_r"]]
     # Written out and read back: the same scenario, [plant] with the current.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <initializer_list>
 #include <iomanip>
 #include <iterator>
@@ -641,11 +642,18 @@ PlantDescriptor NpsAuv::descriptor() const {
   const StateVector scales = state_scales();
   for (int i = 0; i < kStates; ++i) d.states.push_back({kStateNames[i], kStateUnits[i], scales[i], is_angle(i)});
   const InputVector lower = input_lower(), upper = input_upper();
+  const InputVector clip_lower = saturation_lower(), clip_upper = saturation_upper();
   for (int i = 0; i < kInputs; ++i)
-    d.inputs.push_back({kInputNames[i], kInputUnits[i], lower[i], upper[i], kRateLimits[i], kPenalties[i]});
+    d.inputs.push_back({kInputNames[i], kInputUnits[i], lower[i], upper[i], kRateLimits[i], kPenalties[i],
+                        clip_lower[i], clip_upper[i]});
   // A speed reference needs a trim rpm within 0..1500: u <= 1500 pi / 2500 = 1.885 m/s; above
   // the model's domain threshold at the low end.
-  d.reference_ranges.push_back({kU, kMinSurgeSpeed, kShaftSpeedLimit * kPi / 2500.0, "what 0..1500 rpm sustain"});
+  const double top_speed = kShaftSpeedLimit * kPi / 2500.0;
+  char speeds[96];
+  std::snprintf(speeds, sizeof speeds, "a surge speed in (0, %.3f] m/s (1500 rpm sustains %.3f m/s)", top_speed,
+                top_speed);
+  d.reference_ranges.push_back({kU, kMinSurgeSpeed, top_speed, speeds});
+  for (const auto& range : depth_and_pitch_ranges(kZ, kTheta)) d.reference_ranges.push_back(range);
   d.safe_envelope = safe_envelope();
   d.roles.surge = kU;
   d.roles.heading = kPsi;

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <initializer_list>
 #include <iomanip>
 #include <iterator>
@@ -730,8 +731,13 @@ PlantDescriptor Remus100::descriptor() const {
   const double lower[kInputs] = {-kPlaneLimit, -kPlaneLimit, 0.0};
   const double upper[kInputs] = {kPlaneLimit, kPlaneLimit, kShaftSpeedLimit};
   for (int i = 0; i < kInputs; ++i)
-    d.inputs.push_back({kInputNames[i], kInputUnits[i], lower[i], upper[i], kRateLimits[i], kPenalties[i]});
-  d.reference_ranges.push_back({kU, kSafeSurgeSpeed, top_speed(), "what 0..1525 rpm sustain"});
+    d.inputs.push_back({kInputNames[i], kInputUnits[i], lower[i], upper[i], kRateLimits[i], kPenalties[i],
+                        -upper[i], upper[i]});  // remus100.m clips symmetrically
+  char speeds[112];
+  std::snprintf(speeds, sizeof speeds, "a surge speed in [%.1f, %.3f] m/s (1525 rpm sustains %.3f m/s here)",
+                kSafeSurgeSpeed, top_speed(), top_speed());
+  d.reference_ranges.push_back({kU, kSafeSurgeSpeed, top_speed(), speeds});
+  for (const auto& range : depth_and_pitch_ranges(kZ, kTheta)) d.reference_ranges.push_back(range);
   d.safe_envelope = safe_envelope();
   d.roles.surge = kU;
   d.roles.heading = kPsi;

@@ -53,8 +53,10 @@ class StateInfo:
 
 @dataclass(frozen=True)
 class InputInfo:
-    """An input: saturation `lower..upper`, `rate_limit` (|u_dot| <= rate_limit) and the default
-    diagonal entry of the control penalty P. Infinite bounds mean "none"."""
+    """An input: saturation `lower..upper` (the controller's default limits), `rate_limit`
+    (|u_dot| <= rate_limit), the default diagonal entry of the control penalty P, and
+    `model_lower..model_upper`, where the model itself clips it (a scenario's limits must lie
+    within). Infinite bounds mean "none"."""
 
     name: str
     unit: str = ""
@@ -62,6 +64,8 @@ class InputInfo:
     upper: float = math.inf
     rate_limit: float = math.inf
     penalty: float = 0.0
+    model_lower: float = -math.inf
+    model_upper: float = math.inf
 
 
 @dataclass(frozen=True)

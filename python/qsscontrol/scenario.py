@@ -41,7 +41,7 @@ from .schema import (
     set_path,
     suggest,
 )
-from .validation import validate
+from .validation import validate, plant_description, plant_models
 
 __all__ = ["GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec", "Reallocation", "ReferenceChange",
            "Scenario", "ScenarioSpec", "Waypoint", "load_scenario", "loads_scenario", "paper_scenario",
@@ -230,7 +230,7 @@ class Scenario(OnlyFields):
 
 
 def _default_variant(model: str) -> str:
-    for entry in _core.scenario_plant_models():
+    for entry in plant_models():
         if entry["name"] == model:
             return str(entry["variants"][0]) if entry["variants"] else ""
     return ""
@@ -252,7 +252,7 @@ def plant_scenario(plant: PlantSpec) -> Scenario:
         return s
     s = paper_scenario()
     s.plant = PlantSpec(plant.model, plant.variant, dict(plant.parameters))
-    described = _core.scenario_plant(s.plant_config())
+    described = plant_description(s.plant_config())
     states, inputs = described["states"], described["inputs"]
     s.x0 = np.zeros(len(states))
     # Rounded, so that the file shows 0.003 and not 0.0029999999999999996.

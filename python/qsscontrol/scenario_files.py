@@ -39,7 +39,7 @@ from .schema import (
     set_path,
     unknown,
 )
-from .validation import core_errors
+from .validation import plant_description, plant_models, core_errors
 
 if TYPE_CHECKING:  # for the annotations only
     from .scenario import Scenario
@@ -138,7 +138,7 @@ class _Reader:
         value = data.get("plant", {})
         table = self.table(value, "plant", "[plant] with keys model, variant and the model's parameters")
         model = self.string(table.get("model", "npsauv"), "plant.model")
-        models = {m["name"]: m for m in _core.scenario_plant_models()}
+        models = {m["name"]: m for m in plant_models()}
         if model not in models:
             self.fail("plant.model", unknown("plant model", model, list(models)))
         entry = models[model]
@@ -156,7 +156,7 @@ class _Reader:
         with core_errors(self.source):
             _core.validate_plant_config(config)  # plant.variant and the parameters' values
             s = base_for(plant)
-            described = _core.scenario_plant(s.plant_config())
+            described = plant_description(s.plant_config())
         self.state_names = [x["name"] for x in described["states"]]
         self.input_names = [u["name"] for u in described["inputs"]]
         section_keys = {name: [x.key for x in SCALARS if x.section == name] for name in SECTIONS}
@@ -337,7 +337,7 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
                   "a file needs only what differs from the paper preset (see scenarios/paper.toml).")
     out += [f"# {line}".rstrip() for line in header.splitlines()]
 
-    models = {m["name"]: m for m in _core.scenario_plant_models()}
+    models = {m["name"]: m for m in plant_models()}
     parameters = models[s.plant.model]["parameters"] if s.plant.model in models else []
 
     def scalars(section: str | None) -> None:
@@ -365,7 +365,7 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
     out += ["", "[states]  # name = { initial = x0, dq_min = minimum quantum (> 0) }, in the state's unit"]
     rows = []
     with core_errors("scenario"):
-        described = _core.scenario_plant(s.plant_config())
+        described = plant_description(s.plant_config())
     state_names = [x["name"] for x in described["states"]]
     state_units = [x["unit"] for x in described["states"]]
     input_names = [u["name"] for u in described["inputs"]]

@@ -258,7 +258,7 @@ FLAT_ALIASES: dict[str, str] = {
 }
 
 # [plant] holds model and variant, and the model's named parameters beside them (REMUS 100:
-# current_speed = 0.5); the core's registry lists them (_core.scenario_plant_models()).
+# current_speed = 0.5); the core's registry lists them (validation.plant_models(), from _core.plant_models()).
 PLANT_PARAMETERS_ATTR = "plant.parameters"
 
 # Per state, in [states]: name = { initial = ..., dq_min = ... }.

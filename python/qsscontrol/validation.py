@@ -42,6 +42,19 @@ __all__ = ["ScenarioError", "core_errors", "core_scenario", "describe", "is_inte
 # kLongestCap in cpp/controller.hpp, ScenarioLimits in cpp/scenario_validation.hpp), which
 # publishes them; nothing here checks against them.
 _LIMITS = _core.scenario_limits()
+
+
+def plant_models() -> list[dict[str, Any]]:
+    """Every registered plant model's descriptor (`_core.plant_descriptor`, with its defaults)
+    and its `name`. Read from the core's registry at each call, so that a model registered at run
+    time (`register_plant_model`) is known to the scenario layer at once."""
+    return [dict(_core.plant_descriptor(name), name=name) for name in _core.plant_models()]
+
+
+def plant_description(config: Any) -> dict[str, Any]:
+    """The descriptor of the plant a `_core.PlantConfig` names: names, units, limits, scales."""
+    described: dict[str, Any] = _core.plant_descriptor(config.model, config.variant, dict(config.parameters))
+    return described
 HORIZON_LONGEST: float = _LIMITS["horizon_longest"]
 HORIZON_LONGEST_CAP: float = _LIMITS["horizon_longest_cap"]
 LONGEST_RUN: float = _LIMITS["longest_run"]
@@ -146,7 +159,7 @@ class _Types:
             raise AssertionError(f"no type check for {kind!r}")
 
     def run(self) -> dict[str, Any]:
-        """Checks everything; returns the plant's names and limits (_core.scenario_plant)."""
+        """Checks everything; returns the plant's names and limits (plant_description)."""
         s = self.s
         for scalar in SCALARS:
             self.typed(scalar.path, get_path(s, scalar.attr), scalar.kind)
@@ -160,7 +173,7 @@ class _Types:
         with core_errors(self.source):
             config = s.plant_config()
             _core.validate_plant_config(config)
-        plant = _core.scenario_plant(config)
+        plant = plant_description(config)
         n, m = len(plant["states"]), len(plant["inputs"])
         for attr in ("x0", "dq_min"):
             self.vector(attr, n, "state")

@@ -140,7 +140,7 @@ TEST(ScenarioAssembly, UnknownModelAndWrongSizesAreRefused) {
     ScenarioRun run(s);
     FAIL() << "no error";
   } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("what 0..1500 rpm sustain"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("1500 rpm sustains 1.885 m/s"), std::string::npos) << e.what();
   }
 }
 

@@ -91,7 +91,18 @@ TEST(NpsAuvDescriptor, ThePapersValues) {
   const ReferenceRange* range = d.reference_range(NpsAuv::kU);
   ASSERT_NE(range, nullptr);
   EXPECT_NEAR(range->upper, 0.6 * M_PI, 1e-15);
-  EXPECT_EQ(d.reference_range(NpsAuv::kZ), nullptr);
+  // Depth at or below the surface, pitch short of the Euler singularity.
+  ASSERT_NE(d.reference_range(NpsAuv::kZ), nullptr);
+  EXPECT_EQ(d.reference_range(NpsAuv::kZ)->lower, 0.0);
+  ASSERT_NE(d.reference_range(NpsAuv::kTheta), nullptr);
+  EXPECT_LT(d.reference_range(NpsAuv::kTheta)->upper, M_PI / 2);
+  EXPECT_EQ(d.reference_range(NpsAuv::kPsi), nullptr);
+  // The controller's limits lie within where the model clips (n: 0..1500 within +-1500).
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_LE(d.inputs[i].model_lower, d.inputs[i].lower);
+    EXPECT_GE(d.inputs[i].model_upper, d.inputs[i].upper);
+  }
+  EXPECT_EQ(d.inputs[NpsAuv::kShaftSpeed].model_lower, -1500.0);
   EXPECT_EQ(d.safe_envelope.size(), plant.safe_envelope().size());
   EXPECT_EQ(d.roles.surge, NpsAuv::kU);
   EXPECT_EQ(d.roles.heading, NpsAuv::kPsi);

@@ -20,7 +20,7 @@ PlantDescriptor test_plant() {
   d.model = "test";
   d.states = {{"u", "m/s", 1.0, false}, {"psi", "rad", 1.0, true}, {"x", "m", 10.0, false},
               {"y", "m", 10.0, false},  {"z", "m", 10.0, false}};
-  d.inputs = {{"a", "rad", -0.5, 0.5, 1.0, 0.1}, {"n", "rpm", -100.0, 100.0, 10.0, 0.01}};
+  d.inputs = {{"a", "rad", -0.5, 0.5, 1.0, 0.1, -0.5, 0.5}, {"n", "rpm", -100.0, 100.0, 10.0, 0.01, -100.0, 100.0}};
   d.reference_ranges = {{0, std::nextafter(0.0, 1.0), 2.0, "a speed in (0, 2] m/s"},
                         {4, 0.0, std::numeric_limits<double>::infinity(), "a depth >= 0 m"}};
   d.roles = {0, 1, 2, 3, 4, 1};
