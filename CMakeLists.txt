@@ -55,6 +55,7 @@ add_library(qsscontrol_core STATIC
   cpp/plants/npsauv.cpp
   cpp/plants/remus100.cpp
   cpp/controllers/pid_autopilot.cpp cpp/controllers/smc_autopilot.cpp
+  cpp/controllers/baseline_controllers.cpp cpp/controllers/controller_registry.cpp
 )
 target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)

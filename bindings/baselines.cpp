@@ -10,10 +10,20 @@
 #include <stdexcept>
 #include <string>
 
+#include "arrays.hpp"
+#include "controllers/controller_registry.hpp"
 #include "controllers/pid_autopilot.hpp"
 #include "controllers/smc_autopilot.hpp"
+#include "scenario.hpp"
 
 namespace py = pybind11;
+
+// Defined in bindings/controller.cpp.
+namespace qsscontrol::bindings {
+Scenario scenario_from_python(const pybind11::dict& d);
+pybind11::dict scenario_result_to_python(ScenarioResult&& r);
+}  // namespace qsscontrol::bindings
+
 using namespace qsscontrol::baselines;
 
 namespace {
@@ -42,6 +52,49 @@ py::array_t<double> step_law(Law& law, double t, const Array& x, const std::opti
   }
   law.step(t, x.data(), o);
   return out;
+}
+
+// A closed-loop scenario (a dict, as run_scenario takes) under the controller `kind` with
+// `gains` over its defaults; the result dict gains "update_times" (wall time of each control
+// calculation, s), "timed_updates" and "update_time_total".
+py::dict run_with_controller(const py::dict& scenario_dict, const std::string& kind, const Gains& gains,
+                             std::size_t memory_budget) {
+  const qsscontrol::Scenario scenario = qsscontrol::bindings::scenario_from_python(scenario_dict);
+  auto times = std::make_shared<UpdateTimes>();
+  const qsscontrol::ControllerFactory factory = make_controller_factory(kind, gains, scenario.plant, times);
+  qsscontrol::ScenarioRun runner(scenario, memory_budget, factory);
+  {
+    py::gil_scoped_release release;
+    runner.advance(scenario.t_end, qsscontrol::bindings::check_python_signals);
+  }
+  py::dict out = qsscontrol::bindings::scenario_result_to_python(runner.take_result());
+  std::vector<double> samples = times->samples();
+  out["update_times"] = qsscontrol::bindings::take(std::move(samples));
+  out["timed_updates"] = times->count();
+  out["update_time_total"] = times->total();
+  return out;
+}
+
+void bind_registry(py::module_& m) {
+  m.def("controller_kinds", &controller_kinds, "The controller kinds a scenario can choose: odc, pid, smc.");
+  m.def("controller_gain_names", &gain_names, py::arg("kind"), "The gain names of a controller kind.");
+  m.def("controller_default_gains", &default_gains, py::arg("kind"), py::arg("plant_model"),
+        "The tuned gains of a kind for a plant model (docs/baselines.md); ValueError without defaults.");
+  m.def("simremus100_pid_gains", &simremus100_pid_gains,
+        "SIMremus100.m's PID settings (PidAutopilotConfig.simremus100()) as pid gains.");
+  m.def(
+      "resolve_controller_gains",
+      [](const std::string& kind, const Gains& gains, const std::string& model) {
+        qsscontrol::PlantConfig plant;
+        plant.model = model;
+        return resolve_gains(kind, gains, plant);
+      },
+      py::arg("kind"), py::arg("gains"), py::arg("plant_model"),
+      "The defaults with `gains` over them, checked (ValueError naming controller.<kind>.<gain>).");
+  m.def("run_with_controller", &run_with_controller, py::arg("scenario"), py::arg("kind"),
+        py::arg("gains") = Gains{}, py::arg("memory_budget") = 0,
+        "Runs a scenario dict under controller `kind` (odc, pid, smc) with gains over the defaults; the "
+        "result dict also has update_times (s per control calculation), timed_updates, update_time_total.");
 }
 
 void bind_smc(py::module_& m) {
@@ -203,4 +256,5 @@ on the stern plane, rate-limited propeller. Sampled data: call step() once per c
   m.def("ssa", &ssa, py::arg("angle"), "The toolbox's smallest signed angle, in [-pi, pi).");
 
   bind_smc(m);
+  bind_registry(m);
 }

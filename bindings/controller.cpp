@@ -255,6 +255,12 @@ std::pair<std::size_t, std::size_t> scenario_record(double t_end, double sample_
 
 }  // namespace
 
+// For the other binding files (bindings/baselines.cpp runs scenarios under other controllers).
+namespace qsscontrol::bindings {
+Scenario scenario_from_python(const py::dict& d) { return scenario_from_dict(d); }
+py::dict scenario_result_to_python(ScenarioResult&& r) { return result_to_dict(std::move(r)); }
+}  // namespace qsscontrol::bindings
+
 void bind_controller(py::module_& m) {
   py::class_<GuardedScenarioRun>(m, "ScenarioRun",
                                  "A closed-loop run advanced in pieces (for progress reports). One thread at a time: "

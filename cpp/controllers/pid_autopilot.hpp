@@ -104,6 +104,8 @@ class PidAutopilot {
   // The commanded depth (m), heading (rad) and surge speed (m/s); the speed only matters
   // with a speed PI (kp or ki > 0).
   void set_references(double depth, double heading, double speed = 0.0);
+  // A new propeller feed-forward (the trim rpm of a new speed reference), from the next step on.
+  void set_speed_feedforward(double rpm) { config_.speed.feedforward = rpm; }
 
   // Starts from the state x: heading reference, depth filter and pitch command at x's heading,
   // depth and pitch (the toolbox's zeros for its start at the surface), rates and integrators

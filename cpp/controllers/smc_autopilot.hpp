@@ -60,6 +60,8 @@ class SmcAutopilot {
   const SmcAutopilotConfig& config() const { return config_; }
 
   void set_references(double depth, double heading, double speed = 0.0);
+  // A new propeller feed-forward (the trim rpm of a new speed reference), from the next step on.
+  void set_speed_feedforward(double rpm) { config_.speed.feedforward = rpm; }
   // Propeller at speed.initial, speed integral at 0.
   void reset(const double* x);
   // One sample: writes the driven inputs of u (rudder, stern, propeller as configured).

@@ -22,6 +22,7 @@ from ._core import (
     __version__,
 )
 from .analysis import gamma
+from .compare import ComparisonResult, compare
 from .results import RunResult
 from .runner import PAPER_STATS, run
 from .scenario import (
@@ -57,6 +58,8 @@ for _name, _doc in _ERROR_DOCS.items():
 del _name, _doc, _error
 
 __all__ = [
+    "ComparisonResult",
+    "compare",
     "LinearPlant",
     "LotkaVolterra",
     "InputFault",

@@ -267,6 +267,24 @@ def _cmd_plot(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import KINDS, compare
+
+    names = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    unknown = [c for c in names if c not in KINDS]
+    if unknown or not names:
+        raise ValueError(f"--controllers: unknown {unknown or 'empty list'}; known: {', '.join(KINDS)}")
+    spec = _scenario(args.scenario)
+    out = Path(args.out) if args.out else Path("out") / f"compare_{spec.label.replace('/', '_')}"
+    _check_out(out)
+    result = compare(spec.scenario, controllers=names)
+    result.scenario = spec.label
+    paths = result.save(out, figures=not args.no_figures)
+    sys.stdout.write(result.markdown())
+    print(f"{len(paths)} files written to {out}: {', '.join(p.name for p in paths)}")
+    return 0
+
+
 def _cmd_show(args: argparse.Namespace) -> int:
     spec = _scenario(args.scenario)
     source = "the built-in preset" if spec.source == "built-in preset" else spec.source
@@ -361,6 +379,16 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("result", help="a run's output directory, or the path of its result.npz / result.json")
     p.add_argument("--out", metavar="DIR", help="where the figures go (default: the result's folder)")
     p.set_defaults(handler=_cmd_plot)
+
+    p = commands.add_parser("compare", help="fly a scenario under several controllers; one table and overlays",
+                            description="Runs the scenario under each controller (odc, pid, smc in the same QSS2 "
+                                        "loop; mpc is listed as not in the loop yet) and writes compare.json, "
+                                        "compare.csv, compare.md and the overlay figures into DIR.")
+    p.add_argument("scenario", help=scenario_help)
+    p.add_argument("--controllers", default="odc,pid,smc", help="comma-separated kinds (default: odc,pid,smc)")
+    p.add_argument("--out", metavar="DIR", help="output directory (default: out/compare_NAME)")
+    p.add_argument("--no-figures", action="store_true", help="write the table only")
+    p.set_defaults(handler=_cmd_compare)
 
     p = commands.add_parser("show", help="print a scenario with every default filled in (TOML)",
                             description="Prints the resolved scenario as TOML: what the file gives, and the "

@@ -17,6 +17,7 @@ add_executable(qsscontrol_tests
   test_descriptor.cpp
   test_closed_loop.cpp
   test_baselines.cpp
+  test_baseline_loop.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)

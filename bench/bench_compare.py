@@ -1,0 +1,98 @@
+"""Cost of each controller in one run: per update and per simulated second, and the ratio to ODC.
+
+    .venv/bin/python bench/bench_compare.py [--t-end 300] [--no-mpc] [--json FILE]
+
+For each vehicle (NPS AUV II, REMUS 100) the paper-like manoeuvre (qsscontrol.compare's
+npsauv_manoeuvre / remus100_manoeuvre: 1.5 m/s, 10 m -> 30 m, heading 0.9 rad, 300 s) is flown
+once by each of odc, pid, smc in the same QSS2 loop, after one warm-up run each. CPU time per
+update is measured in process around each control calculation (ODC through a timing wrapper:
+two clock reads per update, about 40 ns, are part of its figure). The MPC (Python, OSQP) is not
+in the QSS2 loop: it is timed per update in the RK4 sampled loop of scripts/tuning
+(baseline_common.simulate, 20 Hz loop, plans every 0.2 s), labelled so; needs osqp.
+
+One run on a shared machine: figures move by some 10-20 % between runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from qsscontrol.compare import compare, npsauv_manoeuvre, remus100_manoeuvre
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def mpc_cost(vehicle: str, t_end: float) -> dict[str, Any] | None:
+    try:
+        import osqp  # noqa: F401
+    except ImportError:
+        return None
+    sys.path.insert(0, str(ROOT / "scripts" / "tuning"))
+    import baseline_common as common
+    import mpc_design
+
+    pilot = mpc_design.autopilot(vehicle)
+    law = pilot.law
+    times: list[float] = []
+    inner = law.step
+
+    def timed(t: float, x: Any, u: Any = None) -> Any:
+        t0 = time.perf_counter()
+        out = inner(t, x, u)
+        times.append(time.perf_counter() - t0)
+        return out
+
+    law.step = timed  # type: ignore[method-assign]
+    manoeuvre = common.Manoeuvre(t_end=t_end)
+    common.simulate(common.vehicle(vehicle), pilot, manoeuvre)
+    a = np.asarray(times)
+    return {"controller": "mpc", "loop": "RK4 0.05 s (Python, scripts/tuning)", "updates": int(a.size),
+            "cpu_median_us": float(np.median(a)) * 1e6, "cpu_p99_us": float(np.percentile(a, 99)) * 1e6,
+            "cpu_per_sim_s_us": float(a.sum()) / t_end * 1e6}
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    p.add_argument("--t-end", type=float, default=300.0)
+    p.add_argument("--no-mpc", action="store_true")
+    p.add_argument("--json", type=Path)
+    a = p.parse_args(argv)
+    out: dict[str, Any] = {}
+    keys = ("updates", "update_rate_hz", "cpu_median_us", "cpu_p99_us", "cpu_per_sim_s_us", "profile_us_per_update",
+            "real_time_factor")
+    for vehicle, make in (("npsauv", npsauv_manoeuvre), ("remus100", remus100_manoeuvre)):
+        scenario = make(a.t_end)
+        compare(scenario, controllers=["odc", "pid", "smc"])  # warm-up
+        rows = compare(scenario, controllers=["odc", "pid", "smc"]).rows
+        if not a.no_mpc:
+            m = mpc_cost(vehicle, a.t_end)
+            if m:
+                rows.append(m)
+        odc = rows[0]
+        print(f"\n{vehicle}: {a.t_end:g} s")
+        print(f"{'controller':10s} {'loop':36s} {'updates':>8s} {'median us':>10s} {'p99 us':>9s} "
+              f"{'us/sim s':>10s} {'x ODC/upd':>9s} {'x ODC/s':>8s} {'RTF':>8s}")
+        for r in rows:
+            per_update = r["cpu_median_us"] / odc["cpu_median_us"]
+            per_second = r["cpu_per_sim_s_us"] / odc["cpu_per_sim_s_us"]
+            r["ratio_to_odc_per_update"], r["ratio_to_odc_per_sim_s"] = per_update, per_second
+            rtf = r.get("real_time_factor")
+            print(f"{r['controller']:10s} {r['loop'][:36]:36s} {r['updates']:8d} {r['cpu_median_us']:10.3f} "
+                  f"{r['cpu_p99_us']:9.3f} {r['cpu_per_sim_s_us']:10.2f} {per_update:9.2f} {per_second:8.2f} "
+                  f"{rtf if rtf is not None else float('nan'):8.0f}")
+        out[vehicle] = [{k: r.get(k) for k in ("controller", "loop", *keys, "ratio_to_odc_per_update",
+                                                 "ratio_to_odc_per_sim_s")} for r in rows]
+    if a.json:
+        a.json.write_text(json.dumps(out, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

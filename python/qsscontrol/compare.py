@@ -1,0 +1,349 @@
+"""Controllers side by side: one scenario flown by objective directed control and the baselines
+(PID, sliding mode) in the same QSS2 closed loop, with one table of what each achieves and
+what each costs.
+
+    result = qsscontrol.compare("paper", controllers=["odc", "pid", "smc", "mpc"])
+    result.table()            # pandas DataFrame, one row per controller
+    result.save("out/cmp")    # compare.json, compare.csv, compare.md, overlay figures
+
+Every controller runs in C++ in the same loop: the same plant, QSS2 quanta, actuator limits,
+faults and reference changes (cpp/controllers/controller_registry.hpp). The baselines are
+sampled (20 Hz by default) and hold their commands through the actuators' zero-order hold;
+ODC computes after every integrator event.
+
+CPU time per update is measured in process: each control calculation is timed with two clock
+reads around it (the baselines' own update, and ODC's update through a timing wrapper). The
+result's profile (the share of the wall time in control calculations) is reported next to
+it as a check.
+
+The MPC (qsscontrol.mpc) is Python and is not in the QSS2 loop yet: its row says so and has
+no figures. bench/bench_compare.py measures its cost per update in the RK4 sampled loop of the
+tuning scripts, labelled as that different loop.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import _core
+from .analysis import integrated_absolute_error
+from .compare_metrics import actuator_metrics, energy_proxy, tracking_metrics
+from .scenario import Scenario, resolve_scenario
+from .validation import validate
+
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas
+
+KINDS = ("odc", "pid", "smc", "mpc")
+IN_LOOP = ("odc", "pid", "smc")
+NOT_IN_LOOP = {"mpc": "not in the QSS2 loop yet (Python MPC; see bench/bench_compare.py for its RK4-loop cost)"}
+# Reversals are counted above this change per sample (the settled loops' sampled-data wobble
+# would count hundreds otherwise; docs/baselines.md).
+REVERSAL_DEADBAND = 1e-4
+# Settling bands: 2 % of the step, with floors for a zero step (unit: band).
+BAND_FRACTION = 0.02
+ZERO_STEP_BAND = {"m": 0.05, "rad": 0.005, "m/s": 0.01, "rad/s": 0.005}
+
+
+@dataclass
+class ControllerRun:
+    """One controller's run: the raw result arrays and its timing."""
+
+    name: str
+    t: NDArray[np.float64]
+    x: NDArray[np.float64]
+    u: NDArray[np.float64]
+    references: NDArray[np.float64]
+    reference_labels: list[str]
+    state_names: list[str]
+    input_names: list[str]
+    update_times: NDArray[np.float64]  # [s] per timed control calculation
+    stats: dict[str, Any]
+
+    def state(self, name: str) -> NDArray[np.float64]:
+        return self.x[:, self.state_names.index(name)]
+
+    def input(self, name: str) -> NDArray[np.float64]:
+        return self.u[:, self.input_names.index(name)]
+
+
+@dataclass
+class ComparisonResult:
+    """The comparison of one scenario: a row per controller (`rows`) and each run (`runs`)."""
+
+    scenario: str
+    rows: list[dict[str, Any]]
+    runs: dict[str, ControllerRun] = field(default_factory=dict)
+    lower: list[float] = field(default_factory=list)
+    upper: list[float] = field(default_factory=list)
+
+    def table(self) -> pandas.DataFrame:
+        """One row per controller, indexed by its name."""
+        import pandas as pd
+
+        return pd.DataFrame(self.rows).set_index("controller")
+
+    def to_dict(self) -> dict[str, Any]:
+        """compare.json: the scenario's label and the rows (plain JSON: NaN and inf as null)."""
+        return {"scenario": self.scenario, "rows": [_plain(r) for r in self.rows]}
+
+    def markdown(self, columns: Sequence[str] | None = None) -> str:
+        cols = list(columns) if columns else [k for k in self.rows[0] if k != "controller"]
+        lines = ["| controller | " + " | ".join(cols) + " |", "| --- |" + " --- |" * len(cols)]
+        for r in self.rows:
+            lines.append(f"| {r['controller']} | " + " | ".join(_fmt(r.get(c)) for c in cols) + " |")
+        return "\n".join(lines) + "\n"
+
+    def plot(self, out: str | Path) -> list[Path]:
+        """Overlay figures: states (depth, heading, speed, pitch, roll) and every actuator, one
+        colour per controller, references dashed. matplotlib is imported here only."""
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        folder = Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        runs = list(self.runs.values())
+        if not runs:
+            return []
+        colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        paths: list[Path] = []
+        panels = [("z", "depth z [m]"), ("psi", "heading psi [rad]"), ("u", "speed u [m/s]"),
+                  ("theta", "pitch theta [rad]"), ("phi", "roll phi [rad]")]
+        fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.2 * len(panels)), sharex=True)
+        for ax, (name, label) in zip(axes, panels):
+            for k, run in enumerate(runs):
+                ax.plot(run.t, run.state(name), color=colours[k % len(colours)], label=run.name, lw=1.2)
+            ref = _reference_of(runs[0], name)
+            if ref is not None:
+                ax.plot(runs[0].t, ref, "k--", lw=0.9, label="reference")
+            ax.set_ylabel(label)
+            ax.grid(alpha=0.3)
+        axes[0].legend(loc="best", fontsize=8)
+        axes[-1].set_xlabel("t [s]")
+        axes[0].invert_yaxis()  # depth down
+        fig.tight_layout()
+        paths.append(folder / "compare_states.png")
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+        inputs = runs[0].input_names
+        fig, axes = plt.subplots(len(inputs), 1, figsize=(9, 1.9 * len(inputs)), sharex=True, squeeze=False)
+        for ax, name in zip(axes[:, 0], inputs):
+            for k, run in enumerate(runs):
+                ax.plot(run.t, run.input(name), color=colours[k % len(colours)], label=run.name, lw=1.2)
+            ax.set_ylabel(name)
+            ax.grid(alpha=0.3)
+        axes[0, 0].legend(loc="best", fontsize=8)
+        axes[-1, 0].set_xlabel("t [s]")
+        fig.tight_layout()
+        paths.append(folder / "compare_inputs.png")
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+        return paths
+
+    def save(self, out: str | Path, figures: bool = True) -> list[Path]:
+        """Writes compare.json, compare.csv, compare.md and (with `figures`) the overlays."""
+        folder = Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        paths = [folder / "compare.json", folder / "compare.csv", folder / "compare.md"]
+        paths[0].write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+        self.table().to_csv(paths[1])
+        paths[2].write_text(self.markdown())
+        if figures:
+            paths += self.plot(folder)
+        return paths
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, (float, np.floating)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    return value
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, (float, np.floating)):
+        if not math.isfinite(value):
+            return "-"
+        return f"{value:.4g}"
+    return str(value)
+
+
+def _reference_of(run: ControllerRun, state: str) -> NDArray[np.float64] | None:
+    for i, label in enumerate(run.reference_labels):
+        if label.rsplit(".", 1)[1] == state:
+            return run.references[:, i]
+    return None
+
+
+def scenario_dict(scenario: Scenario | Mapping[str, Any] | str | Path) -> tuple[dict[str, Any], str]:
+    """The core dict of a scenario and its label: a Scenario, a name or file (validated as
+    `run` does), or a core dict as given (any registered plant: "plant_model")."""
+    if isinstance(scenario, Mapping):
+        return dict(scenario), str(scenario.get("label", scenario.get("plant_model", "npsauv")))
+    spec = resolve_scenario(scenario)
+    validate(spec.scenario, "scenario")
+    return spec.scenario.to_core(), spec.label
+
+
+def remus100_manoeuvre(t_end: float = 300.0, sample_period: float = 0.1) -> dict[str, Any]:
+    """The paper-like manoeuvre on REMUS 100 as a core dict: straight and level at 1.5 m/s and
+    10 m on the plant's trim, references 30 m, 0.9 rad, 1.5 m/s from t = 0; the descriptor's
+    limits, penalties, quanta and u_f."""
+    d = npsauv_manoeuvre(t_end, sample_period)
+    d["plant_model"] = "remus100"
+    d["label"] = "remus100_manoeuvre"
+    d["plant_variant"] = ""
+    d["objectives"] = [
+        {"name": "speed", "states": ["u"], "weights": [10.0], "references": [1.5], "actuators": ["n"]},
+        {"name": "heading", "states": ["psi"], "weights": [2.0], "references": [0.9], "actuators": ["delta_r"]},
+        {"name": "depth", "states": ["z", "q"], "weights": [1.0, 3.0], "references": [30.0, 0.0],
+         "actuators": ["delta_s"]},
+    ]
+    return d
+
+
+def npsauv_manoeuvre(t_end: float = 300.0, sample_period: float = 0.1) -> dict[str, Any]:
+    """The same manoeuvre on the NPS AUV II: the paper's objectives and actuator sets (ODC has
+    the bow planes too; the baselines drive rudder, stern plane and propeller only), but from
+    1.5 m/s trim rather than 1.1 m/s, as the baselines were tuned and docs/baselines.md
+    measures them; the descriptor's limits, penalties and quanta."""
+    base = _core.paper_scenario()
+    x0 = np.zeros(12)
+    x0[0], x0[8] = 1.5, 10.0
+    empty = np.zeros(0)
+    base.update({
+        "label": "npsauv_manoeuvre", "plant_model": "npsauv", "x0": x0, "u0": empty, "rate_limit": empty,
+        "lower": empty, "upper": empty, "u_f": empty, "P": np.zeros((0, 0)), "dq_min": empty,
+        "t_end": float(t_end), "sample_period": float(sample_period),
+        "reference_changes": [], "faults": [], "reallocations": [], "waypoints": [],
+    })
+    return base
+
+
+def run_controller(scenario: Mapping[str, Any], kind: str, gains: Mapping[str, float] | None = None,
+                   memory_budget: int = 0) -> ControllerRun:
+    """One run of a core scenario dict under controller `kind` ("odc", "pid", "smc")."""
+    core = {k: v for k, v in scenario.items() if k != "label"}
+    raw = _core.run_with_controller(core, kind, dict(gains or {}), memory_budget)
+    wall = float(raw["wall_time"])
+    t_end = float(core["t_end"])
+    stats = {
+        "control_calculations": int(raw["control_calculations"]),
+        "integrator_events": int(raw["integrator_events"]),
+        "input_events": int(raw["input_events"]),
+        "wall_time_s": wall,
+        "real_time_factor": t_end / wall if wall > 0 else math.inf,
+        "control_fraction": float(raw["control_fraction"]),
+        "timed_updates": int(raw["timed_updates"]),
+        "update_time_total_s": float(raw["update_time_total"]),
+        "envelope_violations": [v["message"] for v in raw["envelope_violations"]],
+    }
+    return ControllerRun(kind, np.asarray(raw["t"]), np.asarray(raw["x"]), np.asarray(raw["u"]),
+                         np.asarray(raw["references"]), list(raw["reference_labels"]), list(raw["state_names"]),
+                         list(raw["input_names"]), np.asarray(raw["update_times"]), stats)
+
+
+def _limits(scenario: Mapping[str, Any]) -> tuple[list[float], list[float]]:
+    model = str(scenario.get("plant_model", "npsauv"))
+    d = _core.plant_descriptor(model, str(scenario.get("plant_variant", "")))
+    lower = [float(i["lower"]) for i in d["inputs"]]
+    upper = [float(i["upper"]) for i in d["inputs"]]
+    given_lower, given_upper = np.asarray(scenario.get("lower", [])), np.asarray(scenario.get("upper", []))
+    if given_lower.size == len(lower):
+        lower = [float(v) for v in given_lower]
+    if given_upper.size == len(upper):
+        upper = [float(v) for v in given_upper]
+    return lower, upper
+
+
+def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[float],
+                propeller: str = "n") -> dict[str, Any]:
+    """The table's row for one run (compare_metrics on the samples)."""
+    t = run.t
+    span = float(t[-1] - t[0])
+    row: dict[str, Any] = {"controller": run.name, "loop": "QSS2"}
+    for i, label in enumerate(run.reference_labels):
+        state = label.rsplit(".", 1)[1]
+        y, r = run.state(state), run.references[:, i]
+        changes = np.nonzero(r[1:] != r[:-1])[0]
+        k = int(changes[-1]) + 1 if len(changes) else 0
+        step = abs(float(r[-1]) - float(y[k]))
+        band = BAND_FRACTION * step if step > 0 else 0.0
+        if band <= 0.0:
+            unit = {"u": "m/s", "z": "m", "x": "m", "y": "m"}.get(state, "rad" if state in ("phi", "theta", "psi") else "rad/s")
+            band = ZERO_STEP_BAND.get(unit, 1e-3)
+        m = tracking_metrics(t[k:], y[k:], r[k:], band=band)
+        row[f"{label}.iae"] = integrated_absolute_error(t, y, r)  # over the whole run, as run_metrics
+        row[f"{label}.overshoot"] = m.overshoot
+        row[f"{label}.settling_s"] = m.settling_time
+    for i, name in enumerate(run.input_names):
+        u = run.u[:, i]
+        if np.all(u == u[0]):
+            continue  # an input nobody moved (the NPS AUV's bow planes under the baselines)
+        a = actuator_metrics(t, u, float(lower[i]), float(upper[i]), deadband=REVERSAL_DEADBAND)
+        row[f"{name}.travel"] = a.travel
+        row[f"{name}.at_limits_s"] = a.time_at_limits
+        row[f"{name}.reversals"] = a.rate_reversals
+    if propeller in run.input_names:
+        row["energy_proxy_s"] = energy_proxy(t, run.input(propeller))
+    row["min_depth_m"] = float(run.state("z").min()) if "z" in run.state_names else None
+    calc = run.stats["control_calculations"]
+    row["updates"] = calc
+    row["update_rate_hz"] = calc / span if span > 0 else None
+    times = run.update_times
+    row["cpu_median_us"] = float(np.median(times)) * 1e6 if times.size else None
+    row["cpu_p99_us"] = float(np.percentile(times, 99)) * 1e6 if times.size else None
+    row["cpu_per_sim_s_us"] = run.stats["update_time_total_s"] / span * 1e6 if span > 0 else None
+    # The profile's control share of the wall time, per update: a check of the timing above.
+    share = run.stats["control_fraction"] * run.stats["wall_time_s"]
+    row["profile_us_per_update"] = share / calc * 1e6 if calc else None
+    row["real_time_factor"] = run.stats["real_time_factor"]
+    row["envelope_violations"] = len(run.stats["envelope_violations"])
+    return row
+
+
+def compare(scenario: Scenario | Mapping[str, Any] | str | Path,
+            controllers: Sequence[str] = ("odc", "pid", "smc", "mpc"),
+            gains: Mapping[str, Mapping[str, float]] | None = None,
+            memory_budget: int = 0) -> ComparisonResult:
+    """Flies `scenario` under each controller and tabulates per objective term IAE, overshoot
+    and settling time; actuator travel, time at limits and rate reversals; energy proxy
+    (integral of (n / 1000 rpm)^3); control updates and their rate; CPU time per update (median,
+    99th percentile) and per simulated second; the real-time factor.
+
+    `scenario`: a Scenario, a shipped name, a TOML path, or a core dict (any plant, e.g.
+    remus100_manoeuvre()). `gains`: per kind, gains over the tuned defaults
+    (qsscontrol._core.controller_gain_names lists them). Unknown kinds raise ValueError.
+    """
+    core, label = scenario_dict(scenario)
+    unknown = [c for c in controllers if c not in KINDS]
+    if unknown:
+        raise ValueError(f"controllers: unknown {unknown}; known: {', '.join(KINDS)}")
+    if not controllers:
+        raise ValueError("controllers: name at least one")
+    lower, upper = _limits(core)
+    result = ComparisonResult(label, [], {}, lower, upper)
+    for kind in controllers:
+        if kind in NOT_IN_LOOP:
+            result.rows.append({"controller": kind, "loop": NOT_IN_LOOP[kind]})
+            continue
+        run = run_controller(core, kind, (gains or {}).get(kind), memory_budget)
+        result.runs[kind] = run
+        result.rows.append(metrics_row(run, lower, upper))
+    return result
