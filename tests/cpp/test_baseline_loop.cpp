@@ -72,7 +72,7 @@ TEST(ControllerRegistry, ErrorsNameTheKey) {
     };
     return m;
   }());
-  EXPECT_NE(error_of("pid", {}, "npsauv_copy").find("controller.pid.anti_windup: missing gain"), std::string::npos);
+  EXPECT_NE(error_of("pid", {}, "npsauv_copy").find("controller.pid.period: missing gain"), std::string::npos);
   // Every gain given: no defaults needed.
   EXPECT_EQ(error_of("pid", default_gains("pid", "npsauv"), "npsauv_copy"), "");
   EXPECT_EQ(error_of("odc", {}), "");
@@ -115,14 +115,17 @@ TEST(BaselineLoop, HeldCommandsKeepTheRateLimits) {
   Scenario s = manoeuvre("npsauv");
   s.t_end = 40.0;
   s.sample_period = 0.05;  // the law's period: one recorded sample per hold
+  // The paper's rates, the stern plane's slowed to 0.05 rad/s so that the dive asks for more.
+  s.rate_limit = Vector(6);
+  s.rate_limit << 0.2, 0.05, 0.2, 0.4, 0.4, 1.2;
   const ScenarioResult r = run_scenario(s, 0, make_controller_factory("pid", {}, s.plant));
   const std::size_t m = r.input_names.size();
-  const double rates[] = {0.2, 0.4};  // the descriptor's rudder and stern plane rates (rad/s)
+  const double rates[] = {0.2, 0.05};
   double largest[2] = {0.0, 0.0};
   for (std::size_t k = 1; k < r.t.size(); ++k)
     for (std::size_t i = 0; i < 2; ++i)
       largest[i] = std::max(largest[i], std::abs(r.u[k * m + i] - r.u[(k - 1) * m + i]) / rates[i]);
-  // The dive saturates the stern plane's rate at first: exactly one ZOH step (0.05 s) then.
+  // The dive saturates the stern plane's rate: a full step of rate * period then.
   EXPECT_LE(largest[0], 0.05 * (1 + 1e-9));
   EXPECT_LE(largest[1], 0.05 * (1 + 1e-9));
   EXPECT_GT(largest[1], 0.05 * (1 - 1e-9));
@@ -136,6 +139,9 @@ TEST(BaselineLoop, StuckSternPlaneIsLeftAlone) {
   s.faults = {{20.0, "delta_s", 0.0}};
   const ScenarioResult r = run_scenario(s, 0, make_controller_factory("smc", {}, s.plant));
   const std::size_t m = r.input_names.size();
-  for (std::size_t k = 0; k < r.t.size(); ++k)
-    if (r.t[k] >= 20.0) EXPECT_EQ(r.u[k * m + 1], 0.0) << r.t[k];
+  for (std::size_t k = 0; k < r.t.size(); ++k) {
+    if (r.t[k] >= 20.0) {
+      EXPECT_EQ(r.u[k * m + 1], 0.0) << r.t[k];
+    }
+  }
 }
