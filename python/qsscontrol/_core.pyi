@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AutopilotIndices', 'EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate', 'ssa']
+__all__: list[str] = ['AutopilotIndices', 'EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'VanDerPol', 'adaptive_horizons', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'resolve_controller_gains', 'run_scenario', 'run_with_controller', 'scenario_record', 'simremus100_pid_gains', 'simulate', 'ssa']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -807,6 +807,18 @@ def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64,
     """
     The adaptive policy's tau per objective for the linear model (A, B).
     """
+def controller_default_gains(kind: str, plant_model: str) -> dict[str, float]:
+    """
+    The tuned gains of a kind for a plant model (docs/baselines.md); ValueError without defaults.
+    """
+def controller_gain_names(kind: str) -> list[str]:
+    """
+    The gain names of a controller kind.
+    """
+def controller_kinds() -> list[str]:
+    """
+    The controller kinds a scenario can choose: odc, pid, smc.
+    """
 def default_memory_budget() -> int:
     """
     The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, else a quarter of the physical memory.
@@ -827,13 +839,37 @@ def physical_memory() -> int:
     """
     The machine's physical memory in bytes (0 if unknown).
     """
+def plant_descriptor(model: str, variant: str = '', parameters: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> dict:
+    """
+    The descriptor of a registered plant model as a dict: states (name, unit, scale, angle), inputs (name, unit, lower, upper, rate_limit, penalty), reference_ranges, safe_envelope and roles (state and input names or None), with the model's description, variants and parameters. ValueError for an unknown model, variant or parameter.
+    """
+def plant_models() -> list[str]:
+    """
+    The names of the registered plant models.
+    """
+def plant_trim(model: str, x: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], variant: str = '', parameters: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> list[float]:
+    """
+    The plant's trim inputs at the state x (the inputs a scenario without u0 starts from).
+    """
+def resolve_controller_gains(kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex], plant_model: str) -> dict[str, float]:
+    """
+    The defaults with `gains` over them, checked (ValueError naming controller.<kind>.<gain>).
+    """
 def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
     Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
     """
-def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex) -> tuple[int, int]:
+def run_with_controller(scenario: dict, kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
-    (samples, bytes per sample) of a scenario's result, as the memory budget counts them.
+    Runs a scenario dict under controller `kind` (odc, pid, smc) with gains over the defaults; the result dict also has update_times (s per control calculation), timed_updates, update_time_total.
+    """
+def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex, n_states: typing.SupportsInt | typing.SupportsIndex = 12, n_inputs: typing.SupportsInt | typing.SupportsIndex = 6) -> tuple[int, int]:
+    """
+    (samples, bytes per sample) of a scenario's result, as the memory budget counts them (the plant's sizes default to the NPS AUV's).
+    """
+def simremus100_pid_gains() -> dict[str, float]:
+    """
+    SIMremus100.m's PID settings (PidAutopilotConfig.simremus100()) as pid gains.
     """
 def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
