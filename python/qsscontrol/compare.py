@@ -68,9 +68,11 @@ class ControllerRun:
     stats: dict[str, Any]
 
     def state(self, name: str) -> NDArray[np.float64]:
+        """The samples of one state, by name."""
         return self.x[:, self.state_names.index(name)]
 
     def input(self, name: str) -> NDArray[np.float64]:
+        """The samples of one input, by name."""
         return self.u[:, self.input_names.index(name)]
 
 
@@ -95,6 +97,7 @@ class ComparisonResult:
         return {"scenario": self.scenario, "rows": [_plain(r) for r in self.rows]}
 
     def markdown(self, columns: Sequence[str] | None = None) -> str:
+        """The table as Markdown (all columns, or `columns`); '-' for a missing value."""
         cols = list(columns) if columns else [k for k in self.rows[0] if k != "controller"]
         lines = ["| controller | " + " | ".join(cols) + " |", "| --- |" + " --- |" * len(cols)]
         for r in self.rows:
