@@ -58,10 +58,12 @@ py::array_t<double> step_law(Law& law, double t, const Array& x, const std::opti
 // `gains` over its defaults; the result dict gains "update_times" (wall time of each control
 // calculation, s), "timed_updates" and "update_time_total".
 py::dict run_with_controller(const py::dict& scenario_dict, const std::string& kind, const Gains& gains,
-                             std::size_t memory_budget) {
+                             std::size_t memory_budget, bool timed) {
   const qsscontrol::Scenario scenario = qsscontrol::bindings::scenario_from_python(scenario_dict);
   auto times = std::make_shared<UpdateTimes>();
-  const qsscontrol::ControllerFactory factory = make_controller_factory(kind, gains, scenario.plant, times);
+  // Untimed ODC is the scenario's own controller (reallocations need it).
+  const qsscontrol::ControllerFactory factory =
+      make_controller_factory(kind, gains, scenario.plant, timed ? times : nullptr);
   qsscontrol::ScenarioRun runner(scenario, memory_budget, factory);
   {
     py::gil_scoped_release release;
@@ -92,9 +94,10 @@ void bind_registry(py::module_& m) {
       py::arg("kind"), py::arg("gains"), py::arg("plant_model"),
       "The defaults with `gains` over them, checked (ValueError naming controller.<kind>.<gain>).");
   m.def("run_with_controller", &run_with_controller, py::arg("scenario"), py::arg("kind"),
-        py::arg("gains") = Gains{}, py::arg("memory_budget") = 0,
+        py::arg("gains") = Gains{}, py::arg("memory_budget") = 0, py::arg("timed") = true,
         "Runs a scenario dict under controller `kind` (odc, pid, smc) with gains over the defaults; the "
-        "result dict also has update_times (s per control calculation), timed_updates, update_time_total.");
+        "result dict also has update_times (s per control calculation), timed_updates, update_time_total. "
+        "timed=False: no per-update timing (for odc: the scenario's own controller, which reallocations need).");
 }
 
 void bind_smc(py::module_& m) {

@@ -103,3 +103,17 @@ def test_kinds_and_gain_names() -> None:
     gains = _core.controller_default_gains("pid", "remus100")
     assert set(gains) == set(_core.controller_gain_names("pid"))
     assert math.isinf(gains["depth_integral_time"])
+
+
+def test_reallocations_run_under_the_scenarios_own_odc() -> None:
+    scenario = npsauv_manoeuvre(t_end=30.0)
+    scenario["reallocations"] = [{"time": 10.0, "objective": "depth", "actuators": ["delta_bs", "delta_bp"]}]
+    result = compare(scenario, controllers=["odc", "pid"])
+    rows = {r["controller"]: r for r in result.rows}
+    assert rows["odc"]["cpu_timing"] == "profile share only" and rows["odc"]["cpu_median_us"] is None
+    assert rows["odc"]["profile_us_per_update"] > 0
+    assert rows["pid"]["loop"].startswith("QSS2 (reallocations ignored")
+    # After the reallocation the stern plane is out of the depth set: ODC holds it from 10 s.
+    odc = result.runs["odc"]
+    stern = odc.input("delta_s")[odc.t >= 10.0]
+    assert np.all(stern == stern[0])

@@ -859,9 +859,9 @@ def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.Supp
     """
     Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
     """
-def run_with_controller(scenario: dict, kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+def run_with_controller(scenario: dict, kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0, timed: bool = True) -> dict:
     """
-    Runs a scenario dict under controller `kind` (odc, pid, smc) with gains over the defaults; the result dict also has update_times (s per control calculation), timed_updates, update_time_total.
+    Runs a scenario dict under controller `kind` (odc, pid, smc) with gains over the defaults; the result dict also has update_times (s per control calculation), timed_updates, update_time_total. timed=False: no per-update timing (for odc: the scenario's own controller, which reallocations need).
     """
 def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex, n_states: typing.SupportsInt | typing.SupportsIndex = 12, n_inputs: typing.SupportsInt | typing.SupportsIndex = 6) -> tuple[int, int]:
     """

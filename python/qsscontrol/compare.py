@@ -241,9 +241,14 @@ def npsauv_manoeuvre(t_end: float = 300.0, sample_period: float = 0.1) -> dict[s
 
 def run_controller(scenario: Mapping[str, Any], kind: str, gains: Mapping[str, float] | None = None,
                    memory_budget: int = 0) -> ControllerRun:
-    """One run of a core scenario dict under controller `kind` ("odc", "pid", "smc")."""
+    """One run of a core scenario dict under controller `kind` ("odc", "pid", "smc").
+
+    Each control calculation is timed, except for ODC in a scenario with reallocations: these
+    need the scenario's own ODC (not the timing wrapper), and its cost is then the profile's
+    control share per calculation only."""
     core = {k: v for k, v in scenario.items() if k != "label"}
-    raw = _core.run_with_controller(core, kind, dict(gains or {}), memory_budget)
+    timed = not (kind == "odc" and core.get("reallocations"))
+    raw = _core.run_with_controller(core, kind, dict(gains or {}), memory_budget, timed)
     wall = float(raw["wall_time"])
     t_end = float(core["t_end"])
     stats = {
@@ -256,6 +261,7 @@ def run_controller(scenario: Mapping[str, Any], kind: str, gains: Mapping[str, f
         "timed_updates": int(raw["timed_updates"]),
         "update_time_total_s": float(raw["update_time_total"]),
         "envelope_violations": [v["message"] for v in raw["envelope_violations"]],
+        "timed": timed,
     }
     return ControllerRun(kind, np.asarray(raw["t"]), np.asarray(raw["x"]), np.asarray(raw["u"]),
                          np.asarray(raw["references"]), list(raw["reference_labels"]), list(raw["state_names"]),
@@ -310,9 +316,11 @@ def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[floa
     row["updates"] = calc
     row["update_rate_hz"] = calc / span if span > 0 else None
     times = run.update_times
+    row["cpu_timing"] = "per update" if run.stats["timed"] else "profile share only"
     row["cpu_median_us"] = float(np.median(times)) * 1e6 if times.size else None
     row["cpu_p99_us"] = float(np.percentile(times, 99)) * 1e6 if times.size else None
-    row["cpu_per_sim_s_us"] = run.stats["update_time_total_s"] / span * 1e6 if span > 0 else None
+    row["cpu_per_sim_s_us"] = (run.stats["update_time_total_s"] / span * 1e6 if span > 0 and run.stats["timed"]
+                               else None)
     # The profile's control share of the wall time, per update: a check of the timing above.
     share = run.stats["control_fraction"] * run.stats["wall_time_s"]
     row["profile_us_per_update"] = share / calc * 1e6 if calc else None
@@ -346,7 +354,14 @@ def compare(scenario: Scenario | Mapping[str, Any] | str | Path,
         if kind in NOT_IN_LOOP:
             result.rows.append({"controller": kind, "loop": NOT_IN_LOOP[kind]})
             continue
-        run = run_controller(core, kind, (gains or {}).get(kind), memory_budget)
+        scenario_for = core
+        if kind != "odc" and core.get("reallocations"):
+            # A baseline has no actuator sets to reallocate: it flies the scenario without them.
+            scenario_for = {**core, "reallocations": []}
+        run = run_controller(scenario_for, kind, (gains or {}).get(kind), memory_budget)
         result.runs[kind] = run
-        result.rows.append(metrics_row(run, lower, upper))
+        row = metrics_row(run, lower, upper)
+        if scenario_for is not core:
+            row["loop"] = "QSS2 (reallocations ignored: no actuator sets)"
+        result.rows.append(row)
     return result
