@@ -276,6 +276,11 @@ void bind_scenario(py::module_& m) {
   m.def("memory_budget_origin", &memory_budget_origin, "Where the default memory budget comes from, for messages.");
 }
 
+// For the other binding files (bindings/baselines.cpp runs scenarios under other controllers).
+namespace qsscontrol::bindings {
+py::dict scenario_result_to_python(ScenarioResult&& r) { return result_to_dict(std::move(r)); }
+}  // namespace qsscontrol::bindings
+
 void bind_controller(py::module_& m) {
   bind_scenario(m);
   py::class_<GuardedScenarioRun>(m, "ScenarioRun",

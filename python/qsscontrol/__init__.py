@@ -24,6 +24,7 @@ from ._core import (
 from .analysis import gamma
 from .plant_models import (EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles, ReferenceRange,
                            StateInfo, register_plant_model)
+from .compare import ComparisonResult, compare
 from .results import RunResult
 from .runner import PAPER_STATS, run
 from .scenario import (
@@ -62,6 +63,8 @@ for _name, _doc in _ERROR_DOCS.items():
 del _name, _doc, _error
 
 __all__ = [
+    "ComparisonResult",
+    "compare",
     "LinearPlant",
     "LotkaVolterra",
     "GuidanceSpec",
