@@ -12,6 +12,7 @@
 
 #include "arrays.hpp"
 
+#include "closed_loop.hpp"
 #include "scenario.hpp"
 #include "scenario_validation.hpp"
 #include "simulation.hpp"
@@ -274,6 +275,10 @@ void bind_scenario(py::module_& m) {
           return d;
         }, "The bounds every scenario keeps, whatever its plant (scenario_validation.hpp).");
   m.def("memory_budget_origin", &memory_budget_origin, "Where the default memory budget comes from, for messages.");
+  m.def("complete_scenario", [](const Scenario& s) { return complete_scenario(s, describe_plant(s.plant)); },
+        py::arg("scenario"),
+        "The scenario with what it leaves out (empty u0, u_f, limits, P, dq_min) taken from its plant's "
+        "descriptor: u0 = trim(x0), u_f = trim(x0 with every reference in its state).");
 }
 
 // For the other binding files (bindings/baselines.cpp runs scenarios under other controllers).

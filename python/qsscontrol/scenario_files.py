@@ -75,6 +75,7 @@ class _Reader:
         self.source = source
         self.state_names: list[str] = []  # the plant's, once [plant] is read
         self.input_names: list[str] = []
+        self.given: dict[str, set[str]] = {}  # per input: the keys the file gives in [inputs]
 
     def fail(self, key: str | None, problem: str) -> None:
         raise ScenarioError(self.source, key, problem)
@@ -174,7 +175,30 @@ class _Reader:
         self.states(data.get("states"), s)
         self.inputs(data.get("inputs"), data.get("controller", {}).get("P"), s)
         self.lists(data, s)
+        self.trim_inputs(s)
         return s
+
+    def trim_inputs(self, s: Scenario) -> None:
+        """An input whose `initial` (or `u_f`) the file leaves out starts at the plant's trim for
+        the initial state (its preset: the trim at the references), for any plant: the core's
+        complete_scenario fills them. A file the core cannot complete yet (a wrong shape, an
+        unknown state) is left as it is, for validation to report with its key."""
+        missing_initial = [i for i, name in enumerate(self.input_names) if "initial" not in self.given.get(name, ())]
+        missing_preset = [i for i, name in enumerate(self.input_names) if "u_f" not in self.given.get(name, ())]
+        if not missing_initial and not missing_preset:
+            return
+        try:
+            core = s.to_core()
+            core.u0, core.u_f = np.zeros(0), np.zeros(0)
+            completed = _core.complete_scenario(core)
+        except (ValueError, TypeError, AttributeError):
+            return
+        u0, u_f = np.array(s.u0, dtype=float), np.array(s.u_f, dtype=float)
+        trim_u0, trim_u_f = np.asarray(completed.u0, dtype=float), np.asarray(completed.u_f, dtype=float)
+        if trim_u0.shape != u0.shape or trim_u_f.shape != u_f.shape:
+            return
+        u0[missing_initial], u_f[missing_preset] = trim_u0[missing_initial], trim_u_f[missing_preset]
+        s.u0, s.u_f = u0, u_f
 
     def per_name(
         self, value: Any, section: str, names: list[str], keys: dict[str, tuple[str, str]], what: str
@@ -204,6 +228,7 @@ class _Reader:
         vectors = {attr: np.array(getattr(s, attr), dtype=float) for attr in ("u0", "lower", "upper", "rate_limit", "u_f")}
         P = np.array(s.P, dtype=float)
         entries = self.per_name(value, "inputs", self.input_names, INPUT_KEYS, "input")
+        self.given = {name: set(entry) for name, entry in entries.items()}
         if full_P is not None:
             m = len(self.input_names)
             if not isinstance(full_P, list) or len(full_P) != m:
