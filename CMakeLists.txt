@@ -54,6 +54,10 @@ add_library(qsscontrol_core STATIC
   cpp/plants/basic.cpp
   cpp/plants/npsauv.cpp
   cpp/plants/remus100.cpp
+  cpp/estimation/ocean_current.cpp
+  cpp/estimation/sensors.cpp
+  cpp/estimation/ekf.cpp
+  cpp/estimation/estimated_state.cpp
 )
 target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)
@@ -71,6 +75,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/remus100.cpp
     bindings/controller.cpp
     bindings/descriptor.cpp
+    bindings/estimation.cpp
   )
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)

@@ -13,6 +13,7 @@ void bind_remus100(py::module_& m);
 void bind_qss2(py::module_& m);
 void bind_controller(py::module_& m);
 void bind_descriptor(py::module_& m);
+void bind_estimation(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "qsscontrol C++ core: executor, QSS2, plants, controller";
@@ -28,4 +29,5 @@ PYBIND11_MODULE(_core, m) {
   bind_qss2(m);
   bind_controller(m);
   bind_descriptor(m);
+  bind_estimation(m);
 }

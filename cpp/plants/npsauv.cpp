@@ -396,8 +396,14 @@ void body_forces(Variant variant, const T* x, const T* ui, const Attitude<T>& a,
            r3 * u * u * Nprop + r3 * u * u * Ndr * dr + cf.N;
 }
 
+// The NED velocity of the water; all zero: no current (npsauv.m's code path, bit for bit).
+struct Current {
+  double north = 0.0, east = 0.0, down = 0.0;
+  bool none() const { return north == 0.0 && east == 0.0 && down == 0.0; }
+};
+
 template <class T>
-void evaluate_model(Variant variant, const T* x, const T* ui, T* xdot) {
+void evaluate_model(Variant variant, const Current& current, const T* x, const T* ui, T* xdot) {
   const Attitude<T> a = attitude(x);
   // Written as !(>=) so that NaN falls through to the finiteness check, which names it.
   const double theta = value_of(x[NpsAuv::kTheta]);
@@ -405,11 +411,42 @@ void evaluate_model(Variant variant, const T* x, const T* ui, T* xdot) {
     throw_pitch_singular(theta);
 
   T tau[6];
-  body_forces(variant, x, ui, a, tau);
+  // nu_c = R^T v_c (R: body to NED, whose rows the kinematics below use); zero without current.
+  T uc(0.0), vc(0.0), wc(0.0);
+  if (current.none()) {
+    body_forces(variant, x, ui, a, tau);
+  } else {
+    uc = a.c_psi * a.c_theta * current.north + a.s_psi * a.c_theta * current.east - a.s_theta * current.down;
+    vc = (a.c_psi * a.s_theta * a.s_phi - a.s_psi * a.c_phi) * current.north +
+         (a.c_phi * a.c_psi + a.s_phi * a.s_theta * a.s_psi) * current.east + a.c_theta * a.s_phi * current.down;
+    wc = (a.s_psi * a.s_phi + a.c_psi * a.c_phi * a.s_theta) * current.north +
+         (a.c_phi * a.s_theta * a.s_psi - a.c_psi * a.s_phi) * current.east + a.c_phi * a.c_theta * current.down;
+    // The forces of npsauv.m at nu_r = nu - nu_c, hydrodynamic and rigid-body terms alike: for
+    // an irrotational current constant in NED, M_RB nudot + C_RB(nu) nu = M_RB nudot_r +
+    // C_RB(nu_r) nu_r (Fossen 2021, Property 10.1, with C_RB independent of the linear velocity;
+    // the vector C_RB(nu) nu is the same in every parametrisation), so the toolbox's equation
+    // M nudot_r = tau(nu_r) holds in relative velocities.
+    T xr[NpsAuv::kStates];
+    for (int i = 0; i < NpsAuv::kStates; ++i) xr[i] = x[i];
+    xr[NpsAuv::kU] = x[NpsAuv::kU] - uc;
+    xr[NpsAuv::kV] = x[NpsAuv::kV] - vc;
+    xr[NpsAuv::kW] = x[NpsAuv::kW] - wc;
+    body_forces(variant, xr, ui, a, tau);
+  }
   for (int i = 0; i < 6; ++i) {
     const double* m = kMinv[i];
     xdot[i] = m[0] * tau[0] + m[1] * tau[1] + m[2] * tau[2] + m[3] * tau[3] + m[4] * tau[4] +
               m[5] * tau[5];
+  }
+  if (!current.none()) {
+    // nudot = nudot_r + d(nu_c)/dt with d(nu_c)/dt = -omega x nu_c = nu_c x omega (v_c is
+    // constant in NED, the body frame turns).
+    const T& p = x[NpsAuv::kP];
+    const T& q = x[NpsAuv::kQ];
+    const T& r = x[NpsAuv::kR];
+    xdot[NpsAuv::kU] += vc * r - wc * q;
+    xdot[NpsAuv::kV] += wc * p - uc * r;
+    xdot[NpsAuv::kW] += uc * q - vc * p;
   }
 
   const T& u = x[NpsAuv::kU];
@@ -441,6 +478,29 @@ void evaluate_model(Variant variant, const T* x, const T* ui, T* xdot) {
 
 NpsAuv::NpsAuv(Variant variant) : variant_(variant) {}
 NpsAuv::NpsAuv(const std::string& variant_name) : variant_(variant_from_name(variant_name)) {}
+NpsAuv::NpsAuv(Variant variant, double current_speed, double current_direction, double current_vertical)
+    : variant_(variant),
+      current_speed_(current_speed),
+      current_direction_(current_direction),
+      current_vertical_(current_vertical) {
+  if (!(current_speed >= 0.0) || !std::isfinite(current_speed))
+    throw std::invalid_argument("NpsAuv: current_speed must be finite and >= 0, got " + format(current_speed));
+  if (!std::isfinite(current_direction))
+    throw std::invalid_argument("NpsAuv: current_direction must be finite, got " + format(current_direction));
+  if (!std::isfinite(current_vertical))
+    throw std::invalid_argument("NpsAuv: current_vertical must be finite, got " + format(current_vertical));
+}
+NpsAuv::NpsAuv(const std::string& variant_name, double current_speed, double current_direction,
+               double current_vertical)
+    : NpsAuv(variant_from_name(variant_name), current_speed, current_direction, current_vertical) {}
+
+namespace {
+Current current_of(double speed, double direction, double vertical) {
+  // Vc = 0 gives exactly zero components (cos and sin times 0), so a zero current takes the
+  // toolbox's code path.
+  return {speed * std::cos(direction), speed * std::sin(direction), vertical};
+}
+}  // namespace
 
 std::string NpsAuv::variant_name(Variant variant) {
   switch (variant) {
@@ -537,7 +597,7 @@ NpsAuv::StateVector NpsAuv::default_dq_min(double dq_rel) {
 }
 
 void NpsAuv::derivatives(const double* x, const double* u, double* xdot) const {
-  evaluate_model(variant_, x, u, xdot);
+  evaluate_model(variant_, current_of(current_speed_, current_direction_, current_vertical_), x, u, xdot);
   for (int i = 0; i < kStates; ++i)
     if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
 }
@@ -548,9 +608,10 @@ namespace {
 struct Model {
   static constexpr int kStates = NpsAuv::kStates, kInputs = NpsAuv::kInputs;
   Variant variant;
+  Current current;
   template <class T>
   void evaluate(const T* x, const T* u, T* xdot) const {
-    evaluate_model(variant, x, u, xdot);
+    evaluate_model(variant, current, x, u, xdot);
   }
   [[noreturn]] void non_finite(const double* x, const double* u, const std::string& quantity, double value) const {
     throw_non_finite(x, u, quantity, value);
@@ -564,7 +625,7 @@ struct Model {
 
 void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
                                     const double* du, double* out) const {
-  dual_plant::directional_derivative(Model{variant_}, x, u, dx, du, out);
+  dual_plant::directional_derivative(Model{variant_, current_of(current_speed_, current_direction_, current_vertical_)}, x, u, dx, du, out);
 }
 
 void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
@@ -573,11 +634,11 @@ void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int coun
     derivatives(x, u, xdot);
     return;
   }
-  dual_plant::derivatives_and_tangents<true>(Model{variant_}, x, u, count, seeds, xdot, tangents);
+  dual_plant::derivatives_and_tangents<true>(Model{variant_, current_of(current_speed_, current_direction_, current_vertical_)}, x, u, count, seeds, xdot, tangents);
 }
 
 void NpsAuv::jacobian_column(const double* x, const double* u, int k, double* column) const {
-  dual_plant::jacobian_column(Model{variant_}, x, u, k, column);
+  dual_plant::jacobian_column(Model{variant_, current_of(current_speed_, current_direction_, current_vertical_)}, x, u, k, column);
 }
 
 DependencyPattern NpsAuv::dependency_pattern() const {
@@ -602,6 +663,11 @@ DependencyPattern NpsAuv::dependency_pattern() const {
     for (int f = 0; f < 6; ++f)
       if (kMinv[i][f] != 0.0)
         for (int k : force_inputs[f]) pattern(i, k) = true;
+  // A current brings the attitude into every force (nu_c = R^T v_c) and the rates into every
+  // linear acceleration (nu_c x omega).
+  if (!current_of(current_speed_, current_direction_, current_vertical_).none())
+    for (int i = 0; i < 6; ++i)
+      for (int k : {kP, kQ, kR, kPhi, kTheta, kPsi}) pattern(i, k) = true;
 
   const auto set = [&](int row, std::initializer_list<int> cols) {
     for (int k : cols) pattern(row, k) = true;

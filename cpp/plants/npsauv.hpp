@@ -48,6 +48,18 @@ class NpsAuv : public Plant {
   explicit NpsAuv(Variant variant = Variant::Toolbox);
   // "toolbox" or "corrected_crossflow"; std::invalid_argument listing them otherwise.
   explicit NpsAuv(const std::string& variant_name);
+  // With an ocean current (constant in NED): speed Vc (m/s, >= 0) towards the NED direction
+  // betaVc (rad), vertical speed w_c (m/s, positive down). The forces are those of npsauv.m at
+  // the velocity relative to the water nu_r = nu - nu_c, nu_c = R(Theta)^T v_c, and
+  // nudot = Minv tau(nu_r) + [nu_c x omega; 0] (d nu_c/dt of the rotating body frame); the
+  // kinematics use the absolute nu (docs/estimation.md, "NPS AUV II in a current"). With a zero
+  // current the model is npsauv.m exactly (the same code path).
+  NpsAuv(Variant variant, double current_speed, double current_direction, double current_vertical);
+  NpsAuv(const std::string& variant_name, double current_speed, double current_direction,
+         double current_vertical);
+  double current_speed() const { return current_speed_; }
+  double current_direction() const { return current_direction_; }
+  double current_vertical() const { return current_vertical_; }
 
   Variant variant() const { return variant_; }
   std::string variant_name() const { return variant_name(variant_); }
@@ -125,6 +137,7 @@ class NpsAuv : public Plant {
 
  private:
   Variant variant_;
+  double current_speed_ = 0.0, current_direction_ = 0.0, current_vertical_ = 0.0;
 };
 
 }  // namespace qsscontrol

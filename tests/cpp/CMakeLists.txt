@@ -16,6 +16,7 @@ add_executable(qsscontrol_tests
   test_gamma.cpp
   test_descriptor.cpp
   test_closed_loop.cpp
+  test_estimation.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)

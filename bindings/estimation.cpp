@@ -1,0 +1,174 @@
+// Python binding of issue 13's estimation building blocks: the ocean current, the sensors, the
+// continuous-discrete EKF and the C++ truth-plus-filter run the consistency tests drive.
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <utility>
+#include <vector>
+
+#include "estimation/ekf.hpp"
+#include "estimation/ocean_current.hpp"
+#include "estimation/sensors.hpp"
+
+namespace py = pybind11;
+using namespace qsscontrol::estimation;
+
+void bind_estimation(py::module_& m) {
+  py::class_<GaussMarkovConfig>(m, "GaussMarkovConfig",
+                                "One channel of the ocean current: V_{k+1} = a V_k + (1 - a) mean + "
+                                "noise_std n_k, clipped to [lower, upper].")
+      .def(py::init([](double initial, double mean, double time_constant, double noise_std, double lower,
+                       double upper) {
+             return GaussMarkovConfig{initial, mean, time_constant, noise_std, lower, upper};
+           }),
+           py::arg("initial") = 0.0, py::arg("mean") = 0.0,
+           py::arg("time_constant") = std::numeric_limits<double>::infinity(), py::arg("noise_std") = 0.0,
+           py::arg("lower") = -std::numeric_limits<double>::infinity(),
+           py::arg("upper") = std::numeric_limits<double>::infinity())
+      .def_readwrite("initial", &GaussMarkovConfig::initial)
+      .def_readwrite("mean", &GaussMarkovConfig::mean)
+      .def_readwrite("time_constant", &GaussMarkovConfig::time_constant)
+      .def_readwrite("noise_std", &GaussMarkovConfig::noise_std)
+      .def_readwrite("lower", &GaussMarkovConfig::lower)
+      .def_readwrite("upper", &GaussMarkovConfig::upper);
+
+  py::class_<OceanCurrentConfig> occ(m, "OceanCurrentConfig", "Ocean current as SIMremus100.m generates it.");
+  py::enum_<OceanCurrentConfig::Mode>(occ, "Mode")
+      .value("CONSTANT", OceanCurrentConfig::Mode::Constant)
+      .value("GAUSS_MARKOV", OceanCurrentConfig::Mode::GaussMarkov);
+  py::enum_<OceanCurrentConfig::Discretisation>(occ, "Discretisation")
+      .value("EXACT", OceanCurrentConfig::Discretisation::Exact)
+      .value("EULER", OceanCurrentConfig::Discretisation::Euler);
+  occ.def(py::init<>())
+      .def_readwrite("mode", &OceanCurrentConfig::mode)
+      .def_readwrite("discretisation", &OceanCurrentConfig::discretisation)
+      .def_readwrite("step", &OceanCurrentConfig::step)
+      .def_readwrite("speed", &OceanCurrentConfig::speed)
+      .def_readwrite("direction", &OceanCurrentConfig::direction)
+      .def_readwrite("vertical", &OceanCurrentConfig::vertical)
+      .def_readwrite("seed", &OceanCurrentConfig::seed);
+
+  py::class_<OceanCurrent>(m, "OceanCurrent")
+      .def(py::init<const OceanCurrentConfig&, const std::string&>(), py::arg("config"),
+           py::arg("key_prefix") = "current", "ValueError naming the key for a bad configuration.")
+      .def("step", &OceanCurrent::step)
+      .def("advance_to", &OceanCurrent::advance_to, py::arg("t"))
+      .def_property_readonly("time", &OceanCurrent::time)
+      .def_property_readonly("speed", &OceanCurrent::speed)
+      .def_property_readonly("direction", &OceanCurrent::direction)
+      .def_property_readonly("vertical", &OceanCurrent::vertical)
+      .def(
+          "sequence",
+          [](OceanCurrent& c, int steps) {
+            Eigen::MatrixXd out(steps, 2);
+            for (int k = 0; k < steps; ++k) {
+              c.step();
+              out(k, 0) = c.speed();
+              out(k, 1) = c.direction();
+            }
+            return out;
+          },
+          py::arg("steps"), "The next `steps` values as a (steps, 2) array of [speed, direction].");
+
+  py::class_<SensorConfig>(m, "SensorConfig")
+      .def(py::init<>())
+      .def_readwrite("kind", &SensorConfig::kind)
+      .def_readwrite("name", &SensorConfig::name)
+      .def_readwrite("states", &SensorConfig::states)
+      .def_readwrite("rate", &SensorConfig::rate)
+      .def_readwrite("offset", &SensorConfig::offset)
+      .def_readwrite("noise_std", &SensorConfig::noise_std)
+      .def_readwrite("bias_walk", &SensorConfig::bias_walk)
+      .def_property(
+          "dropouts",
+          [](const SensorConfig& c) {
+            std::vector<std::pair<double, double>> out;
+            for (const Interval& i : c.dropouts) out.emplace_back(i.begin, i.end);
+            return out;
+          },
+          [](SensorConfig& c, const std::vector<std::pair<double, double>>& v) {
+            c.dropouts.clear();
+            for (const auto& [b, e] : v) c.dropouts.push_back({b, e});
+          },
+          "[(begin, end), ...] in s: no samples in [begin, end).");
+  m.def("default_sensor", &default_sensor, py::arg("kind"), py::arg("key") = "",
+        "The data-sheet defaults of a sensor kind (docs/estimation.md).");
+  m.def("sensor_kinds", &sensor_kinds);
+
+  py::class_<SensorSuiteConfig>(m, "SensorSuiteConfig")
+      .def(py::init([](std::vector<SensorConfig> sensors, std::uint64_t seed) {
+             return SensorSuiteConfig{std::move(sensors), seed};
+           }),
+           py::arg("sensors") = std::vector<SensorConfig>{}, py::arg("seed") = 0)
+      .def_readwrite("sensors", &SensorSuiteConfig::sensors)
+      .def_readwrite("seed", &SensorSuiteConfig::seed);
+
+  py::class_<Measurement>(m, "Measurement")
+      .def_readonly("time", &Measurement::time)
+      .def_readonly("sensors", &Measurement::sensors)
+      .def_readonly("y", &Measurement::y)
+      .def_readonly("states", &Measurement::states)
+      .def_readonly("r", &Measurement::r)
+      .def("H", &Measurement::H, py::arg("n_states"))
+      .def("R", &Measurement::R);
+
+  py::class_<SensorSuite>(m, "SensorSuite")
+      .def(py::init<const SensorSuiteConfig&, const std::vector<std::string>&, const std::vector<bool>&,
+                    const std::string&>(),
+           py::arg("config"), py::arg("state_names"), py::arg("angle_states"), py::arg("key") = "sensors")
+      .def("next_time", &SensorSuite::next_time)
+      .def(
+          "sample",
+          [](SensorSuite& s, const Eigen::VectorXd& x) { return s.sample(x.data()); }, py::arg("x_true"))
+      .def("sensor_names", &SensorSuite::sensor_names);
+
+  py::class_<EkfConfig>(m, "EkfConfig")
+      .def(py::init<>())
+      .def_readwrite("x0", &EkfConfig::x0)
+      .def_readwrite("P0_diagonal", &EkfConfig::P0_diagonal)
+      .def_readwrite("Q_diagonal", &EkfConfig::Q_diagonal)
+      .def_readwrite("max_step", &EkfConfig::max_step);
+
+  py::class_<Innovation>(m, "Innovation")
+      .def_readonly("time", &Innovation::time)
+      .def_readonly("nu", &Innovation::nu)
+      .def_readonly("S_diagonal", &Innovation::S_diagonal)
+      .def_readonly("nis", &Innovation::nis)
+      .def_readonly("dimension", &Innovation::dimension);
+
+  py::class_<Ekf>(m, "Ekf", "Continuous-discrete EKF on the plant's exact Jacobian (docs/estimation.md).")
+      .def(py::init<std::shared_ptr<const qsscontrol::Plant>, const EkfConfig&, double, const std::string&>(),
+           py::arg("plant"), py::arg("config"), py::arg("t0") = 0.0, py::arg("key") = "estimator")
+      .def("predict", &Ekf::predict, py::arg("t"), py::arg("u"))
+      .def("update", &Ekf::update, py::arg("measurement"), py::return_value_policy::copy)
+      .def_property_readonly("time", &Ekf::time)
+      .def_property_readonly("state", &Ekf::state)
+      .def_property_readonly("covariance", &Ekf::covariance)
+      .def("nees", &Ekf::nees, py::arg("x_true"));
+
+  py::class_<FilterRunConfig>(m, "FilterRunConfig")
+      .def(py::init<>())
+      .def_readwrite("x0", &FilterRunConfig::x0)
+      .def_readwrite("u", &FilterRunConfig::u)
+      .def_readwrite("ekf", &FilterRunConfig::ekf)
+      .def_readwrite("sensors", &FilterRunConfig::sensors)
+      .def_readwrite("duration", &FilterRunConfig::duration)
+      .def_readwrite("truth_step", &FilterRunConfig::truth_step)
+      .def_readwrite("output_step", &FilterRunConfig::output_step)
+      .def_readwrite("seed", &FilterRunConfig::seed);
+
+  py::class_<FilterRunResult>(m, "FilterRunResult")
+      .def_readonly("times", &FilterRunResult::times)
+      .def_readonly("nees", &FilterRunResult::nees)
+      .def_readonly("errors", &FilterRunResult::errors)
+      .def_readonly("sigmas", &FilterRunResult::sigmas)
+      .def_readonly("update_times", &FilterRunResult::update_times)
+      .def_readonly("nis", &FilterRunResult::nis)
+      .def_readonly("nis_dimension", &FilterRunResult::nis_dimension);
+
+  m.def("run_filter", &run_filter, py::arg("plant"), py::arg("config"), py::call_guard<py::gil_scoped_release>(),
+        "A truth run (RK4 with process noise), the sensors and the EKF on it, all in C++.");
+}
