@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <stdexcept>
 #include <vector>
 
 #include "executor.hpp"
@@ -57,6 +58,12 @@ class Integrator {
   virtual void set_inputs(double time, const std::vector<int>& inputs, const double* values,
                           const double* slopes) = 0;
 
+  // Sets every state to x[i] at `time` (the executor's now) and requantises all of them there,
+  // as a fresh integrator started at (time, x) with the present inputs would (an estimator's
+  // correction injected into a controller's model). Observers are not told. Default: not
+  // supported (std::logic_error).
+  virtual void reset_states(double time, const double* x);
+
   // df/dz, z = [x; u], as the integrator holds it: A = leftCols(n), B = rightCols(m).
   virtual const Matrix& jacobian() const = 0;
   // The time of the next scheduled integrator event (for a controller's horizon).
@@ -73,5 +80,9 @@ class Integrator {
   virtual std::int64_t input_events() const = 0;
   virtual std::int64_t f_evaluations() const = 0;
 };
+
+inline void Integrator::reset_states(double, const double*) {
+  throw std::logic_error("this integrator cannot reset its states");
+}
 
 }  // namespace qsscontrol

@@ -162,6 +162,29 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   refresh(t0);
 }
 
+void Qss2::reset_states(double time, const double* x) {
+  for (int i = 0; i < n_; ++i)
+    if (!std::isfinite(x[i]))
+      throw std::invalid_argument("Qss2::reset_states: x[" + std::to_string(i) + "] (" +
+                                  plant_->state_names()[i] + ") is not finite");
+  // As the constructor: flat trajectories at x, quanta from x, every column and every
+  // integrator refreshed.
+  for (int i = 0; i < n_; ++i) {
+    tx_[i] = tq_[i] = time;
+    x0_[i] = q0_[i] = x[i];
+    x1_[i] = x2_[i] = q1_[i] = 0.0;
+    dq_[i] = std::max(dq_min_[i], dq_rel_[i] * magnitude(i, x0_[i]));
+  }
+  changed_.clear();
+  affected_.clear();
+  for (int k = 0; k < n_ + m_; ++k) changed_.push_back(k);
+  for (int j = 0; j < n_; ++j) {
+    is_affected_[j] = 1;
+    affected_.push_back(j);
+  }
+  refresh(time);
+}
+
 void Qss2::states(double t, double* out) const {
   for (int i = 0; i < n_; ++i) out[i] = state(i, t);
 }

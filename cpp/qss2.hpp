@@ -98,6 +98,10 @@ class Qss2 final : public Component, public Integrator {
   void set_inputs(double time, const std::vector<int>& inputs, const double* values,
                   const double* slopes) override;
   void set_input_slope(double time, int input, double slope);
+  // Every state to x at `time` (the executor's now), requantised there: from then on the same
+  // trajectories, bit for bit, as a Qss2 constructed at that time with x and the inputs'
+  // values (when the input slopes are zero; otherwise the ramps continue).
+  void reset_states(double time, const double* x) override;
 
   // For a controller that changes input slopes right after every integrator event: the
   // integrator event's plant pass then also evaluates every input column at that operating

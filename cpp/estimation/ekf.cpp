@@ -41,6 +41,8 @@ Ekf::Ekf(std::shared_ptr<const Plant> plant, const EkfConfig& config, double t0,
   q_ = config.Q_diagonal;
   P_ = config.P0_diagonal.asDiagonal();
   A_.resize(n_, n_);
+  seeds_ = Eigen::MatrixXd::Zero(n_ + plant_->n_inputs(), n_);
+  seeds_.topRows(n_).setIdentity();
   for (int i = 0; i < n_; ++i) angle_.push_back(plant_->is_angle(i) ? 1 : 0);
   for (auto& k : kx_) k.resize(n_);
   for (auto& k : kP_) k.resize(n_, n_);
@@ -57,8 +59,9 @@ void Ekf::set_state(const Eigen::VectorXd& x) {
 
 void Ekf::derivatives(const Eigen::VectorXd& x, const Eigen::MatrixXd& P, const Eigen::VectorXd& u,
                       Eigen::VectorXd& xdot, Eigen::MatrixXd& Pdot) {
-  plant_->derivatives(x.data(), u.data(), xdot.data());
-  for (int k = 0; k < n_; ++k) plant_->jacobian_column(x.data(), u.data(), k, A_.col(k).data());
+  // f and A = df/dx together: the plant's tangent passes along the n unit seeds of x (for the
+  // dual-number plants a few wide passes instead of n + 1 evaluations).
+  plant_->derivatives_and_tangents(x.data(), u.data(), n_, seeds_.data(), xdot.data(), A_.data());
   Pdot.noalias() = A_ * P;
   Pdot += Pdot.transpose().eval();
   Pdot.diagonal() += q_;

@@ -1,7 +1,8 @@
 // A continuous-discrete extended Kalman filter on a plant's exact Jacobian.
 //
-// Predict: x' = f(x, u), P' = A P + P A^T + Q with A = df/dx from Plant::jacobian_column (the
-// exact dual-number Jacobian), integrated together by classical RK4 in substeps of at most
+// Predict: x' = f(x, u), P' = A P + P A^T + Q with A = df/dx from the plant's exact tangents
+// (Plant::derivatives_and_tangents along the unit seeds of x: the dual-number Jacobian, the
+// same values as jacobian_column), integrated together by classical RK4 in substeps of at most
 // max_step; A is evaluated at each RK4 stage's x. Q is the continuous process-noise spectral
 // density (state units^2 / s). The input u is held over a predict interval (zero-order hold,
 // as the controller's samples are).
@@ -67,7 +68,7 @@ class Ekf {
   std::shared_ptr<const Plant> plant_;
   int n_;
   Eigen::VectorXd x_, q_;
-  Eigen::MatrixXd P_, A_;
+  Eigen::MatrixXd P_, A_, seeds_;
   std::vector<char> angle_;
   double max_step_, time_;
   Innovation innovation_;

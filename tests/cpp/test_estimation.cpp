@@ -600,3 +600,59 @@ TEST(EstimatedState, ServesTheEstimateAlongItsRate) {
   }
   EXPECT_EQ(source.n_states(), 12);
 }
+
+// ---------------------------------------------------------------------------------------------
+// Injection of an estimate into a QSS2 model
+
+#include "qss2.hpp"
+
+TEST(Qss2Reset, ResetThenTheTrajectoryIsAFreshQss2StartedThere) {
+  auto plant = std::make_shared<NpsAuv>();
+  Vector x0 = Vector::Zero(12);
+  x0[0] = 1.1;
+  x0[8] = 10.0;
+  Vector u0 = Vector::Zero(6);
+  u0[NpsAuv::kRudder] = 0.05;
+  u0[NpsAuv::kSternPlanes] = 0.03;
+  u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(1.2);
+  Qss2Options options;
+  options.dq_rel = Vector::Constant(12, 1e-3);
+  options.dq_min = NpsAuv::default_dq_min(1e-3);
+  const double t1 = 5.0, t2 = 15.0;
+
+  Executor ea;
+  Qss2 a(plant, ea, x0, u0, options);
+  while (ea.step(t1)) {
+  }
+  // The estimate: the state there with a correction in every component.
+  Vector xr(12);
+  a.states(t1, xr.data());
+  for (int i = 0; i < 12; ++i) xr[i] += 1e-3 * (i + 1);
+  ea.set_now(t1);
+  a.reset_states(t1, xr.data());
+
+  Executor eb;
+  eb.set_now(t1);
+  Qss2 b(plant, eb, xr, u0, options);
+  ASSERT_EQ(ea.next_time(), eb.next_time());
+  int events = 0;
+  for (;;) {
+    const bool sa = ea.step(t2), sb = eb.step(t2);
+    ASSERT_EQ(sa, sb);
+    if (!sa) break;
+    ASSERT_EQ(ea.now(), eb.now()) << "event " << events;
+    ++events;
+  }
+  EXPECT_GT(events, 100);
+  Vector xa(12), xb(12), qa(12), qb(12);
+  a.states(t2, xa.data());
+  b.states(t2, xb.data());
+  a.quantised_states(t2, qa.data());
+  b.quantised_states(t2, qb.data());
+  EXPECT_EQ(xa, xb);
+  EXPECT_EQ(qa, qb);
+  EXPECT_EQ(a.jacobian(), b.jacobian());
+  std::vector<double> bad(12, 0.0);
+  bad[3] = std::nan("");
+  EXPECT_NE(error_of([&] { a.reset_states(t2, bad.data()); }).find("x[3] (p) is not finite"), std::string::npos);
+}
