@@ -12,6 +12,7 @@
 #include "estimation/ekf.hpp"
 #include "estimation/ocean_current.hpp"
 #include "estimation/sensors.hpp"
+#include "plants/npsauv.hpp"
 
 namespace py = pybind11;
 using namespace qsscontrol::estimation;
@@ -168,6 +169,16 @@ void bind_estimation(py::module_& m) {
       .def_readonly("update_times", &FilterRunResult::update_times)
       .def_readonly("nis", &FilterRunResult::nis)
       .def_readonly("nis_dimension", &FilterRunResult::nis_dimension);
+
+  m.def(
+      "npsauv_in_current",
+      [](double speed, double direction, double vertical, const std::string& variant) {
+        return std::make_shared<qsscontrol::NpsAuv>(variant, speed, direction, vertical);
+      },
+      py::arg("current_speed"), py::arg("current_direction") = 0.0, py::arg("current_vertical") = 0.0,
+      py::arg("variant") = "toolbox",
+      "The NPS AUV II in a current constant in NED: npsauv.m's forces at nu - nu_c "
+      "(docs/estimation.md); a zero current is npsauv.m exactly.");
 
   m.def("run_filter", &run_filter, py::arg("plant"), py::arg("config"), py::call_guard<py::gil_scoped_release>(),
         "A truth run (RK4 with process noise), the sensors and the EKF on it, all in C++.");

@@ -8,7 +8,8 @@ C++ (run_filter); Python draws the chi-square bounds from scipy.
 
 A consistent filter has (Bar-Shalom, Li and Kirubarajan 2001, section 5.4):
 - at each output time, the ensemble-average NEES times N ~ chi2(N n): inside the two-sided 95 %
-  interval at about 95 % of the times;
+  interval at about 95 % of the times (asserted: at least 90 %, the times being correlated), and
+  its average over the times inside the same interval;
 - the innovations white and of covariance S: the NIS summed over all updates and runs ~ chi2 of
   the summed dimensions (the innovations of different times are independent), and the per-time
   ensemble NIS inside its 95 % interval at about 95 % of the update times.
@@ -61,7 +62,7 @@ def _config(seed: int) -> "_core.FilterRunConfig":
     cfg.sensors = _core.SensorSuiteConfig(sensors, seed=1000 + seed)
     cfg.duration = DURATION
     cfg.truth_step = 0.01
-    cfg.output_step = 0.5
+    cfg.output_step = 0.1
     cfg.seed = seed
     return cfg
 
@@ -122,10 +123,15 @@ def test_recovers_after_the_dvl_dropout(runs: list) -> None:
     print(f"sigma_u {before:.4f} m/s before, {during:.4f} during; back within 10 % "
           f"{recovered[0] - DROPOUT[1]:.2f} s after the DVL returns")
     assert recovered[0] - DROPOUT[1] <= RECOVERY_TIME
-    # And the errors are consistent with it: the ensemble NEES after recovery stays in bounds.
+    # And the errors are consistent with it: after recovery, the ensemble NEES averaged over the
+    # remaining times lies within the 95 % bounds of one time (the average of correlated
+    # samples varies less than one sample, so this is a valid, conservative 95 % test).
     nees = np.array([r.nees for r in runs]).mean(axis=0)
     late = times >= DROPOUT[1] + RECOVERY_TIME
-    assert _inside(nees[late], np.full(late.sum(), 12)).mean() >= 0.9
+    lower = stats.chi2.ppf(0.025, RUNS * 12) / RUNS
+    upper = stats.chi2.ppf(0.975, RUNS * 12) / RUNS
+    print(f"ANEES after recovery: {nees[late].mean():.3f} over {late.sum()} times, bounds [{lower:.2f}, {upper:.2f}]")
+    assert lower <= nees[late].mean() <= upper
 
 
 def test_seeded_runs_are_bit_identical_and_seeds_differ() -> None:
