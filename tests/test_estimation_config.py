@@ -73,8 +73,9 @@ def test_current_and_filter_errors_name_the_key() -> None:
     cfg = _core.EkfConfig()
     cfg.x0 = np.zeros(12)
     cfg.P0_diagonal = np.ones(12)
-    cfg.Q_diagonal = np.ones(12)
-    cfg.Q_diagonal[7] = -1e-3
+    q = np.ones(12)
+    q[7] = -1e-3
+    cfg.Q_diagonal = q
     with pytest.raises(ValueError, match=r"estimator\.Q\[7\] is a variance and must be >= 0"):
         _core.Ekf(plant, cfg)
 

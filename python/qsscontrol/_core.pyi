@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'run_scenario', 'scenario_record', 'simulate']
+__all__: list[str] = ['Ekf', 'EkfConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'Innovation', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'OceanCurrent', 'OceanCurrentConfig', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'run_filter', 'run_scenario', 'scenario_record', 'sensor_kinds', 'simulate']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -325,6 +325,405 @@ class ScenarioRun:
     @property
     def t_end(self) -> float:
         ...
+class GaussMarkovConfig:
+    """
+    One channel of the ocean current: V_{k+1} = a V_k + (1 - a) mean + noise_std n_k, clipped to [lower, upper].
+    """
+    def __init__(self, initial: typing.SupportsFloat | typing.SupportsIndex = 0.0, mean: typing.SupportsFloat | typing.SupportsIndex = 0.0, time_constant: typing.SupportsFloat | typing.SupportsIndex = ..., noise_std: typing.SupportsFloat | typing.SupportsIndex = 0.0, lower: typing.SupportsFloat | typing.SupportsIndex = ..., upper: typing.SupportsFloat | typing.SupportsIndex = ...) -> None:
+        ...
+    @property
+    def initial(self) -> float:
+        ...
+    @initial.setter
+    def initial(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lower(self) -> float:
+        ...
+    @lower.setter
+    def lower(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def mean(self) -> float:
+        ...
+    @mean.setter
+    def mean(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def noise_std(self) -> float:
+        ...
+    @noise_std.setter
+    def noise_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def time_constant(self) -> float:
+        ...
+    @time_constant.setter
+    def time_constant(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def upper(self) -> float:
+        ...
+    @upper.setter
+    def upper(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class OceanCurrentConfig:
+    """
+    Ocean current as SIMremus100.m generates it.
+    """
+    class Mode:
+        """
+        Members:
+        
+          CONSTANT
+        
+          GAUSS_MARKOV
+        """
+        CONSTANT: typing.ClassVar[OceanCurrentConfig.Mode]
+        GAUSS_MARKOV: typing.ClassVar[OceanCurrentConfig.Mode]
+        __members__: typing.ClassVar[dict[str, OceanCurrentConfig.Mode]]
+        @typing.overload
+        def __eq__(self, other: OceanCurrentConfig.Mode) -> bool:
+            ...
+        @typing.overload
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        @typing.overload
+        def __ne__(self, other: OceanCurrentConfig.Mode) -> bool:
+            ...
+        @typing.overload
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
+    class Discretisation:
+        """
+        Members:
+        
+          EXACT
+        
+          EULER
+        """
+        EULER: typing.ClassVar[OceanCurrentConfig.Discretisation]
+        EXACT: typing.ClassVar[OceanCurrentConfig.Discretisation]
+        __members__: typing.ClassVar[dict[str, OceanCurrentConfig.Discretisation]]
+        @typing.overload
+        def __eq__(self, other: OceanCurrentConfig.Discretisation) -> bool:
+            ...
+        @typing.overload
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        @typing.overload
+        def __ne__(self, other: OceanCurrentConfig.Discretisation) -> bool:
+            ...
+        @typing.overload
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
+    direction: GaussMarkovConfig
+    discretisation: OceanCurrentConfig.Discretisation
+    mode: OceanCurrentConfig.Mode
+    speed: GaussMarkovConfig
+    def __init__(self) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def step(self) -> float:
+        ...
+    @step.setter
+    def step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def vertical(self) -> float:
+        ...
+    @vertical.setter
+    def vertical(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class OceanCurrent:
+    def __init__(self, config: OceanCurrentConfig, key_prefix: str = 'current') -> None:
+        """
+        ValueError naming the key for a bad configuration.
+        """
+    def advance_to(self, t: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    def sequence(self, steps: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        The next `steps` values as a (steps, 2) array of [speed, direction].
+        """
+    def step(self) -> None:
+        ...
+    @property
+    def direction(self) -> float:
+        ...
+    @property
+    def speed(self) -> float:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @property
+    def vertical(self) -> float:
+        ...
+class SensorConfig:
+    kind: str
+    name: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def bias_walk(self) -> list[float]:
+        ...
+    @bias_walk.setter
+    def bias_walk(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def dropouts(self) -> list[tuple[float, float]]:
+        """
+        [(begin, end), ...] in s: no samples in [begin, end).
+        """
+    @dropouts.setter
+    def dropouts(self, arg1: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> None:
+        ...
+    @property
+    def noise_std(self) -> list[float]:
+        ...
+    @noise_std.setter
+    def noise_std(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def offset(self) -> float:
+        ...
+    @offset.setter
+    def offset(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate(self) -> float:
+        ...
+    @rate.setter
+    def rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def states(self) -> list[str]:
+        ...
+    @states.setter
+    def states(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+class SensorSuiteConfig:
+    def __init__(self, sensors: collections.abc.Sequence[SensorConfig] = [], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sensors(self) -> list[SensorConfig]:
+        ...
+    @sensors.setter
+    def sensors(self, arg0: collections.abc.Sequence[SensorConfig]) -> None:
+        ...
+class Measurement:
+    def H(self, n_states: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    def R(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def r(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def sensors(self) -> list[int]:
+        ...
+    @property
+    def states(self) -> list[int]:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @property
+    def y(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+class SensorSuite:
+    def __init__(self, config: SensorSuiteConfig, state_names: collections.abc.Sequence[str], angle_states: collections.abc.Sequence[bool], key: str = 'sensors') -> None:
+        ...
+    def next_time(self) -> float:
+        ...
+    def sample(self, x_true: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> Measurement:
+        ...
+    def sensor_names(self) -> list[str]:
+        ...
+class EkfConfig:
+    def __init__(self) -> None:
+        ...
+    @property
+    def P0_diagonal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @P0_diagonal.setter
+    def P0_diagonal(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def Q_diagonal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @Q_diagonal.setter
+    def Q_diagonal(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def max_step(self) -> float:
+        ...
+    @max_step.setter
+    def max_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def x0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @x0.setter
+    def x0(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+class Innovation:
+    @property
+    def S_diagonal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def dimension(self) -> int:
+        ...
+    @property
+    def nis(self) -> float:
+        ...
+    @property
+    def nu(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+class Ekf:
+    """
+    Continuous-discrete EKF on the plant's exact Jacobian (docs/estimation.md).
+    """
+    def __init__(self, plant: Plant, config: EkfConfig, t0: typing.SupportsFloat | typing.SupportsIndex = 0.0, key: str = 'estimator') -> None:
+        ...
+    def nees(self, x_true: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
+        ...
+    def predict(self, t: typing.SupportsFloat | typing.SupportsIndex, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    def update(self, measurement: Measurement) -> Innovation:
+        ...
+    @property
+    def covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+class FilterRunConfig:
+    ekf: EkfConfig
+    sensors: SensorSuiteConfig
+    def __init__(self) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def output_step(self) -> float:
+        ...
+    @output_step.setter
+    def output_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def truth_step(self) -> float:
+        ...
+    @truth_step.setter
+    def truth_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def u(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @u.setter
+    def u(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def x0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @x0.setter
+    def x0(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+class FilterRunResult:
+    @property
+    def errors(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def nees(self) -> list[float]:
+        ...
+    @property
+    def nis(self) -> list[float]:
+        ...
+    @property
+    def nis_dimension(self) -> list[int]:
+        ...
+    @property
+    def sigmas(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def times(self) -> list[float]:
+        ...
+    @property
+    def update_times(self) -> list[float]:
+        ...
 def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], term_states: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], actuator_sets: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], length: typing.SupportsFloat | typing.SupportsIndex, max_length: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
     """
     The adaptive policy's tau per objective for the linear model (A, B).
@@ -332,6 +731,10 @@ def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64,
 def default_memory_budget() -> int:
     """
     The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, else a quarter of the physical memory.
+    """
+def default_sensor(kind: str, key: str = '') -> SensorConfig:
+    """
+    The data-sheet defaults of a sensor kind (docs/estimation.md).
     """
 def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, terms: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
@@ -341,6 +744,10 @@ def gamma_exact(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 
     """
     Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.
     """
+def npsauv_in_current(current_speed: typing.SupportsFloat | typing.SupportsIndex, current_direction: typing.SupportsFloat | typing.SupportsIndex = 0.0, current_vertical: typing.SupportsFloat | typing.SupportsIndex = 0.0, variant: str = 'toolbox') -> NpsAuv:
+    """
+    The NPS AUV II in a current constant in NED: npsauv.m's forces at nu - nu_c (docs/estimation.md); a zero current is npsauv.m exactly.
+    """
 def paper_scenario() -> dict:
     """
     The paper's manoeuvre as a dict of plain values (the C++ definition).
@@ -349,14 +756,32 @@ def physical_memory() -> int:
     """
     The machine's physical memory in bytes (0 if unknown).
     """
+def plant_descriptor(model: str, variant: str = '', parameters: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> dict:
+    """
+    The descriptor of a registered plant model as a dict: states (name, unit, scale, angle), inputs (name, unit, lower, upper, rate_limit, penalty), reference_ranges, safe_envelope and roles (state and input names or None), with the model's description, variants and parameters. ValueError for an unknown model, variant or parameter.
+    """
+def plant_models() -> list[str]:
+    """
+    The names of the registered plant models.
+    """
+def plant_trim(model: str, x: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], variant: str = '', parameters: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> list[float]:
+    """
+    The plant's trim inputs at the state x (the inputs a scenario without u0 starts from).
+    """
+def run_filter(plant: Plant, config: FilterRunConfig) -> FilterRunResult:
+    """
+    A truth run (RK4 with process noise), the sensors and the EKF on it, all in C++.
+    """
 def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
     Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
     """
-def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex) -> tuple[int, int]:
+def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex, n_states: typing.SupportsInt | typing.SupportsIndex = 12, n_inputs: typing.SupportsInt | typing.SupportsIndex = 6) -> tuple[int, int]:
     """
-    (samples, bytes per sample) of a scenario's result, as the memory budget counts them.
+    (samples, bytes per sample) of a scenario's result, as the memory budget counts them (the plant's sizes default to the NPS AUV's).
     """
+def sensor_kinds() -> list[str]:
+    ...
 def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
     Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
