@@ -112,6 +112,7 @@ void bind_estimation(py::module_& m) {
       .def_readonly("sensors", &Measurement::sensors)
       .def_readonly("y", &Measurement::y)
       .def_readonly("states", &Measurement::states)
+      .def_readonly("bias_states", &Measurement::bias_states)
       .def_readonly("r", &Measurement::r)
       .def("H", &Measurement::H, py::arg("n_states"))
       .def("R", &Measurement::R);
@@ -159,9 +160,13 @@ void bind_estimation(py::module_& m) {
       .def_readwrite("duration", &FilterRunConfig::duration)
       .def_readwrite("truth_step", &FilterRunConfig::truth_step)
       .def_readwrite("output_step", &FilterRunConfig::output_step)
-      .def_readwrite("seed", &FilterRunConfig::seed);
+      .def_readwrite("seed", &FilterRunConfig::seed)
+      .def_readwrite("estimate_biases", &FilterRunConfig::estimate_biases)
+      .def_readwrite("bias_P0", &FilterRunConfig::bias_P0);
 
   py::class_<FilterRunResult>(m, "FilterRunResult")
+      .def_readonly("state_dimension", &FilterRunResult::state_dimension)
+      .def_readonly("state_names", &FilterRunResult::state_names)
       .def_readonly("times", &FilterRunResult::times)
       .def_readonly("nees", &FilterRunResult::nees)
       .def_readonly("errors", &FilterRunResult::errors)

@@ -141,3 +141,34 @@ def test_seeded_runs_are_bit_identical_and_seeds_differ() -> None:
     c = _core.run_filter(plant, _config(4))
     assert np.array_equal(a.errors, b.errors) and a.nis == b.nis
     assert not np.array_equal(a.errors, c.errors)
+
+
+def test_consistent_with_estimated_sensor_biases() -> None:
+    """The same scenario with bias random walks on the depth sensor and the gyros, the biases
+    estimated as extra states (their Q the walks' intensities): NEES over 16 states and NIS."""
+    plant = _core.NpsAuv()
+    results = []
+    for seed in range(RUNS):
+        cfg = _config(seed)
+        sensors = cfg.sensors.sensors
+        for s in sensors:
+            if s.kind == "depth":
+                s.bias_walk = [1e-3]  # m/sqrt(s): 8 mm over 60 s
+            if s.kind == "gyro":
+                s.bias_walk = [1e-5]  # rad/s/sqrt(s): 8e-5 rad/s over 60 s
+        cfg.sensors = _core.SensorSuiteConfig(sensors, seed=1000 + seed)
+        cfg.estimate_biases = True
+        cfg.bias_P0 = 1e-8
+        results.append(_core.run_filter(plant, cfg))
+    n = results[0].state_dimension
+    assert n == 16 and results[0].state_names[12:] == ["bias.depth.z", "bias.gyro.p", "bias.gyro.q", "bias.gyro.r"]
+    anees = np.array([r.nees for r in results]).mean(axis=0)
+    inside = _inside(anees, np.full(anees.shape, n))
+    dims = np.array(results[0].nis_dimension)
+    nis = np.array([r.nis for r in results])
+    total, dof = nis.sum(), RUNS * dims.sum()
+    lo, hi = stats.chi2.ppf(0.025, dof), stats.chi2.ppf(0.975, dof)
+    print(f"with biases: ANEES mean {anees.mean():.3f} (n = {n}), inside at {inside.mean():.1%}; "
+          f"NIS total {total:.0f} in [{lo:.0f}, {hi:.0f}]")
+    assert inside.mean() >= 0.9
+    assert lo <= total <= hi

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <sstream>
@@ -128,6 +129,52 @@ double Ekf::nees(const Eigen::VectorXd& x_true) const {
 
 // ---------------------------------------------------------------------------------------------
 
+BiasAugmentedPlant::BiasAugmentedPlant(std::shared_ptr<const Plant> base, std::vector<std::string> extra_names)
+    : base_(std::move(base)), extra_names_(std::move(extra_names)) {
+  if (!base_ || !base_->has_jacobian()) throw std::invalid_argument("BiasAugmentedPlant: needs a plant with a Jacobian");
+  n_ = base_->n_states();
+  m_ = base_->n_inputs();
+  extra_ = static_cast<int>(extra_names_.size());
+}
+
+std::vector<std::string> BiasAugmentedPlant::state_names() const {
+  std::vector<std::string> names = base_->state_names();
+  names.insert(names.end(), extra_names_.begin(), extra_names_.end());
+  return names;
+}
+
+void BiasAugmentedPlant::derivatives(const double* x, const double* u, double* xdot) const {
+  base_->derivatives(x, u, xdot);
+  std::fill(xdot + n_, xdot + n_ + extra_, 0.0);
+}
+
+void BiasAugmentedPlant::jacobian_column(const double* x, const double* u, int k, double* column) const {
+  std::fill(column, column + n_ + extra_, 0.0);
+  if (k < n_)
+    base_->jacobian_column(x, u, k, column);
+  else if (k >= n_ + extra_)
+    base_->jacobian_column(x, u, k - extra_, column);
+}
+
+void BiasAugmentedPlant::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
+                                                  double* xdot, double* tangents) const {
+  const int z = n_ + extra_ + m_, zb = n_ + m_, na = n_ + extra_;
+  base_seeds_.resize(zb, count);
+  base_tangents_.resize(n_, count);
+  for (int j = 0; j < count; ++j) {
+    for (int i = 0; i < n_; ++i) base_seeds_(i, j) = seeds[j * z + i];
+    for (int i = 0; i < m_; ++i) base_seeds_(n_ + i, j) = seeds[j * z + na + i];
+  }
+  base_->derivatives_and_tangents(x, u, count, base_seeds_.data(), xdot, base_tangents_.data());
+  std::fill(xdot + n_, xdot + na, 0.0);
+  for (int j = 0; j < count; ++j) {
+    for (int i = 0; i < n_; ++i) tangents[j * na + i] = base_tangents_(i, j);
+    for (int i = n_; i < na; ++i) tangents[j * na + i] = 0.0;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+
 FilterRunResult run_filter(std::shared_ptr<const Plant> plant, const FilterRunConfig& config) {
   const int n = plant->n_states();
   if (config.x0.size() != n || config.u.size() != plant->n_inputs())
@@ -137,31 +184,53 @@ FilterRunResult run_filter(std::shared_ptr<const Plant> plant, const FilterRunCo
   std::mt19937_64 rng(config.seed);
   std::normal_distribution<double> normal(0.0, 1.0);
 
-  EkfConfig ekf_config = config.ekf;
-  ekf_config.x0 = config.x0;
-  for (int i = 0; i < n; ++i) ekf_config.x0[i] += std::sqrt(config.ekf.P0_diagonal[i]) * normal(rng);
-  Ekf ekf(plant, ekf_config);
-
   std::vector<bool> angles(n);
   for (int i = 0; i < n; ++i) angles[i] = plant->is_angle(i);
   SensorSuite sensors(config.sensors, plant->state_names(), angles);
 
+  // The filter's model: the plant, or the plant with the sensor biases appended.
+  EkfConfig ekf_config = config.ekf;
+  std::shared_ptr<const Plant> model = plant;
+  if (config.estimate_biases) {
+    std::vector<std::string> names;
+    const Eigen::VectorXd q = sensors.estimate_biases(n, plant->state_names(), &names);
+    const auto nb = q.size();
+    model = std::make_shared<BiasAugmentedPlant>(plant, names);
+    ekf_config.P0_diagonal.conservativeResize(n + nb);
+    ekf_config.P0_diagonal.tail(nb).setConstant(config.bias_P0);
+    ekf_config.Q_diagonal.conservativeResize(n + nb);
+    ekf_config.Q_diagonal.tail(nb) = q;
+  }
+  const int na = model->n_states();
+  ekf_config.x0 = Eigen::VectorXd::Zero(na);
+  ekf_config.x0.head(n) = config.x0;
+  if (config.ekf.P0_diagonal.size() != n)
+    throw std::invalid_argument("estimator.P0 must have " + std::to_string(n) + " values (one per state)");
+  for (int i = 0; i < na; ++i) ekf_config.x0[i] += std::sqrt(std::max(ekf_config.P0_diagonal[i], 0.0)) * normal(rng);
+  Ekf ekf(model, ekf_config);
+
   const double h = config.truth_step;
   const auto total = static_cast<std::int64_t>(std::llround(config.duration / h));
-  const auto output_every = static_cast<std::int64_t>(std::llround(config.output_step / h));
-  Eigen::VectorXd x = config.x0, k1(n), k2(n), k3(n), k4(n), xs(n);
-  const Eigen::VectorXd noise_scale = (config.ekf.Q_diagonal * h).cwiseSqrt();
+  const auto output_every = std::max<std::int64_t>(1, std::llround(config.output_step / h));
+  Eigen::VectorXd x = config.x0, k1(n), k2(n), k3(n), k4(n), xs(n), truth(na);
+  const Eigen::VectorXd noise_scale = (config.ekf.Q_diagonal.head(n) * h).cwiseSqrt();
   const Eigen::VectorXd& u = config.u;
 
   FilterRunResult out;
+  out.state_dimension = na;
+  out.state_names = model->state_names();
   const auto rows = static_cast<Eigen::Index>(total / output_every + 1);
-  out.errors.resize(rows, n);
-  out.sigmas.resize(rows, n);
+  out.errors.resize(rows, na);
+  out.sigmas.resize(rows, na);
   Eigen::Index row = 0;
   for (std::int64_t k = 0; k <= total; ++k) {
     const double t = static_cast<double>(k) * h;
     // Every sample due at this grid time (the sensors' times are multiples of h, to rounding).
     while (sensors.next_time() <= t + 1e-9 * h) {
+      if (sensors.next_time() < t - 1e-9 * h)
+        throw std::invalid_argument("run_filter: a sensor sample at t = " + std::to_string(sensors.next_time()) +
+                                    " s is not on the truth grid of step " + std::to_string(h) +
+                                    " s (choose rates and offsets that put every sample on it)");
       Measurement m = sensors.sample(x.data());
       m.time = t;
       ekf.predict(t, u);
@@ -173,8 +242,10 @@ FilterRunResult run_filter(std::shared_ptr<const Plant> plant, const FilterRunCo
     if (k % output_every == 0) {
       ekf.predict(t, u);
       out.times.push_back(t);
-      out.nees.push_back(ekf.nees(x));
-      Eigen::VectorXd e = x - ekf.state();
+      truth.head(n) = x;
+      if (na > n) truth.tail(na - n) = sensors.estimated_bias_values();
+      out.nees.push_back(ekf.nees(truth));
+      Eigen::VectorXd e = truth - ekf.state();
       for (int i = 0; i < n; ++i)
         if (plant->is_angle(i)) e[i] = wrap_angle(e[i]);
       out.errors.row(row) = e.transpose();
@@ -192,8 +263,8 @@ FilterRunResult run_filter(std::shared_ptr<const Plant> plant, const FilterRunCo
     x += (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     for (int i = 0; i < n; ++i) x[i] += noise_scale[i] * normal(rng);
   }
-  out.errors.conservativeResize(row, n);
-  out.sigmas.conservativeResize(row, n);
+  out.errors.conservativeResize(row, na);
+  out.sigmas.conservativeResize(row, na);
   return out;
 }
 

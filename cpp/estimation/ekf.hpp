@@ -78,6 +78,30 @@ class Ekf {
   Eigen::MatrixXd kP_[4], Ps_;
 };
 
+// A plant with `extra` constant states appended (sensor biases as random walks: f = 0, their
+// noise is the filter's Q). Exact Jacobian: the base plant's, padded with zeros.
+class BiasAugmentedPlant final : public Plant {
+ public:
+  BiasAugmentedPlant(std::shared_ptr<const Plant> base, std::vector<std::string> extra_names);
+  int n_states() const override { return n_ + extra_; }
+  int n_inputs() const override { return m_; }
+  std::string name() const override { return base_->name() + "+biases"; }
+  std::vector<std::string> state_names() const override;
+  std::vector<std::string> input_names() const override { return base_->input_names(); }
+  bool is_angle(int state) const override { return state < n_ && base_->is_angle(state); }
+  void derivatives(const double* x, const double* u, double* xdot) const override;
+  bool has_jacobian() const override { return true; }
+  void jacobian_column(const double* x, const double* u, int k, double* column) const override;
+  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
+                                double* tangents) const override;
+
+ private:
+  std::shared_ptr<const Plant> base_;
+  std::vector<std::string> extra_names_;
+  int n_, m_, extra_;
+  mutable Eigen::MatrixXd base_seeds_, base_tangents_;  // work space (not thread-safe)
+};
+
 // ---------------------------------------------------------------------------------------------
 // A truth run and the filter on it, all in C++ (for the consistency tests and the benchmark):
 // the truth is the plant integrated by RK4 with fixed step `truth_step` and a Wiener increment
@@ -91,12 +115,18 @@ struct FilterRunConfig {
   double truth_step = 0.01;  // s; the sensors' rates must put their samples on this grid
   double output_step = 1.0;  // s, NEES sampled every output_step
   std::uint64_t seed = 0;    // process noise and initial error; the sensors use sensors.seed
+  // Estimate every sensor bias with a bias walk > 0 as an extra state (BiasAugmentedPlant): its
+  // Q is bias_walk^2, its P0 bias_P0 (the truth's biases start at 0).
+  bool estimate_biases = false;
+  double bias_P0 = 1e-8;
 };
 
 struct FilterRunResult {
+  int state_dimension = 0;          // of the estimated state (the plant's plus the biases)
+  std::vector<std::string> state_names;
   std::vector<double> times;        // output times
   std::vector<double> nees;         // at the output times
-  Eigen::MatrixXd errors;           // x_true - x_hat at the output times (rows: times)
+  Eigen::MatrixXd errors;           // x_true - x_hat at the output times (rows: times; biases last)
   Eigen::MatrixXd sigmas;           // sqrt(diag P) at the output times
   std::vector<double> update_times; // every update
   std::vector<double> nis;

@@ -94,13 +94,19 @@ SensorConfig default_sensor(const std::string& kind, const std::string& key) {
 
 Eigen::VectorXd Measurement::h(const Eigen::VectorXd& x) const {
   Eigen::VectorXd out(size());
-  for (int i = 0; i < size(); ++i) out[i] = x[states[i]];
+  for (int i = 0; i < size(); ++i) {
+    out[i] = x[states[i]];
+    if (!bias_states.empty() && bias_states[i] >= 0) out[i] += x[bias_states[i]];
+  }
   return out;
 }
 
 Eigen::MatrixXd Measurement::H(int n_states) const {
   Eigen::MatrixXd out = Eigen::MatrixXd::Zero(size(), n_states);
-  for (int i = 0; i < size(); ++i) out(i, states[i]) = 1.0;
+  for (int i = 0; i < size(); ++i) {
+    out(i, states[i]) = 1.0;
+    if (!bias_states.empty() && bias_states[i] >= 0) out(i, bias_states[i]) = 1.0;
+  }
   return out;
 }
 
@@ -149,6 +155,7 @@ SensorSuite::SensorSuite(const SensorSuiteConfig& config, const std::vector<std:
                                     number(iv.begin) + ", " + number(iv.end) + ")");
     }
     s.bias = Eigen::VectorXd::Zero(channels);
+    s.bias_states.assign(channels, -1);
     s.rng.seed(sensor_seed(config.seed, index));
     sensors_.push_back(std::move(s));
     ++index;
@@ -203,6 +210,7 @@ Measurement SensorSuite::sample(const double* x_true) {
       m.y[row] = x_true[s.states[c]] + s.bias[ci] + noise[ci];
       m.r[row] = s.noise_std[ci] * s.noise_std[ci];
       m.states.push_back(s.states[c]);
+      m.bias_states.push_back(s.bias_states[c]);
       m.angle.push_back(s.angle[c]);
     }
     m.sensors.push_back(i);
@@ -210,6 +218,32 @@ Measurement SensorSuite::sample(const double* x_true) {
     skip_dropped(s);
   }
   return m;
+}
+
+Eigen::VectorXd SensorSuite::estimate_biases(int first_state, const std::vector<std::string>& state_names,
+                                             std::vector<std::string>* names) {
+  std::vector<double> q;
+  int next = first_state;
+  for (Sensor& s : sensors_)
+    for (std::size_t c = 0; c < s.states.size(); ++c) {
+      const int ci = static_cast<int>(c);
+      if (s.bias_walk[ci] > 0.0) {
+        s.bias_states[c] = next++;
+        q.push_back(s.bias_walk[ci] * s.bias_walk[ci]);
+        if (names) names->push_back("bias." + s.config.name + "." + state_names.at(s.states[c]));
+      } else {
+        s.bias_states[c] = -1;
+      }
+    }
+  return Eigen::Map<const Eigen::VectorXd>(q.data(), static_cast<Eigen::Index>(q.size()));
+}
+
+Eigen::VectorXd SensorSuite::estimated_bias_values() const {
+  std::vector<double> b;
+  for (const Sensor& s : sensors_)
+    for (std::size_t c = 0; c < s.states.size(); ++c)
+      if (s.bias_states[c] >= 0) b.push_back(s.bias[static_cast<int>(c)]);
+  return Eigen::Map<const Eigen::VectorXd>(b.data(), static_cast<Eigen::Index>(b.size()));
 }
 
 std::vector<std::string> SensorSuite::sensor_names() const {

@@ -48,7 +48,8 @@ struct Measurement {
   double time = 0.0;
   std::vector<int> sensors;  // indices into SensorSuite::sensor_names()
   Eigen::VectorXd y;         // the measured values
-  std::vector<int> states;   // h(x)_i = x[states[i]]
+  std::vector<int> states;   // h(x)_i = x[states[i]] (+ x[bias_states[i]] when that is >= 0)
+  std::vector<int> bias_states;  // the row's bias as an estimated state, -1: none
   std::vector<char> angle;   // 1 where the state is an angle (the innovation is wrapped)
   Eigen::VectorXd r;         // diagonal of R
   int size() const { return static_cast<int>(y.size()); }
@@ -73,11 +74,21 @@ class SensorSuite {
   // A sensor's current bias (for tests and plots).
   const Eigen::VectorXd& bias(int sensor) const { return sensors_.at(sensor).bias; }
 
+  // Bias estimation: every channel with a bias walk > 0 becomes an estimated state, numbered
+  // from first_state on (sensor order, then channel); its measurements then read
+  // h = x[state] + x[bias state]. Returns the channels' random-walk intensities (the filter's
+  // Q for those states, unit^2/s) and fills `names` ("bias.<sensor>.<state>").
+  Eigen::VectorXd estimate_biases(int first_state, const std::vector<std::string>& state_names,
+                                  std::vector<std::string>* names = nullptr);
+  // The true values of the estimated biases, in the order of estimate_biases.
+  Eigen::VectorXd estimated_bias_values() const;
+
  private:
   struct Sensor {
     SensorConfig config;
     std::vector<int> states;
     std::vector<char> angle;
+    std::vector<int> bias_states;  // per channel, -1: not estimated
     Eigen::VectorXd noise_std, bias_walk, bias;
     std::int64_t k = 0;  // index of the next sample
     std::mt19937_64 rng;

@@ -656,3 +656,51 @@ TEST(Qss2Reset, ResetThenTheTrajectoryIsAFreshQss2StartedThere) {
   bad[3] = std::nan("");
   EXPECT_NE(error_of([&] { a.reset_states(t2, bad.data()); }).find("x[3] (p) is not finite"), std::string::npos);
 }
+
+TEST(BiasAugmentation, MeasurementModelAndPaddedExactJacobian) {
+  auto base = std::make_shared<NpsAuv>();
+  const BiasAugmentedPlant plant(base, {"bias.depth.z", "bias.gyro.p"});
+  EXPECT_EQ(plant.n_states(), 14);
+  EXPECT_EQ(plant.state_names()[13], "bias.gyro.p");
+  EXPECT_TRUE(plant.is_angle(11));
+  EXPECT_FALSE(plant.is_angle(12));
+  Vector x = Vector::Zero(14), u = Vector::Zero(6);
+  x[0] = 1.2;
+  x[8] = 10.0;
+  x[12] = 0.5;
+  u[5] = NpsAuv::trim_rpm(1.0);
+  u[1] = 0.1;
+  const Matrix Jb = base->jacobian(x.head(12), u);
+  const Matrix J = plant.jacobian(x, u);
+  EXPECT_EQ(J.block(0, 0, 12, 12), Jb.leftCols(12));
+  EXPECT_EQ(J.block(0, 14, 12, 6), Jb.rightCols(6));
+  EXPECT_TRUE(J.middleCols(12, 2).isZero(0.0));
+  EXPECT_TRUE(J.bottomRows(2).isZero(0.0));
+  // The tangent pass (what the EKF uses) gives the same columns.
+  Eigen::MatrixXd seeds = Eigen::MatrixXd::Zero(20, 14);
+  seeds.topRows(14).setIdentity();
+  Vector f(14);
+  Eigen::MatrixXd A(14, 14);
+  plant.derivatives_and_tangents(x.data(), u.data(), 14, seeds.data(), f.data(), A.data());
+  EXPECT_EQ(A, J.leftCols(14));
+  EXPECT_EQ(f.tail(2), Vector::Zero(2));
+
+  // A depth sensor with a bias walk: h = z + b, H has both ones.
+  SensorConfig depth = default_sensor("depth");
+  SensorSuite suite({{depth, default_sensor("dvl")}, 4}, base->state_names(), angles_of(*base));
+  std::vector<std::string> names;
+  const Vector q = suite.estimate_biases(12, base->state_names(), &names);
+  ASSERT_EQ(q.size(), 1);  // the DVL has no bias walk
+  EXPECT_EQ(q[0], 1e-4 * 1e-4);
+  EXPECT_EQ(names, std::vector<std::string>{"bias.depth.z"});
+  const Measurement m = suite.sample(x.data());
+  ASSERT_EQ(m.bias_states, (std::vector<int>{12, -1, -1, -1}));
+  Vector xa = Vector::Zero(13);
+  xa[8] = 10.0;
+  xa[12] = 0.25;
+  EXPECT_EQ(m.h(xa)[0], 10.25);
+  const Matrix H = m.H(13);
+  EXPECT_EQ(H(0, 8), 1.0);
+  EXPECT_EQ(H(0, 12), 1.0);
+  EXPECT_EQ(H.row(0).sum(), 2.0);
+}
