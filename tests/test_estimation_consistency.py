@@ -153,12 +153,13 @@ def test_consistent_with_estimated_sensor_biases() -> None:
         sensors = cfg.sensors.sensors
         for s in sensors:
             if s.kind == "depth":
-                s.bias_walk = [1e-3]  # m/sqrt(s): 8 mm over 60 s
+                s.bias_walk = [1e-3]  # m/sqrt(s): 5 mm over 30 s
             if s.kind == "gyro":
-                s.bias_walk = [1e-5]  # rad/s/sqrt(s): 8e-5 rad/s over 60 s
+                s.bias_walk = [1e-5]  # rad/s/sqrt(s): 5e-5 rad/s over 30 s, ~ the white noise
         cfg.sensors = _core.SensorSuiteConfig(sensors, seed=1000 + seed)
         cfg.estimate_biases = True
         cfg.bias_P0 = 1e-8
+        cfg.duration = 30.0  # keeps the module's run time near 20 s
         results.append(_core.run_filter(plant, cfg))
     n = results[0].state_dimension
     assert n == 16 and results[0].state_names[12:] == ["bias.depth.z", "bias.gyro.p", "bias.gyro.q", "bias.gyro.r"]

@@ -574,6 +574,9 @@ class Measurement:
     def R(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
     @property
+    def bias_states(self) -> list[int]:
+        ...
+    @property
     def r(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @property
@@ -663,8 +666,15 @@ class Ekf:
         ...
 class FilterRunConfig:
     ekf: EkfConfig
+    estimate_biases: bool
     sensors: SensorSuiteConfig
     def __init__(self) -> None:
+        ...
+    @property
+    def bias_P0(self) -> float:
+        ...
+    @bias_P0.setter
+    def bias_P0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def duration(self) -> float:
@@ -717,6 +727,12 @@ class FilterRunResult:
         ...
     @property
     def sigmas(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def state_dimension(self) -> int:
+        ...
+    @property
+    def state_names(self) -> list[str]:
         ...
     @property
     def times(self) -> list[float]:
