@@ -489,17 +489,18 @@ NpsAuv::NpsAuv(Variant variant, double current_speed, double current_direction, 
     throw std::invalid_argument("NpsAuv: current_direction must be finite, got " + format(current_direction));
   if (!std::isfinite(current_vertical))
     throw std::invalid_argument("NpsAuv: current_vertical must be finite, got " + format(current_vertical));
+  // Vc = 0 gives exactly zero components (cos and sin times 0), so a zero current takes the
+  // toolbox's code path.
+  current_ned_[0] = current_speed * std::cos(current_direction);
+  current_ned_[1] = current_speed * std::sin(current_direction);
+  current_ned_[2] = current_vertical;
 }
 NpsAuv::NpsAuv(const std::string& variant_name, double current_speed, double current_direction,
                double current_vertical)
     : NpsAuv(variant_from_name(variant_name), current_speed, current_direction, current_vertical) {}
 
 namespace {
-Current current_of(double speed, double direction, double vertical) {
-  // Vc = 0 gives exactly zero components (cos and sin times 0), so a zero current takes the
-  // toolbox's code path.
-  return {speed * std::cos(direction), speed * std::sin(direction), vertical};
-}
+Current water(const double* ned) { return {ned[0], ned[1], ned[2]}; }
 }  // namespace
 
 std::string NpsAuv::variant_name(Variant variant) {
@@ -597,7 +598,7 @@ NpsAuv::StateVector NpsAuv::default_dq_min(double dq_rel) {
 }
 
 void NpsAuv::derivatives(const double* x, const double* u, double* xdot) const {
-  evaluate_model(variant_, current_of(current_speed_, current_direction_, current_vertical_), x, u, xdot);
+  evaluate_model(variant_, water(current_ned_), x, u, xdot);
   for (int i = 0; i < kStates; ++i)
     if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
 }
@@ -625,7 +626,7 @@ struct Model {
 
 void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
                                     const double* du, double* out) const {
-  dual_plant::directional_derivative(Model{variant_, current_of(current_speed_, current_direction_, current_vertical_)}, x, u, dx, du, out);
+  dual_plant::directional_derivative(Model{variant_, water(current_ned_)}, x, u, dx, du, out);
 }
 
 void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
@@ -634,11 +635,11 @@ void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int coun
     derivatives(x, u, xdot);
     return;
   }
-  dual_plant::derivatives_and_tangents<true>(Model{variant_, current_of(current_speed_, current_direction_, current_vertical_)}, x, u, count, seeds, xdot, tangents);
+  dual_plant::derivatives_and_tangents<true>(Model{variant_, water(current_ned_)}, x, u, count, seeds, xdot, tangents);
 }
 
 void NpsAuv::jacobian_column(const double* x, const double* u, int k, double* column) const {
-  dual_plant::jacobian_column(Model{variant_, current_of(current_speed_, current_direction_, current_vertical_)}, x, u, k, column);
+  dual_plant::jacobian_column(Model{variant_, water(current_ned_)}, x, u, k, column);
 }
 
 DependencyPattern NpsAuv::dependency_pattern() const {
@@ -665,7 +666,7 @@ DependencyPattern NpsAuv::dependency_pattern() const {
         for (int k : force_inputs[f]) pattern(i, k) = true;
   // A current brings the attitude into every force (nu_c = R^T v_c) and the rates into every
   // linear acceleration (nu_c x omega).
-  if (!current_of(current_speed_, current_direction_, current_vertical_).none())
+  if (!water(current_ned_).none())
     for (int i = 0; i < 6; ++i)
       for (int k : {kP, kQ, kR, kPhi, kTheta, kPsi}) pattern(i, k) = true;
 

@@ -138,6 +138,8 @@ class NpsAuv : public Plant {
  private:
   Variant variant_;
   double current_speed_ = 0.0, current_direction_ = 0.0, current_vertical_ = 0.0;
+  // v_c in NED, computed once (no trigonometry per evaluation); all zero without current.
+  double current_ned_[3] = {0.0, 0.0, 0.0};
 };
 
 }  // namespace qsscontrol
