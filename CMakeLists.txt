@@ -57,6 +57,10 @@ add_library(qsscontrol_core STATIC
   cpp/plants/remus100.cpp
   cpp/controllers/pid_autopilot.cpp cpp/controllers/smc_autopilot.cpp
   cpp/controllers/baseline_controllers.cpp cpp/controllers/controller_registry.cpp
+  cpp/estimation/ocean_current.cpp
+  cpp/estimation/sensors.cpp
+  cpp/estimation/ekf.cpp
+  cpp/estimation/estimated_state.cpp
 )
 target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)
@@ -76,6 +80,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/baselines.cpp
     bindings/descriptor.cpp
     bindings/plant_registry.cpp
+    bindings/estimation.cpp
   )
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)

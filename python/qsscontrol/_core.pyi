@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AutopilotIndices', 'EventKind', 'LinearPlant', 'LotkaVolterra', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'VanDerPol', 'adaptive_horizons', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'gamma', 'gamma_exact', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'resolve_controller_gains', 'run_scenario', 'run_with_controller', 'scenario_record', 'simremus100_pid_gains', 'simulate', 'ssa']
+__all__: list[str] = ['Ekf', 'EkfConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'Innovation', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'OceanCurrent', 'OceanCurrentConfig', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'run_filter', 'run_scenario', 'scenario_record', 'sensor_kinds', 'simulate']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -325,96 +325,11 @@ class ScenarioRun:
     @property
     def t_end(self) -> float:
         ...
-class AutopilotIndices:
+class GaussMarkovConfig:
     """
-    Where a baseline law reads the state and writes the inputs (-1: input not driven).
+    One channel of the ocean current: V_{k+1} = a V_k + (1 - a) mean + noise_std n_k, clipped to [lower, upper].
     """
-    def __init__(self) -> None:
-        ...
-    @property
-    def depth(self) -> int:
-        ...
-    @depth.setter
-    def depth(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def heading(self) -> int:
-        ...
-    @heading.setter
-    def heading(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def heave(self) -> int:
-        ...
-    @heave.setter
-    def heave(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def n_inputs(self) -> int:
-        ...
-    @n_inputs.setter
-    def n_inputs(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def n_states(self) -> int:
-        ...
-    @n_states.setter
-    def n_states(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def pitch(self) -> int:
-        ...
-    @pitch.setter
-    def pitch(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def pitch_rate(self) -> int:
-        ...
-    @pitch_rate.setter
-    def pitch_rate(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def propeller(self) -> int:
-        ...
-    @propeller.setter
-    def propeller(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def rudder(self) -> int:
-        ...
-    @rudder.setter
-    def rudder(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def stern(self) -> int:
-        ...
-    @stern.setter
-    def stern(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def surge(self) -> int:
-        ...
-    @surge.setter
-    def surge(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def yaw_rate(self) -> int:
-        ...
-    @yaw_rate.setter
-    def yaw_rate(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-class SpeedLoopConfig:
-    """
-    Propeller: rate-limited move towards feedforward + kp (u_ref - u) + ki int(u_ref - u).
-    """
-    toolbox_dither: bool
-    def __init__(self) -> None:
-        ...
-    @property
-    def feedforward(self) -> float:
-        ...
-    @feedforward.setter
-    def feedforward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    def __init__(self, initial: typing.SupportsFloat | typing.SupportsIndex = 0.0, mean: typing.SupportsFloat | typing.SupportsIndex = 0.0, time_constant: typing.SupportsFloat | typing.SupportsIndex = ..., noise_std: typing.SupportsFloat | typing.SupportsIndex = 0.0, lower: typing.SupportsFloat | typing.SupportsIndex = ..., upper: typing.SupportsFloat | typing.SupportsIndex = ...) -> None:
         ...
     @property
     def initial(self) -> float:
@@ -423,405 +338,419 @@ class SpeedLoopConfig:
     def initial(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def ki(self) -> float:
+    def lower(self) -> float:
         ...
-    @ki.setter
-    def ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def kp(self) -> float:
-        ...
-    @kp.setter
-    def kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @lower.setter
+    def lower(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def limit(self) -> float:
+    def mean(self) -> float:
         ...
-    @limit.setter
-    def limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @mean.setter
+    def mean(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def rate_per_step(self) -> float:
+    def noise_std(self) -> float:
         ...
-    @rate_per_step.setter
-    def rate_per_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @noise_std.setter
+    def noise_std(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-class PidAutopilotConfig:
+    @property
+    def time_constant(self) -> float:
+        ...
+    @time_constant.setter
+    def time_constant(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def upper(self) -> float:
+        ...
+    @upper.setter
+    def upper(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class OceanCurrentConfig:
     """
-    Gains and limits of the PID autopilots (defaults: SIMremus100.m's values, with conditional-integration anti-windup).
+    Ocean current as SIMremus100.m generates it.
     """
-    anti_windup: bool
-    indices: AutopilotIndices
-    speed: SpeedLoopConfig
-    @staticmethod
-    def simremus100() -> PidAutopilotConfig:
+    class Mode:
         """
-        SIMremus100.m method 1 exactly: no anti-windup, the toolbox's dithering propeller ramp.
+        Members:
+        
+          CONSTANT
+        
+          GAUSS_MARKOV
         """
-    def __init__(self) -> None:
-        ...
-    def check(self) -> None:
+        CONSTANT: typing.ClassVar[OceanCurrentConfig.Mode]
+        GAUSS_MARKOV: typing.ClassVar[OceanCurrentConfig.Mode]
+        __members__: typing.ClassVar[dict[str, OceanCurrentConfig.Mode]]
+        @typing.overload
+        def __eq__(self, other: OceanCurrentConfig.Mode) -> bool:
+            ...
+        @typing.overload
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        @typing.overload
+        def __ne__(self, other: OceanCurrentConfig.Mode) -> bool:
+            ...
+        @typing.overload
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
+    class Discretisation:
         """
-        ValueError naming the field for a bad value.
+        Members:
+        
+          EXACT
+        
+          EULER
         """
-    @property
-    def depth_filter_omega(self) -> float:
-        ...
-    @depth_filter_omega.setter
-    def depth_filter_omega(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def depth_gradient_gain(self) -> float:
-        ...
-    @depth_gradient_gain.setter
-    def depth_gradient_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def depth_integral_time(self) -> float:
-        ...
-    @depth_integral_time.setter
-    def depth_integral_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def depth_kp(self) -> float:
-        ...
-    @depth_kp.setter
-    def depth_kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def heading_kd(self) -> float:
-        ...
-    @heading_kd.setter
-    def heading_kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def heading_lambda(self) -> float:
-        ...
-    @heading_lambda.setter
-    def heading_lambda(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def heading_ref_omega(self) -> float:
-        ...
-    @heading_ref_omega.setter
-    def heading_ref_omega(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def heading_ref_rate_limit(self) -> float:
-        ...
-    @heading_ref_rate_limit.setter
-    def heading_ref_rate_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def heading_ref_zeta(self) -> float:
-        ...
-    @heading_ref_zeta.setter
-    def heading_ref_zeta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def nomoto_gain(self) -> float:
-        ...
-    @nomoto_gain.setter
-    def nomoto_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def nomoto_time(self) -> float:
-        ...
-    @nomoto_time.setter
-    def nomoto_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def period(self) -> float:
-        ...
-    @period.setter
-    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def pitch_command_limit(self) -> float:
-        ...
-    @pitch_command_limit.setter
-    def pitch_command_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def pitch_kd(self) -> float:
-        ...
-    @pitch_kd.setter
-    def pitch_kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def pitch_ki(self) -> float:
-        ...
-    @pitch_ki.setter
-    def pitch_ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def pitch_kp(self) -> float:
-        ...
-    @pitch_kp.setter
-    def pitch_kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def rudder_limit(self) -> float:
-        ...
-    @rudder_limit.setter
-    def rudder_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def rudder_sign(self) -> float:
-        ...
-    @rudder_sign.setter
-    def rudder_sign(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def steep_ratio(self) -> float:
-        ...
-    @steep_ratio.setter
-    def steep_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def stern_limit(self) -> float:
-        ...
-    @stern_limit.setter
-    def stern_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def stern_sign(self) -> float:
-        ...
-    @stern_sign.setter
-    def stern_sign(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class PidAutopilot:
-    """
-    PID autopilots in the structure of the MSS toolbox's SIMremus100.m (method 1): heading reference
-    model and integral PID on the rudder, low-pass depth command, gradient pitch command and pitch PID
-    on the stern plane, rate-limited propeller. Sampled data: call step() once per config.period.
-    """
-    def __init__(self, config: PidAutopilotConfig) -> None:
-        ...
-    def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
-        """
-        Start from state x (heading reference at x's heading, integrators at 0).
-        """
-    def set_references(self, depth: typing.SupportsFloat | typing.SupportsIndex, heading: typing.SupportsFloat | typing.SupportsIndex, speed: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
-        """
-        Depth (m), heading (rad), surge speed (m/s, used by a speed PI).
-        """
-    def step(self, t: typing.SupportsFloat | typing.SupportsIndex, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        One sample: the input vector to hold for one period (u's other entries copied, or 0).
-        """
-    @property
-    def config(self) -> PidAutopilotConfig:
-        ...
-    @property
-    def depth_command(self) -> float:
-        """
-        z_d used in the last step (m).
-        """
-    @property
-    def heading_reference(self) -> float:
-        """
-        psi_d after the last step.
-        """
-    @property
-    def pitch_command(self) -> float:
-        """
-        theta_d after the last step (rad).
-        """
-    @property
-    def propeller(self) -> float:
-        """
-        n after the last step (rpm).
-        """
-    @property
-    def steps(self) -> int:
-        ...
-    @property
-    def yaw_acceleration_reference(self) -> float:
-        ...
-    @property
-    def yaw_rate_reference(self) -> float:
-        """
-        r_d after the last step.
-        """
-class SlidingModeChannelConfig:
-    """
-    One plane of the sliding-mode autopilot: u = input_trim - k.x_tilde - (eta / s_dot_b) tanh(s.x_tilde / phi), clamped to +-limit.
-    """
+        EULER: typing.ClassVar[OceanCurrentConfig.Discretisation]
+        EXACT: typing.ClassVar[OceanCurrentConfig.Discretisation]
+        __members__: typing.ClassVar[dict[str, OceanCurrentConfig.Discretisation]]
+        @typing.overload
+        def __eq__(self, other: OceanCurrentConfig.Discretisation) -> bool:
+            ...
+        @typing.overload
+        def __eq__(self, other: typing.Any) -> bool:
+            ...
+        def __getstate__(self) -> int:
+            ...
+        def __hash__(self) -> int:
+            ...
+        def __index__(self) -> int:
+            ...
+        def __init__(self, value: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __int__(self) -> int:
+            ...
+        @typing.overload
+        def __ne__(self, other: OceanCurrentConfig.Discretisation) -> bool:
+            ...
+        @typing.overload
+        def __ne__(self, other: typing.Any) -> bool:
+            ...
+        def __repr__(self) -> str:
+            ...
+        def __setstate__(self, state: typing.SupportsInt | typing.SupportsIndex) -> None:
+            ...
+        def __str__(self) -> str:
+            ...
+        @property
+        def name(self) -> str:
+            ...
+        @property
+        def value(self) -> int:
+            ...
+    direction: GaussMarkovConfig
+    discretisation: OceanCurrentConfig.Discretisation
+    mode: OceanCurrentConfig.Mode
+    speed: GaussMarkovConfig
     def __init__(self) -> None:
         ...
     @property
-    def error_limit(self) -> list[float]:
+    def seed(self) -> int:
         ...
-    @error_limit.setter
-    def error_limit(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
-        ...
-    @property
-    def eta(self) -> float:
-        ...
-    @eta.setter
-    def eta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
-    def input(self) -> int:
+    def step(self) -> float:
         ...
-    @input.setter
-    def input(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def input_trim(self) -> float:
-        ...
-    @input_trim.setter
-    def input_trim(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @step.setter
+    def step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def k(self) -> list[float]:
+    def vertical(self) -> float:
         ...
-    @k.setter
-    def k(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+    @vertical.setter
+    def vertical(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-    @property
-    def limit(self) -> float:
+class OceanCurrent:
+    def __init__(self, config: OceanCurrentConfig, key_prefix: str = 'current') -> None:
+        """
+        ValueError naming the key for a bad configuration.
+        """
+    def advance_to(self, t: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
-    @limit.setter
-    def limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def phi(self) -> float:
-        ...
-    @phi.setter
-    def phi(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def reference_slot(self) -> int:
-        ...
-    @reference_slot.setter
-    def reference_slot(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    def sequence(self, steps: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        The next `steps` values as a (steps, 2) array of [speed, direction].
+        """
+    def step(self) -> None:
         ...
     @property
-    def s(self) -> list[float]:
-        ...
-    @s.setter
-    def s(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+    def direction(self) -> float:
         ...
     @property
-    def s_dot_b(self) -> float:
+    def speed(self) -> float:
         ...
-    @s_dot_b.setter
-    def s_dot_b(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @property
+    def time(self) -> float:
+        ...
+    @property
+    def vertical(self) -> float:
+        ...
+class SensorConfig:
+    kind: str
+    name: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def bias_walk(self) -> list[float]:
+        ...
+    @bias_walk.setter
+    def bias_walk(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def dropouts(self) -> list[tuple[float, float]]:
+        """
+        [(begin, end), ...] in s: no samples in [begin, end).
+        """
+    @dropouts.setter
+    def dropouts(self, arg1: collections.abc.Sequence[tuple[typing.SupportsFloat | typing.SupportsIndex, typing.SupportsFloat | typing.SupportsIndex]]) -> None:
+        ...
+    @property
+    def noise_std(self) -> list[float]:
+        ...
+    @noise_std.setter
+    def noise_std(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def offset(self) -> float:
+        ...
+    @offset.setter
+    def offset(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate(self) -> float:
+        ...
+    @rate.setter
+    def rate(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def states(self) -> list[str]:
+        ...
+    @states.setter
+    def states(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+class SensorSuiteConfig:
+    def __init__(self, sensors: collections.abc.Sequence[SensorConfig] = [], seed: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sensors(self) -> list[SensorConfig]:
+        ...
+    @sensors.setter
+    def sensors(self, arg0: collections.abc.Sequence[SensorConfig]) -> None:
+        ...
+class Measurement:
+    def H(self, n_states: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    def R(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def bias_states(self) -> list[int]:
+        ...
+    @property
+    def r(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def sensors(self) -> list[int]:
         ...
     @property
     def states(self) -> list[int]:
         ...
-    @states.setter
-    def states(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+    @property
+    def time(self) -> float:
         ...
     @property
-    def trim(self) -> list[float]:
+    def y(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
-    @trim.setter
-    def trim(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+class SensorSuite:
+    def __init__(self, config: SensorSuiteConfig, state_names: collections.abc.Sequence[str], angle_states: collections.abc.Sequence[bool], key: str = 'sensors') -> None:
         ...
-    @property
-    def wrap(self) -> list[bool]:
+    def next_time(self) -> float:
         ...
-    @wrap.setter
-    def wrap(self, arg0: collections.abc.Sequence[bool]) -> None:
+    def sample(self, x_true: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> Measurement:
         ...
-class SmcAutopilotConfig:
-    """
-    Sliding-mode autopilot: steering, diving, speed.
-    """
-    anti_windup: bool
-    diving: SlidingModeChannelConfig
-    speed: SpeedLoopConfig
-    steering: SlidingModeChannelConfig
+    def sensor_names(self) -> list[str]:
+        ...
+class EkfConfig:
     def __init__(self) -> None:
         ...
-    def check(self) -> None:
-        """
-        ValueError naming the field for a bad value.
-        """
     @property
-    def n_inputs(self) -> int:
+    def P0_diagonal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
-    @n_inputs.setter
-    def n_inputs(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    @P0_diagonal.setter
+    def P0_diagonal(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
     @property
-    def n_states(self) -> int:
+    def Q_diagonal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
-    @n_states.setter
-    def n_states(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def period(self) -> float:
-        ...
-    @period.setter
-    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+    @Q_diagonal.setter
+    def Q_diagonal(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
     @property
-    def propeller(self) -> int:
+    def max_step(self) -> float:
         ...
-    @propeller.setter
-    def propeller(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    @max_step.setter
+    def max_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
-    def surge(self) -> int:
+    def x0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
-    @surge.setter
-    def surge(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+    @x0.setter
+    def x0(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
-class SmcAutopilot:
+class Innovation:
+    @property
+    def S_diagonal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def dimension(self) -> int:
+        ...
+    @property
+    def nis(self) -> float:
+        ...
+    @property
+    def nu(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+class Ekf:
     """
-    Sliding-mode autopilots after Healey and Lienard (1993): per plane, a linear state feedback that
-    places the linearised subsystem's poles (one at zero) and a boundary-layer switching term on the
-    sliding surface s (the left eigenvector of the zero pole). Sampled data: step() once per period.
+    Continuous-discrete EKF on the plant's exact Jacobian (docs/estimation.md).
     """
-    def __init__(self, config: SmcAutopilotConfig) -> None:
+    def __init__(self, plant: Plant, config: EkfConfig, t0: typing.SupportsFloat | typing.SupportsIndex = 0.0, key: str = 'estimator') -> None:
         ...
-    def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+    def nees(self, x_true: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> float:
         ...
-    def set_references(self, depth: typing.SupportsFloat | typing.SupportsIndex, heading: typing.SupportsFloat | typing.SupportsIndex, speed: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def predict(self, t: typing.SupportsFloat | typing.SupportsIndex, u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
-    def step(self, t: typing.SupportsFloat | typing.SupportsIndex, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
-        """
-        One sample: the input vector to hold for one period (u's other entries copied, or 0).
-        """
-    @property
-    def config(self) -> SmcAutopilotConfig:
+    def update(self, measurement: Measurement) -> Innovation:
         ...
     @property
-    def diving_sigma(self) -> float:
+    def covariance(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
         ...
     @property
-    def propeller(self) -> float:
+    def state(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @property
-    def steering_sigma(self) -> float:
+    def time(self) -> float:
+        ...
+class FilterRunConfig:
+    ekf: EkfConfig
+    estimate_biases: bool
+    sensors: SensorSuiteConfig
+    def __init__(self) -> None:
         ...
     @property
-    def steps(self) -> int:
+    def bias_P0(self) -> float:
+        ...
+    @bias_P0.setter
+    def bias_P0(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def duration(self) -> float:
+        ...
+    @duration.setter
+    def duration(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def output_step(self) -> float:
+        ...
+    @output_step.setter
+    def output_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def seed(self) -> int:
+        ...
+    @seed.setter
+    def seed(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def truth_step(self) -> float:
+        ...
+    @truth_step.setter
+    def truth_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def u(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @u.setter
+    def u(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def x0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @x0.setter
+    def x0(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+class FilterRunResult:
+    @property
+    def errors(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def nees(self) -> list[float]:
+        ...
+    @property
+    def nis(self) -> list[float]:
+        ...
+    @property
+    def nis_dimension(self) -> list[int]:
+        ...
+    @property
+    def sigmas(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def state_dimension(self) -> int:
+        ...
+    @property
+    def state_names(self) -> list[str]:
+        ...
+    @property
+    def times(self) -> list[float]:
+        ...
+    @property
+    def update_times(self) -> list[float]:
         ...
 def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], term_states: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], actuator_sets: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], length: typing.SupportsFloat | typing.SupportsIndex, max_length: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
     """
     The adaptive policy's tau per objective for the linear model (A, B).
     """
-def controller_default_gains(kind: str, plant_model: str) -> dict[str, float]:
-    """
-    The tuned gains of a kind for a plant model (docs/baselines.md); ValueError without defaults.
-    """
-def controller_gain_names(kind: str) -> list[str]:
-    """
-    The gain names of a controller kind.
-    """
-def controller_kinds() -> list[str]:
-    """
-    The controller kinds a scenario can choose: odc, pid, smc.
-    """
 def default_memory_budget() -> int:
     """
     The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, else a quarter of the physical memory.
+    """
+def default_sensor(kind: str, key: str = '') -> SensorConfig:
+    """
+    The data-sheet defaults of a sensor kind (docs/estimation.md).
     """
 def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, terms: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
@@ -830,6 +759,10 @@ def gamma(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], 
 def gamma_exact(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], tau: typing.SupportsFloat | typing.SupportsIndex, E: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"] | None = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
     Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.
+    """
+def npsauv_in_current(current_speed: typing.SupportsFloat | typing.SupportsIndex, current_direction: typing.SupportsFloat | typing.SupportsIndex = 0.0, current_vertical: typing.SupportsFloat | typing.SupportsIndex = 0.0, variant: str = 'toolbox') -> NpsAuv:
+    """
+    The NPS AUV II in a current constant in NED: npsauv.m's forces at nu - nu_c (docs/estimation.md); a zero current is npsauv.m exactly.
     """
 def paper_scenario() -> dict:
     """
@@ -851,32 +784,22 @@ def plant_trim(model: str, x: collections.abc.Sequence[typing.SupportsFloat | ty
     """
     The plant's trim inputs at the state x (the inputs a scenario without u0 starts from).
     """
-def resolve_controller_gains(kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex], plant_model: str) -> dict[str, float]:
+def run_filter(plant: Plant, config: FilterRunConfig) -> FilterRunResult:
     """
-    The defaults with `gains` over them, checked (ValueError naming controller.<kind>.<gain>).
+    A truth run (RK4 with process noise), the sensors and the EKF on it, all in C++.
     """
 def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
     Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
     """
-def run_with_controller(scenario: dict, kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0, timed: bool = True) -> dict:
-    """
-    Runs a scenario dict under controller `kind` (odc, pid, smc) with gains over the defaults; the result dict also has update_times (s per control calculation), timed_updates, update_time_total. timed=False: no per-update timing (for odc: the scenario's own controller, which reallocations need).
-    """
 def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex, n_states: typing.SupportsInt | typing.SupportsIndex = 12, n_inputs: typing.SupportsInt | typing.SupportsIndex = 6) -> tuple[int, int]:
     """
     (samples, bytes per sample) of a scenario's result, as the memory budget counts them (the plant's sizes default to the NPS AUV's).
     """
-def simremus100_pid_gains() -> dict[str, float]:
-    """
-    SIMremus100.m's PID settings (PidAutopilotConfig.simremus100()) as pid gains.
-    """
+def sensor_kinds() -> list[str]:
+    ...
 def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
     Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
-    """
-def ssa(angle: typing.SupportsFloat | typing.SupportsIndex) -> float:
-    """
-    The toolbox's smallest signed angle, in [-pi, pi).
     """
 __version__: str = '0.1.0'
