@@ -355,7 +355,7 @@ def test_registration_errors_name_the_key(linear_models: tuple[str, str]) -> Non
     d = _core.plant_descriptor("test_linear_py")
     assert [s["name"] for s in d["states"]] == ["p", "v"]
     assert d["inputs"][0] == {"name": "F", "unit": "N", "lower": -10.0, "upper": 10.0, "rate_limit": 5.0,
-                              "penalty": 0.1}
+                              "penalty": 0.1, "model_lower": -np.inf, "model_upper": np.inf}
     assert _core.plant_trim("test_linear_py", [0.75, 0.0]) == [K * 0.75]
 
 
@@ -372,8 +372,9 @@ def test_variants_and_parameters_reach_make() -> None:
     scenario.plant.variant, scenario.plant.parameters = "stiff", {"k": 3.0}
     _core.run_scenario(scenario)
     assert seen[-1] == ("stiff", {"k": 3.0})
-    with pytest.raises(ValueError, match="unknown variant 'hard'; known: soft, stiff"):
-        _core.run_scenario(dict(scenario, plant_variant="hard"))
+    scenario.plant.variant = "hard"
+    with pytest.raises(ValueError, match=r"plant\.variant: unknown plant variant 'hard'; expected one of: soft, stiff"):
+        _core.run_scenario(scenario)
 
 
 def test_ctrl_c_stops_a_python_plant_run() -> None:
@@ -386,7 +387,7 @@ def test_ctrl_c_stops_a_python_plant_run() -> None:
         qc.register_plant_model("py", lambda v, p: qc.PythonPlant(t.linear_f, 2, 1, jacobian=t.linear_jacobian),
                                 t.LINEAR)
         s = t.odc_scenario("py", [0.0, 0.0], t.POSITION, t_end=1e7)
-        s["sample_period"] = 1000.0
+        s.sample_period = 1000.0
         print("started", flush=True)
         _core.run_scenario(s)
     """)
