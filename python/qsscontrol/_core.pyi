@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Ekf', 'EkfConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'Innovation', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'OceanCurrent', 'OceanCurrentConfig', 'Plant', 'PythonPlant', 'Remus100', 'ScenarioRun', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'VanDerPol', 'adaptive_horizons', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'run_filter', 'run_scenario', 'scenario_record', 'sensor_kinds', 'simulate']
+__all__: list[str] = ['AutopilotIndices', 'Ekf', 'EkfConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -305,11 +305,295 @@ class Remus100(Plant):
         """
         Units of the states: m/s, rad/s, m, rad.
         """
+class ScenarioValueError(ValueError):
+    pass
+class PlantConfig:
+    """
+    The [plant] table: model, variant, named parameters.
+    """
+    model: str
+    variant: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def parameters(self) -> dict[str, float]:
+        ...
+    @parameters.setter
+    def parameters(self, arg0: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+class ObjectiveSpec:
+    name: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def actuators(self) -> list[str]:
+        ...
+    @actuators.setter
+    def actuators(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def references(self) -> list[float]:
+        ...
+    @references.setter
+    def references(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def states(self) -> list[str]:
+        ...
+    @states.setter
+    def states(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def weights(self) -> list[float]:
+        ...
+    @weights.setter
+    def weights(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+class ReferenceChange:
+    objective: str
+    state: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @time.setter
+    def time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def value(self) -> float:
+        ...
+    @value.setter
+    def value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class InputFault:
+    input: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @time.setter
+    def time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def value(self) -> float:
+        ...
+    @value.setter
+    def value(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Reallocation:
+    objective: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def actuators(self) -> list[str]:
+        ...
+    @actuators.setter
+    def actuators(self, arg0: collections.abc.Sequence[str]) -> None:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+    @time.setter
+    def time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Waypoint:
+    def __init__(self) -> None:
+        ...
+    @property
+    def speed(self) -> float:
+        ...
+    @speed.setter
+    def speed(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def x(self) -> float:
+        ...
+    @x.setter
+    def x(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def y(self) -> float:
+        ...
+    @y.setter
+    def y(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def z(self) -> float:
+        ...
+    @z.setter
+    def z(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class Horizon:
+    policy: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def length(self) -> float:
+        ...
+    @length.setter
+    def length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def max_length(self) -> float:
+        ...
+    @max_length.setter
+    def max_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class GuidanceConfig:
+    def __init__(self) -> None:
+        ...
+    @property
+    def acceptance_radius(self) -> float:
+        ...
+    @acceptance_radius.setter
+    def acceptance_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def crab_gain(self) -> float:
+        ...
+    @crab_gain.setter
+    def crab_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lookahead(self) -> float:
+        ...
+    @lookahead.setter
+    def lookahead(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def waypoints(self) -> list[Waypoint]:
+        ...
+    @waypoints.setter
+    def waypoints(self, arg0: collections.abc.Sequence[Waypoint]) -> None:
+        ...
+class Scenario:
+    """
+    A closed-loop scenario as the core holds it (cpp/scenario.hpp).
+    """
+    envelope_guard: bool
+    gradient: str
+    guidance: GuidanceConfig
+    horizon: Horizon
+    on_violation: str
+    plant: PlantConfig
+    profile: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def P(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @P.setter
+    def P(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"]) -> None:
+        ...
+    @property
+    def boundary_layer(self) -> float:
+        ...
+    @boundary_layer.setter
+    def boundary_layer(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dq_min(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @dq_min.setter
+    def dq_min(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def dq_rel(self) -> float:
+        ...
+    @dq_rel.setter
+    def dq_rel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def faults(self) -> list[InputFault]:
+        ...
+    @faults.setter
+    def faults(self, arg0: collections.abc.Sequence[InputFault]) -> None:
+        ...
+    @property
+    def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @lower.setter
+    def lower(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def objectives(self) -> list[ObjectiveSpec]:
+        ...
+    @objectives.setter
+    def objectives(self, arg0: collections.abc.Sequence[ObjectiveSpec]) -> None:
+        ...
+    @property
+    def rate_limit(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @rate_limit.setter
+    def rate_limit(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def reallocations(self) -> list[Reallocation]:
+        ...
+    @reallocations.setter
+    def reallocations(self, arg0: collections.abc.Sequence[Reallocation]) -> None:
+        ...
+    @property
+    def reference_changes(self) -> list[ReferenceChange]:
+        ...
+    @reference_changes.setter
+    def reference_changes(self, arg0: collections.abc.Sequence[ReferenceChange]) -> None:
+        ...
+    @property
+    def sample_period(self) -> float:
+        ...
+    @sample_period.setter
+    def sample_period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def series_terms(self) -> int:
+        ...
+    @series_terms.setter
+    def series_terms(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def t_end(self) -> float:
+        ...
+    @t_end.setter
+    def t_end(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def u0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @u0.setter
+    def u0(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def u_f(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @u_f.setter
+    def u_f(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def upper(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @upper.setter
+    def upper(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
+    @property
+    def x0(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @x0.setter
+    def x0(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
+        ...
 class ScenarioRun:
     """
     A closed-loop run advanced in pieces (for progress reports). One thread at a time: a call while another thread advances it raises RuntimeError.
     """
-    def __init__(self, scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    def __init__(self, scenario: Scenario, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
     def advance(self, until: typing.SupportsFloat | typing.SupportsIndex) -> float:
         """
@@ -324,6 +608,484 @@ class ScenarioRun:
         ...
     @property
     def t_end(self) -> float:
+        ...
+class AutopilotIndices:
+    """
+    Where a baseline law reads the state and writes the inputs (-1: input not driven).
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def depth(self) -> int:
+        ...
+    @depth.setter
+    def depth(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def heading(self) -> int:
+        ...
+    @heading.setter
+    def heading(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def heave(self) -> int:
+        ...
+    @heave.setter
+    def heave(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def n_inputs(self) -> int:
+        ...
+    @n_inputs.setter
+    def n_inputs(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def n_states(self) -> int:
+        ...
+    @n_states.setter
+    def n_states(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pitch(self) -> int:
+        ...
+    @pitch.setter
+    def pitch(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pitch_rate(self) -> int:
+        ...
+    @pitch_rate.setter
+    def pitch_rate(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def propeller(self) -> int:
+        ...
+    @propeller.setter
+    def propeller(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rudder(self) -> int:
+        ...
+    @rudder.setter
+    def rudder(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stern(self) -> int:
+        ...
+    @stern.setter
+    def stern(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def surge(self) -> int:
+        ...
+    @surge.setter
+    def surge(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def yaw_rate(self) -> int:
+        ...
+    @yaw_rate.setter
+    def yaw_rate(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class SpeedLoopConfig:
+    """
+    Propeller: rate-limited move towards feedforward + kp (u_ref - u) + ki int(u_ref - u).
+    """
+    toolbox_dither: bool
+    def __init__(self) -> None:
+        ...
+    @property
+    def feedforward(self) -> float:
+        ...
+    @feedforward.setter
+    def feedforward(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def initial(self) -> float:
+        ...
+    @initial.setter
+    def initial(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ki(self) -> float:
+        ...
+    @ki.setter
+    def ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def kp(self) -> float:
+        ...
+    @kp.setter
+    def kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def limit(self) -> float:
+        ...
+    @limit.setter
+    def limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rate_per_step(self) -> float:
+        ...
+    @rate_per_step.setter
+    def rate_per_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PidAutopilotConfig:
+    """
+    Gains and limits of the PID autopilots (defaults: SIMremus100.m's values, with conditional-integration anti-windup).
+    """
+    anti_windup: bool
+    indices: AutopilotIndices
+    speed: SpeedLoopConfig
+    @staticmethod
+    def simremus100() -> PidAutopilotConfig:
+        """
+        SIMremus100.m method 1 exactly: no anti-windup, the toolbox's dithering propeller ramp.
+        """
+    def __init__(self) -> None:
+        ...
+    def check(self) -> None:
+        """
+        ValueError naming the field for a bad value.
+        """
+    @property
+    def depth_filter_omega(self) -> float:
+        ...
+    @depth_filter_omega.setter
+    def depth_filter_omega(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def depth_gradient_gain(self) -> float:
+        ...
+    @depth_gradient_gain.setter
+    def depth_gradient_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def depth_integral_time(self) -> float:
+        ...
+    @depth_integral_time.setter
+    def depth_integral_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def depth_kp(self) -> float:
+        ...
+    @depth_kp.setter
+    def depth_kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def heading_kd(self) -> float:
+        ...
+    @heading_kd.setter
+    def heading_kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def heading_lambda(self) -> float:
+        ...
+    @heading_lambda.setter
+    def heading_lambda(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def heading_ref_omega(self) -> float:
+        ...
+    @heading_ref_omega.setter
+    def heading_ref_omega(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def heading_ref_rate_limit(self) -> float:
+        ...
+    @heading_ref_rate_limit.setter
+    def heading_ref_rate_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def heading_ref_zeta(self) -> float:
+        ...
+    @heading_ref_zeta.setter
+    def heading_ref_zeta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def nomoto_gain(self) -> float:
+        ...
+    @nomoto_gain.setter
+    def nomoto_gain(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def nomoto_time(self) -> float:
+        ...
+    @nomoto_time.setter
+    def nomoto_time(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pitch_command_limit(self) -> float:
+        ...
+    @pitch_command_limit.setter
+    def pitch_command_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pitch_kd(self) -> float:
+        ...
+    @pitch_kd.setter
+    def pitch_kd(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pitch_ki(self) -> float:
+        ...
+    @pitch_ki.setter
+    def pitch_ki(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def pitch_kp(self) -> float:
+        ...
+    @pitch_kp.setter
+    def pitch_kp(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rudder_limit(self) -> float:
+        ...
+    @rudder_limit.setter
+    def rudder_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rudder_sign(self) -> float:
+        ...
+    @rudder_sign.setter
+    def rudder_sign(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def steep_ratio(self) -> float:
+        ...
+    @steep_ratio.setter
+    def steep_ratio(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stern_limit(self) -> float:
+        ...
+    @stern_limit.setter
+    def stern_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def stern_sign(self) -> float:
+        ...
+    @stern_sign.setter
+    def stern_sign(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class PidAutopilot:
+    """
+    PID autopilots in the structure of the MSS toolbox's SIMremus100.m (method 1): heading reference
+    model and integral PID on the rudder, low-pass depth command, gradient pitch command and pitch PID
+    on the stern plane, rate-limited propeller. Sampled data: call step() once per config.period.
+    """
+    def __init__(self, config: PidAutopilotConfig) -> None:
+        ...
+    def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        """
+        Start from state x (heading reference at x's heading, integrators at 0).
+        """
+    def set_references(self, depth: typing.SupportsFloat | typing.SupportsIndex, heading: typing.SupportsFloat | typing.SupportsIndex, speed: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        """
+        Depth (m), heading (rad), surge speed (m/s, used by a speed PI).
+        """
+    def step(self, t: typing.SupportsFloat | typing.SupportsIndex, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        One sample: the input vector to hold for one period (u's other entries copied, or 0).
+        """
+    @property
+    def config(self) -> PidAutopilotConfig:
+        ...
+    @property
+    def depth_command(self) -> float:
+        """
+        z_d used in the last step (m).
+        """
+    @property
+    def heading_reference(self) -> float:
+        """
+        psi_d after the last step.
+        """
+    @property
+    def pitch_command(self) -> float:
+        """
+        theta_d after the last step (rad).
+        """
+    @property
+    def propeller(self) -> float:
+        """
+        n after the last step (rpm).
+        """
+    @property
+    def steps(self) -> int:
+        ...
+    @property
+    def yaw_acceleration_reference(self) -> float:
+        ...
+    @property
+    def yaw_rate_reference(self) -> float:
+        """
+        r_d after the last step.
+        """
+class SlidingModeChannelConfig:
+    """
+    One plane of the sliding-mode autopilot: u = input_trim - k.x_tilde - (eta / s_dot_b) tanh(s.x_tilde / phi), clamped to +-limit.
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def error_limit(self) -> list[float]:
+        ...
+    @error_limit.setter
+    def error_limit(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def eta(self) -> float:
+        ...
+    @eta.setter
+    def eta(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def input(self) -> int:
+        ...
+    @input.setter
+    def input(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def input_trim(self) -> float:
+        ...
+    @input_trim.setter
+    def input_trim(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def k(self) -> list[float]:
+        ...
+    @k.setter
+    def k(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def limit(self) -> float:
+        ...
+    @limit.setter
+    def limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def phi(self) -> float:
+        ...
+    @phi.setter
+    def phi(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reference_slot(self) -> int:
+        ...
+    @reference_slot.setter
+    def reference_slot(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def s(self) -> list[float]:
+        ...
+    @s.setter
+    def s(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def s_dot_b(self) -> float:
+        ...
+    @s_dot_b.setter
+    def s_dot_b(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def states(self) -> list[int]:
+        ...
+    @states.setter
+    def states(self, arg0: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def trim(self) -> list[float]:
+        ...
+    @trim.setter
+    def trim(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def wrap(self) -> list[bool]:
+        ...
+    @wrap.setter
+    def wrap(self, arg0: collections.abc.Sequence[bool]) -> None:
+        ...
+class SmcAutopilotConfig:
+    """
+    Sliding-mode autopilot: steering, diving, speed.
+    """
+    anti_windup: bool
+    diving: SlidingModeChannelConfig
+    speed: SpeedLoopConfig
+    steering: SlidingModeChannelConfig
+    def __init__(self) -> None:
+        ...
+    def check(self) -> None:
+        """
+        ValueError naming the field for a bad value.
+        """
+    @property
+    def n_inputs(self) -> int:
+        ...
+    @n_inputs.setter
+    def n_inputs(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def n_states(self) -> int:
+        ...
+    @n_states.setter
+    def n_states(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def period(self) -> float:
+        ...
+    @period.setter
+    def period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def propeller(self) -> int:
+        ...
+    @propeller.setter
+    def propeller(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def surge(self) -> int:
+        ...
+    @surge.setter
+    def surge(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+class SmcAutopilot:
+    """
+    Sliding-mode autopilots after Healey and Lienard (1993): per plane, a linear state feedback that
+    places the linearised subsystem's poles (one at zero) and a boundary-layer switching term on the
+    sliding surface s (the left eigenvector of the zero pole). Sampled data: step() once per period.
+    """
+    def __init__(self, config: SmcAutopilotConfig) -> None:
+        ...
+    def reset(self, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> None:
+        ...
+    def set_references(self, depth: typing.SupportsFloat | typing.SupportsIndex, heading: typing.SupportsFloat | typing.SupportsIndex, speed: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+        ...
+    def step(self, t: typing.SupportsFloat | typing.SupportsIndex, x: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], u: typing.Annotated[numpy.typing.ArrayLike, numpy.float64] | None = None) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        One sample: the input vector to hold for one period (u's other entries copied, or 0).
+        """
+    @property
+    def config(self) -> SmcAutopilotConfig:
+        ...
+    @property
+    def diving_sigma(self) -> float:
+        ...
+    @property
+    def propeller(self) -> float:
+        ...
+    @property
+    def steering_sigma(self) -> float:
+        ...
+    @property
+    def steps(self) -> int:
         ...
 class GaussMarkovConfig:
     """
@@ -744,6 +1506,22 @@ def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64,
     """
     The adaptive policy's tau per objective for the linear model (A, B).
     """
+def complete_scenario(scenario: Scenario) -> Scenario:
+    """
+    The scenario with what it leaves out (empty u0, u_f, limits, P, dq_min) taken from its plant's descriptor: u0 = trim(x0), u_f = trim(x0 with every reference in its state).
+    """
+def controller_default_gains(kind: str, plant_model: str) -> dict[str, float]:
+    """
+    The tuned gains of a kind for a plant model (docs/baselines.md); ValueError without defaults.
+    """
+def controller_gain_names(kind: str) -> list[str]:
+    """
+    The gain names of a controller kind.
+    """
+def controller_kinds() -> list[str]:
+    """
+    The controller kinds a scenario can choose: odc, pid, smc.
+    """
 def default_memory_budget() -> int:
     """
     The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, else a quarter of the physical memory.
@@ -760,13 +1538,17 @@ def gamma_exact(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 
     """
     Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.
     """
+def memory_budget_origin() -> str:
+    """
+    Where the default memory budget comes from, for messages.
+    """
 def npsauv_in_current(current_speed: typing.SupportsFloat | typing.SupportsIndex, current_direction: typing.SupportsFloat | typing.SupportsIndex = 0.0, current_vertical: typing.SupportsFloat | typing.SupportsIndex = 0.0, variant: str = 'toolbox') -> NpsAuv:
     """
     The NPS AUV II in a current constant in NED: npsauv.m's forces at nu - nu_c (docs/estimation.md); a zero current is npsauv.m exactly.
     """
-def paper_scenario() -> dict:
+def paper_scenario() -> Scenario:
     """
-    The paper's manoeuvre as a dict of plain values (the C++ definition).
+    The paper's manoeuvre (the C++ definition).
     """
 def physical_memory() -> int:
     """
@@ -784,22 +1566,50 @@ def plant_trim(model: str, x: collections.abc.Sequence[typing.SupportsFloat | ty
     """
     The plant's trim inputs at the state x (the inputs a scenario without u0 starts from).
     """
+def register_plant_model(name: str, make: collections.abc.Callable, descriptor: dict, trim: collections.abc.Callable | None = None, variants: collections.abc.Sequence[str] = [], parameters: collections.abc.Sequence[dict] = [], description: str = '') -> None:
+    """
+    Registers a plant model built by the Python callable make(variant, parameters) -> Plant, with its descriptor as a dict (the keys plant_descriptor returns) and an optional trim(x) -> u. Use qsscontrol.register_plant_model, which also takes the typed descriptor.
+    """
+def resolve_controller_gains(kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex], plant_model: str) -> dict[str, float]:
+    """
+    The defaults with `gains` over them, checked (ValueError naming controller.<kind>.<gain>).
+    """
 def run_filter(plant: Plant, config: FilterRunConfig) -> FilterRunResult:
     """
     A truth run (RK4 with process noise), the sensors and the EKF on it, all in C++.
     """
-def run_scenario(scenario: dict, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+def run_scenario(scenario: Scenario, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
-    Runs a closed-loop scenario given as a dict; memory_budget in bytes, 0 for the default.
+    Runs a closed-loop scenario; memory_budget in bytes, 0 for the default.
     """
-def scenario_record(t_end: typing.SupportsFloat | typing.SupportsIndex, sample_period: typing.SupportsFloat | typing.SupportsIndex, n_objectives: typing.SupportsInt | typing.SupportsIndex, n_terms: typing.SupportsInt | typing.SupportsIndex, n_states: typing.SupportsInt | typing.SupportsIndex = 12, n_inputs: typing.SupportsInt | typing.SupportsIndex = 6) -> tuple[int, int]:
+def run_with_controller(scenario: Scenario, kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0, timed: bool = True) -> dict:
     """
-    (samples, bytes per sample) of a scenario's result, as the memory budget counts them (the plant's sizes default to the NPS AUV's).
+    Runs a scenario dict under controller `kind` (odc, pid, smc) with gains over the defaults; the result dict also has update_times (s per control calculation), timed_updates, update_time_total. timed=False: no per-update timing (for odc: the scenario's own controller, which reallocations need).
+    """
+def scenario_limits() -> dict:
+    """
+    The bounds every scenario keeps, whatever its plant (scenario_validation.hpp).
     """
 def sensor_kinds() -> list[str]:
     ...
+def simremus100_pid_gains() -> dict[str, float]:
+    """
+    SIMremus100.m's PID settings (PidAutopilotConfig.simremus100()) as pid gains.
+    """
 def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
     """
     Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
+    """
+def ssa(angle: typing.SupportsFloat | typing.SupportsIndex) -> float:
+    """
+    The toolbox's smallest signed angle, in [-pi, pi).
+    """
+def validate_plant_config(plant: PlantConfig) -> None:
+    """
+    A known model, one of its variants, only its parameters; ScenarioValueError naming plant.<key>.
+    """
+def validate_scenario(scenario: Scenario, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
+    """
+    Every value rule of the scenario against its plant; ScenarioValueError (key_path, problem) or MemoryBudgetError for the first problem.
     """
 __version__: str = '0.1.0'
