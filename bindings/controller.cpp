@@ -158,6 +158,17 @@ py::dict run(const Scenario& scenario, std::size_t memory_budget) {
 
 }  // namespace
 
+// A list field read as a list of copies: def_readwrite would hand out references into the
+// vector, left dangling once the field is assigned a new list (`r = s.faults[0]; s.faults = []`).
+template <class Owner, class Item>
+auto copied(std::vector<Item> Owner::*field) {
+  return [field](const Owner& owner) { return owner.*field; };
+}
+template <class Owner, class Item>
+auto assigned(std::vector<Item> Owner::*field) {
+  return [field](Owner& owner, std::vector<Item> items) { owner.*field = std::move(items); };
+}
+
 // The scenario structures are bound as they are in C++ (scenario.hpp), one line per field:
 // the Python package's dataclasses convert to and from them by the table in schema.py.
 void bind_scenario(py::module_& m) {
@@ -220,7 +231,7 @@ void bind_scenario(py::module_& m) {
       .def_readwrite("max_length", &Horizon::max_length);
   py::class_<GuidanceConfig>(m, "GuidanceConfig")
       .def(py::init<>())
-      .def_readwrite("waypoints", &GuidanceConfig::waypoints)
+      .def_property("waypoints", copied(&GuidanceConfig::waypoints), assigned(&GuidanceConfig::waypoints))
       .def_readwrite("acceptance_radius", &GuidanceConfig::acceptance_radius)
       .def_readwrite("lookahead", &GuidanceConfig::lookahead)
       .def_readwrite("period", &GuidanceConfig::period)
@@ -230,7 +241,7 @@ void bind_scenario(py::module_& m) {
       .def_readwrite("plant", &Scenario::plant)
       .def_readwrite("x0", &Scenario::x0)
       .def_readwrite("u0", &Scenario::u0)
-      .def_readwrite("objectives", &Scenario::objectives)
+      .def_property("objectives", copied(&Scenario::objectives), assigned(&Scenario::objectives))
       .def_readwrite("rate_limit", &Scenario::rate_limit)
       .def_readwrite("lower", &Scenario::lower)
       .def_readwrite("upper", &Scenario::upper)
@@ -249,9 +260,9 @@ void bind_scenario(py::module_& m) {
       .def_readwrite("envelope_guard", &Scenario::envelope_guard)
       .def_readwrite("t_end", &Scenario::t_end)
       .def_readwrite("sample_period", &Scenario::sample_period)
-      .def_readwrite("reference_changes", &Scenario::reference_changes)
-      .def_readwrite("faults", &Scenario::faults)
-      .def_readwrite("reallocations", &Scenario::reallocations)
+      .def_property("reference_changes", copied(&Scenario::reference_changes), assigned(&Scenario::reference_changes))
+      .def_property("faults", copied(&Scenario::faults), assigned(&Scenario::faults))
+      .def_property("reallocations", copied(&Scenario::reallocations), assigned(&Scenario::reallocations))
       .def_readwrite("guidance", &Scenario::guidance)
       .def_property(
           "on_violation", [](const Scenario& s) { return envelope_action_name(s.on_violation); },

@@ -81,9 +81,11 @@ class Checker {
   void run() {
     scalars();
     state_values();
+    // The objectives before the inputs: an input's preset left out of a file is the trim at the
+    // references, so a reference out of range is the problem to name, not the preset it implies.
+    objectives();
     input_values();
     penalty();
-    objectives();
     events();
     guidance();
   }

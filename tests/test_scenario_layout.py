@@ -88,7 +88,7 @@ def test_remus100_names_its_inputs_in_errors() -> None:
         ('[plant]\nmodel = 100\n', "plant.model", "expected a string, got the number 100"),
         ('[plant]\nmodel = "remus100"\ncurrent_sped = 0.5\n', "plant.current_sped",
          "unknown key 'current_sped' (did you mean 'current_speed'?)"),
-        ('[plant]\ncurrent_speed = 0.5\n', "plant.current_speed", "unknown key 'current_speed'"),  # not npsauv's
+        ('[plant]\nmodel = "remus100"\nvariant = "toolbox"\n', "plant.variant", "has no variants"),  # npsauv's
         ('[plant]\nmodel = "remus100"\ncurrent_speed = nan\n', "plant.current_speed", "expected a finite number"),
         ('[plant]\nvariant = "tolbox"\n', "plant.variant", "unknown plant variant 'tolbox' (did you mean 'toolbox'?)"),
     ],
@@ -113,7 +113,7 @@ def test_an_unknown_model_set_in_python_names_plant_model() -> None:
 @pytest.mark.parametrize("path", sorted(SCENARIOS.rglob("*.toml")), ids=lambda p: p.stem)
 def test_every_shipped_file_loads(path: Path) -> None:
     s = qc.Scenario.from_toml(path)
-    assert s.plant.model == "npsauv"
+    assert s.plant.model == ("remus100" if path.stem == "remus100" else "npsauv")
 
 
 def test_a_file_of_the_old_layout_loads_unchanged() -> None:
@@ -280,3 +280,20 @@ def test_module_level_imports_form_a_dag() -> None:
 @pytest.mark.parametrize("module", ["schema", "validation", "scenario_files", "scenario", "runner"])
 def test_the_scenario_modules_import_nothing_of_the_package_inside_functions(module: str) -> None:
     assert _package_imports(ast.parse((PACKAGE / f"{module}.py").read_text()), False) == set()
+
+
+def test_list_fields_of_the_core_structure_are_copies() -> None:
+    """An item read from a list field is a copy, never a reference into the C++ vector, which a
+    new list would leave dangling."""
+    s = _core.paper_scenario()
+    fault = _core.InputFault()
+    fault.time, fault.input, fault.value = 1.0, "delta_s", 0.0
+    s.faults = [fault]
+    kept = s.faults[0]
+    kept.time = 5.0
+    assert s.faults[0].time == 1.0  # the structure did not change through the copy
+    s.faults = []
+    assert kept.time == 5.0 and kept.input == "delta_s"
+    spec = s.objectives[0]
+    s.objectives = s.objectives[1:]
+    assert spec.name == "speed"

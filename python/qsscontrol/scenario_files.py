@@ -367,10 +367,13 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
 
     def scalars(section: str | None) -> None:
         rows = [(x.key, _toml(get_path(s, x.attr)), f"{x.help}{_unit(x.unit)}") for x in SCALARS if x.section == section]
-        if section == "plant":  # the model's parameters, each with its default when not given
-            rows += [(p["name"], _toml(float(s.plant.parameters.get(p["name"], p["default"]))),
-                      f"{p['help']}{_unit(p['unit'])}") for p in parameters]
+        if section == "plant":  # the model's parameters the scenario gives
+            rows += [(p["name"], _toml(float(s.plant.parameters[p["name"]])), f"{p['help']}{_unit(p['unit'])}")
+                     for p in parameters if p["name"] in s.plant.parameters]
         out.extend(_aligned(rows))
+        if section == "plant":  # the others as comments with their defaults (written, they would be given)
+            out.extend(f"# {p['name']} = {_toml(float(p['default']))}  # {p['help']}{_unit(p['unit'])} (default)"
+                       for p in parameters if p["name"] not in s.plant.parameters)
 
     out.append("")
     scalars(None)
