@@ -248,7 +248,7 @@ def _cut_scenario(meta: dict) -> None:
     ("change", "expected"),
     [
         (lambda m: m.update(state_names=m["state_names"][:-1]), "one column per entry of 'state_names'"),
-        (lambda m: m.update(input_names=m["input_names"][::-1]), "'input_names' must be the NPS AUV II's"),
+        (lambda m: m.update(input_names=m["input_names"][::-1]), "'input_names' must be the plant's"),
         (lambda m: m.update(state_names=[1] * 12), "state_names[0] must be a string, got an integer"),
         (lambda m: m.update(reference_labels=m["reference_labels"][:-1]),
          "one column per entry of 'reference_labels'"),

@@ -722,12 +722,7 @@ PlantDescriptor NpsAuv::descriptor() const {
   d.reference_ranges.push_back({kU, kMinSurgeSpeed, top_speed, speeds});
   for (const auto& range : depth_and_pitch_ranges(kZ, kTheta)) d.reference_ranges.push_back(range);
   d.safe_envelope = safe_envelope();
-  d.roles.surge = kU;
-  d.roles.heading = kPsi;
-  d.roles.north = kX;
-  d.roles.east = kY;
-  d.roles.depth = kZ;
-  d.roles.thrust = kShaftSpeed;
+  d.roles = PlantRoles{kU, kPsi, kX, kY, kZ, kShaftSpeed};  // surge, heading, north, east, depth; thrust
   d.trim = [](const Vector& x) {
     if (x.size() != kStates) throw std::invalid_argument("NpsAuv trim: the state needs 12 values");
     Vector u = Vector::Zero(kInputs);

@@ -739,12 +739,7 @@ PlantDescriptor Remus100::descriptor() const {
   d.reference_ranges.push_back({kU, kSafeSurgeSpeed, top_speed(), speeds});
   for (const auto& range : depth_and_pitch_ranges(kZ, kTheta)) d.reference_ranges.push_back(range);
   d.safe_envelope = safe_envelope();
-  d.roles.surge = kU;
-  d.roles.heading = kPsi;
-  d.roles.north = kX;
-  d.roles.east = kY;
-  d.roles.depth = kZ;
-  d.roles.thrust = kShaftSpeed;
+  d.roles = PlantRoles{kU, kPsi, kX, kY, kZ, kShaftSpeed};  // surge, heading, north, east, depth; thrust
   const Remus100 plant = *this;
   d.trim = [plant](const Vector& x) {
     if (x.size() != kStates) throw std::invalid_argument("Remus100 trim: the state needs 12 values");

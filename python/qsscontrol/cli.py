@@ -147,6 +147,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     crossing = None
     if not args.no_figures:
         figures += [p.name for p in all_figures(result, out)]
+    if not args.no_figures and scenario.plant.model == "npsauv":
+        # The paper's Fig. 4: Gamma[z, delta_s] of the NPS AUV II at its trim (the vehicle's own figure).
         taus = np.logspace(-2, 1.5, 400)
         values, crossing = gamma_z_stern(taus)
         figures.append(gamma_plot(taus, values, crossing, out / "gamma_z_stern.png",

@@ -21,7 +21,6 @@ from numpy.typing import NDArray  # noqa: E402
 
 from . import _core  # noqa: E402
 from .analysis import local_update_rate  # noqa: E402
-from .auv import INPUT_INDEX, STATE_INDEX  # noqa: E402
 from .results import RunResult  # noqa: E402
 
 REFERENCE: dict[str, Any] = {"ls": "--", "color": "k", "lw": 0.9}
@@ -57,7 +56,7 @@ def speed_depth_figure(result: RunResult) -> Figure:
     ax1.set_ylabel("surge speed u [m/s]")
     ax1.legend()
     z, z_ref = result.state("z"), _reference_of(result, "z")
-    z0 = float(s.x0[STATE_INDEX["z"]])
+    z0 = float(s.x0[result.state_names.index("z")])
     # The paper normalises a single depth step; a moving reference is shown as it is.
     if z_ref is not None and np.all(z_ref == z_ref[0]) and z_ref[0] != z0:
         ax2.plot(t, (z - z0) / (z_ref[0] - z0), label="(z - z0)/(z_r - z0)")
@@ -104,10 +103,19 @@ PLANE_STYLES: dict[str, dict[str, Any]] = {
 }
 
 
+def _planes(result: RunResult) -> list[str]:
+    """The plant's control surfaces: its inputs in rad (all but the propeller on both AUVs)."""
+    return [name for name in result.input_names if result.input_unit(name) == "rad"]
+
+
+def _plane_style(k: int, name: str) -> dict[str, Any]:
+    return PLANE_STYLES.get(name, {"color": f"C{k}", "ls": "-", "lw": 1.0})
+
+
 def _plane_labels(result: RunResult) -> dict[str, str]:
     """Each plane's legend entry, noting a series that is constant or equal to an earlier one."""
     labels = {}
-    names = list(PLANE_STYLES)
+    names = _planes(result)
     for k, name in enumerate(names):
         values = result.input(name)
         same = [other for other in names[:k] if np.array_equal(result.input(other), values)]
@@ -130,11 +138,13 @@ def planes_figure(result: RunResult) -> Figure:
     t = result.t
     fig, ax = plt.subplots(figsize=(8.5, 4))
     labels = _plane_labels(result)
-    for name, style in PLANE_STYLES.items():
-        ax.plot(t, np.degrees(result.input(name)), label=labels[name], **style)
-    i = INPUT_INDEX["delta_s"]
+    planes = _planes(result)
+    for k, name in enumerate(planes):
+        ax.plot(t, np.degrees(result.input(name)), label=labels[name], **_plane_style(k, name))
+    limited = "delta_s" if "delta_s" in planes else planes[0]
+    i = result.input_names.index(limited)
     for k, limit in enumerate((s.lower[i], s.upper[i])):
-        ax.axhline(np.degrees(limit), **LIMIT, label="delta_s limits" if k == 0 else None)
+        ax.axhline(np.degrees(limit), **LIMIT, label=f"{limited} limits" if k == 0 else None)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("deflection [deg]")
     ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small", borderaxespad=0.0)
@@ -149,11 +159,11 @@ def propeller_figure(result: RunResult) -> Figure:
     u_ref = _reference_of(result, "u")
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.plot(t, result.input("n"), label="n")
-    if s.waypoints and u_ref is not None:
+    if s.waypoints and u_ref is not None and s.plant.model == "npsauv":
         # The guidance presets n to the trim rpm of each leg's speed.
         ax.plot(t, _core.NpsAuv.TRIM_RPM_PER_SPEED * u_ref, **REFERENCE, label="u_f (trim rpm for u_r)")
     else:
-        ax.axhline(s.u_f[INPUT_INDEX["n"]], **REFERENCE, label="u_f (preset level)")
+        ax.axhline(s.u_f[result.input_names.index("n")], **REFERENCE, label="u_f (preset level)")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("propeller speed n [rpm]")
     ax.legend()

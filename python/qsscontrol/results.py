@@ -27,8 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import __version__
-from .auv import INPUT_NAMES, INPUT_UNITS, STATE_NAMES, STATE_UNITS
 from .scenario import Scenario
+from .validation import plant_description
 
 if TYPE_CHECKING:
     import pandas
@@ -105,12 +105,12 @@ class RunResult:
         return [o.name for o in self.scenario.objectives]
 
     def state_unit(self, name: str) -> str:
-        """The unit of a state ("m/s", "rad", ...)."""
-        return STATE_UNITS[self.state_names.index(name)]
+        """The unit of a state ("m/s", "rad", ...), as the plant's descriptor gives it."""
+        return _plant_units(self.scenario)[0][self.state_names.index(name)]
 
     def input_unit(self, name: str) -> str:
         """The unit of an input ("rad", "rpm")."""
-        return INPUT_UNITS[self.input_names.index(name)]
+        return _plant_units(self.scenario)[1][self.input_names.index(name)]
 
     # -- tables --
 
@@ -252,6 +252,18 @@ class RunResult:
             stats=dict(meta["stats"]),
             scenario=scenario,
         )
+
+
+def _plant_names(scenario: Scenario) -> tuple[list[str], list[str], list[str], list[str]]:
+    """State names, input names, state units and input units of the scenario's plant."""
+    described = plant_description(scenario.plant_config())
+    return ([x["name"] for x in described["states"]], [u["name"] for u in described["inputs"]],
+            [x["unit"] for x in described["states"]], [u["unit"] for u in described["inputs"]])
+
+
+def _plant_units(scenario: Scenario) -> tuple[list[str], list[str]]:
+    _, _, state_units, input_units = _plant_names(scenario)
+    return state_units, input_units
 
 
 def _exactly_equal(a: Any, b: Any) -> bool:
@@ -487,16 +499,18 @@ def _check_arrays(npz: Path, summary: Path, meta: dict[str, Any], arrays: dict[s
             raise ValueError(f"{npz}: array {name!r} has shape {array.shape}, expected {why} (t has {n} samples)")
     if meta["samples"] != n:
         raise ValueError(f"{npz}: t has {n} samples, {summary.name} says {meta['samples']}")
-    if meta["state_names"] != STATE_NAMES:
-        raise ValueError(f"{summary}: 'state_names' must be the NPS AUV II's {STATE_NAMES}, got {meta['state_names']}")
-    if meta["input_names"] != INPUT_NAMES:
-        raise ValueError(f"{summary}: 'input_names' must be the NPS AUV II's {INPUT_NAMES}, got {meta['input_names']}")
-    for key, units in (("state_units", STATE_UNITS), ("input_units", INPUT_UNITS)):
-        if meta[key] != units:
-            raise ValueError(f"{summary}: {key!r} must be {units}, got {meta[key]}")
 
 
 def _check_against_scenario(summary: Path, meta: dict[str, Any], scenario: Scenario) -> None:
+    # The names and units are the plant's (its descriptor), whichever plant the scenario flies.
+    state_names, input_names, state_units, input_units = _plant_names(scenario)
+    if meta["state_names"] != state_names:
+        raise ValueError(f"{summary}: 'state_names' must be the plant's {state_names}, got {meta['state_names']}")
+    if meta["input_names"] != input_names:
+        raise ValueError(f"{summary}: 'input_names' must be the plant's {input_names}, got {meta['input_names']}")
+    for key, units in (("state_units", state_units), ("input_units", input_units)):
+        if meta[key] != units:
+            raise ValueError(f"{summary}: {key!r} must be {units}, got {meta[key]}")
     names = [o.name for o in scenario.objectives]
     if meta["objective_names"] != names:
         raise ValueError(f"{summary}: 'objective_names' {meta['objective_names']} do not match the scenario's {names}")

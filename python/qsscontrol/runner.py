@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .auv import INPUT_NAMES, STATE_NAMES
 from .results import RunResult
 from .scenario import Scenario, resolve_scenario
 from .simulation import memory_budget_bytes
@@ -99,8 +98,8 @@ def run(
         waypoint_index=np.asarray(raw["waypoint_index"]),
         waypoint_reached_times=list(raw["waypoint_reached_times"]),
         waypoint_reached_distances=list(raw["waypoint_reached_distances"]),
-        state_names=list(STATE_NAMES),
-        input_names=list(INPUT_NAMES),
+        state_names=list(raw["state_names"]),  # the plant's, from its descriptor
+        input_names=list(raw["input_names"]),
         stats=stats,
         scenario=scenario,  # resolve_scenario made it a copy
     )
