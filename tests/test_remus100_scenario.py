@@ -44,3 +44,12 @@ def test_remus100_results_carry_its_names(run: qc.RunResult) -> None:
     assert run.u.shape[1] == 3
     described = _core.plant_descriptor("remus100")
     assert [i["name"] for i in described["inputs"]] == ["delta_r", "delta_s", "n"]
+
+
+def test_remus100_results_save_and_load_with_its_names_and_units(run: qc.RunResult, tmp_path: Path) -> None:
+    described = _core.plant_descriptor("remus100")
+    assert run.input_names == [i["name"] for i in described["inputs"]]
+    assert run.state_names == [x["name"] for x in described["states"]]
+    assert run.input_unit("n") == "rpm" and run.state_unit("psi") == "rad"
+    run.save(tmp_path / "remus")
+    assert qc.RunResult.load(tmp_path / "remus") == run
