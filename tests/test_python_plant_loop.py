@@ -87,31 +87,22 @@ def core_scenario(model: str, **values: Any) -> Any:
     return s
 
 
-def objective_specs(objectives: Sequence[dict[str, Any]]) -> list[Any]:
-    specs = []
-    for o in objectives:
-        spec = _core.ObjectiveSpec()
-        for key, value in o.items():
-            setattr(spec, key, value)
-        specs.append(spec)
-    return specs
-
-
-def reference_change_specs(changes: Sequence[dict[str, Any]]) -> list[Any]:
-    specs = []
-    for c in changes:
-        spec = _core.ReferenceChange()
-        for key, value in c.items():
-            setattr(spec, key, value)
-        specs.append(spec)
-    return specs
+def core_items(kind: Any, items: Sequence[dict[str, Any]]) -> list[Any]:
+    """The core's list items (`_core.ObjectiveSpec`, `_core.ReferenceChange`) from dicts of fields."""
+    out = []
+    for fields in items:
+        item = kind()
+        for key, value in fields.items():
+            setattr(item, key, value)
+        out.append(item)
+    return out
 
 
 def odc_scenario(model: str, x0: list[float], objectives: list[dict[str, Any]], *, t_end: float,
                  reference_changes: Sequence[dict[str, Any]] = (), dq_rel: float = 1e-3) -> Any:
     """The paper scenario's controller settings on another plant, a fixed 1 s horizon."""
-    s = core_scenario(model, x0=np.asarray(x0, dtype=float), dq_rel=dq_rel, objectives=objective_specs(objectives),
-                      reference_changes=reference_change_specs(reference_changes), faults=[], reallocations=[],
+    s = core_scenario(model, x0=np.asarray(x0, dtype=float), dq_rel=dq_rel, objectives=core_items(_core.ObjectiveSpec, objectives),
+                      reference_changes=core_items(_core.ReferenceChange, reference_changes), faults=[], reallocations=[],
                       t_end=t_end, sample_period=0.5, gradient="predicted", on_violation="warn", profile=False)
     s.guidance.waypoints = []
     s.horizon.policy, s.horizon.length, s.horizon.max_length = "fixed", 1.0, 16.0
