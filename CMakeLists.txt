@@ -57,6 +57,7 @@ add_library(qsscontrol_core STATIC
   cpp/plants/remus100.cpp
   cpp/controllers/pid_autopilot.cpp cpp/controllers/smc_autopilot.cpp
   cpp/controllers/baseline_controllers.cpp cpp/controllers/controller_registry.cpp
+  cpp/controllers/callback_controller.cpp
   cpp/estimation/ocean_current.cpp
   cpp/estimation/sensors.cpp
   cpp/estimation/ekf.cpp
@@ -81,6 +82,7 @@ if(QSSCONTROL_BUILD_PYTHON)
     bindings/descriptor.cpp
     bindings/plant_registry.cpp
     bindings/estimation.cpp
+    bindings/python_controller.cpp
   )
   target_include_directories(_core PRIVATE bindings)
   target_link_libraries(_core PRIVATE qsscontrol_core)

@@ -4,11 +4,12 @@
 
 For each vehicle (NPS AUV II, REMUS 100) the paper-like manoeuvre (qsscontrol.compare's
 npsauv_manoeuvre / remus100_manoeuvre: 1.5 m/s, 10 m -> 30 m, heading 0.9 rad, 300 s) is flown
-once by each of odc, pid, smc in the same QSS2 loop, after one warm-up run each. CPU time per
-update is measured in process around each control calculation (ODC through a timing wrapper:
-two clock reads per update, about 40 ns, are part of its figure). The MPC (Python, OSQP) is not
-in the QSS2 loop: it is timed per update in the RK4 sampled loop of scripts/tuning
-(baseline_common.simulate, 20 Hz loop, plans every 0.2 s), labelled so; needs osqp.
+once by each of odc, pid, smc and mpc in the same QSS2 loop, after one warm-up run each. CPU
+time per update is measured in process around each control calculation (ODC through a timing
+wrapper: two clock reads per update, about 40 ns, are part of its figure). The MPC (Python,
+OSQP; qsscontrol.mpc_loop) is a Python law sampled every 0.2 s by the C++ callback controller:
+its figure includes taking the GIL and the Python call. Without osqp (or with --no-mpc) its row
+is left out.
 
 One run on a shared machine: figures move by some 10-20 % between runs.
 """
@@ -16,46 +17,12 @@ One run on a shared machine: figures move by some 10-20 % between runs.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import json
-import sys
-import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from qsscontrol.compare import compare, npsauv_manoeuvre, remus100_manoeuvre
-
-ROOT = Path(__file__).resolve().parents[1]
-
-
-def mpc_cost(vehicle: str, t_end: float) -> dict[str, Any] | None:
-    try:
-        import osqp  # noqa: F401
-    except ImportError:
-        return None
-    sys.path.insert(0, str(ROOT / "scripts" / "tuning"))
-    import baseline_common as common
-    import mpc_design
-
-    pilot = mpc_design.autopilot(vehicle)
-    law = pilot.law
-    times: list[float] = []
-    inner = law.step
-
-    def timed(t: float, x: Any, u: Any = None) -> Any:
-        t0 = time.perf_counter()
-        out = inner(t, x, u)
-        times.append(time.perf_counter() - t0)
-        return out
-
-    law.step = timed  # type: ignore[method-assign]
-    manoeuvre = common.Manoeuvre(t_end=t_end)
-    common.simulate(common.vehicle(vehicle), pilot, manoeuvre)
-    a = np.asarray(times)
-    return {"controller": "mpc", "loop": "RK4 0.05 s (Python, scripts/tuning)", "updates": int(a.size),
-            "cpu_median_us": float(np.median(a)) * 1e6, "cpu_p99_us": float(np.percentile(a, 99)) * 1e6,
-            "cpu_per_sim_s_us": float(a.sum()) / t_end * 1e6}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -67,14 +34,13 @@ def main(argv: list[str] | None = None) -> int:
     out: dict[str, Any] = {}
     keys = ("updates", "update_rate_hz", "cpu_median_us", "cpu_p99_us", "cpu_per_sim_s_us", "profile_us_per_update",
             "real_time_factor")
+    kinds = ["odc", "pid", "smc"]
+    if not a.no_mpc and importlib.util.find_spec("osqp") is not None:
+        kinds.append("mpc")
     for vehicle, make in (("npsauv", npsauv_manoeuvre), ("remus100", remus100_manoeuvre)):
         scenario = make(a.t_end)
-        compare(scenario, controllers=["odc", "pid", "smc"])  # warm-up
-        rows = compare(scenario, controllers=["odc", "pid", "smc"]).rows
-        if not a.no_mpc:
-            m = mpc_cost(vehicle, a.t_end)
-            if m:
-                rows.append(m)
+        compare(scenario, controllers=kinds)  # warm-up
+        rows = compare(scenario, controllers=kinds).rows
         odc = rows[0]
         print(f"\n{vehicle}: {a.t_end:g} s")
         print(f"{'controller':10s} {'loop':36s} {'updates':>8s} {'median us':>10s} {'p99 us':>9s} "

@@ -16,6 +16,7 @@ void bind_baselines(py::module_& m);
 void bind_descriptor(py::module_& m);
 void bind_plant_registry(py::module_& m);
 void bind_estimation(py::module_& m);
+void bind_python_controller(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "qsscontrol C++ core: executor, QSS2, plants, controller";
@@ -34,4 +35,5 @@ PYBIND11_MODULE(_core, m) {
   bind_descriptor(m);
   bind_plant_registry(m);
   bind_estimation(m);
+  bind_python_controller(m);
 }

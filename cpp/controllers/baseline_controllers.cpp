@@ -1,5 +1,7 @@
 #include "controllers/baseline_controllers.hpp"
 
+#include "controllers/callback_controller.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -137,5 +139,6 @@ void SampledBaseline<Law>::input_failed(int input) {
 
 template class SampledBaseline<PidAutopilot>;
 template class SampledBaseline<SmcAutopilot>;
+template class SampledBaseline<CallbackLaw>;
 
 }  // namespace qsscontrol::baselines

@@ -449,10 +449,6 @@ SmcAutopilotConfig smc_config(const Gains& g, const PlantDescriptor& d, const Ve
   return c;
 }
 
-namespace {
-
-// The initial references of the laws: the scenario's objective terms in depth, heading and
-// surge, else the state at the start (hold what it does).
 void initial_references(const ControllerConfig& config, const PlantRoles& roles, Integrator& integrator,
                         double& depth, double& heading, double& speed) {
   const double now = integrator.executor().now();
@@ -471,8 +467,6 @@ void initial_references(const ControllerConfig& config, const PlantRoles& roles,
     }
   }
 }
-
-}  // namespace
 
 ControllerFactory make_controller_factory(const std::string& kind, const Gains& gains, const PlantConfig& plant,
                                           std::shared_ptr<UpdateTimes> times) {

@@ -56,4 +56,9 @@ PidAutopilotConfig pid_config(const Gains& resolved, const PlantDescriptor& d, c
 SmcAutopilotConfig smc_config(const Gains& resolved, const PlantDescriptor& d, const Vector& rate_limit,
                               double initial_rpm, double feedforward_rpm);
 
+// The initial references of a sampled law: the scenario's objective terms in depth, heading and
+// surge, else the state at the start (hold what it does).
+void initial_references(const ControllerConfig& config, const PlantRoles& roles, Integrator& integrator,
+                        double& depth, double& heading, double& speed);
+
 }  // namespace qsscontrol::baselines

@@ -16,9 +16,8 @@ reads around it (the baselines' own update, and ODC's update through a timing wr
 result's profile (the share of the wall time in control calculations) is reported next to
 it as a check.
 
-The MPC (qsscontrol.mpc) is Python and is not in the QSS2 loop yet: its row says so and has
-no figures. bench/bench_compare.py measures its cost per update in the RK4 sampled loop of the
-tuning scripts, labelled as that different loop.
+The MPC (qsscontrol.mpc, Python and OSQP) runs in the same loop as a Python law sampled by the
+C++ callback controller (mpc_loop.run_mpc); its per-update time includes the Python call.
 """
 
 from __future__ import annotations
@@ -42,8 +41,8 @@ if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
 KINDS = ("odc", "pid", "smc", "mpc")
-IN_LOOP = ("odc", "pid", "smc")
-NOT_IN_LOOP = {"mpc": "not in the QSS2 loop yet (Python MPC; see bench/bench_compare.py for its RK4-loop cost)"}
+IN_LOOP = ("odc", "pid", "smc", "mpc")
+NOT_IN_LOOP: dict[str, str] = {}  # every kind is in the QSS2 loop now (mpc: a Python law, mpc_loop.py)
 # Reversals are counted above this change per sample (the settled loops' sampled-data wobble
 # would count hundreds otherwise; docs/baselines.md).
 REVERSAL_DEADBAND = 1e-4
@@ -252,8 +251,12 @@ def run_controller(scenario: Any, kind: str, gains: Mapping[str, float] | None =
     control share per calculation only."""
     timed = not (kind == "odc" and len(scenario.reallocations) > 0)
     raw = _core.run_with_controller(scenario, kind, dict(gains or {}), memory_budget, timed)
+    return run_from_raw(kind, raw, float(scenario.t_end), timed)
+
+
+def run_from_raw(kind: str, raw: Mapping[str, Any], t_end: float, timed: bool) -> ControllerRun:
+    """A ControllerRun of a core run's result dict (run_with_controller's or run_with_python_law's)."""
     wall = float(raw["wall_time"])
-    t_end = float(scenario.t_end)
     stats = {
         "control_calculations": int(raw["control_calculations"]),
         "integrator_events": int(raw["integrator_events"]),
@@ -353,16 +356,18 @@ def compare(scenario: Scenario | Any | str | Path,
     lower, upper = _limits(core)
     result = ComparisonResult(label, [], {}, lower, upper)
     for kind in controllers:
-        if kind in NOT_IN_LOOP:
-            result.rows.append({"controller": kind, "loop": NOT_IN_LOOP[kind]})
-            continue
         reallocations = list(core.reallocations)
         ignored = kind != "odc" and len(reallocations) > 0
         if ignored:
             # A baseline has no actuator sets to reallocate: it flies the scenario without them.
             core.reallocations = []
         try:
-            run = run_controller(core, kind, (gains or {}).get(kind), memory_budget)
+            if kind == "mpc":  # a Python law in the QSS2 loop (mpc_loop); no gains table of the core's
+                from .mpc_loop import run_mpc
+
+                run = run_mpc(core, memory_budget=memory_budget)
+            else:
+                run = run_controller(core, kind, (gains or {}).get(kind), memory_budget)
         finally:
             core.reallocations = reallocations
         result.runs[kind] = run

@@ -217,6 +217,7 @@ class AutopilotRoles:
     surge: int = 0
     depth: int = 8
     heading: int = 11
+    thrust: int | None = None  # the input whose trim follows the speed (set_speed_feedforward)
 
 
 class MpcAutopilot:
@@ -239,6 +240,11 @@ class MpcAutopilot:
 
     def set_references(self, depth: float, heading: float, speed: float = 0.0) -> None:
         self._refs = (float(depth), float(heading), float(speed))
+
+    def set_speed_feedforward(self, value: float) -> None:
+        """The thrust input's trim for the speed reference (its input reference in the cost)."""
+        if self.roles.thrust is not None:
+            self._trim[self.roles.thrust] = float(value)
 
     def reset(self, x: ArrayLike) -> None:
         self._u = self._trim.copy()

@@ -7,6 +7,8 @@ cost is the surge error). The depth weight was chosen from a recorded sweep on t
 (depth weight 0.05 / 0.2 / 1.0: NPS AUV II settles to 0.5 m at 143 / 103 / 90 s with 0.08 / 1.8
 / 2.5 m overshoot, REMUS 100 at 73 / 37 / 36 s; 0.2 is the compromise). Box: planes +-20 deg.
 Rate limits are left to the actuators (the loop's rate limiter), as for the other baselines.
+The values live in the package (qsscontrol.mpc_loop.MPC_TUNING, which the QSS2-loop MPC of
+compare() uses); this script reads them from there and runs them in its RK4 loop.
 
 Usage: python scripts/tuning/mpc_design.py [npsauv|remus100 ...] prints the configuration.
 """
@@ -22,10 +24,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from baseline_common import STATE, Array, Vehicle, trim, vehicle  # noqa: E402
 
 from qsscontrol.mpc import MpcAutopilot, MpcConfig  # noqa: E402
+from qsscontrol.mpc_loop import MPC_TUNING  # noqa: E402  (the package's copy of this design)
 
-HORIZON, STEP = 10, 0.2
-WEIGHTS = {"u": 10.0, "z": 0.2, "psi": 2.0, "q": 1.0, "r": 1.0}
-PLANE_WEIGHT, PROPELLER_WEIGHT, PROPELLER_SPAN = 1.0, 1e-6, 300.0
+HORIZON, STEP = int(MPC_TUNING["horizon"]), float(MPC_TUNING["step"])
+WEIGHTS = dict(MPC_TUNING["state_weights"])
+PLANE_WEIGHT = float(MPC_TUNING["plane_weight"])
+PROPELLER_WEIGHT, PROPELLER_SPAN = float(MPC_TUNING["propeller_weight"]), float(MPC_TUNING["propeller_span"])
 
 
 def config(v: Vehicle, u_trim: Array) -> MpcConfig:
