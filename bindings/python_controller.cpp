@@ -72,7 +72,10 @@ struct PythonLaw {
   // stays); Ctrl-C stays Ctrl-C. GIL held.
   [[noreturn]] void fail(py::error_already_set& error, const std::string& what) const {
     if (error.matches(PyExc_KeyboardInterrupt)) throw;
-    const std::string message = "control law '" + name + "' raised in " + what + ": " + error.what();
+    // Type and message only (what() would add the whole traceback; the chained cause keeps it).
+    const std::string message = "control law '" + name + "' raised in " + what + ": " +
+                                py::str(error.type().attr("__name__")).cast<std::string>() + ": " +
+                                py::str(error.value()).cast<std::string>();
     py::raise_from(error, control_law_error_type.ptr(), message.c_str());
     throw py::error_already_set();
   }
@@ -194,8 +197,8 @@ py::dict run_with_python_law(const qsscontrol::Scenario& scenario, const py::obj
 }  // namespace
 
 void bind_python_controller(py::module_& m) {
-  control_law_error_type =
-      py::register_exception<ControlLawError>(m, "ControlLawError", m.attr("SimulationError")).release();
+  // The registered type lives as long as the module (pybind11 keeps it); a borrowed handle.
+  control_law_error_type = py::register_exception<ControlLawError>(m, "ControlLawError", m.attr("SimulationError"));
   m.def("run_with_python_law", &run_with_python_law, py::arg("scenario"), py::arg("law"), py::arg("period"),
         py::arg("driven") = std::vector<int>{}, py::arg("memory_budget") = 0, py::arg("timed") = true,
         py::arg("name") = "python", py::arg("progress") = py::none(), py::arg("chunks") = 100, R"doc(

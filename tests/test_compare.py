@@ -13,7 +13,7 @@ import pytest
 import qsscontrol
 from qsscontrol import _core
 from qsscontrol.cli import main
-from qsscontrol.compare import NOT_IN_LOOP, compare, npsauv_manoeuvre, remus100_manoeuvre
+from qsscontrol.compare import compare, npsauv_manoeuvre, remus100_manoeuvre
 
 
 @pytest.fixture(scope="module")
@@ -21,12 +21,11 @@ def nps() -> qsscontrol.ComparisonResult:
     return compare(npsauv_manoeuvre(t_end=120.0), controllers=["odc", "pid", "smc", "mpc"])
 
 
-def test_one_row_per_controller_and_mpc_marked(nps: qsscontrol.ComparisonResult) -> None:
+def test_one_row_per_controller_all_in_the_loop(nps: qsscontrol.ComparisonResult) -> None:
     table = nps.table()
     assert list(table.index) == ["odc", "pid", "smc", "mpc"]
-    assert table.loc["mpc", "loop"] == NOT_IN_LOOP["mpc"]
-    assert (table.loc[["odc", "pid", "smc"], "loop"] == "QSS2").all()
-    assert set(nps.runs) == {"odc", "pid", "smc"}
+    assert (table.loc[["odc", "pid", "smc", "mpc"], "loop"] == "QSS2").all()
+    assert set(nps.runs) == {"odc", "pid", "smc", "mpc"}
 
 
 def test_figures_follow_from_the_samples(nps: qsscontrol.ComparisonResult) -> None:

@@ -233,7 +233,7 @@ class MpcAutopilot:
         self.n, self.m = int(plant.n_states), int(plant.n_inputs)
         self.mpc = LtvMpc(config, self.n, self.m)
         self.config = config
-        self._trim = np.zeros(self.m) if input_trim is None else np.asarray(input_trim, dtype=float)
+        self._trim = np.zeros(self.m) if input_trim is None else np.array(input_trim, dtype=float)  # own copy
         self._refs = (0.0, 0.0, 0.0)
         self._u = self._trim.copy()
         self.updates = 0
