@@ -200,3 +200,24 @@ def test_missing_osqp_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "osqp", None)
     with pytest.raises(ImportError, match=r"qsscontrol\[mpc\]"):
         mpc_loop.run_mpc(npsauv_manoeuvre())
+
+
+def test_expm_small_agrees_with_scipy() -> None:
+    scipy_linalg = pytest.importorskip("scipy.linalg")
+    from qsscontrol.mpc import expm_small
+
+    rng = np.random.default_rng(12)
+    for scale in (0.01, 0.3, 2.0, 40.0):
+        M = rng.standard_normal((19, 19)) * scale / 19
+        exact = scipy_linalg.expm(M)
+        np.testing.assert_allclose(expm_small(M), exact, rtol=0, atol=1e-13 * np.abs(exact).max())
+    # The MPC's own augmented matrix: the NPS AUV II's exact Jacobian and f at 1.5 m/s, 0.2 s.
+    plant = _core.NpsAuv()
+    x = np.zeros(12)
+    x[0], x[8] = 1.5, 10.0
+    u = np.asarray(_core.plant_trim("npsauv", x.tolist()))
+    A, B = (np.asarray(m) for m in plant.jacobian(x, u))
+    M = np.zeros((19, 19))
+    M[:12, :12], M[:12, 12:18], M[:12, -1] = A, B, plant.derivatives(x, u)
+    exact = scipy_linalg.expm(0.2 * M)
+    np.testing.assert_allclose(expm_small(0.2 * M), exact, rtol=0, atol=1e-14 * np.abs(exact).max())

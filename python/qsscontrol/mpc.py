@@ -21,7 +21,6 @@ from typing import Any, Sequence
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.linalg import expm  # scipy comes with osqp, the extra this module needs
 
 __all__ = ["MpcConfig", "MpcConfigError", "LtvMpc", "discretise"]
 
@@ -89,6 +88,32 @@ class MpcConfig:
                         f"of input {i}: crossing its range [{lo[i]:g}, {hi[i]:g}] at {r:g}/s takes {needed:g} s")
 
 
+# Padé [6/6] coefficients c_k = (12 - k)! 6! / (12! k! (6 - k)!).
+_PADE6 = [math.factorial(12 - k) * math.factorial(6) / (math.factorial(12) * math.factorial(k) * math.factorial(6 - k))
+          for k in range(7)]
+
+
+def expm_small(M: Array) -> Array:
+    """e^M for a small dense matrix: Padé [6/6] after scaling to ||M||_1 <= 1/2, then squaring
+    (the approximant's relative error there is of order 1e-17). numpy only, on purpose: scipy's expm
+    calls its own bundled BLAS, whose threads on a loaded 2-core machine made one 19 x 19 call
+    take 12-15 ms (85 us with one thread); numpy's small products stay at a few us."""
+    norm = float(np.abs(M).sum(axis=0).max())
+    s = max(0, math.ceil(math.log2(norm / 0.5))) if norm > 0.5 else 0
+    A = M / 2.0 ** s
+    eye = np.eye(M.shape[0])
+    A2 = A @ A
+    A4 = A2 @ A2
+    A6 = A4 @ A2
+    c = _PADE6
+    U = A @ (c[1] * eye + c[3] * A2 + c[5] * A4)
+    V = c[0] * eye + c[2] * A2 + c[4] * A4 + c[6] * A6
+    E = np.linalg.solve(V - U, V + U)
+    for _ in range(s):
+        E = E @ E
+    return E
+
+
 def discretise(plant: Any, x: ArrayLike, u: ArrayLike, dt: float) -> tuple[Array, Array, Array]:
     """(A_d, B_d, c) of x_{k+1} = A_d x_k + B_d u_k + c, exact for the plant linearised at (x, u)."""
     xx, uu = np.asarray(x, dtype=float), np.asarray(u, dtype=float)
@@ -97,7 +122,7 @@ def discretise(plant: Any, x: ArrayLike, u: ArrayLike, dt: float) -> tuple[Array
     n, m = A.shape[0], B.shape[1]
     M = np.zeros((n + m + 1, n + m + 1))
     M[:n, :n], M[:n, n:n + m], M[:n, -1] = A, B, f
-    E = expm(M * dt)
+    E = expm_small(M * dt)
     Ad, Bd, free = E[:n, :n], E[:n, n:n + m], E[:n, -1]  # free = int_0^dt e^{As} ds f
     return Ad, Bd, xx + free - Ad @ xx - Bd @ uu
 
