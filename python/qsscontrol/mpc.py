@@ -153,7 +153,10 @@ class LtvMpc:
         self._D = D
         rows = [np.eye(N * m)] + ([D] if self._rate is not None else [])
         self._Aineq = sparse.csc_matrix(np.vstack(rows))
-        self._upper = np.triu_indices(N * m)
+        # The upper triangle in CSC order (column by column, rows 0..j): P's values are then
+        # H[rows, cols] as they stand, with no sparse matrix built per update.
+        lower_rows, lower_cols = np.tril_indices(N * m)
+        self._upper = (lower_cols, lower_rows)
         self._solver: Any = None
         self._last: Array | None = None
         self.plan: Array | None = None  # the last solution, (N, m)
@@ -210,15 +213,18 @@ class LtvMpc:
         # Every upper-triangular entry is stored (zeros too), so the pattern never changes and
         # OSQP's update takes the values in the same order each time.
         rows, cols = self._upper
-        P = self._sparse.csc_matrix((2.0 * H[rows, cols], (rows, cols)), shape=H.shape)
+        Px = 2.0 * H[rows, cols]
         if self._solver is None:
             self._solver = self._osqp.OSQP()
             settings = {"eps_abs": self.config.eps, "eps_rel": self.config.eps, "max_iter": self.config.max_iter,
                         "verbose": False, "warm_starting": True, "polishing": False}
             settings.update(self.config.settings)
+            P = self._sparse.csc_matrix((Px, (rows, cols)), shape=H.shape)
+            if not np.array_equal(P.data, Px):  # pragma: no cover - the order above is CSC's
+                raise AssertionError("mpc: P's values are not in CSC order")
             self._solver.setup(P=P, q=2.0 * g, A=self._Aineq, l=lo, u=hi, **settings)
         else:
-            self._solver.update(Px=P.data, q=2.0 * g, l=lo, u=hi)
+            self._solver.update(Px=Px, q=2.0 * g, l=lo, u=hi)
             if self._last is not None:  # the previous plan, shifted one step
                 self._solver.warm_start(x=np.concatenate([self._last[m:], self._last[-m:]]))
         res = self._solver.solve(raise_error=False)  # status checked below
