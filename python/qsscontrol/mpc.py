@@ -108,7 +108,7 @@ def expm_small(M: Array) -> Array:
     c = _PADE6
     U = A @ (c[1] * eye + c[3] * A2 + c[5] * A4)
     V = c[0] * eye + c[2] * A2 + c[4] * A4 + c[6] * A6
-    E = np.linalg.solve(V - U, V + U)
+    E = np.asarray(np.linalg.solve(V - U, V + U), dtype=np.float64)
     for _ in range(s):
         E = E @ E
     return E
