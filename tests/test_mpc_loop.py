@@ -93,6 +93,22 @@ def test_a_constant_command_follows_the_rate_limited_zero_order_hold() -> None:
     assert law.references[0] == pytest.approx((30.0, 0.9, 1.5))
 
 
+def test_reference_changes_and_faults_reach_the_law_as_for_the_adapters() -> None:
+    s = npsauv_manoeuvre(t_end=3.0)
+    change = _core.ReferenceChange()
+    change.time, change.objective, change.state, change.value = 1.0, "depth", "z", 12.0
+    fault = _core.InputFault()
+    fault.time, fault.input, fault.value = 1.5, "delta_r", 0.01
+    s.reference_changes, s.faults = [change], [fault]
+    law = Constant(0.25)
+    raw = _core.run_with_python_law(s, law, 0.3, [0])
+    assert law.references[0] == pytest.approx((30.0, 0.9, 1.5))
+    assert law.references[-1] == pytest.approx((12.0, 0.9, 1.5))  # the depth reference from t = 1 s
+    t, u = np.asarray(raw["t"]), np.asarray(raw["u"])
+    # Stuck at 0.01 rad from 1.5 s: the law's command for it is ignored from then on.
+    np.testing.assert_array_equal(u[t >= 1.5, 0], 0.01)
+
+
 class Raises:
     def step(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         if t > 1.0:

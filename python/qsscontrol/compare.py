@@ -353,6 +353,8 @@ def compare(scenario: Scenario | Any | str | Path,
         raise ValueError(f"controllers: unknown {unknown}; known: {', '.join(KINDS)}")
     if not controllers:
         raise ValueError("controllers: name at least one")
+    if (gains or {}).get("mpc"):
+        raise ValueError("gains: mpc has no gains table; run qsscontrol.mpc_loop.run_mpc with an MpcConfig")
     lower, upper = _limits(core)
     result = ComparisonResult(label, [], {}, lower, upper)
     for kind in controllers:
