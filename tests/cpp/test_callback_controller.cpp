@@ -3,6 +3,7 @@
 // step sees the held inputs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -74,9 +75,11 @@ TEST(CallbackController, StepSeesTheHeldInputsAndItsCommandIsRateLimited) {
   };
   const double period = 0.25;
   run_scenario(s, 0, make_callback_factory("const", period, maker, s.plant, {0}));
-  ASSERT_GE(held->size(), 8u);
+  ASSERT_GE(held->size(), 9u);
   for (std::size_t k = 0; k < held->size(); ++k)
-    EXPECT_NEAR((*held)[k], static_cast<double>(k) * c.rate_limit[0] * period, 1e-15) << k;
+    // Rate-limited, then clipped by the actuators to the plane's limit (0.349 rad from k = 7).
+    EXPECT_NEAR((*held)[k], std::min(c.upper[0], static_cast<double>(k) * c.rate_limit[0] * period), 1e-15) << k;
+  EXPECT_EQ(held->back(), c.upper[0]);
 }
 
 TEST(CallbackController, BadArguments) {
