@@ -62,7 +62,11 @@ py::dict run_with_controller(const qsscontrol::Scenario& scenario, const std::st
   // Untimed ODC is the scenario's own controller (reallocations need it).
   const qsscontrol::ControllerFactory factory =
       make_controller_factory(kind, gains, scenario.plant, timed ? times : nullptr);
-  qsscontrol::ScenarioRun runner(scenario, memory_budget, factory);
+  // The kind asked for, whatever the scenario's own [controller] says (untimed ODC has an empty
+  // factory, which would otherwise fly the scenario's kind).
+  qsscontrol::Scenario chosen = scenario;
+  chosen.controller = {kind, gains};
+  qsscontrol::ScenarioRun runner(chosen, memory_budget, factory);
   {
     py::gil_scoped_release release;
     runner.advance(scenario.t_end, qsscontrol::bindings::check_python_signals);

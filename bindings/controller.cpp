@@ -236,6 +236,11 @@ void bind_scenario(py::module_& m) {
       .def_readwrite("lookahead", &GuidanceConfig::lookahead)
       .def_readwrite("period", &GuidanceConfig::period)
       .def_readwrite("crab_gain", &GuidanceConfig::crab_gain);
+  py::class_<ControllerChoice>(m, "ControllerChoice",
+                               "The [controller] kind (odc, pid, smc, mpc) and its flat gains (a dict, copied).")
+      .def(py::init<>())
+      .def_readwrite("kind", &ControllerChoice::kind)
+      .def_readwrite("gains", &ControllerChoice::gains);
   py::class_<Scenario>(m, "Scenario", "A closed-loop scenario as the core holds it (cpp/scenario.hpp).")
       .def(py::init<>())
       .def_readwrite("plant", &Scenario::plant)
@@ -269,7 +274,8 @@ void bind_scenario(py::module_& m) {
           [](Scenario& s, const std::string& name) {
             s.on_violation = named(name, "envelope action", kEnvelopeActions, parse_action);
           })
-      .def_readwrite("profile", &Scenario::profile);
+      .def_readwrite("profile", &Scenario::profile)
+      .def_readwrite("controller", &Scenario::controller);
   m.def("validate_scenario", [](const Scenario& s, std::size_t memory_budget) { validate_scenario(s, memory_budget); },
         py::arg("scenario"), py::arg("memory_budget") = 0,
         "Every value rule of the scenario against its plant; ScenarioValueError (key_path, problem) or "

@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "closed_loop.hpp"
+#include "controllers/controller_registry.hpp"
+#include "scenario_validation.hpp"
 #include "simulation.hpp"
 
 namespace qsscontrol {
@@ -147,13 +149,32 @@ ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
   return config;
 }
 
+namespace {
+
+// The factory of a run: the one given, else the scenario's controller.kind. The registry's
+// factory is built when the closed loop calls it, after validate_scenario, so that a bad gain
+// is reported as a ScenarioValueError with its key path rather than by the registry itself.
+ControllerFactory chosen_factory(const Scenario& s, const ControllerFactory& given) {
+  if (given || s.controller.kind == "odc") return given;
+  if (s.controller.kind == "mpc")
+    throw ScenarioValueError("controller.kind",
+                             "'mpc' runs in Python (qsscontrol.mpc, OSQP) through a Python controller; the C++ core "
+                             "cannot run it on its own: use qsscontrol.run");
+  return [choice = s.controller, plant = s.plant](Integrator& integrator, Actuators& actuators,
+                                                  const StateSource& source, const ControllerConfig& config) {
+    return baselines::make_controller_factory(choice.kind, choice.gains, plant)(integrator, actuators, source, config);
+  };
+}
+
+}  // namespace
+
 // The run's state is the assembled closed loop.
 struct ScenarioRun::State : ClosedLoop {
   using ClosedLoop::ClosedLoop;
 };
 
 ScenarioRun::ScenarioRun(const Scenario& scenario, std::size_t memory_budget, const ControllerFactory& make_controller)
-    : state_(std::make_unique<State>(scenario, memory_budget, make_controller)) {}
+    : state_(std::make_unique<State>(scenario, memory_budget, chosen_factory(scenario, make_controller))) {}
 ScenarioRun::~ScenarioRun() = default;
 
 double ScenarioRun::now() const { return state_->executor.now(); }

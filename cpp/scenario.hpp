@@ -47,6 +47,16 @@ enum class EnvelopeAction { Ignore, Warn, Stop };
 EnvelopeAction envelope_action(const std::string& name);  // "ignore", "warn" or "stop"
 std::string envelope_action_name(EnvelopeAction action);
 
+// The [controller] kind of a scenario and its [controller.<kind>] gains (flat names, over the
+// vehicle's tuned defaults; controllers/controller_registry.hpp lists them). "odc" (the
+// default): objective directed control from the scenario's objectives, no gains; "pid", "smc":
+// the baselines, built by make_controller_factory. "mpc" is accepted by validation (its table
+// lives in Python, qsscontrol.mpc) but the core cannot run it without a factory from Python.
+struct ControllerChoice {
+  std::string kind = "odc";
+  std::map<std::string, double> gains;
+};
+
 struct Scenario {
   // The [plant] table: model (registry name, default "npsauv"), variant (empty: the model's
   // default), named parameters.
@@ -81,6 +91,8 @@ struct Scenario {
   // run there with a SimulationError; Ignore: do not check.
   EnvelopeAction on_violation = EnvelopeAction::Warn;
   bool profile = true;
+  // Which controller flies the scenario (ScenarioRun builds it unless given a factory).
+  ControllerChoice controller;
 };
 
 // The paper's section 4 manoeuvre, with our default quantum and horizon (adaptive, T = 1.8 s).
@@ -139,6 +151,9 @@ using ControllerFactory = std::function<std::unique_ptr<ClosedLoopController>(
 // A run that can be advanced in pieces (for progress reports); the pieces change nothing.
 class ScenarioRun {
  public:
+  // make_controller given: it builds the controller (whatever scenario.controller says); empty:
+  // the scenario's controller.kind ("odc": OdcController; "pid", "smc": the registry's factory
+  // with controller.gains; "mpc": ScenarioValueError, it needs a factory from Python).
   // memory_budget in bytes, 0: default_memory_budget() (simulation.hpp). A run whose samples
   // would take more is refused here with MemoryBudgetError, before anything runs.
   explicit ScenarioRun(const Scenario& scenario, std::size_t memory_budget = 0,

@@ -9,6 +9,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "controllers/controller_registry.hpp"
 #include "qss2.hpp"
 #include "simulation.hpp"
 
@@ -86,6 +87,7 @@ class Checker {
     objectives();
     input_values();
     penalty();
+    controller();
     events();
     guidance();
   }
@@ -299,6 +301,48 @@ class Checker {
         owner[name] = o.name;
       }
     }
+  }
+
+  // [controller] kind and its [controller.<kind>] gains. The gain rules are the registry's
+  // (resolve_gains, and the laws' own checks through pid_config / smc_config); their messages
+  // start with the key ("controller.pid.pitch_kp must be >= 0 ..."), which becomes the key path.
+  void controller() const {
+    const ControllerChoice& c = s_.controller;
+    std::vector<std::string> kinds = baselines::controller_kinds();
+    kinds.emplace_back("mpc");
+    if (!contains(kinds, c.kind)) fail("controller.kind", unknown("controller", c.kind, kinds));
+    if (c.kind == "mpc") {
+      // The MPC's table is Python's (qsscontrol.mpc.MpcConfig, checked there).
+      if (!c.gains.empty()) fail("controller.mpc", "the MPC's settings are not gains: the core takes none");
+      return;
+    }
+    try {
+      const baselines::Gains resolved = baselines::resolve_gains(c.kind, c.gains, s_.plant);
+      if (c.kind == "odc") return;
+      // The laws' configuration as the run builds it, for the plant's structure and the laws'
+      // own rules; the propeller's start and preset as the scenario gives them.
+      const int thrust = d_.roles.thrust;
+      const bool sized = s_.u0.size() == d_.n_inputs() && s_.u_f.size() == d_.n_inputs() &&
+                         s_.rate_limit.size() == d_.n_inputs();
+      if (!sized) return;  // completed later (complete_scenario), sizes named by input_values()
+      const double initial = thrust >= 0 ? s_.u0[thrust] : 0.0;
+      const double preset = thrust >= 0 ? s_.u_f[thrust] : initial;
+      if (c.kind == "pid") baselines::pid_config(resolved, d_, s_.rate_limit, initial, preset);
+      else baselines::smc_config(resolved, d_, s_.rate_limit, initial, preset);
+    } catch (const ScenarioValueError&) {
+      throw;
+    } catch (const std::invalid_argument& error) {
+      registry_error(error.what());
+    }
+  }
+
+  // "controller.pid.x: problem" or "controller.pid.x must be ..." as key path and problem.
+  [[noreturn]] void registry_error(const std::string& message) const {
+    const std::size_t end = message.find_first_of(": ");
+    if (end == std::string::npos || message.compare(0, 11, "controller.") != 0) fail("controller", message);
+    std::size_t rest = end;
+    while (rest < message.size() && (message[rest] == ':' || message[rest] == ' ')) ++rest;
+    fail(message.substr(0, end), message.substr(rest));
   }
 
   void event_time(const std::string& key, double time) const {

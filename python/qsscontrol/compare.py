@@ -345,6 +345,11 @@ def compare(scenario: Scenario | Any | str | Path,
     (qsscontrol._core.controller_gain_names lists them). Unknown kinds raise ValueError.
     """
     core, label = core_scenario(scenario)
+    # Each kind's gains: its [controller.<kind>] table in the scenario, then `gains` over them.
+    tables = (scenario.controller.tables() if isinstance(scenario, Scenario)
+              else {} if isinstance(scenario, _core.Scenario) else resolve_scenario(scenario).scenario.controller.tables())
+    if isinstance(scenario, _core.Scenario):
+        tables[scenario.controller.kind] = dict(scenario.controller.gains)
     unknown = [c for c in controllers if c not in KINDS]
     if unknown:
         raise ValueError(f"controllers: unknown {unknown}; known: {', '.join(KINDS)}")
@@ -362,7 +367,7 @@ def compare(scenario: Scenario | Any | str | Path,
             # A baseline has no actuator sets to reallocate: it flies the scenario without them.
             core.reallocations = []
         try:
-            run = run_controller(core, kind, (gains or {}).get(kind), memory_budget)
+            run = run_controller(core, kind, {**tables.get(kind, {}), **(gains or {}).get(kind, {})}, memory_budget)
         finally:
             core.reallocations = reallocations
         result.runs[kind] = run

@@ -13,7 +13,7 @@ from . import _core
 from .results import RunResult
 from .scenario import Scenario, resolve_scenario
 from .simulation import memory_budget_bytes
-from .validation import core_errors, core_scenario
+from .validation import core_errors, core_scenario, mpc_config, validate
 
 # The paper's own statistics (section 4.2), shown next to ours.
 PAPER_STATS = {
@@ -51,6 +51,8 @@ def run(
         raise ValueError(f"chunks must be a positive integer, got {chunks!r}")
     scenario = resolve_scenario(scenario).scenario
     budget = memory_budget_bytes(memory_budget)
+    if scenario.controller.kind == "mpc":
+        return _run_mpc(scenario, progress, chunks, budget)
     # Python checks the types and shapes; the core checks every value once, as it builds the
     # run (before anything runs), and its refusal names the key.
     core = core_scenario(scenario, "scenario")
@@ -103,3 +105,13 @@ def run(
         stats=stats,
         scenario=scenario,  # resolve_scenario made it a copy
     )
+
+
+def _run_mpc(scenario: Scenario, progress: ProgressCallback | None, chunks: int, memory_budget: int) -> RunResult:
+    """THE dispatch point of controller.kind = "mpc": the MPC is Python's (qsscontrol.mpc, OSQP)
+    and flies in the QSS2 loop through a Python-callback controller, which this function is to
+    build and run (ScenarioRun with its factory). The scenario, its [controller.mpc] table
+    included, is validated first, so a bad table is named by its key even before that is wired."""
+    validate(scenario, "scenario", memory_budget)
+    mpc_config(scenario, "scenario")
+    raise NotImplementedError("controller.kind = 'mpc' runs through qsscontrol.mpc in the QSS2 loop; not wired yet")

@@ -26,7 +26,9 @@ from .schema import (
     LIST_PATHS,
     LISTS,
     SCALARS,
+    GAIN_TABLES,
     Alias,
+    ControllerSpec,
     GuidanceSpec,
     HorizonSpec,
     InputFault,
@@ -43,7 +45,7 @@ from .schema import (
 )
 from .validation import validate, plant_description, plant_models
 
-__all__ = ["GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec", "Reallocation", "ReferenceChange",
+__all__ = ["ControllerSpec", "GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec", "Reallocation", "ReferenceChange",
            "Scenario", "ScenarioSpec", "Waypoint", "load_scenario", "loads_scenario", "paper_scenario",
            "plant_scenario", "resolve_scenario", "scenario_names", "shipped_scenarios", "suggest"]
 
@@ -105,6 +107,8 @@ class Scenario(OnlyFields):
     boundary_layer: float = 0.5
     gradient: str = "predicted"
     envelope_guard: bool = True
+    # [controller] kind and the [controller.pid], [controller.smc], [controller.mpc] tables.
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
 
     # Deprecated flat names (schema.FLAT_ALIASES); not fields.
     plant_variant = Alias(FLAT_ALIASES["plant_variant"])
@@ -193,6 +197,9 @@ class Scenario(OnlyFields):
                     setattr(converted, key, list(value) if spec.kind.endswith("_list") else value)
                 items.append(converted)
             set_path(core, path, items)
+        # The core holds the chosen kind's gains only (the MPC's table stays in Python).
+        gains = self.controller.gains if self.controller.kind in GAIN_TABLES else {}
+        core.controller.gains = {str(k): float(v) for k, v in gains.items()}
         return core
 
     @classmethod
@@ -212,6 +219,8 @@ class Scenario(OnlyFields):
         for name, keys in LISTS.items():
             path, item_type, _ = LIST_PATHS[name]
             set_path(s, path, [item_type(**{key: getattr(item, key) for key in keys}) for item in get_path(core, path)])
+        if core.controller.kind in GAIN_TABLES:
+            setattr(s.controller, core.controller.kind, dict(core.controller.gains))
         return s
 
 

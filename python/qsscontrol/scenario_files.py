@@ -15,6 +15,7 @@ import datetime
 import json
 import math
 import tomllib
+import warnings
 from collections.abc import Callable, Iterable
 from typing import TYPE_CHECKING, Any, TypeVar
 
@@ -23,10 +24,15 @@ import numpy as np
 from . import __version__, _core
 from .auv import INPUT_MEANINGS, STATE_MEANINGS
 from .schema import (
+    CONTROLLER_TABLES,
     FULL_P_PATH,
+    GAIN_TABLES,
+    MPC_KEYS,
+    ODC_ONLY_PATHS,
     INPUT_KEYS,
     LIST_PATHS,
     LISTS,
+    SCALAR_BY_PATH,
     SCALARS,
     SECTIONS,
     STATE_KEYS,
@@ -76,6 +82,8 @@ class _Reader:
         self.state_names: list[str] = []  # the plant's, once [plant] is read
         self.input_names: list[str] = []
         self.given: dict[str, set[str]] = {}  # per input: the keys the file gives in [inputs]
+        self.data: dict[str, Any] = {}  # the parsed file
+        self.preset: dict[str, Any] = {}  # the scalars before the file's values
 
     def fail(self, key: str | None, problem: str) -> None:
         raise ScenarioError(self.source, key, problem)
@@ -118,7 +126,7 @@ class _Reader:
 
     def typed(self, value: Any, kind: type | str, key: str) -> Any:
         readers = {float: self.number, int: self.integer, str: self.string, bool: self.boolean,
-                   "float": self.number, "str": self.string, "str_list": self.strings, "float_list": self.numbers}
+                   "float": self.number, "int": self.integer, "str": self.string, "str_list": self.strings, "float_list": self.numbers}
         return readers[kind](value, key)
 
     def table(self, value: Any, key: str, example: str) -> dict[str, Any]:
@@ -150,6 +158,7 @@ class _Reader:
         return PlantSpec(model, variant, values)
 
     def scenario(self, data: dict[str, Any], base_for: Callable[[PlantSpec], S]) -> S:
+        self.data = data
         self.known_keys(data, TOP_LEVEL_KEYS, "")
         plant = self.plant(data)
         config = _core.PlantConfig()
@@ -161,11 +170,12 @@ class _Reader:
         self.state_names = [x["name"] for x in described["states"]]
         self.input_names = [u["name"] for u in described["inputs"]]
         section_keys = {name: [x.key for x in SCALARS if x.section == name] for name in SECTIONS}
-        section_keys["controller"].append("P")
+        section_keys["controller"] += ["P", *CONTROLLER_TABLES]
         for name in ("quantum", "horizon", "controller", "guidance", "envelope"):
             if name in data:
                 table = self.table(data[name], name, f"[{name}] with keys {', '.join(section_keys[name])}")
                 self.known_keys(table, section_keys[name], f"{name}.")
+        self.preset = {scalar.path: get_path(s, scalar.attr) for scalar in SCALARS}
         for scalar in SCALARS:
             if scalar.section == "plant":
                 continue  # read above
@@ -176,7 +186,52 @@ class _Reader:
         self.inputs(data.get("inputs"), data.get("controller", {}).get("P"), s)
         self.lists(data, s)
         self.trim_inputs(s)
+        self.controller_tables(data.get("controller", {}), s)
         return s
+
+    def controller_tables(self, table: dict[str, Any], s: Scenario) -> None:
+        """[controller.pid] / [controller.smc] (gains, flattened: a [controller.pid.speed]
+        sub-table or a quoted "speed.kp" are the gain speed.kp) and [controller.mpc]."""
+        for kind in GAIN_TABLES:
+            if kind not in table:
+                continue
+            value = self.table(table[kind], f"controller.{kind}", f"[controller.{kind}] with gains such as "
+                               f"{_core.controller_gain_names(kind)[0]} = ...")
+            flat: dict[str, float] = {}
+            self.flatten(value, f"controller.{kind}.", "", flat)
+            names = list(_core.controller_gain_names(kind))
+            for name in flat:
+                if name not in names:
+                    self.fail(f"controller.{kind}.{name}", unknown(f"{kind} gain", name, names))
+            setattr(s.controller, kind, flat)
+        if "mpc" in table:
+            value = self.table(table["mpc"], "controller.mpc",
+                               "[controller.mpc] with " + ", ".join(MPC_KEYS))
+            self.known_keys(value, MPC_KEYS, "controller.mpc.")
+            for key, info in MPC_KEYS.items():
+                if info.required and key not in value:
+                    self.fail("controller.mpc", f"missing key {key!r} ({info.help})")
+            s.controller.mpc = {key: self.typed(v, MPC_KEYS[key].kind, f"controller.mpc.{key}") for key, v in value.items()}
+        if s.controller.kind != "odc":
+            # Kept (compare flies ODC with them), but a run of this kind does not use them.
+            # Only values that differ from the preset: the writer puts every key out.
+            given = [path for path in ODC_ONLY_PATHS
+                     if path.split(".")[1] in data_table(self.data, path.split(".")[0])
+                     and get_path(s, SCALAR_BY_PATH[path].attr) != self.preset[path]]
+            if given:
+                warnings.warn(f"{self.source}: {', '.join(given)}: settings of objective directed control, "
+                              f"without effect when controller.kind = {s.controller.kind!r} (kept for compare's "
+                              "odc run)", UserWarning, stacklevel=4)
+
+    def flatten(self, table: dict[str, Any], prefix: str, name: str, out: dict[str, float]) -> None:
+        for key, value in table.items():
+            full = f"{name}.{key}" if name else key
+            if isinstance(value, dict):
+                self.flatten(value, prefix, full, out)
+                continue
+            if full in out:
+                self.fail(f"{prefix}{full}", "given twice (as a quoted name and in a sub-table)")
+            out[full] = self.number(value, f"{prefix}{full}")
 
     def trim_inputs(self, s: Scenario) -> None:
         """An input whose `initial` (or `u_f`) the file leaves out starts at the plant's trim for
@@ -291,6 +346,11 @@ class _Reader:
             set_path(s, path, [item_type(**{"speed": speed, **item}) for item in self.items(data, "waypoints")])
 
 
+def data_table(data: dict[str, Any], section: str) -> dict[str, Any]:
+    value = data.get(section, {})
+    return value if isinstance(value, dict) else {}
+
+
 def _speed_reference(s: Scenario, state_names: list[str]) -> float:
     """The default speed of a waypoint: the u reference of the objectives, else u's initial value.
 
@@ -389,6 +449,7 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
                 out.append("]")
             else:
                 out.append("# P is diagonal: its entries are the P of each input in [inputs]")
+            controller_tables(s, out)
 
     out += ["", "[states]  # name = { initial = x0, dq_min = minimum quantum (> 0) }, in the state's unit"]
     rows = []
@@ -434,6 +495,29 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
     tables("reallocations", s.reallocations, "add [[reallocations]] with time, objective, actuators")
     tables("waypoints", s.guidance.waypoints, "add [[waypoints]] with x, y, z, speed to follow them")
     return "\n".join(out).rstrip() + "\n"
+
+
+def _key(name: str) -> str:
+    """A bare TOML key, or a quoted one for a dotted gain name ("speed.kp")."""
+    return name if name.replace("_", "").isalnum() else json.dumps(name)
+
+
+def controller_tables(s: Scenario, out: list[str]) -> None:
+    """[controller.pid], [controller.smc], [controller.mpc]: only the keys the scenario sets."""
+    for kind in CONTROLLER_TABLES:
+        table = getattr(s.controller, kind)
+        if not table:
+            continue
+        out += ["", f"[controller.{kind}]"]
+        if kind == "mpc":
+            rows = [(_key(k), _toml(table[k]), MPC_KEYS[k].help) for k in MPC_KEYS if k in table]
+            rows += [(_key(k), _toml(v), "") for k, v in table.items() if k not in MPC_KEYS]
+        else:
+            rows = [(_key(k), _toml(float(v)), "") for k, v in table.items()]
+        out.extend(_aligned(rows))
+    if not s.controller.tables():
+        out.append("# [controller.pid] / [controller.smc]: gains over the tuned defaults (names: "
+                   "qsscontrol._core.controller_gain_names(kind)); [controller.mpc]: qsscontrol.mpc settings")
 
 
 PAPER_TOML_HEADER = """\

@@ -186,6 +186,53 @@ class GuidanceSpec(OnlyFields):
     crab_gain: float = 0.0
 
 
+@dataclass
+class ControllerSpec(OnlyFields):
+    """Which controller flies the scenario ([controller] kind) and the tables of the baselines.
+
+    `kind`: "odc" (objective directed control, the default), "pid", "smc" (the C++ baselines,
+    controllers/controller_registry.hpp) or "mpc" (qsscontrol.mpc in Python). `pid` and `smc`
+    hold the [controller.pid] / [controller.smc] gains a scenario sets (flat names such as
+    "speed.kp", over the vehicle's tuned defaults); `mpc` the [controller.mpc] keys it sets
+    (MPC_KEYS). Every table may be given whatever the kind: `qsscontrol.compare` flies each
+    controller with its own table.
+    """
+
+    kind: str = "odc"
+    pid: dict[str, float] = field(default_factory=dict)
+    smc: dict[str, float] = field(default_factory=dict)
+    mpc: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def gains(self) -> dict[str, Any]:
+        """The table of the chosen kind (empty for "odc"); the same dict, so writable."""
+        table = getattr(self, self.kind, None) if self.kind in CONTROLLER_TABLES else None
+        return table if isinstance(table, dict) else {}
+
+    def tables(self) -> dict[str, dict[str, Any]]:
+        """The non-empty tables by kind."""
+        return {kind: dict(getattr(self, kind)) for kind in CONTROLLER_TABLES if getattr(self, kind)}
+
+
+# The sub-tables of [controller]: the baselines' gains (names from _core.controller_gain_names)
+# and the MPC's settings.
+GAIN_TABLES = ("pid", "smc")
+CONTROLLER_TABLES = (*GAIN_TABLES, "mpc")
+CONTROLLER_KINDS = ("odc", "pid", "smc", "mpc")
+
+# [controller.mpc]: qsscontrol.mpc.MpcConfig's fields (its `settings` dict is OSQP's, not a
+# scenario's). lower, upper default to the scenario's [inputs] limits; rate_limit to none in the
+# QP (the actuators still keep the scenario's rates in the loop), since a propeller at 1.2 rpm/s
+# would need a horizon of minutes to cross its range.
+MPC_KEYS: dict[str, ItemKey] = {}  # filled below, after ItemKey
+
+# The ODC settings of [controller] and [horizon]: kept with another kind (compare flies ODC with
+# them) but without effect on a run of that kind, so a file that sets them with kind != "odc"
+# gets a warning.
+ODC_ONLY_PATHS = ("controller.series_terms", "controller.boundary_layer", "controller.gradient",
+                  "controller.envelope_guard", "horizon.policy", "horizon.length", "horizon.max_length")
+
+
 # ------------------------------------------------------------------------------ the table
 
 
@@ -224,6 +271,9 @@ SCALARS: list[Scalar] = [
            '"fixed" (length) or "at_least" (the larger)'),
     Scalar("horizon", "length", "horizon.length", float, "s", "T of fixed and at_least; the shortest adaptive horizon"),
     Scalar("horizon", "max_length", "horizon.max_length", float, "s", "cap of the adaptive, literal and at_least horizons"),
+    Scalar("controller", "kind", "controller.kind", str, "",
+           '"odc" (objective directed control), "pid", "smc" (C++ baselines) or "mpc" (qsscontrol.mpc); '
+           "gains in [controller.<kind>]"),
     Scalar("controller", "series_terms", "series_terms", int, "-",
            "0: Gamma exact; N: the paper's series truncated at N terms (for comparison; not with adaptive)"),
     Scalar("controller", "boundary_layer", "boundary_layer", float, "-",
@@ -292,9 +342,26 @@ LIST_PATHS: dict[str, tuple[str, type, str]] = {
 
 @dataclass(frozen=True)
 class ItemKey:
-    kind: str  # "float", "str", "str_list", "float_list"
+    kind: str  # "float", "int", "str", "str_list", "float_list"
     required: bool
     help: str
+
+
+MPC_KEYS.update({
+    "horizon": ItemKey("int", False, "N steps of the plan, >= 1"),
+    "step": ItemKey("float", False, "dt of a step [s], > 0; the update period"),
+    "state_weights": ItemKey("float_list", True, "diag Q, one per state, >= 0"),
+    "input_weights": ItemKey("float_list", True, "diag R, one per input, >= 0"),
+    "rate_weights": ItemKey("float_list", False, "diag S on input steps, one per input (default 0)"),
+    "terminal_weights": ItemKey("float_list", False, "diag Q_N, one per state (default Q)"),
+    "lower": ItemKey("float_list", False, "input box of the QP (default: the [inputs] lower limits)"),
+    "upper": ItemKey("float_list", False, "(default: the [inputs] upper limits)"),
+    "rate_limit": ItemKey("float_list", False,
+                          "per second, one per input, inf: none (default: none in the QP); the plan "
+                          "must be long enough to cross each box at its rate"),
+    "eps": ItemKey("float", False, "OSQP eps_abs = eps_rel, > 0"),
+    "max_iter": ItemKey("int", False, "OSQP iterations per update"),
+})
 
 
 # Arrays of tables ([[objectives]], ...). A file that has one replaces the preset's list.

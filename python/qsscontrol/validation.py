@@ -20,7 +20,10 @@ import numpy as np
 
 from . import _core
 from .schema import (
+    CONTROLLER_TABLES,
     FULL_P_PATH,
+    GAIN_TABLES,
+    MPC_KEYS,
     LIST_PATHS,
     LISTS,
     PLANT_PARAMETERS_ATTR,
@@ -35,8 +38,8 @@ from .simulation import memory_budget_bytes
 if TYPE_CHECKING:  # for the annotations only: scenario.py imports this module
     from .scenario import Scenario
 
-__all__ = ["ScenarioError", "core_errors", "core_scenario", "describe", "is_integer", "is_number", "suggest",
-           "unknown", "validate"]
+__all__ = ["ScenarioError", "core_errors", "core_scenario", "describe", "is_integer", "is_number", "mpc_config",
+           "suggest", "unknown", "validate"]
 
 # Re-exported for older imports: the bounds now live in the core (Horizon::kLongest and
 # kLongestCap in cpp/controller.hpp, ScenarioLimits in cpp/scenario_validation.hpp), which
@@ -135,7 +138,7 @@ class _Types:
         if kind in (float, "float"):
             if not is_number(value):
                 self.fail(key, f"expected a number, got {describe(value)}")
-        elif kind is int:
+        elif kind in (int, "int"):
             if not is_integer(value):
                 self.fail(key, f"expected an integer, got {describe(value)}")
         elif kind in (str, "str"):
@@ -192,7 +195,28 @@ class _Types:
                     self.fail(f"{name}[{k}]", f"expected a qsscontrol.{item_type.__name__}, got {describe(item)}")
                 for field, key in spec.items():
                     self.typed(f"{name}[{k}].{field}", getattr(item, field), key.kind)
+        self.controller()
         return plant
+
+    def controller(self) -> None:
+        """The [controller.<kind>] tables: dicts of numbers by name; the MPC's by MPC_KEYS."""
+        from .schema import ControllerSpec  # noqa: PLC0415  (the class, for the check)
+
+        c = self.s.controller
+        if not isinstance(c, ControllerSpec):
+            self.fail("controller", f"expected a qsscontrol.ControllerSpec, got {describe(c)}")
+        for kind in CONTROLLER_TABLES:
+            table = getattr(c, kind)
+            if not isinstance(table, dict):
+                self.fail(f"controller.{kind}", f"expected a dict of settings by name, got {describe(table)}")
+            for name, value in table.items():
+                self.typed(f"controller.{kind}", name, str)
+                if kind in GAIN_TABLES:
+                    self.typed(f"controller.{kind}.{name}", value, float)
+                elif name not in MPC_KEYS:
+                    self.fail(f"controller.mpc.{name}", unknown("MPC setting", name, list(MPC_KEYS)))
+                elif value is not None:
+                    self.typed(f"controller.mpc.{name}", value, MPC_KEYS[name].kind)
 
 
 def core_scenario(scenario: Scenario, source: str = "scenario") -> Any:
@@ -215,8 +239,42 @@ def validate(scenario: Scenario, source: str = "scenario", memory_budget: int | 
     quarter of the physical memory, as in the core.
     """
     core = core_scenario(scenario, source)
+    budget = memory_budget_bytes(memory_budget)
     with core_errors(source):
-        _core.validate_scenario(core, memory_budget_bytes(memory_budget))
+        _core.validate_scenario(core, budget)
+        # The tables of the kinds not chosen (compare flies them): the same rules, by the core.
+        for kind in GAIN_TABLES:
+            table = getattr(scenario.controller, kind)
+            if table and kind != scenario.controller.kind:
+                core.controller.kind, core.controller.gains = kind, {k: float(v) for k, v in table.items()}
+                _core.validate_scenario(core, budget)
+    if scenario.controller.kind == "mpc" or scenario.controller.mpc:
+        mpc_config(scenario, source)
+
+
+def mpc_config(scenario: Scenario, source: str = "scenario") -> Any:
+    """The scenario's [controller.mpc] as a checked `qsscontrol.mpc.MpcConfig` (its box defaults
+    to the scenario's input limits, its rate limits to none in the QP). MpcConfig.check's
+    problems are ScenarioError naming controller.mpc.<field>."""
+    try:
+        from .mpc import MpcConfig, MpcConfigError  # noqa: PLC0415  (needs scipy, an extra)
+    except ImportError as error:
+        raise ScenarioError(source, "controller.kind", f"'mpc' needs the optional dependencies "
+                            f"(pip install qsscontrol[mpc]): {error}") from None
+    table = dict(scenario.controller.mpc)
+    table.setdefault("lower", [float(v) for v in scenario.lower])
+    table.setdefault("upper", [float(v) for v in scenario.upper])
+    n, m = len(scenario.x0), len(scenario.lower)
+    config = MpcConfig(**{k: (list(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in table.items()})
+    try:
+        config.check(n, m)
+    except MpcConfigError as error:
+        message = str(error)
+        field, _, rest = message.partition(" ")
+        field = field.rstrip(":")
+        problem = rest if not rest.startswith("=") else message.replace("mpc.", "controller.mpc.")
+        raise ScenarioError(source, f"controller.{field}", problem) from None
+    return config
 
 
 def memory_budget_origin() -> str:
