@@ -113,7 +113,7 @@ def test_an_unknown_model_set_in_python_names_plant_model() -> None:
 @pytest.mark.parametrize("path", sorted(SCENARIOS.rglob("*.toml")), ids=lambda p: p.stem)
 def test_every_shipped_file_loads(path: Path) -> None:
     s = qc.Scenario.from_toml(path)
-    assert s.plant.model == ("remus100" if path.stem == "remus100" else "npsauv")
+    assert s.plant.model == ("remus100" if path.stem.startswith("remus100") else "npsauv")
 
 
 def test_a_file_of_the_old_layout_loads_unchanged() -> None:
@@ -279,7 +279,10 @@ def test_module_level_imports_form_a_dag() -> None:
 
 @pytest.mark.parametrize("module", ["schema", "validation", "scenario_files", "scenario", "runner"])
 def test_the_scenario_modules_import_nothing_of_the_package_inside_functions(module: str) -> None:
-    assert _package_imports(ast.parse((PACKAGE / f"{module}.py").read_text()), False) == set()
+    # But the MPC, for [controller.mpc]: a leaf (it imports nothing of the package) whose scipy is
+    # an optional extra with 0.5 s of import time.
+    allowed = {"mpc"} if module == "validation" else set()
+    assert _package_imports(ast.parse((PACKAGE / f"{module}.py").read_text()), False) == allowed
 
 
 def test_list_fields_of_the_core_structure_are_copies() -> None:

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AutopilotIndices', 'Ekf', 'EkfConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
+__all__: list[str] = ['AutopilotIndices', 'ControllerChoice', 'Ekf', 'EkfConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -472,12 +472,26 @@ class GuidanceConfig:
     def waypoints(self) -> list[Waypoint]:
         ...
     @waypoints.setter
-    def waypoints(self, arg0: collections.abc.Sequence[Waypoint]) -> None:
+    def waypoints(self, arg1: collections.abc.Sequence[Waypoint]) -> None:
+        ...
+class ControllerChoice:
+    """
+    The [controller] kind (odc, pid, smc, mpc) and its flat gains (a dict, copied).
+    """
+    kind: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def gains(self) -> dict[str, float]:
+        ...
+    @gains.setter
+    def gains(self, arg0: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex]) -> None:
         ...
 class Scenario:
     """
     A closed-loop scenario as the core holds it (cpp/scenario.hpp).
     """
+    controller: ControllerChoice
     envelope_guard: bool
     gradient: str
     guidance: GuidanceConfig
@@ -515,7 +529,7 @@ class Scenario:
     def faults(self) -> list[InputFault]:
         ...
     @faults.setter
-    def faults(self, arg0: collections.abc.Sequence[InputFault]) -> None:
+    def faults(self, arg1: collections.abc.Sequence[InputFault]) -> None:
         ...
     @property
     def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -527,7 +541,7 @@ class Scenario:
     def objectives(self) -> list[ObjectiveSpec]:
         ...
     @objectives.setter
-    def objectives(self, arg0: collections.abc.Sequence[ObjectiveSpec]) -> None:
+    def objectives(self, arg1: collections.abc.Sequence[ObjectiveSpec]) -> None:
         ...
     @property
     def rate_limit(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -539,13 +553,13 @@ class Scenario:
     def reallocations(self) -> list[Reallocation]:
         ...
     @reallocations.setter
-    def reallocations(self, arg0: collections.abc.Sequence[Reallocation]) -> None:
+    def reallocations(self, arg1: collections.abc.Sequence[Reallocation]) -> None:
         ...
     @property
     def reference_changes(self) -> list[ReferenceChange]:
         ...
     @reference_changes.setter
-    def reference_changes(self, arg0: collections.abc.Sequence[ReferenceChange]) -> None:
+    def reference_changes(self, arg1: collections.abc.Sequence[ReferenceChange]) -> None:
         ...
     @property
     def sample_period(self) -> float:

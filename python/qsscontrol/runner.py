@@ -52,7 +52,7 @@ def run(
     scenario = resolve_scenario(scenario).scenario
     budget = memory_budget_bytes(memory_budget)
     if scenario.controller.kind == "mpc":
-        return _run_mpc(scenario, progress, chunks, budget)
+        return _run_mpc(scenario, progress, chunks, memory_budget)
     # Python checks the types and shapes; the core checks every value once, as it builds the
     # run (before anything runs), and its refusal names the key.
     core = core_scenario(scenario, "scenario")
@@ -107,7 +107,8 @@ def run(
     )
 
 
-def _run_mpc(scenario: Scenario, progress: ProgressCallback | None, chunks: int, memory_budget: int) -> RunResult:
+def _run_mpc(scenario: Scenario, progress: ProgressCallback | None, chunks: int,
+             memory_budget: int | None) -> RunResult:
     """THE dispatch point of controller.kind = "mpc": the MPC is Python's (qsscontrol.mpc, OSQP)
     and flies in the QSS2 loop through a Python-callback controller, which this function is to
     build and run (ScenarioRun with its factory). The scenario, its [controller.mpc] table

@@ -81,6 +81,11 @@ class Scenario(OnlyFields):
     normalises them. envelope_on_violation says what a run does when it leaves the plant's
     safe envelope: "warn" (record it in stats["envelope_violations"]), "stop" (raise
     SimulationError there) or "ignore".
+
+    `controller` ([controller] kind and its [controller.<kind>] tables) says who flies it:
+    `controller.kind` "odc" (the default), "pid" or "smc" (the C++ baselines, their gains in
+    `controller.pid` / `controller.smc` over the vehicle's tuned defaults) or "mpc"
+    (qsscontrol.mpc, its settings in `controller.mpc`); `controller.gains` is the chosen kind's.
     """
 
     plant: PlantSpec = field(default_factory=PlantSpec)

@@ -28,6 +28,7 @@ from .schema import (
     LISTS,
     PLANT_PARAMETERS_ATTR,
     SCALARS,
+    ControllerSpec,
     ScenarioError,
     get_path,
     suggest,
@@ -200,8 +201,6 @@ class _Types:
 
     def controller(self) -> None:
         """The [controller.<kind>] tables: dicts of numbers by name; the MPC's by MPC_KEYS."""
-        from .schema import ControllerSpec  # noqa: PLC0415  (the class, for the check)
-
         c = self.s.controller
         if not isinstance(c, ControllerSpec):
             self.fail("controller", f"expected a qsscontrol.ControllerSpec, got {describe(c)}")
@@ -256,8 +255,10 @@ def mpc_config(scenario: Scenario, source: str = "scenario") -> Any:
     """The scenario's [controller.mpc] as a checked `qsscontrol.mpc.MpcConfig` (its box defaults
     to the scenario's input limits, its rate limits to none in the QP). MpcConfig.check's
     problems are ScenarioError naming controller.mpc.<field>."""
+    # Imported here, on first use: qsscontrol.mpc imports scipy (an extra, and 0.5 s of import
+    # time that every other scenario would pay); it imports nothing of the package back.
     try:
-        from .mpc import MpcConfig, MpcConfigError  # noqa: PLC0415  (needs scipy, an extra)
+        from .mpc import MpcConfig, MpcConfigError  # noqa: PLC0415
     except ImportError as error:
         raise ScenarioError(source, "controller.kind", f"'mpc' needs the optional dependencies "
                             f"(pip install qsscontrol[mpc]): {error}") from None
@@ -265,7 +266,8 @@ def mpc_config(scenario: Scenario, source: str = "scenario") -> Any:
     table.setdefault("lower", [float(v) for v in scenario.lower])
     table.setdefault("upper", [float(v) for v in scenario.upper])
     n, m = len(scenario.x0), len(scenario.lower)
-    config = MpcConfig(**{k: (list(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in table.items()})
+    settings: dict[str, Any] = {k: (list(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in table.items()}
+    config = MpcConfig(**settings)
     try:
         config.check(n, m)
     except MpcConfigError as error:
