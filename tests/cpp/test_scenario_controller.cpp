@@ -28,9 +28,12 @@ Scenario dive(const std::string& model) {
   return s;
 }
 
+// The descriptor's values where the scenario leaves them out, as a run fills them.
+Scenario completed(const Scenario& s) { return complete_scenario(s, describe_plant(s.plant)); }
+
 std::string key_of(const Scenario& s) {
   try {
-    validate_scenario(s);
+    validate_scenario(completed(s));
   } catch (const ScenarioValueError& e) {
     return e.key_path();
   }
@@ -80,7 +83,7 @@ TEST(ScenarioController, ValidationNamesTheKey) {
   EXPECT_EQ(key_of(s), "");  // the MPC's table is Python's to check
   s.controller = {"pid", {{"rudder_sign", 0.5}}};
   try {
-    validate_scenario(s);
+    validate_scenario(completed(s));
     FAIL() << "no error";
   } catch (const ScenarioValueError& e) {
     EXPECT_EQ(std::string(e.what()), "scenario: controller.pid.rudder_sign: must be 1 or -1, got 0.5");
