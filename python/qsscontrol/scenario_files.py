@@ -3,8 +3,9 @@
 A file states only what differs from the preset of its plant (`paper_scenario()` for the
 default NPS AUV II, `plant_scenario()` for another `[plant] model`): scalars and the per-state /
 per-input entries override one by one, an array of tables ([[objectives]], [[waypoints]], ...)
-replaces the preset's list. The layout is in `schema.py`; the writer puts every field out, so
-reading its output gives back an equal scenario. The state and input names are the plant's
+replaces the preset's list. The layout is in `schema.py`; the writer puts every field out (of
+the [controller.<kind>] tables the keys the scenario sets), so reading its output gives back an
+equal scenario. The state and input names are the plant's
 (its descriptor in the core). This module works on any Scenario it is given and imports no
 module above it (scenario.py imports this one).
 """
@@ -27,11 +28,11 @@ from .schema import (
     CONTROLLER_TABLES,
     FULL_P_PATH,
     GAIN_TABLES,
-    MPC_KEYS,
-    ODC_ONLY_PATHS,
     INPUT_KEYS,
     LIST_PATHS,
     LISTS,
+    MPC_KEYS,
+    ODC_ONLY_PATHS,
     SCALAR_BY_PATH,
     SCALARS,
     SECTIONS,
@@ -216,7 +217,7 @@ class _Reader:
             # Kept (compare flies ODC with them), but a run of this kind does not use them.
             # Only values that differ from the preset: the writer puts every key out.
             given = [path for path in ODC_ONLY_PATHS
-                     if path.split(".")[1] in data_table(self.data, path.split(".")[0])
+                     if path.split(".")[1] in _data_table(self.data, path.split(".")[0])
                      and get_path(s, SCALAR_BY_PATH[path].attr) != self.preset[path]]
             if given:
                 warnings.warn(f"{self.source}: {', '.join(given)}: settings of objective directed control, "
@@ -346,7 +347,7 @@ class _Reader:
             set_path(s, path, [item_type(**{"speed": speed, **item}) for item in self.items(data, "waypoints")])
 
 
-def data_table(data: dict[str, Any], section: str) -> dict[str, Any]:
+def _data_table(data: dict[str, Any], section: str) -> dict[str, Any]:
     value = data.get(section, {})
     return value if isinstance(value, dict) else {}
 

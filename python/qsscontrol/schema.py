@@ -220,12 +220,6 @@ GAIN_TABLES = ("pid", "smc")
 CONTROLLER_TABLES = (*GAIN_TABLES, "mpc")
 CONTROLLER_KINDS = ("odc", "pid", "smc", "mpc")
 
-# [controller.mpc]: qsscontrol.mpc.MpcConfig's fields (its `settings` dict is OSQP's, not a
-# scenario's). lower, upper default to the scenario's [inputs] limits; rate_limit to none in the
-# QP (the actuators still keep the scenario's rates in the loop), since a propeller at 1.2 rpm/s
-# would need a horizon of minutes to cross its range.
-MPC_KEYS: dict[str, ItemKey] = {}  # filled below, after ItemKey
-
 # The ODC settings of [controller] and [horizon]: kept with another kind (compare flies ODC with
 # them) but without effect on a run of that kind, so a file that sets them with kind != "odc"
 # gets a warning.
@@ -347,7 +341,11 @@ class ItemKey:
     help: str
 
 
-MPC_KEYS.update({
+# [controller.mpc]: qsscontrol.mpc.MpcConfig's fields (its `settings` dict is OSQP's, not a
+# scenario's). lower, upper default to the scenario's [inputs] limits; rate_limit to none in the
+# QP (the actuators still keep the scenario's rates in the loop), since a propeller at 1.2 rpm/s
+# would need a horizon of minutes to cross its range.
+MPC_KEYS: dict[str, ItemKey] = {
     "horizon": ItemKey("int", False, "N steps of the plan, >= 1"),
     "step": ItemKey("float", False, "dt of a step [s], > 0; the update period"),
     "state_weights": ItemKey("float_list", True, "diag Q, one per state, >= 0"),
@@ -361,7 +359,7 @@ MPC_KEYS.update({
                           "must be long enough to cross each box at its rate"),
     "eps": ItemKey("float", False, "OSQP eps_abs = eps_rel, > 0"),
     "max_iter": ItemKey("int", False, "OSQP iterations per update"),
-})
+}
 
 
 # Arrays of tables ([[objectives]], ...). A file that has one replaces the preset's list.
