@@ -34,6 +34,7 @@ from numpy.typing import NDArray
 from . import _core
 from .analysis import integrated_absolute_error
 from .compare_metrics import actuator_metrics, energy_proxy, tracking_metrics
+from .mpc_loop import mpc_config, run_mpc
 from .scenario import Scenario, resolve_scenario
 from .validation import validate
 
@@ -348,13 +349,16 @@ def compare(scenario: Scenario | Any | str | Path,
     (qsscontrol._core.controller_gain_names lists them). Unknown kinds raise ValueError.
     """
     core, label = core_scenario(scenario)
+    # Each kind's gains: its [controller.<kind>] table in the scenario, then `gains` over them.
+    tables = (scenario.controller.tables() if isinstance(scenario, Scenario)
+              else {} if isinstance(scenario, _core.Scenario) else resolve_scenario(scenario).scenario.controller.tables())
+    if isinstance(scenario, _core.Scenario):
+        tables[scenario.controller.kind] = dict(scenario.controller.gains)
     unknown = [c for c in controllers if c not in KINDS]
     if unknown:
         raise ValueError(f"controllers: unknown {unknown}; known: {', '.join(KINDS)}")
     if not controllers:
         raise ValueError("controllers: name at least one")
-    if (gains or {}).get("mpc"):
-        raise ValueError("gains: mpc has no gains table; run qsscontrol.mpc_loop.run_mpc with an MpcConfig")
     lower, upper = _limits(core)
     result = ComparisonResult(label, [], {}, lower, upper)
     for kind in controllers:
@@ -364,12 +368,11 @@ def compare(scenario: Scenario | Any | str | Path,
             # A baseline has no actuator sets to reallocate: it flies the scenario without them.
             core.reallocations = []
         try:
-            if kind == "mpc":  # a Python law in the QSS2 loop (mpc_loop); no gains table of the core's
-                from .mpc_loop import run_mpc
-
-                run = run_mpc(core, memory_budget=memory_budget)
+            if kind == "mpc":  # a Python law in the QSS2 loop (mpc_loop), its table over the tuned design
+                settings = {**tables.get("mpc", {}), **(gains or {}).get("mpc", {})}
+                run = run_mpc(core, mpc_config(core, settings), memory_budget=memory_budget)
             else:
-                run = run_controller(core, kind, (gains or {}).get(kind), memory_budget)
+                run = run_controller(core, kind, {**tables.get(kind, {}), **(gains or {}).get(kind, {})}, memory_budget)
         finally:
             core.reallocations = reallocations
         result.runs[kind] = run

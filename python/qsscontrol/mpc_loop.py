@@ -21,6 +21,7 @@ at their value at the start. Rate limits are the actuators' (the loop's rate lim
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
@@ -61,10 +62,24 @@ def _completed(scenario: Any) -> Any:
     return _core.complete_scenario(scenario)
 
 
-def mpc_config(scenario: Any) -> MpcConfig:
+def mpc_config(scenario: Any, settings: Mapping[str, Any] | None = None) -> MpcConfig:
     """The tuned MPC configuration (MPC_TUNING) for a `_core.Scenario`'s plant, from its descriptor:
     weights by state name, planes boxed at the scenario's limits, the thrust input within
-    +-propeller_span of its initial value, every other input pinned at its initial value."""
+    +-propeller_span of its initial value, every other input pinned at its initial value.
+    `settings` (MpcConfig's fields, e.g. a scenario's [controller.mpc] table) replace the tuned
+    values; with both weight vectors given, a plant without the tuned weights' states works too.
+    Not checked here: MpcConfig.check (the caller's, with its key paths) or the law's own."""
+    given = {k: (list(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in (settings or {}).items()}
+    if "state_weights" in given and "input_weights" in given:
+        full = _completed(scenario)
+        base = MpcConfig(horizon=int(MPC_TUNING["horizon"]), step=float(MPC_TUNING["step"]),
+                         lower=list(full.lower), upper=list(full.upper))
+    else:
+        base = _tuned_config(scenario)
+    return replace(base, **given)
+
+
+def _tuned_config(scenario: Any) -> MpcConfig:
     d = _descriptor(scenario)
     full = _completed(scenario)
     states = [s["name"] for s in d["states"]]

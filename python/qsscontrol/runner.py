@@ -6,14 +6,16 @@ import math
 import numbers
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from . import _core
+from .mpc_loop import mpc_autopilot
 from .results import RunResult
 from .scenario import Scenario, resolve_scenario
 from .simulation import memory_budget_bytes
-from .validation import core_errors, core_scenario
+from .validation import core_errors, core_scenario, mpc_config, validate
 
 # The paper's own statistics (section 4.2), shown next to ours.
 PAPER_STATS = {
@@ -51,6 +53,8 @@ def run(
         raise ValueError(f"chunks must be a positive integer, got {chunks!r}")
     scenario = resolve_scenario(scenario).scenario
     budget = memory_budget_bytes(memory_budget)
+    if scenario.controller.kind == "mpc":
+        return _run_mpc(scenario, progress, chunks, memory_budget)
     # Python checks the types and shapes; the core checks every value once, as it builds the
     # run (before anything runs), and its refusal names the key.
     core = core_scenario(scenario, "scenario")
@@ -64,6 +68,11 @@ def run(
             reached = runner.advance(scenario.t_end * k / chunks)
             progress(reached, scenario.t_end)
         raw = runner.result()
+    return _result(scenario, raw)
+
+
+def _result(scenario: Scenario, raw: dict[str, Any]) -> RunResult:
+    """The RunResult of a core run's samples and counters (any controller)."""
     wall = float(raw["wall_time"])
     calculations = int(raw["control_calculations"])
     stats = {
@@ -103,3 +112,18 @@ def run(
         stats=stats,
         scenario=scenario,  # resolve_scenario made it a copy
     )
+
+
+def _run_mpc(scenario: Scenario, progress: ProgressCallback | None, chunks: int,
+             memory_budget: int | None) -> RunResult:
+    """controller.kind = "mpc": the MPC is Python's (qsscontrol.mpc, OSQP), a law object that a C++
+    callback controller samples in the QSS2 loop every `step` of its plan (mpc_loop). The scenario,
+    its [controller.mpc] table included, is validated first, so a bad table is named by its key."""
+    validate(scenario, "scenario", memory_budget)
+    config = mpc_config(scenario, "scenario")
+    core = core_scenario(scenario, "scenario")
+    law = mpc_autopilot(core, config)  # ImportError naming the mpc extra without osqp
+    with core_errors("scenario"):
+        raw = _core.run_with_python_law(core, law, float(config.step), [], memory_budget_bytes(memory_budget),
+                                        True, "mpc", progress, chunks)
+    return _result(scenario, raw)

@@ -26,7 +26,9 @@ from .schema import (
     LIST_PATHS,
     LISTS,
     SCALARS,
+    GAIN_TABLES,
     Alias,
+    ControllerSpec,
     GuidanceSpec,
     HorizonSpec,
     InputFault,
@@ -43,7 +45,7 @@ from .schema import (
 )
 from .validation import validate, plant_description, plant_models
 
-__all__ = ["GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec", "Reallocation", "ReferenceChange",
+__all__ = ["ControllerSpec", "GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec", "Reallocation", "ReferenceChange",
            "Scenario", "ScenarioSpec", "Waypoint", "load_scenario", "loads_scenario", "paper_scenario",
            "plant_scenario", "resolve_scenario", "scenario_names", "shipped_scenarios", "suggest"]
 
@@ -79,6 +81,11 @@ class Scenario(OnlyFields):
     normalises them. envelope_on_violation says what a run does when it leaves the plant's
     safe envelope: "warn" (record it in stats["envelope_violations"]), "stop" (raise
     SimulationError there) or "ignore".
+
+    `controller` ([controller] kind and its [controller.<kind>] tables) says who flies it:
+    `controller.kind` "odc" (the default), "pid" or "smc" (the C++ baselines, their gains in
+    `controller.pid` / `controller.smc` over the vehicle's tuned defaults) or "mpc"
+    (qsscontrol.mpc, its settings in `controller.mpc`); `controller.gains` is the chosen kind's.
     """
 
     plant: PlantSpec = field(default_factory=PlantSpec)
@@ -105,6 +112,8 @@ class Scenario(OnlyFields):
     boundary_layer: float = 0.5
     gradient: str = "predicted"
     envelope_guard: bool = True
+    # [controller] kind and the [controller.pid], [controller.smc], [controller.mpc] tables.
+    controller: ControllerSpec = field(default_factory=ControllerSpec)
 
     # Deprecated flat names (schema.FLAT_ALIASES); not fields.
     plant_variant = Alias(FLAT_ALIASES["plant_variant"])
@@ -193,6 +202,9 @@ class Scenario(OnlyFields):
                     setattr(converted, key, list(value) if spec.kind.endswith("_list") else value)
                 items.append(converted)
             set_path(core, path, items)
+        # The core holds the chosen kind's gains only (the MPC's table stays in Python).
+        gains = self.controller.gains if self.controller.kind in GAIN_TABLES else {}
+        core.controller.gains = {str(k): float(v) for k, v in gains.items()}
         return core
 
     @classmethod
@@ -212,6 +224,8 @@ class Scenario(OnlyFields):
         for name, keys in LISTS.items():
             path, item_type, _ = LIST_PATHS[name]
             set_path(s, path, [item_type(**{key: getattr(item, key) for key in keys}) for item in get_path(core, path)])
+        if core.controller.kind in GAIN_TABLES:
+            setattr(s.controller, core.controller.kind, dict(core.controller.gains))
         return s
 
 

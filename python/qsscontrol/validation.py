@@ -20,23 +20,29 @@ import numpy as np
 
 from . import _core
 from .schema import (
+    CONTROLLER_TABLES,
     FULL_P_PATH,
+    GAIN_TABLES,
+    MPC_KEYS,
     LIST_PATHS,
     LISTS,
     PLANT_PARAMETERS_ATTR,
     SCALARS,
+    ControllerSpec,
     ScenarioError,
     get_path,
     suggest,
     unknown,
 )
+from .mpc import MpcConfigError
+from .mpc_loop import mpc_config as tuned_mpc_config
 from .simulation import memory_budget_bytes
 
 if TYPE_CHECKING:  # for the annotations only: scenario.py imports this module
     from .scenario import Scenario
 
-__all__ = ["ScenarioError", "core_errors", "core_scenario", "describe", "is_integer", "is_number", "suggest",
-           "unknown", "validate"]
+__all__ = ["ScenarioError", "core_errors", "core_scenario", "describe", "is_integer", "is_number", "mpc_config",
+           "suggest", "unknown", "validate"]
 
 # Re-exported for older imports: the bounds now live in the core (Horizon::kLongest and
 # kLongestCap in cpp/controller.hpp, ScenarioLimits in cpp/scenario_validation.hpp), which
@@ -135,7 +141,7 @@ class _Types:
         if kind in (float, "float"):
             if not is_number(value):
                 self.fail(key, f"expected a number, got {describe(value)}")
-        elif kind is int:
+        elif kind in (int, "int"):
             if not is_integer(value):
                 self.fail(key, f"expected an integer, got {describe(value)}")
         elif kind in (str, "str"):
@@ -192,7 +198,26 @@ class _Types:
                     self.fail(f"{name}[{k}]", f"expected a qsscontrol.{item_type.__name__}, got {describe(item)}")
                 for field, key in spec.items():
                     self.typed(f"{name}[{k}].{field}", getattr(item, field), key.kind)
+        self.controller()
         return plant
+
+    def controller(self) -> None:
+        """The [controller.<kind>] tables: dicts of numbers by name; the MPC's by MPC_KEYS."""
+        c = self.s.controller
+        if not isinstance(c, ControllerSpec):
+            self.fail("controller", f"expected a qsscontrol.ControllerSpec, got {describe(c)}")
+        for kind in CONTROLLER_TABLES:
+            table = getattr(c, kind)
+            if not isinstance(table, dict):
+                self.fail(f"controller.{kind}", f"expected a dict of settings by name, got {describe(table)}")
+            for name, value in table.items():
+                self.typed(f"controller.{kind}", name, str)
+                if kind in GAIN_TABLES:
+                    self.typed(f"controller.{kind}.{name}", value, float)
+                elif name not in MPC_KEYS:
+                    self.fail(f"controller.mpc.{name}", unknown("MPC setting", name, list(MPC_KEYS)))
+                elif value is not None:
+                    self.typed(f"controller.mpc.{name}", value, MPC_KEYS[name].kind)
 
 
 def core_scenario(scenario: Scenario, source: str = "scenario") -> Any:
@@ -215,8 +240,40 @@ def validate(scenario: Scenario, source: str = "scenario", memory_budget: int | 
     quarter of the physical memory, as in the core.
     """
     core = core_scenario(scenario, source)
+    budget = memory_budget_bytes(memory_budget)
     with core_errors(source):
-        _core.validate_scenario(core, memory_budget_bytes(memory_budget))
+        _core.validate_scenario(core, budget)
+        # The tables of the kinds not chosen (compare flies them): the same rules, by the core.
+        for kind in GAIN_TABLES:
+            table = getattr(scenario.controller, kind)
+            if table and kind != scenario.controller.kind:
+                core.controller.kind, core.controller.gains = kind, {k: float(v) for k, v in table.items()}
+                _core.validate_scenario(core, budget)
+    if scenario.controller.kind == "mpc" or scenario.controller.mpc:
+        mpc_config(scenario, source)
+
+
+def mpc_config(scenario: Scenario, source: str = "scenario") -> Any:
+    """The scenario's [controller.mpc] as a checked `qsscontrol.mpc.MpcConfig`: the table's fields
+    over the tuned design (qsscontrol.mpc_loop.MPC_TUNING: its weights by state name, the planes
+    boxed at the scenario's input limits, rate limits none in the QP). MpcConfig.check's problems,
+    and a plant the tuned weights do not fit, are ScenarioError naming controller.mpc[.<field>]."""
+    core = core_scenario(scenario, source)
+    try:
+        config = tuned_mpc_config(core, scenario.controller.mpc)
+    except ValueError as error:  # the tuned weights name states the plant does not have
+        raise ScenarioError(source, "controller.mpc", f"{error}: give state_weights and input_weights") from None
+    except TypeError as error:  # a key MpcConfig has not (the reader refuses those first)
+        raise ScenarioError(source, "controller.mpc", str(error)) from None
+    try:
+        config.check(len(core.x0), len(config.lower))
+    except MpcConfigError as error:
+        message = str(error)
+        field, _, rest = message.partition(" ")
+        field = field.rstrip(":")
+        problem = rest if not rest.startswith("=") else message.replace("mpc.", "controller.mpc.")
+        raise ScenarioError(source, f"controller.{field}", problem) from None
+    return config
 
 
 def memory_budget_origin() -> str:
