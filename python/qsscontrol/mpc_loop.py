@@ -69,7 +69,8 @@ def mpc_config(scenario: Any, settings: Mapping[str, Any] | None = None) -> MpcC
     `settings` (MpcConfig's fields, e.g. a scenario's [controller.mpc] table) replace the tuned
     values; with both weight vectors given, a plant without the tuned weights' states works too.
     Not checked here: MpcConfig.check (the caller's, with its key paths) or the law's own."""
-    given = {k: (list(v) if isinstance(v, (list, tuple, np.ndarray)) else v) for k, v in (settings or {}).items()}
+    given: dict[str, Any] = {k: (list(v) if isinstance(v, (list, tuple, np.ndarray)) else v)
+                             for k, v in (settings or {}).items()}
     if "state_weights" in given and "input_weights" in given:
         full = _completed(scenario)
         base = MpcConfig(horizon=int(MPC_TUNING["horizon"]), step=float(MPC_TUNING["step"]),
