@@ -113,6 +113,12 @@ void SampledBaseline<Law>::set_reference(int state, double value) {
   if (state == roles_.heading) heading_ = value;
   if (state == roles_.surge) speed_ = value;
   law_.set_references(depth_, heading_, speed_);
+  for (const auto& objective : mirrored_) {
+    auto* quadratic = dynamic_cast<QuadraticObjective*>(objective.get());
+    if (!quadratic) continue;
+    const auto& states = quadratic->states();
+    if (std::find(states.begin(), states.end(), state) != states.end()) quadratic->set_reference(state, value);
+  }
 }
 
 template <class Law>

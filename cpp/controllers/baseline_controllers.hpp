@@ -18,6 +18,7 @@
 
 #include "actuators.hpp"
 #include "control.hpp"
+#include "controller.hpp"
 #include "controllers/pid_autopilot.hpp"
 #include "controllers/smc_autopilot.hpp"
 #include "plant_descriptor.hpp"
@@ -91,6 +92,11 @@ class SampledBaseline final : public ClosedLoopController {
   void input_failed(int input) override;
   std::int64_t calculations() const override { return calculations_; }
 
+  // The scenario's objectives, whose references in depth, heading and surge are then kept
+  // equal to the law's (set_reference writes both): the loop records its references from the
+  // objectives, so a guided or changed reference shows in the results as the law follows it.
+  void mirror_references(std::vector<std::shared_ptr<Objective>> objectives) { mirrored_ = std::move(objectives); }
+
   const Law& law() const { return law_; }
 
  private:
@@ -108,6 +114,7 @@ class SampledBaseline final : public ClosedLoopController {
   double start_ = 0.0;
   std::int64_t ticks_ = 0, calculations_ = 0;
   std::shared_ptr<UpdateTimes> times_;
+  std::vector<std::shared_ptr<Objective>> mirrored_;
 };
 
 using PidController = SampledBaseline<PidAutopilot>;

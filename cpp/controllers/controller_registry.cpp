@@ -498,14 +498,18 @@ ControllerFactory make_controller_factory(const std::string& kind, const Gains& 
       const PidAutopilotConfig c = pid_config(resolved, d, config.rate_limit, initial_rpm, feedforward);
       std::vector<int> driven = {c.indices.rudder, c.indices.stern};
       if (c.indices.propeller >= 0) driven.push_back(c.indices.propeller);
-      return std::make_unique<PidController>("pid", PidAutopilot(c), integrator, actuators, source, d.roles,
-                                             std::move(driven), depth, heading, speed, times);
+      auto pid = std::make_unique<PidController>("pid", PidAutopilot(c), integrator, actuators, source, d.roles,
+                                                 std::move(driven), depth, heading, speed, times);
+      pid->mirror_references(config.objectives);
+      return pid;
     }
     const SmcAutopilotConfig c = smc_config(resolved, d, config.rate_limit, initial_rpm, feedforward);
     std::vector<int> driven = {c.steering.input, c.diving.input};
     if (c.propeller >= 0) driven.push_back(c.propeller);
-    return std::make_unique<SmcController>("smc", SmcAutopilot(c), integrator, actuators, source, d.roles,
-                                           std::move(driven), depth, heading, speed, times);
+    auto smc = std::make_unique<SmcController>("smc", SmcAutopilot(c), integrator, actuators, source, d.roles,
+                                               std::move(driven), depth, heading, speed, times);
+    smc->mirror_references(config.objectives);
+    return smc;
   };
 }
 

@@ -34,7 +34,8 @@ from numpy.typing import NDArray
 
 from . import _core
 from .analysis import integrated_absolute_error
-from .compare_metrics import actuator_metrics, energy_proxy, tracking_metrics
+from .compare_metrics import (ENVELOPE_CRITERIA, HoldCriteria, HoldOutcome, actuator_metrics, energy_proxy,
+                              hold_outcome, tracking_metrics, wrap_angle)
 from .scenario import Scenario, resolve_scenario
 from .validation import validate
 
@@ -47,6 +48,7 @@ NOT_IN_LOOP = {"mpc": "not in the QSS2 loop yet (Python MPC; see bench/bench_com
 # Reversals are counted above this change per sample (the settled loops' sampled-data wobble
 # would count hundreds otherwise; docs/baselines.md).
 REVERSAL_DEADBAND = 1e-4
+ANGLES = ("phi", "theta", "psi")
 # Settling bands: 2 % of the step, with floors for a zero step (unit: band).
 BAND_FRACTION = 0.02
 ZERO_STEP_BAND = {"m": 0.05, "rad": 0.005, "m/s": 0.01, "rad/s": 0.005}
@@ -104,39 +106,49 @@ class ComparisonResult:
             lines.append(f"| {r['controller']} | " + " | ".join(_fmt(r.get(c)) for c in cols) + " |")
         return "\n".join(lines) + "\n"
 
-    def plot(self, out: str | Path) -> list[Path]:
-        """Overlay figures: states (depth, heading, speed, pitch, roll) and every actuator, one
-        colour per controller, references dashed. matplotlib is imported here only."""
+    def figures(self) -> dict[str, Any]:
+        """The overlay figures by file name (matplotlib Figures, not yet saved): compare_states.png
+        (depth, heading, speed, pitch, roll) and compare_inputs.png (every actuator), one colour
+        per controller; references dashed: one black line when every controller had the same,
+        else each controller's own (guidance follows each vehicle's position) in its colour.
+        matplotlib is imported here only."""
         import matplotlib
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
 
-        folder = Path(out)
-        folder.mkdir(parents=True, exist_ok=True)
         runs = list(self.runs.values())
         if not runs:
-            return []
+            return {}
         colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
-        paths: list[Path] = []
+        out: dict[str, Any] = {}
         panels = [("z", "depth z [m]"), ("psi", "heading psi [rad]"), ("u", "speed u [m/s]"),
                   ("theta", "pitch theta [rad]"), ("phi", "roll phi [rad]")]
-        fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.2 * len(panels)), sharex=True)
-        for ax, (name, label) in zip(axes, panels):
+        panels = [p for p in panels if p[0] in runs[0].state_names]
+        fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.2 * len(panels)), sharex=True, squeeze=False)
+        for ax, (name, label) in zip(axes[:, 0], panels):
             for k, run in enumerate(runs):
                 ax.plot(run.t, run.state(name), color=colours[k % len(colours)], label=run.name, lw=1.2)
-            ref = _reference_of(runs[0], name)
-            if ref is not None:
-                ax.plot(runs[0].t, ref, "k--", lw=0.9, label="reference")
+            refs = [(run, _reference_of(run, name)) for run in runs]
+            if refs[0][1] is not None:
+                same = all(r is not None and len(r) == len(refs[0][1]) and np.array_equal(r, refs[0][1])
+                           for _, r in refs)
+                if same:
+                    ax.plot(runs[0].t, refs[0][1], "k--", lw=0.9, label="reference")
+                else:
+                    for k, (run, r) in enumerate(refs):
+                        if r is not None:
+                            ax.plot(run.t, r, "--", color=colours[k % len(colours)], lw=0.8,
+                                    label=f"{run.name} reference")
             ax.set_ylabel(label)
             ax.grid(alpha=0.3)
-        axes[0].legend(loc="best", fontsize=8)
-        axes[-1].set_xlabel("t [s]")
-        axes[0].invert_yaxis()  # depth down
+        axes[0, 0].legend(loc="best", fontsize=7)
+        axes[-1, 0].set_xlabel("t [s]")
+        if panels[0][0] == "z":
+            axes[0, 0].invert_yaxis()  # depth down
+        fig.suptitle(self.scenario, fontsize=9)
         fig.tight_layout()
-        paths.append(folder / "compare_states.png")
-        fig.savefig(paths[-1], dpi=110)
-        plt.close(fig)
+        out["compare_states.png"] = fig
         inputs = runs[0].input_names
         fig, axes = plt.subplots(len(inputs), 1, figsize=(9, 1.9 * len(inputs)), sharex=True, squeeze=False)
         for ax, name in zip(axes[:, 0], inputs):
@@ -144,12 +156,25 @@ class ComparisonResult:
                 ax.plot(run.t, run.input(name), color=colours[k % len(colours)], label=run.name, lw=1.2)
             ax.set_ylabel(name)
             ax.grid(alpha=0.3)
-        axes[0, 0].legend(loc="best", fontsize=8)
+        axes[0, 0].legend(loc="best", fontsize=7)
         axes[-1, 0].set_xlabel("t [s]")
+        fig.suptitle(self.scenario, fontsize=9)
         fig.tight_layout()
-        paths.append(folder / "compare_inputs.png")
-        fig.savefig(paths[-1], dpi=110)
-        plt.close(fig)
+        out["compare_inputs.png"] = fig
+        return out
+
+    def plot(self, out: str | Path, dpi: int = 110) -> list[Path]:
+        """Writes the overlay figures (`figures`) into the folder `out`; returns their paths."""
+        figures = self.figures()  # selects the Agg backend before pyplot is imported here
+        import matplotlib.pyplot as plt
+
+        folder = Path(out)
+        folder.mkdir(parents=True, exist_ok=True)
+        paths: list[Path] = []
+        for name, fig in figures.items():
+            paths.append(folder / name)
+            fig.savefig(paths[-1], dpi=dpi)
+            plt.close(fig)
         return paths
 
     def save(self, out: str | Path, figures: bool = True) -> list[Path]:
@@ -265,6 +290,8 @@ def run_controller(scenario: Any, kind: str, gains: Mapping[str, float] | None =
         "update_time_total_s": float(raw["update_time_total"]),
         "envelope_violations": [v["message"] for v in raw["envelope_violations"]],
         "timed": timed,
+        "waypoints": len(scenario.guidance.waypoints),
+        "waypoint_reached_times": [float(v) for v in raw["waypoint_reached_times"]],
     }
     return ControllerRun(kind, np.asarray(raw["t"]), np.asarray(raw["x"]), np.asarray(raw["u"]),
                          np.asarray(raw["references"]), list(raw["reference_labels"]), list(raw["state_names"]),
@@ -292,6 +319,8 @@ def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[floa
     for i, label in enumerate(run.reference_labels):
         state = label.rsplit(".", 1)[1]
         y, r = run.state(state), run.references[:, i]
+        if state in ANGLES:
+            y = r + wrap_angle(y - r)  # the error of a turn the short way (references are in (-pi, pi])
         changes = np.nonzero(r[1:] != r[:-1])[0]
         k = int(changes[-1]) + 1 if len(changes) else 0
         step = abs(float(r[-1]) - float(y[k]))
@@ -314,6 +343,12 @@ def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[floa
     if propeller in run.input_names:
         row["energy_proxy_s"] = energy_proxy(t, run.input(propeller))
     row["min_depth_m"] = float(run.state("z").min()) if "z" in run.state_names else None
+    for state in ("theta", "phi"):
+        if state in run.state_names:
+            row[f"max_abs_{state}_rad"] = float(np.abs(run.state(state)).max())
+    if run.stats.get("waypoints"):
+        row["waypoints_reached"] = len(run.stats["waypoint_reached_times"])
+        row["waypoints"] = run.stats["waypoints"]
     calc = run.stats["control_calculations"]
     row["updates"] = calc
     row["update_rate_hz"] = calc / span if span > 0 else None
@@ -329,6 +364,29 @@ def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[floa
     row["real_time_factor"] = run.stats["real_time_factor"]
     row["envelope_violations"] = len(run.stats["envelope_violations"])
     return row
+
+
+def run_outcome(run: ControllerRun, criteria: HoldCriteria = ENVELOPE_CRITERIA) -> HoldOutcome:
+    """Whether a run flew its manoeuvre by `criteria` (compare_metrics.hold_outcome on the
+    depth and heading objectives' recorded references). A guided run (waypoints) is judged on
+    reaching every waypoint instead of holding depth and heading (its references move with the
+    vehicle): "waypoints" fails when one was not reached. A run the safe-envelope monitor flagged
+    fails "envelope" too (it checks the exact state between samples)."""
+    def ref(state: str) -> NDArray[np.float64]:
+        r = _reference_of(run, state)
+        return r if r is not None else run.state(state)  # no objective term: hold what it does
+
+    outcome = hold_outcome(run.t, run.state("z"), run.state("psi"), run.state("theta"), run.state("phi"),
+                           ref("z"), ref("psi"), criteria)
+    failed = list(outcome.failed)
+    if run.stats.get("waypoints"):
+        failed = [f for f in failed if f not in ("depth", "heading")]
+        if len(run.stats["waypoint_reached_times"]) < run.stats["waypoints"]:
+            failed.append("waypoints")
+    if run.stats["envelope_violations"]:
+        failed.append("envelope")
+    return HoldOutcome(outcome.depth_error, outcome.heading_error, outcome.shallowest, outcome.pitch,
+                       outcome.roll, tuple(failed))
 
 
 def compare(scenario: Scenario | Any | str | Path,
@@ -363,6 +421,13 @@ def compare(scenario: Scenario | Any | str | Path,
             core.reallocations = []
         try:
             run = run_controller(core, kind, (gains or {}).get(kind), memory_budget)
+        except (_core.SimulationError, _core.ModelDomainError) as exc:
+            if isinstance(exc, _core.MemoryBudgetError):
+                raise  # the run's settings, not the controller
+            # A controller that cannot fly the case (the model's domain left, a diverging run,
+            # the envelope's "stop"): its row says why, the others still run.
+            result.rows.append({"controller": kind, "loop": "QSS2", "error": str(exc)})
+            continue
         finally:
             core.reallocations = reallocations
         result.runs[kind] = run

@@ -15,7 +15,8 @@ Conventions (the same as analysis.py's):
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+import math
+from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
@@ -28,6 +29,7 @@ __all__ = [
     "TrackingMetrics", "ActuatorMetrics", "UpdateMetrics",
     "tracking_metrics", "travel", "time_at_limits", "rate_reversals", "actuator_metrics",
     "energy_proxy", "update_metrics", "run_metrics",
+    "wrap_angle", "HoldCriteria", "HoldOutcome", "hold_outcome", "PAPER_CRITERIA", "ENVELOPE_CRITERIA",
 ]
 
 
@@ -204,3 +206,71 @@ def run_metrics(result: RunResult, band_fraction: float = 0.02, propeller: str =
 
 def _zero_step_band(result: RunResult, label: str) -> float:
     return _BAND_FLOOR.get(result.state_unit(label.rsplit(".", 1)[1]), 1e-3)
+
+
+def wrap_angle(angle: ArrayLike) -> NDArray[np.float64]:
+    """An angle (or an angle error) in [-pi, pi): the heading error of a turn the short way."""
+    a = np.asarray(angle, dtype=float)
+    return (a + np.pi) % (2.0 * np.pi) - np.pi
+
+
+@dataclass(frozen=True)
+class HoldCriteria:
+    """Pass/fail rules of a manoeuvre (issue 12's and the horizon issue's): depth and heading held
+    within their bands from a time on, never above the surface, pitch and roll within limits.
+
+    `depth_from` / `heading_from` are absolute times [s]; None means the last `hold` seconds of
+    the run (the envelope cases' rule, tests/test_envelope.py)."""
+
+    depth_band: float = 0.5  # [m]
+    heading_band: float = 0.02  # [rad], on the wrapped error
+    max_pitch: float = math.radians(40.0)  # [rad]
+    max_roll: float = math.radians(10.0)  # [rad]
+    hold: float = 100.0  # [s]
+    depth_from: float | None = None
+    heading_from: float | None = None
+
+
+# Issue 12: depth within 0.5 m from 150 s, heading within 0.02 rad from 90 s, no surface breach.
+PAPER_CRITERIA = HoldCriteria(depth_from=150.0, heading_from=90.0)
+# The horizon issue's envelope cases: both bands over the last 100 s of the run.
+ENVELOPE_CRITERIA = HoldCriteria()
+
+
+@dataclass(frozen=True)
+class HoldOutcome:
+    depth_error: float  # largest |z - z_r| over the depth window [m]
+    heading_error: float  # largest wrapped |psi - psi_r| over the heading window [rad]
+    shallowest: float  # smallest z [m]
+    pitch: float  # largest |theta| [rad]
+    roll: float  # largest |phi| [rad]
+    failed: tuple[str, ...] = field(default_factory=tuple)  # of: depth, heading, surface, pitch, roll
+
+    @property
+    def ok(self) -> bool:
+        return not self.failed
+
+
+def hold_outcome(t: ArrayLike, z: ArrayLike, psi: ArrayLike, theta: ArrayLike, phi: ArrayLike,
+                 z_ref: ArrayLike, psi_ref: ArrayLike, criteria: HoldCriteria = ENVELOPE_CRITERIA) -> HoldOutcome:
+    """The criteria on sampled depth, heading, pitch and roll against the references (numbers or
+    per-sample arrays). A window that is empty (a run shorter than its start) fails its rule."""
+    tt, zz, pp, th, ph, zr, pr = _samples(t, z, psi, theta, phi, z_ref, psi_ref)
+    end = float(tt[-1])
+
+    def window(start: float | None) -> NDArray[np.bool_]:
+        return tt >= (end - criteria.hold if start is None else start)
+
+    wz, wp = window(criteria.depth_from), window(criteria.heading_from)
+    depth_error = float(np.abs(zz[wz] - zr[wz]).max()) if wz.any() else math.inf
+    heading_error = float(np.abs(wrap_angle(pp[wp] - pr[wp])).max()) if wp.any() else math.inf
+    shallowest, pitch, roll = float(zz.min()), float(np.abs(th).max()), float(np.abs(ph).max())
+    checks = {
+        "depth": depth_error <= criteria.depth_band,
+        "heading": heading_error <= criteria.heading_band,
+        "surface": shallowest >= 0.0,
+        "pitch": pitch <= criteria.max_pitch,
+        "roll": roll <= criteria.max_roll,
+    }
+    return HoldOutcome(depth_error, heading_error, shallowest, pitch, roll,
+                       tuple(name for name, ok in checks.items() if not ok))
