@@ -36,11 +36,14 @@ def _load_matrix() -> Any:
 
 matrix = _load_matrix()
 CASES = {c.name: c for c in matrix.cases()}
-SELECTION = ("heading_+3.0", "depth_+40", "speed_1.8", "box")
+SELECTION = ("heading_+3.0", "depth_+40", "speed_1.8", "speed_0.6", "box")
 BASELINES = ("pid", "smc")
 # What the baselines do on the selection (measured; README "Controllers side by side"): the
-# failed criteria per case and controller; an empty set flies.
-EXPECTED: dict[tuple[str, str], set[str]] = {}
+# failed criteria per case and controller; an empty set flies. The one failure: at 0.6 m/s the
+# sliding mode's 3 m depth-error clamp commands a shallow dive (5.7 deg) with a fifth of the
+# planes' authority at 1.5 m/s, so it arrives late: 0.58 m short when the last 100 s begin.
+EXPECTED: dict[tuple[str, str], set[str]] = {(case, kind): set() for case in SELECTION for kind in BASELINES}
+EXPECTED[("speed_0.6", "smc")] = {"depth"}
 
 
 @pytest.fixture(scope="module")
@@ -98,6 +101,17 @@ def test_outcomes_against_the_criteria(flown: dict) -> None:
             heading = float(np.abs(np.angle(np.exp(1j * (run.state("psi")[last] - psi_ref)))).max())
             assert ("depth" in expected) == (depth > 0.5), (name, depth)
             assert ("heading" in expected) == (heading > 0.02), (name, heading)
+
+
+def test_the_slow_sliding_mode_dive_is_late_not_unstable(flown: dict) -> None:
+    result, rows = flown["speed_0.6"]
+    run = result.runs["smc"]
+    row = next(r for r in rows if r["controller"] == "smc")
+    assert 0.5 < row["depth_error_m"] < 0.7
+    error = np.abs(run.state("z") - 30.0)
+    last = run.t >= run.t[-1] - 100.0
+    assert error[-1] < 0.2 and np.all(np.diff(error[last]) <= 1e-9)  # closing monotonically
+    assert row["max_pitch_deg"] < 6.0 and row["envelope_violations"] == 0
 
 
 def test_the_box_reaches_every_waypoint_under_the_baselines(flown: dict) -> None:
