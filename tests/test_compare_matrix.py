@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from qsscontrol.compare import ComparisonResult, run_outcome
+from qsscontrol import _core
+from qsscontrol.compare import ComparisonResult, compare, run_outcome
 from qsscontrol.compare_metrics import ENVELOPE_CRITERIA, hold_outcome, wrap_angle
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -188,3 +189,37 @@ def test_run_outcome_flags_envelope_violations(flown: dict) -> None:
         assert "envelope" in run_outcome(run).failed
     finally:
         run.stats["envelope_violations"] = saved
+
+
+def test_a_reference_change_reaches_the_baselines_and_is_recorded() -> None:
+    # speed_up: u_r 0.9 -> 1.8 m/s at 20 s, u_f to the trim rpm of 1.8 m/s (1432 rpm). The
+    # baselines follow it and the recorded reference is the one they followed.
+    result, rows, _ = matrix.run_case(CASES["speed_up"], BASELINES)
+    for kind in BASELINES:
+        run = result.runs[kind]
+        u_ref = run.references[:, run.reference_labels.index("speed.u")]
+        assert np.all(u_ref[run.t < 20.0] == 0.9) and np.all(u_ref[run.t >= 20.0] == 1.8)
+        # The propeller ramps from the 0.9 m/s trim at its 1.2 rpm/s rate limit from 20 s on
+        # (the first sample at 20 s holds the new command one period later).
+        n = run.input("n")
+        assert np.all(n[run.t <= 20.0] == n[0])
+        assert n[-1] == pytest.approx(n[0] + 1.2 * (run.t[-1] - 20.0), abs=1.2 * 0.05 + 1e-9), kind
+        assert np.all(np.diff(run.state("u")[run.t >= 40.0]) > 0)  # speeding up throughout
+    assert all(r["flies"] for r in rows)
+
+
+def test_a_controller_that_cannot_fly_is_reported_not_raised() -> None:
+    # The stern plane stuck at +0.3 rad (dive) with the envelope's "stop": every controller pitches
+    # past 40 deg (the bow planes cannot hold it); each row says so, and the matrix marks it failed.
+    case = matrix.Case("stuck_dive", "fault", CASES["paper"].file, CASES["paper"].criteria)
+    core = case.scenario()
+    fault = _core.InputFault()
+    fault.time, fault.input, fault.value = 5.0, "delta_s", 0.3
+    core.faults, core.on_violation = [fault], "stop"
+    result = compare(core, controllers=["pid", "smc"])
+    assert result.runs == {}
+    for row in result.rows:
+        assert "safe envelope left" in row["error"] and "pitch within +-40 deg" in row["error"], row
+    rows = matrix.matrix_rows(case, result)
+    assert [r["flies"] for r in rows] == [False, False]
+    assert all(r["failed"].startswith("error: safe envelope left") for r in rows)
