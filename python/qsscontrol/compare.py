@@ -16,6 +16,11 @@ reads around it (the baselines' own update, and ODC's update through a timing wr
 result's profile (the share of the wall time in control calculations) is reported next to
 it as a check.
 
+`run_outcome(run, criteria)` judges a run by issue 12's pass/fail rules (compare_metrics.HoldCriteria;
+a guided run by its waypoints); scripts/compare_matrix.py applies it to every scenario of the
+harness. A controller whose run stops with a SimulationError (the model's domain left, the
+envelope's "stop") gets a row with the error instead of a run; the others still fly.
+
 The MPC (qsscontrol.mpc) is Python and is not in the QSS2 loop yet: its row says so and has
 no figures. bench/bench_compare.py measures its cost per update in the RK4 sampled loop of the
 tuning scripts, labelled as that different loop.
@@ -320,7 +325,7 @@ def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[floa
         state = label.rsplit(".", 1)[1]
         y, r = run.state(state), run.references[:, i]
         if state in ANGLES:
-            y = r + wrap_angle(y - r)  # the error of a turn the short way (references are in (-pi, pi])
+            y = r + wrap_angle(y - r)  # the short-way error, whichever branch y and r are on
         changes = np.nonzero(r[1:] != r[:-1])[0]
         k = int(changes[-1]) + 1 if len(changes) else 0
         step = abs(float(r[-1]) - float(y[k]))
