@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import importlib.util
 import math
 import sys
 import time
@@ -73,7 +74,8 @@ def default_controllers() -> list[str]:
     """odc, pid, smc, and mpc once compare flies it in the loop."""
     # (qsscontrol.compare is also the function's name: the module by its full name)
     not_in_loop = getattr(importlib.import_module("qsscontrol.compare"), "NOT_IN_LOOP", {})  # the mpc row's marker while it is outside
-    return ["odc", "pid", "smc"] + ([] if "mpc" in not_in_loop else ["mpc"])
+    mpc = "mpc" not in not_in_loop and importlib.util.find_spec("osqp") is not None  # the MPC's QP solver
+    return ["odc", "pid", "smc"] + (["mpc"] if mpc else [])
 
 
 def _get(row: dict[str, Any], key: str) -> Any:
