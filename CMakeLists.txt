@@ -61,6 +61,7 @@ add_library(qsscontrol_core STATIC
   cpp/estimation/sensors.cpp
   cpp/estimation/ekf.cpp
   cpp/estimation/estimated_state.cpp
+  cpp/estimation/estimated_loop.cpp
 )
 target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)

@@ -19,6 +19,8 @@
 
 namespace py = pybind11;
 using namespace qsscontrol;
+
+py::dict estimation_record_to_dict(qsscontrol::estimation::EstimationRecord&& r);  // bindings/estimation.cpp
 using qsscontrol::bindings::take;
 using qsscontrol::bindings::take_rows;
 
@@ -89,6 +91,7 @@ py::dict result_to_dict(ScenarioResult&& r) {
   out["qss2_fraction"] = r.qss2_fraction;
   out["control_fraction"] = r.control_fraction;
   out["executor_fraction"] = r.executor_fraction;
+  out["estimation"] = estimation_record_to_dict(std::move(r.estimation));
   return out;
 }
 
@@ -269,7 +272,8 @@ void bind_scenario(py::module_& m) {
           [](Scenario& s, const std::string& name) {
             s.on_violation = named(name, "envelope action", kEnvelopeActions, parse_action);
           })
-      .def_readwrite("profile", &Scenario::profile);
+      .def_readwrite("profile", &Scenario::profile)
+      .def_readwrite("estimation", &Scenario::estimation);
   m.def("validate_scenario", [](const Scenario& s, std::size_t memory_budget) { validate_scenario(s, memory_budget); },
         py::arg("scenario"), py::arg("memory_budget") = 0,
         "Every value rule of the scenario against its plant; ScenarioValueError (key_path, problem) or "

@@ -9,13 +9,17 @@
 #include <utility>
 #include <vector>
 
+#include "arrays.hpp"
 #include "estimation/ekf.hpp"
+#include "estimation/estimation_config.hpp"
 #include "estimation/ocean_current.hpp"
 #include "estimation/sensors.hpp"
 #include "plants/npsauv.hpp"
 
 namespace py = pybind11;
 using namespace qsscontrol::estimation;
+using qsscontrol::bindings::take;
+using qsscontrol::bindings::take_rows;
 
 void bind_estimation(py::module_& m) {
   py::class_<GaussMarkovConfig>(m, "GaussMarkovConfig",
@@ -187,4 +191,59 @@ void bind_estimation(py::module_& m) {
 
   m.def("run_filter", &run_filter, py::arg("plant"), py::arg("config"), py::call_guard<py::gil_scoped_release>(),
         "A truth run (RK4 with process noise), the sensors and the EKF on it, all in C++.");
+
+  // The estimation tables of a scenario (Scenario.estimation) and the loop's record.
+  py::class_<TruthConfig>(m, "TruthConfig", "How the truth differs from the controller's model ([truth]).")
+      .def(py::init<>())
+      .def_readwrite("damping_scale", &TruthConfig::damping_scale)
+      .def_readwrite("ballast", &TruthConfig::ballast)
+      .def_property(
+          "ballast_position", [](const TruthConfig& c) { return std::vector<double>{c.ballast_position[0], c.ballast_position[1], c.ballast_position[2]}; },
+          [](TruthConfig& c, const std::vector<double>& v) {
+            if (v.size() != 3) throw py::value_error("truth.ballast_position needs 3 values [x, y, z] (m)");
+            c.ballast_position = Eigen::Vector3d(v[0], v[1], v[2]);
+          })
+      .def_readwrite("input_bias", &TruthConfig::input_bias)
+      .def_readwrite("step", &TruthConfig::step);
+  py::class_<EstimatorConfig>(m, "EstimatorConfig", "The [estimator] table: the state source and the EKF.")
+      .def(py::init<>())
+      .def_readwrite("source", &EstimatorConfig::source)
+      .def_readwrite("P0", &EstimatorConfig::P0)
+      .def_readwrite("Q", &EstimatorConfig::Q)
+      .def_readwrite("max_step", &EstimatorConfig::max_step)
+      .def_readwrite("true_period", &EstimatorConfig::true_period);
+  py::class_<EstimationSettings>(m, "EstimationSettings",
+                                 "[truth], [current], [sensors.<name>] and [estimator] of a scenario.")
+      .def(py::init<>())
+      .def_readwrite("has_truth", &EstimationSettings::has_truth)
+      .def_readwrite("has_current", &EstimationSettings::has_current)
+      .def_readwrite("has_estimator", &EstimationSettings::has_estimator)
+      .def_readwrite("truth", &EstimationSettings::truth)
+      .def_readwrite("current", &EstimationSettings::current)
+      .def_readwrite("sensors", &EstimationSettings::sensors)
+      .def_readwrite("estimator", &EstimationSettings::estimator)
+      .def("enabled", &EstimationSettings::enabled);
+}
+
+// The record of a run with a separate truth, for the result dict (bindings/controller.cpp).
+py::dict estimation_record_to_dict(EstimationRecord&& r) {
+  py::dict out;
+  out["source"] = r.source;
+  const auto n = static_cast<py::ssize_t>(r.n_states);
+  if (r.source.empty()) return out;
+  out["x_model"] = take_rows(std::move(r.x_model), n);
+  out["sigma"] = r.sigma.empty() ? take_rows(std::vector<double>{}, n) : take_rows(std::move(r.sigma), n);
+  out["sensor_names"] = r.sensor_names;
+  out["measurement_times"] = take(std::move(r.measurement_times));
+  out["measurement_sensors"] = take(std::move(r.measurement_sensors));
+  out["measurement_states"] = take(std::move(r.measurement_states));
+  out["measurement_values"] = take(std::move(r.measurement_values));
+  out["innovations"] = take(std::move(r.innovations));
+  out["innovation_variances"] = take(std::move(r.innovation_variances));
+  out["update_times"] = take(std::move(r.update_times));
+  out["nis"] = take(std::move(r.nis));
+  out["nis_dimension"] = take(std::move(r.nis_dimension));
+  out["truth_steps"] = r.truth_steps;
+  out["injections"] = r.injections;
+  return out;
 }

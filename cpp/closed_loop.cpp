@@ -4,6 +4,7 @@
 #include <cmath>
 #include <sstream>
 
+#include "estimation/estimated_loop.hpp"
 #include "scenario_validation.hpp"
 
 namespace qsscontrol {
@@ -81,6 +82,13 @@ class ScenarioSampler : public Component {
   }
 
   void set_envelope(EnvelopeMonitor* envelope) { envelope_ = envelope; }
+  // A run with a separate truth records the truth as x and the model beside it.
+  void set_estimated(estimation::EstimatedLoop* loop) {
+    estimated_ = loop;
+    const std::size_t count = out_.t.capacity();
+    out_.estimation.x_model.reserve(count * static_cast<std::size_t>(qss_.n_states()));
+    if (loop->ekf()) out_.estimation.sigma.reserve(count * static_cast<std::size_t>(qss_.n_states()));
+  }
 
   void on_event(int, double time) override {
     record(time);
@@ -97,7 +105,12 @@ class ScenarioSampler : public Component {
     out_.t.push_back(time);
     const std::size_t row = out_.x.size();
     out_.x.resize(row + static_cast<std::size_t>(qss_.n_states()));  // within the reserved size
-    qss_.states(time, out_.x.data() + row);
+    if (estimated_) {
+      estimated_->truth_state(time, out_.x.data() + row);
+      estimated_->record_sample(time);
+    } else {
+      qss_.states(time, out_.x.data() + row);
+    }
     for (int k = 0; k < qss_.n_inputs(); ++k) {
       out_.u.push_back(qss_.input(k, time));
       out_.u_dot.push_back(qss_.input_slope(k));
@@ -132,6 +145,7 @@ class ScenarioSampler : public Component {
   double period_, t_end_;
   ScenarioResult& out_;
   EnvelopeMonitor* envelope_ = nullptr;
+  estimation::EstimatedLoop* estimated_ = nullptr;
   int id_ = -1;
   std::int64_t samples_ = 0;
 };
@@ -224,6 +238,11 @@ ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget, const Contr
     controller = std::move(objective_directed);
   }
   driver = std::make_unique<ControllerDriver>(*qss, *controller);
+  // Truth and model apart (the estimation tables): attached after the driver, so that at the
+  // start the controller's first inputs are what the truth reads.
+  if (scenario.estimation.enabled())
+    estimated = std::make_unique<estimation::EstimatedLoop>(scenario.estimation, scenario.plant, plant, descriptor,
+                                                            *qss, *controller, x0, executor, result.estimation);
 
   // Reference changes, faults and reallocations, then guidance: the reference sources.
   time_events.attach(executor);
@@ -241,6 +260,7 @@ ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget, const Contr
     for (const auto& state : spec.states) result.reference_labels.push_back(spec.name + "." + state);
   sampler = std::make_unique<ScenarioSampler>(executor, *qss, *controller, odc, quadratic, guidance.get(),
                                               scenario.sample_period, scenario.t_end, result);
+  if (estimated) sampler->set_estimated(estimated.get());
   if (scenario.on_violation != EnvelopeAction::Ignore) {
     result.envelope_rules = descriptor.safe_envelope;
     envelope = std::make_unique<EnvelopeMonitor>(*qss, result.envelope_rules, scenario.on_violation,

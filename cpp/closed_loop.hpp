@@ -32,6 +32,9 @@ namespace qsscontrol {
 
 class EnvelopeMonitor;
 class ScenarioSampler;
+namespace estimation {
+class EstimatedLoop;
+}
 
 // A scenario whose plant-dependent values are left out takes them from the descriptor: the
 // inputs start at trim(x0), u_f = trim(x0 with every reference in its state), limits, rate
@@ -58,6 +61,8 @@ struct ClosedLoop {
   std::unique_ptr<ClosedLoopController> controller;
   OdcController* odc = nullptr;  // the controller when it is ODC (horizons, reallocations)
   std::unique_ptr<ControllerDriver> driver;
+  // The truth apart from the model, when the scenario has estimation tables (else null).
+  std::unique_ptr<estimation::EstimatedLoop> estimated;
   TimeEvents time_events;
   std::unique_ptr<Guidance> guidance;
   ScenarioResult result;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "controller.hpp"
+#include "estimation/estimation_config.hpp"
 #include "guidance.hpp"
 #include "plant_descriptor.hpp"
 
@@ -81,6 +82,9 @@ struct Scenario {
   // run there with a SimulationError; Ignore: do not check.
   EnvelopeAction on_violation = EnvelopeAction::Warn;
   bool profile = true;
+  // [truth], [current], [sensors.<name>], [estimator]: a truth apart from the controller's
+  // model (estimation/estimated_loop.hpp). None of them (the default): the paper's loop.
+  estimation::EstimationSettings estimation;
 };
 
 // The paper's section 4 manoeuvre, with our default quantum and horizon (adaptive, T = 1.8 s).
@@ -124,6 +128,9 @@ struct ScenarioResult {
   double t_end = 0.0;
   // Share of the wall time in QSS2 model updates, control calculations and the executor.
   double qss2_fraction = 0.0, control_fraction = 0.0, executor_fraction = 0.0;
+  // With a separate truth (Scenario::estimation): x above is the truth's; the model, the
+  // covariance, the measurements and the innovations are here.
+  estimation::EstimationRecord estimation;
 };
 
 // The samples a scenario records (every sample_period from 0, and t_end) and the bytes each

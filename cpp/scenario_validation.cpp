@@ -9,6 +9,7 @@
 #include <sstream>
 #include <tuple>
 
+#include "estimation/estimated_loop.hpp"
 #include "qss2.hpp"
 #include "simulation.hpp"
 
@@ -463,6 +464,21 @@ void validate_plant_config(const PlantConfig& config, const PlantModel& model) {
 
 void validate_scenario(const Scenario& scenario, const PlantDescriptor& plant, std::size_t memory_budget) {
   Checker(scenario, plant, memory_budget).run();
+  // The estimation tables: their components check themselves and name the key first in their
+  // messages ("sensors.dvl.rate must be ..."); the key is split off here.
+  try {
+    estimation::validate_estimation(scenario.estimation, scenario.plant, plant);
+  } catch (const std::invalid_argument& error) {
+    const std::string message = error.what();
+    const std::size_t end = message.find_first_of(" :[");
+    std::size_t key_end = end;
+    if (end != std::string::npos && message[end] == '[') key_end = message.find(']', end) + 1;
+    const std::string key = message.substr(0, key_end);
+    std::string problem = message.substr(std::min(key_end, message.size()));
+    if (problem.rfind(":", 0) == 0) problem.erase(0, 1);
+    if (!problem.empty() && problem[0] == ' ') problem.erase(0, 1);
+    throw ScenarioValueError(key, problem);
+  }
 }
 
 void validate_plant_config(const PlantConfig& config) {

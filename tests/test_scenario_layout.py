@@ -113,7 +113,7 @@ def test_an_unknown_model_set_in_python_names_plant_model() -> None:
 @pytest.mark.parametrize("path", sorted(SCENARIOS.rglob("*.toml")), ids=lambda p: p.stem)
 def test_every_shipped_file_loads(path: Path) -> None:
     s = qc.Scenario.from_toml(path)
-    assert s.plant.model == ("remus100" if path.stem == "remus100" else "npsauv")
+    assert s.plant.model == ("remus100" if path.stem.startswith("remus100") else "npsauv")
 
 
 def test_a_file_of_the_old_layout_loads_unchanged() -> None:

@@ -71,6 +71,8 @@ class SensorSuite {
 
   std::vector<std::string> sensor_names() const;
   int n_sensors() const { return static_cast<int>(sensors_.size()); }
+  // The states a sensor measures (its rows in a Measurement, in this order).
+  const std::vector<int>& sensor_states(int sensor) const { return sensors_.at(sensor).states; }
   // A sensor's current bias (for tests and plots).
   const Eigen::VectorXd& bias(int sensor) const { return sensors_.at(sensor).bias; }
 

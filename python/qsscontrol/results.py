@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import __version__
+from .estimation_results import EstimationResult
 from .scenario import Scenario
 from .validation import plant_description
 
@@ -75,6 +76,9 @@ class RunResult:
     input_names: list[str]
     stats: dict[str, Any]
     scenario: Scenario
+    # A run with a separate truth (the estimation tables): the model, sigmas, measurements and
+    # innovations (estimation_results.py); None otherwise. x above is then the truth.
+    estimation: EstimationResult | None = None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, RunResult):

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from .estimation_results import estimation_result
 from .results import RunResult
 from .scenario import Scenario, resolve_scenario
 from .simulation import memory_budget_bytes
@@ -102,4 +103,5 @@ def run(
         input_names=list(raw["input_names"]),
         stats=stats,
         scenario=scenario,  # resolve_scenario made it a copy
+        estimation=estimation_result(raw.get("estimation")),
     )

@@ -20,6 +20,8 @@ from numpy.typing import NDArray
 
 from . import _core
 from .auv import INPUT_NAMES, STATE_NAMES  # noqa: F401  (re-exported: older imports use them from here)
+from .estimation_config import EstimationSpec
+from .estimation_config import to_core as _estimation_to_core
 from .scenario_files import PAPER_TOML_HEADER, dumps_scenario, read_scenario
 from .schema import (
     FLAT_ALIASES,
@@ -105,6 +107,8 @@ class Scenario(OnlyFields):
     boundary_layer: float = 0.5
     gradient: str = "predicted"
     envelope_guard: bool = True
+    # [truth], [current], [sensors.<name>], [estimator] (estimation_config.py); absent: the paper's loop.
+    estimation: EstimationSpec = field(default_factory=EstimationSpec)
 
     # Deprecated flat names (schema.FLAT_ALIASES); not fields.
     plant_variant = Alias(FLAT_ALIASES["plant_variant"])
@@ -193,6 +197,8 @@ class Scenario(OnlyFields):
                     setattr(converted, key, list(value) if spec.kind.endswith("_list") else value)
                 items.append(converted)
             set_path(core, path, items)
+        if self.estimation.enabled():
+            _estimation_to_core(self.estimation, core, _core)
         return core
 
     @classmethod

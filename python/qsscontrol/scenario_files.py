@@ -22,6 +22,7 @@ import numpy as np
 
 from . import __version__, _core
 from .auv import INPUT_MEANINGS, STATE_MEANINGS
+from .estimation_config import dumps_estimation, read_estimation
 from .schema import (
     FULL_P_PATH,
     INPUT_KEYS,
@@ -176,6 +177,7 @@ class _Reader:
         self.inputs(data.get("inputs"), data.get("controller", {}).get("P"), s)
         self.lists(data, s)
         self.trim_inputs(s)
+        s.estimation = read_estimation(data, self.fail)
         return s
 
     def trim_inputs(self, s: Scenario) -> None:
@@ -433,6 +435,7 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
     tables("faults", s.faults, "add [[faults]] with time, input, value (the input sticks and leaves every set)")
     tables("reallocations", s.reallocations, "add [[reallocations]] with time, objective, actuators")
     tables("waypoints", s.guidance.waypoints, "add [[waypoints]] with x, y, z, speed to follow them")
+    out += dumps_estimation(s.estimation)
     return "\n".join(out).rstrip() + "\n"
 
 

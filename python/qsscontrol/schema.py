@@ -332,3 +332,5 @@ LISTS: dict[str, dict[str, ItemKey]] = {
 
 SECTIONS = sorted({s.section for s in SCALARS if s.section is not None} | {"states", "inputs"})
 TOP_LEVEL_KEYS = [s.key for s in SCALARS if s.section is None] + SECTIONS + list(LISTS)
+# The estimation tables (estimation_config.py reads and writes them).
+TOP_LEVEL_KEYS += ["truth", "current", "sensors", "estimator"]

@@ -1,0 +1,140 @@
+"""Truth and model apart in the closed loop (issue 13): the truth is its own plant (perturbed, in a
+current, RK4), the sensors sample it and the EKF's estimate is injected into the controller's
+QSS2 model at every measurement. The scenario tables and their errors, seeds, and the paper's
+manoeuvre under the disturbed scenario with the EKF in the loop."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import qsscontrol
+from qsscontrol.schema import ScenarioError
+
+# The paper's manoeuvre turns to 0.9 rad: a cross current flows at right angles to that.
+CROSS = 0.9 + math.pi / 2
+
+DISTURBED = f"""
+t_end = 300.0
+
+[truth]
+damping_scale = 1.2
+
+[current]
+speed = 0.3
+direction = {CROSS!r}
+
+[sensors.depth]
+[sensors.ahrs]
+[sensors.gyro]
+[sensors.dvl]
+dropouts = [[150.0, 210.0]]
+
+[estimator]
+source = "ekf"
+seed = 7
+"""
+
+
+def _scenario(text: str) -> qsscontrol.Scenario:
+    return qsscontrol.Scenario.from_toml_string(text, "test.toml")
+
+
+def _last_100_s(result: qsscontrol.RunResult) -> tuple[float, float]:
+    """Largest |z - z_r| and |psi - psi_r| (wrapped) over the last 100 s, on the truth."""
+    last = result.t >= result.t[-1] - 100.0
+    z = np.abs(result.state("z")[last] - result.reference("depth.z")[last])
+    psi_error = result.state("psi")[last] - result.reference("heading.psi")[last]
+    psi = np.abs(np.angle(np.exp(1j * psi_error)))
+    return float(z.max()), float(psi.max())
+
+
+@pytest.fixture(scope="module")
+def disturbed_run() -> qsscontrol.RunResult:
+    return qsscontrol.run(_scenario(DISTURBED))
+
+
+def test_default_is_the_paper_loop() -> None:
+    # No estimation table: one QSS2 simulation is plant and model; nothing else is recorded, and
+    # the run is the one the README's performance table measured before the estimation loop
+    # existed (1842 control calculations, 3683 events).
+    result = qsscontrol.run("paper")
+    assert result.estimation is None
+    assert not qsscontrol.paper_scenario().estimation.enabled()
+    assert result.stats["control_calculations"] == 1842
+    assert result.stats["events"] == 3683
+
+
+def test_ekf_in_the_loop_converges_under_the_disturbed_scenario(disturbed_run: qsscontrol.RunResult) -> None:
+    r = disturbed_run
+    assert r.estimation is not None and r.estimation.source == "ekf"
+    depth, heading = _last_100_s(r)
+    print(f"disturbed, ekf: max |z - z_r| {depth:.3f} m, max |psi - psi_r| {heading:.4f} rad over the last 100 s")
+    assert depth < 0.5
+    assert heading < 0.03
+    # The truth is apart from the model: the current pushes the truth sideways, the model
+    # (no current) only knows it through the estimate.
+    e = r.estimation
+    assert e.x_model.shape == r.x.shape and e.sigma.shape == r.x.shape
+    assert not np.array_equal(e.x_model, r.x)
+    # Every update injected the estimate; no DVL sample inside its dropout.
+    dvl = e.sensor_names.index("dvl")
+    dvl_times = e.measurement_times[e.measurement_sensors == dvl]
+    assert not np.any((dvl_times >= 150.0) & (dvl_times < 210.0))
+    assert e.injections == len(e.update_times) > 0
+
+
+def test_dvl_dropout_grows_sigma_u_and_it_recovers(disturbed_run: qsscontrol.RunResult) -> None:
+    e, t = disturbed_run.estimation, disturbed_run.t
+    assert e is not None
+    u = disturbed_run.state_names.index("u")
+    before = e.sigma[(t > 140) & (t < 150), u].mean()
+    end_of_dropout = e.sigma[(t > 209) & (t < 210), u].mean()
+    assert end_of_dropout > 2 * before
+    # Back within 10 % of its value before the dropout, and how soon (reported in the README).
+    after = (t >= 210.0) & (e.sigma[:, u] <= 1.1 * before)
+    recovery = float(t[after][0] - 210.0)
+    print(f"sigma_u {before:.4f} m/s before the dropout, {end_of_dropout:.4f} at its end; recovered in {recovery:.2f} s")
+    assert recovery < 2.0
+
+
+def test_seeded_runs_repeat_and_another_seed_differs() -> None:
+    short = DISTURBED.replace("t_end = 300.0", "t_end = 20.0")
+    a = qsscontrol.run(_scenario(short))
+    b = qsscontrol.run(_scenario(short))
+    assert a.estimation is not None and b.estimation is not None
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.u, b.u)
+    assert np.array_equal(a.estimation.measurement_values, b.estimation.measurement_values)
+    c = qsscontrol.run(_scenario(short.replace("seed = 7", "seed = 8")))
+    assert c.estimation is not None
+    assert c.estimation.measurement_times.shape == a.estimation.measurement_times.shape
+    assert not np.array_equal(c.estimation.measurement_values, a.estimation.measurement_values)
+
+
+def test_toml_round_trip_keeps_the_tables() -> None:
+    s = _scenario(DISTURBED)
+    again = qsscontrol.Scenario.from_toml_string(s.to_toml_string(), "again.toml")
+    assert again.estimation == s.estimation
+    assert again.estimation.sensors["dvl"]["dropouts"] == [(150.0, 210.0)]
+
+
+@pytest.mark.parametrize(
+    ("change", "key", "message"),
+    [
+        ("[estimator]\nsource = \"ekf\"\nQ = [-1.0]", "estimator.Q[0]", "variance"),
+        ("[sensors.sonar]\n", "sensors.sonar", "unknown sensor"),
+        ("[sensors.dvl]\nrate = 0.0", "sensors.dvl.rate", "> 0"),
+        ("[sensors.dvl]\nstates = [\"u\", \"v\", \"omega\"]", "sensors.dvl.states", "no state 'omega'"),
+        ("[truth]\ndamping_scale = -1.0", "truth.damping_scale", "> 0"),
+        ("[truth]\ninput_bias = { rudder = 0.1 }", "truth.input_bias.rudder", "no input 'rudder'"),
+        ("[estimator]\nsource = \"oracle\"", "estimator.source", "unknown source"),
+        ("[estimator]\nsource = \"ekf\"", "estimator.source", "needs at least one"),
+        ("[current]\nspeed = { initial = 0.2, nois_std = 0.1 }", "current.speed.nois_std", "unknown key"),
+    ],
+)
+def test_bad_configuration_names_the_key(change: str, key: str, message: str) -> None:
+    with pytest.raises(ScenarioError, match=message) as error:
+        _scenario("t_end = 10.0\n" + change).validate()
+    assert error.value.key == key
