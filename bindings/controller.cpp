@@ -272,8 +272,7 @@ void bind_scenario(py::module_& m) {
           [](Scenario& s, const std::string& name) {
             s.on_violation = named(name, "envelope action", kEnvelopeActions, parse_action);
           })
-      .def_readwrite("profile", &Scenario::profile)
-      .def_readwrite("estimation", &Scenario::estimation);
+      .def_readwrite("profile", &Scenario::profile);
   m.def("validate_scenario", [](const Scenario& s, std::size_t memory_budget) { validate_scenario(s, memory_budget); },
         py::arg("scenario"), py::arg("memory_budget") = 0,
         "Every value rule of the scenario against its plant; ScenarioValueError (key_path, problem) or "

@@ -12,6 +12,7 @@
 #include "arrays.hpp"
 #include "estimation/ekf.hpp"
 #include "estimation/estimation_config.hpp"
+#include "scenario.hpp"
 #include "estimation/ocean_current.hpp"
 #include "estimation/sensors.hpp"
 #include "plants/npsauv.hpp"
@@ -223,6 +224,11 @@ void bind_estimation(py::module_& m) {
       .def_readwrite("sensors", &EstimationSettings::sensors)
       .def_readwrite("estimator", &EstimationSettings::estimator)
       .def("enabled", &EstimationSettings::enabled);
+  // Scenario.estimation, on the class bind_controller registered (bound here, after the
+  // settings' own class, so that its signature names the Python type).
+  auto scenario = py::reinterpret_borrow<py::class_<qsscontrol::Scenario>>(m.attr("Scenario"));
+  scenario.def_readwrite("estimation", &qsscontrol::Scenario::estimation,
+                         "[truth], [current], [sensors.<name>], [estimator] (none: the paper's loop).");
 }
 
 // The record of a run with a separate truth, for the result dict (bindings/controller.cpp).

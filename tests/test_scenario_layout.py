@@ -151,7 +151,8 @@ def test_the_table_covers_every_field_of_the_core_structure() -> None:
     scalar_roots = {scalar.core_path.split(".")[0] for scalar in SCALARS}
     list_roots = {path.split(".")[0] for path, _, _ in LIST_PATHS.values()}
     vectors = {"x0", "u0", "rate_limit", "lower", "upper", "u_f", "dq_min", "P"}
-    assert core_fields == scalar_roots | list_roots | vectors | {"plant"}
+    # estimation: the [truth], [current], [sensors.<name>], [estimator] tables (estimation_config.py)
+    assert core_fields == scalar_roots | list_roots | vectors | {"plant", "estimation"}
     core_scalars = {scalar.core_path for scalar in SCALARS}
     for section, cls in (("horizon", _core.Horizon), ("guidance", _core.GuidanceConfig)):
         names = {name for name in dir(cls()) if not name.startswith("_")} - {"waypoints"}

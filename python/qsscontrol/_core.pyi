@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AutopilotIndices', 'Ekf', 'EkfConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
+__all__: list[str] = ['AutopilotIndices', 'Ekf', 'EkfConfig', 'EstimationSettings', 'EstimatorConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'TruthConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -472,7 +472,7 @@ class GuidanceConfig:
     def waypoints(self) -> list[Waypoint]:
         ...
     @waypoints.setter
-    def waypoints(self, arg0: collections.abc.Sequence[Waypoint]) -> None:
+    def waypoints(self, arg1: collections.abc.Sequence[Waypoint]) -> None:
         ...
 class Scenario:
     """
@@ -512,10 +512,18 @@ class Scenario:
     def dq_rel(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def estimation(self) -> EstimationSettings:
+        """
+        [truth], [current], [sensors.<name>], [estimator] (none: the paper's loop).
+        """
+    @estimation.setter
+    def estimation(self, arg0: EstimationSettings) -> None:
+        ...
+    @property
     def faults(self) -> list[InputFault]:
         ...
     @faults.setter
-    def faults(self, arg0: collections.abc.Sequence[InputFault]) -> None:
+    def faults(self, arg1: collections.abc.Sequence[InputFault]) -> None:
         ...
     @property
     def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -527,7 +535,7 @@ class Scenario:
     def objectives(self) -> list[ObjectiveSpec]:
         ...
     @objectives.setter
-    def objectives(self, arg0: collections.abc.Sequence[ObjectiveSpec]) -> None:
+    def objectives(self, arg1: collections.abc.Sequence[ObjectiveSpec]) -> None:
         ...
     @property
     def rate_limit(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
@@ -539,13 +547,13 @@ class Scenario:
     def reallocations(self) -> list[Reallocation]:
         ...
     @reallocations.setter
-    def reallocations(self, arg0: collections.abc.Sequence[Reallocation]) -> None:
+    def reallocations(self, arg1: collections.abc.Sequence[Reallocation]) -> None:
         ...
     @property
     def reference_changes(self) -> list[ReferenceChange]:
         ...
     @reference_changes.setter
-    def reference_changes(self, arg0: collections.abc.Sequence[ReferenceChange]) -> None:
+    def reference_changes(self, arg1: collections.abc.Sequence[ReferenceChange]) -> None:
         ...
     @property
     def sample_period(self) -> float:
@@ -1501,6 +1509,88 @@ class FilterRunResult:
         ...
     @property
     def update_times(self) -> list[float]:
+        ...
+class TruthConfig:
+    """
+    How the truth differs from the controller's model ([truth]).
+    """
+    def __init__(self) -> None:
+        ...
+    @property
+    def ballast(self) -> float:
+        ...
+    @ballast.setter
+    def ballast(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ballast_position(self) -> list[float]:
+        ...
+    @ballast_position.setter
+    def ballast_position(self, arg1: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def damping_scale(self) -> float:
+        ...
+    @damping_scale.setter
+    def damping_scale(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def input_bias(self) -> dict[str, float]:
+        ...
+    @input_bias.setter
+    def input_bias(self, arg0: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def step(self) -> float:
+        ...
+    @step.setter
+    def step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class EstimatorConfig:
+    """
+    The [estimator] table: the state source and the EKF.
+    """
+    source: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def P0(self) -> list[float]:
+        ...
+    @P0.setter
+    def P0(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def Q(self) -> list[float]:
+        ...
+    @Q.setter
+    def Q(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
+    @property
+    def max_step(self) -> float:
+        ...
+    @max_step.setter
+    def max_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def true_period(self) -> float:
+        ...
+    @true_period.setter
+    def true_period(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+class EstimationSettings:
+    """
+    [truth], [current], [sensors.<name>] and [estimator] of a scenario.
+    """
+    current: OceanCurrentConfig
+    estimator: EstimatorConfig
+    has_current: bool
+    has_estimator: bool
+    has_truth: bool
+    sensors: SensorSuiteConfig
+    truth: TruthConfig
+    def __init__(self) -> None:
+        ...
+    def enabled(self) -> bool:
         ...
 def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], term_states: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], actuator_sets: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], length: typing.SupportsFloat | typing.SupportsIndex, max_length: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
     """

@@ -57,9 +57,10 @@ def plot_estimate(result: RunResult, states: Sequence[str] = ("z", "psi", "u", "
 
 
 def plot_tracking(runs: dict[str, RunResult], path: str | Path | None = None,
-                  labels: Sequence[tuple[str, str]] = (("depth.z", "z"), ("heading.psi", "psi"))) -> Any:
+                  labels: Sequence[tuple[str, str]] = (("depth.z", "z"), ("heading.psi", "psi")),
+                  t_from: float = 0.0) -> Any:
     """Tracking errors (truth minus reference) of several runs of one scenario, e.g. perfect
-    state, EKF and raw measurements."""
+    state, EKF and raw measurements, from t_from on."""
     plt = _pyplot()
     fig, axes = plt.subplots(len(labels), 1, figsize=(8, 2.6 * len(labels)), sharex=True)
     axes = np.atleast_1d(axes)
@@ -68,7 +69,8 @@ def plot_tracking(runs: dict[str, RunResult], path: str | Path | None = None,
             error = r.state(state) - r.reference(reference)
             if state in ("psi", "phi", "theta"):
                 error = np.angle(np.exp(1j * error))
-            ax.plot(r.t, error, lw=1.0, label=name)
+            keep = r.t >= t_from
+            ax.plot(r.t[keep], error[keep], lw=1.0, label=name)
         ax.set_ylabel(f"{state} - {state}_r")
         ax.axhline(0.0, color="0.7", lw=0.5)
     axes[0].legend(loc="best", fontsize=7)

@@ -21,7 +21,7 @@ import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -246,8 +246,9 @@ class RunResult:
         except RecursionError:  # tomllib recurses into nested arrays
             raise ValueError(f"{summary_path}: 'scenario_toml' is nested too deeply to read") from None
         _check_against_scenario(summary_path, meta, scenario)
+        # The arrays fill the array fields only (the estimation record is not saved: None).
         return cls(
-            **arrays,
+            **cast("dict[str, Any]", arrays),
             reference_labels=list(meta["reference_labels"]),
             waypoint_reached_times=[float(v) for v in meta["waypoint_reached_times"]],
             waypoint_reached_distances=[float(v) for v in meta["waypoint_reached_distances"]],
