@@ -138,3 +138,23 @@ def test_bad_configuration_names_the_key(change: str, key: str, message: str) ->
     with pytest.raises(ScenarioError, match=message) as error:
         _scenario("t_end = 10.0\n" + change).validate()
     assert error.value.key == key
+
+
+def test_an_unperturbed_truth_follows_the_paper_run() -> None:
+    # Truth = the model's plant, by RK4 at 0.01 s, its state injected every 0.05 s: the truth's
+    # trajectory is the QSS2 run's to within the loop's quantisation (dQ = 3 cm at 30 m depth),
+    # which a wrong input (timing, order, a missed ramp) would not be. The fixed horizon: the
+    # adaptive one reads the held Jacobian, which every injection refreshes (README).
+    fixed = "t_end = 150.0\n[horizon]\npolicy = \"fixed\"\n"
+    plain = qc_run(fixed)
+    truth = qc_run(fixed + "[truth]\ndamping_scale = 1.0\n")
+    assert truth.estimation is not None and truth.estimation.source == "true"
+    assert np.abs(truth.state("z") - plain.state("z")).max() < 0.2
+    assert np.abs(truth.state("psi") - plain.state("psi")).max() < 0.01
+    # A stern-plane bias of 0.02 rad in the truth moves its depth by far more.
+    biased = qc_run(fixed + "[truth]\ninput_bias = { delta_s = 0.02 }\n")
+    assert np.abs(biased.state("z") - plain.state("z")).max() > 0.5
+
+
+def qc_run(text: str) -> qsscontrol.RunResult:
+    return qsscontrol.run(_scenario(text))
