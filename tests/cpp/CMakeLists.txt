@@ -20,6 +20,7 @@ add_executable(qsscontrol_tests
   test_closed_loop.cpp
   test_baseline_loop.cpp
   test_estimation.cpp
+  test_estimated_loop.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)
