@@ -19,6 +19,8 @@
 
 namespace py = pybind11;
 using namespace qsscontrol;
+
+py::dict estimation_record_to_dict(qsscontrol::estimation::EstimationRecord&& r);  // bindings/estimation.cpp
 using qsscontrol::bindings::take;
 using qsscontrol::bindings::take_rows;
 
@@ -89,6 +91,7 @@ py::dict result_to_dict(ScenarioResult&& r) {
   out["qss2_fraction"] = r.qss2_fraction;
   out["control_fraction"] = r.control_fraction;
   out["executor_fraction"] = r.executor_fraction;
+  out["estimation"] = estimation_record_to_dict(std::move(r.estimation));
   return out;
 }
 

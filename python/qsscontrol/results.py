@@ -21,12 +21,13 @@ import zlib
 from collections.abc import Iterator
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any
+from typing import IO, TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
 
 from . import __version__
+from .estimation_results import EstimationResult
 from .scenario import Scenario
 from .validation import plant_description
 
@@ -75,6 +76,9 @@ class RunResult:
     input_names: list[str]
     stats: dict[str, Any]
     scenario: Scenario
+    # A run with a separate truth (the estimation tables): the model, sigmas, measurements and
+    # innovations (estimation_results.py); None otherwise. x above is then the truth.
+    estimation: EstimationResult | None = None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, RunResult):
@@ -242,8 +246,9 @@ class RunResult:
         except RecursionError:  # tomllib recurses into nested arrays
             raise ValueError(f"{summary_path}: 'scenario_toml' is nested too deeply to read") from None
         _check_against_scenario(summary_path, meta, scenario)
+        # The arrays fill the array fields only (the estimation record is not saved: None).
         return cls(
-            **arrays,
+            **cast("dict[str, Any]", arrays),
             reference_labels=list(meta["reference_labels"]),
             waypoint_reached_times=[float(v) for v in meta["waypoint_reached_times"]],
             waypoint_reached_distances=[float(v) for v in meta["waypoint_reached_distances"]],

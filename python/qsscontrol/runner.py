@@ -12,6 +12,7 @@ import numpy as np
 
 from . import _core
 from .mpc_loop import mpc_autopilot
+from .estimation_results import estimation_result
 from .results import RunResult
 from .scenario import Scenario, resolve_scenario
 from .simulation import memory_budget_bytes
@@ -111,6 +112,7 @@ def _result(scenario: Scenario, raw: dict[str, Any]) -> RunResult:
         input_names=list(raw["input_names"]),
         stats=stats,
         scenario=scenario,  # resolve_scenario made it a copy
+        estimation=estimation_result(raw.get("estimation")),
     )
 
 

@@ -20,6 +20,8 @@ from numpy.typing import NDArray
 
 from . import _core
 from .auv import INPUT_NAMES, STATE_NAMES  # noqa: F401  (re-exported: older imports use them from here)
+from .estimation_config import EstimationSpec
+from .estimation_config import to_core as _estimation_to_core
 from .scenario_files import PAPER_TOML_HEADER, dumps_scenario, read_scenario
 from .schema import (
     FLAT_ALIASES,
@@ -114,6 +116,8 @@ class Scenario(OnlyFields):
     envelope_guard: bool = True
     # [controller] kind and the [controller.pid], [controller.smc], [controller.mpc] tables.
     controller: ControllerSpec = field(default_factory=ControllerSpec)
+    # [truth], [current], [sensors.<name>], [estimator] (estimation_config.py); absent: the paper's loop.
+    estimation: EstimationSpec = field(default_factory=EstimationSpec)
 
     # Deprecated flat names (schema.FLAT_ALIASES); not fields.
     plant_variant = Alias(FLAT_ALIASES["plant_variant"])
@@ -205,6 +209,8 @@ class Scenario(OnlyFields):
         # The core holds the chosen kind's gains only (the MPC's table stays in Python).
         gains = self.controller.gains if self.controller.kind in GAIN_TABLES else {}
         core.controller.gains = {str(k): float(v) for k, v in gains.items()}
+        if self.estimation.enabled():
+            _estimation_to_core(self.estimation, core, _core)
         return core
 
     @classmethod

@@ -24,6 +24,7 @@ import numpy as np
 
 from . import __version__, _core
 from .auv import INPUT_MEANINGS, STATE_MEANINGS
+from .estimation_config import dumps_estimation, read_estimation
 from .schema import (
     CONTROLLER_TABLES,
     FULL_P_PATH,
@@ -188,6 +189,7 @@ class _Reader:
         self.lists(data, s)
         self.trim_inputs(s)
         self.controller_tables(data.get("controller", {}), s)
+        s.estimation = read_estimation(data, self.fail)
         return s
 
     def controller_tables(self, table: dict[str, Any], s: Scenario) -> None:
@@ -495,6 +497,7 @@ def dumps_scenario(s: Scenario, header: str | None = None) -> str:
     tables("faults", s.faults, "add [[faults]] with time, input, value (the input sticks and leaves every set)")
     tables("reallocations", s.reallocations, "add [[reallocations]] with time, objective, actuators")
     tables("waypoints", s.guidance.waypoints, "add [[waypoints]] with x, y, z, speed to follow them")
+    out += dumps_estimation(s.estimation)
     return "\n".join(out).rstrip() + "\n"
 
 

@@ -22,6 +22,7 @@ add_executable(qsscontrol_tests
   test_estimation.cpp
   test_callback_controller.cpp
   test_scenario_controller.cpp
+  test_estimated_loop.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)
