@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AutopilotIndices', 'Ekf', 'EkfConfig', 'EstimationSettings', 'EstimatorConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'TruthConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
+__all__: list[str] = ['AutopilotIndices', 'ControlLawError', 'ControllerChoice', 'Ekf', 'EkfConfig', 'EstimationSettings', 'EstimatorConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'TruthConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'make_plant', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'pid_law_config', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'run_with_python_law', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -474,10 +474,24 @@ class GuidanceConfig:
     @waypoints.setter
     def waypoints(self, arg1: collections.abc.Sequence[Waypoint]) -> None:
         ...
+class ControllerChoice:
+    """
+    The [controller] kind (odc, pid, smc, mpc) and its flat gains (a dict, copied).
+    """
+    kind: str
+    def __init__(self) -> None:
+        ...
+    @property
+    def gains(self) -> dict[str, float]:
+        ...
+    @gains.setter
+    def gains(self, arg0: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex]) -> None:
+        ...
 class Scenario:
     """
     A closed-loop scenario as the core holds it (cpp/scenario.hpp).
     """
+    controller: ControllerChoice
     envelope_guard: bool
     gradient: str
     guidance: GuidanceConfig
@@ -1592,6 +1606,8 @@ class EstimationSettings:
         ...
     def enabled(self) -> bool:
         ...
+class ControlLawError(SimulationError):
+    pass
 def adaptive_horizons(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], B: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, n]"], term_states: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], actuator_sets: collections.abc.Sequence[collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]], length: typing.SupportsFloat | typing.SupportsIndex, max_length: typing.SupportsFloat | typing.SupportsIndex) -> list[float]:
     """
     The adaptive policy's tau per objective for the linear model (A, B).
@@ -1628,6 +1644,10 @@ def gamma_exact(A: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 
     """
     Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.
     """
+def make_plant(plant: PlantConfig) -> Plant:
+    """
+    The plant model of a scenario's PlantConfig (e.g. for its exact Jacobian).
+    """
 def memory_budget_origin() -> str:
     """
     Where the default memory budget comes from, for messages.
@@ -1643,6 +1663,10 @@ def paper_scenario() -> Scenario:
 def physical_memory() -> int:
     """
     The machine's physical memory in bytes (0 if unknown).
+    """
+def pid_law_config(scenario: Scenario, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> PidAutopilotConfig:
+    """
+    The PidAutopilotConfig that run_with_controller(scenario, 'pid', gains) builds (for comparisons).
     """
 def plant_descriptor(model: str, variant: str = '', parameters: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}) -> dict:
     """
@@ -1675,6 +1699,18 @@ def run_scenario(scenario: Scenario, memory_budget: typing.SupportsInt | typing.
 def run_with_controller(scenario: Scenario, kind: str, gains: collections.abc.Mapping[str, typing.SupportsFloat | typing.SupportsIndex] = {}, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0, timed: bool = True) -> dict:
     """
     Runs a scenario dict under controller `kind` (odc, pid, smc) with gains over the defaults; the result dict also has update_times (s per control calculation), timed_updates, update_time_total. timed=False: no per-update timing (for odc: the scenario's own controller, which reallocations need).
+    """
+def run_with_python_law(scenario: Scenario, law: typing.Any, period: typing.SupportsFloat | typing.SupportsIndex, driven: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex] = [], memory_budget: typing.SupportsInt | typing.SupportsIndex = 0, timed: bool = True, name: str = 'python', progress: typing.Any = None, chunks: typing.SupportsInt | typing.SupportsIndex = 100) -> dict:
+    """
+    Runs a closed-loop scenario (`_core.Scenario`) under a Python control law sampled every `period` s
+    in the C++ QSS2 loop, with the rate limit and zero-order hold of the C++ PID and SMC. The law has
+    step(t, x, u) -> u (required; the entries of `driven` are used) and optionally
+    set_references(depth, heading, speed), reset(x), set_speed_feedforward(rpm). `driven`: input
+    indices (empty: delta_r, delta_s and the thrust input). The result dict is run_with_controller's
+    (update_times per sample, timed_updates, update_time_total) plus `driven`. With `progress`, the
+    run advances in `chunks` pieces and calls progress(t, t_end) after each. An exception in the
+    law, a command of the wrong shape or a non-finite command ends the run with ControlLawError naming
+    the time (and the input).
     """
 def scenario_limits() -> dict:
     """
