@@ -282,12 +282,14 @@ def run_controller(scenario: Any, kind: str, gains: Mapping[str, float] | None =
     control share per calculation only."""
     timed = not (kind == "odc" and len(scenario.reallocations) > 0)
     raw = _core.run_with_controller(scenario, kind, dict(gains or {}), memory_budget, timed)
-    return run_from_raw(kind, raw, float(scenario.t_end), timed)
+    return run_from_raw(kind, raw, scenario, timed)
 
 
-def run_from_raw(kind: str, raw: Mapping[str, Any], t_end: float, timed: bool) -> ControllerRun:
-    """A ControllerRun of a core run's result dict (run_with_controller's or run_with_python_law's)."""
+def run_from_raw(kind: str, raw: Mapping[str, Any], scenario: Any, timed: bool) -> ControllerRun:
+    """A ControllerRun of a core run's result dict (run_with_controller's or run_with_python_law's)
+    for the `_core.Scenario` it flew."""
     wall = float(raw["wall_time"])
+    t_end = float(scenario.t_end)
     stats = {
         "control_calculations": int(raw["control_calculations"]),
         "integrator_events": int(raw["integrator_events"]),

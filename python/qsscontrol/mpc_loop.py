@@ -154,4 +154,4 @@ def run_mpc(scenario: Any, config: MpcConfig | None = None, *, memory_budget: in
         raise ValueError(f"mpc: period must be > 0, got {period!r}")
     raw = _core.run_with_python_law(scenario, law, step, list(driven or []), memory_budget, True, "mpc",
                                     progress, chunks)
-    return run_from_raw("mpc", raw, float(scenario.t_end), timed=True)
+    return run_from_raw("mpc", raw, scenario, timed=True)
