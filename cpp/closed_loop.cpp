@@ -31,17 +31,29 @@ class EnvelopeMonitor : public IntegratorObserver {
     for (std::size_t r = 0; r < rules_.size(); ++r) check(static_cast<int>(r), time);
   }
 
+  // With the truth apart from the controller's model (estimated_loop.hpp) the envelope is the
+  // truth's: the vehicle, not what the controller believes of it. The truth then calls
+  // check_all after each of its steps (and the sampler at each sample).
+  void check_truth(const StateSource& truth) {
+    truth_ = &truth;
+    truth_x_.assign(static_cast<std::size_t>(truth.n_states()), 0.0);
+  }
+
   void after_event(Integrator&, EventKind, int, double time) override { check_all(time); }
 
  private:
   void check(int r, double time) {
     if (violated_[r]) return;
     const EnvelopeRule& rule = rules_[r];
-    const double value = qss_.state(rule.state, time);
+    if (truth_) truth_->state(time, truth_x_.data());
+    const double value = truth_ ? truth_x_[static_cast<std::size_t>(rule.state)] : qss_.state(rule.state, time);
     if (value >= rule.lower && value <= rule.upper) return;
     violated_[r] = 1;
     EnvelopeViolation violation{r, time, value, std::vector<double>(static_cast<std::size_t>(qss_.n_states()))};
-    qss_.states(time, violation.x.data());
+    if (truth_)
+      violation.x = truth_x_;
+    else
+      qss_.states(time, violation.x.data());
     out_.push_back(std::move(violation));
     if (action_ == EnvelopeAction::Stop) throw SimulationError(describe_violation(rule, out_.back(), names_, units_));
   }
@@ -52,6 +64,8 @@ class EnvelopeMonitor : public IntegratorObserver {
   std::vector<std::string> names_, units_;
   std::vector<char> violated_;
   std::vector<EnvelopeViolation>& out_;
+  const StateSource* truth_ = nullptr;
+  std::vector<double> truth_x_;
 };
 
 // Records the closed loop at fixed times: the exact state polynomials, the input ramps.
@@ -265,7 +279,12 @@ ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget, const Contr
     result.envelope_rules = descriptor.safe_envelope;
     envelope = std::make_unique<EnvelopeMonitor>(*qss, result.envelope_rules, scenario.on_violation,
                                                  result.state_names, result.state_units, result.envelope_violations);
-    qss->add_observer(envelope.get());
+    if (estimated) {
+      envelope->check_truth(estimated->truth());
+      estimated->set_after_step([monitor = envelope.get()](double time) { monitor->check_all(time); });
+    } else {
+      qss->add_observer(envelope.get());
+    }
     sampler->set_envelope(envelope.get());
     envelope->check_all(executor.now());
   }

@@ -158,3 +158,32 @@ def test_an_unperturbed_truth_follows_the_paper_run() -> None:
 
 def qc_run(text: str) -> qsscontrol.RunResult:
     return qsscontrol.run(_scenario(text))
+
+
+def test_the_safe_envelope_is_checked_on_the_truth() -> None:
+    """With the truth apart, the envelope is the vehicle's: a stern plane biased 0.1 rad up in the
+    truth (unknown to the controller's model) breaches the surface from a 0.15 m start. The
+    violation is found at one of the truth's own RK4 steps (multiples of 0.01 s), and its state
+    is the truth's there: between the last sample above the surface and the first below it."""
+    s = qsscontrol.Scenario.from_toml_string(DISTURBED.replace("t_end = 300.0", "t_end = 30.0"))
+    names = list(qsscontrol._core.NpsAuv().state_names)
+    z = names.index("z")
+    x0 = list(s.x0)
+    x0[z] = 0.15
+    s.x0 = x0
+    for objective in s.objectives:
+        if "z" in objective.states:
+            objective.references[objective.states.index("z")] = 0.15
+    s.estimation.truth["input_bias"] = {"delta_s": -0.1}
+    result = qsscontrol.run(s)
+    surface = [v for v in result.stats["envelope_violations"] if v["state"] == "z"]
+    assert len(surface) == 1, result.stats["envelope_violations"]
+    v = surface[0]
+    assert v["value"] < 0 and v["x"][z] == v["value"]
+    steps = v["time"] / 0.01
+    assert abs(steps - round(steps)) < 1e-6
+    below = np.flatnonzero(result.x[:, z] < 0)
+    assert below.size > 0
+    first = below[0]
+    assert result.t[first - 1] < v["time"] <= result.t[first]
+    assert np.all(result.x[: first, z] >= 0)

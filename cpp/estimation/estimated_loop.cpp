@@ -307,6 +307,7 @@ void EstimatedLoop::truth_step(double time) {
   rk4(h_, x_k_, x_next_);
   ++k_;
   executor_.schedule(id_, kTruthStep, t0_ + static_cast<double>(k_) * h_);
+  if (after_step_) after_step_(time);  // may throw (the envelope's "stop"): the step is committed
 }
 
 void EstimatedLoop::truth_state(double time, double* x) const {

@@ -6,6 +6,8 @@
 // recomputes. See docs/estimation.md, "Truth and model in the closed loop".
 #pragma once
 
+#include <functional>
+
 #include <Eigen/Core>
 #include <memory>
 #include <string>
@@ -77,6 +79,8 @@ class EstimatedLoop final : public Component {
     const EstimatedLoop& loop_;
   };
   const StateSource& truth() const { return truth_source_; }
+  // Called with t_k after each committed truth step (the safe envelope's check of the truth).
+  void set_after_step(std::function<void(double time)> hook) { after_step_ = std::move(hook); }
   const Ekf* ekf() const { return ekf_.get(); }
 
  private:
@@ -109,6 +113,7 @@ class EstimatedLoop final : public Component {
   mutable Eigen::VectorXd k1_, k2_, k3_, k4_, xs_, us_, partial_;
   Eigen::VectorXd x_model_, u_hold_, held_, inject_;
   std::vector<char> measured_;
+  std::function<void(double)> after_step_;
 };
 
 // Every value rule of the estimation tables, with the key in front of each message
