@@ -17,7 +17,7 @@ VENV_PATH := PATH="$(abspath $(VENV))/bin:$$PATH"
 PACKAGE_SOURCES := CMakeLists.txt pyproject.toml README.md LICENSE \
 	$(shell find cpp bindings python scenarios -name __pycache__ -prune -o -not -name '*.pyc' -print 2>/dev/null)
 
-.PHONY: demo test test-python test-cpp test-sanitize install system-deps bench sdist wheel clean
+.PHONY: demo test test-python test-cpp test-sanitize install system-deps bench profile sdist wheel clean
 
 demo: install
 	$(VENV)/bin/qsscontrol run paper --out $(OUT)
@@ -78,6 +78,10 @@ bench: install test-cpp
 	$(PY) bench/bench_qss2.py
 	$(PY) bench/bench_npsauv.py
 	$(PY) bench/bench_paper.py
+
+# Where the time goes in the paper's manoeuvre: perf (self time per function), else callgrind.
+profile: test-cpp
+	bash bench/profile.sh $(CPP_BUILD)/qsscontrol_paper
 
 # An sdist of the committed files only (git archive of HEAD), and a wheel built from it, in dist/.
 sdist: $(VENV)/.build-deps

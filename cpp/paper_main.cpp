@@ -108,6 +108,10 @@ int bench(int runs) {
   std::printf("  time per event                %8.0f ns\n", 1e9 * per_event);
   std::printf("  time per f evaluation         %8.0f ns\n", 1e9 * per_f);
   std::printf("  event / f evaluation          %8.1f\n", per_event / per_f);
+  // Issue 15's figure: the wall time per integrator event in plain f evaluations.
+  std::printf("  f-equivalents per integrator event %5.1f (integrator %lld, input %lld)\n",
+              (last.t_end / median(unprofiled)) / static_cast<double>(last.integrator_events) / per_f,
+              static_cast<long long>(last.integrator_events), static_cast<long long>(last.input_events));
   std::printf("one control calculation (median over the runs)\n");
   for (const auto& v : variants)
     std::printf("  %-50s %6.2f us\n", v.what, 1e6 * median(v.per_calculation));

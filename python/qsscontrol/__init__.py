@@ -21,28 +21,71 @@ from ._core import (
     VanDerPol,
     __version__,
 )
-from .analysis import gamma
-from .plant_models import (EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles, ReferenceRange,
-                           StateInfo, register_plant_model)
-from .compare import ComparisonResult, compare
-from .results import RunResult
-from .runner import PAPER_STATS, run
-from .scenario import (
-    GuidanceSpec,
-    HorizonSpec,
-    InputFault,
-    Objective,
-    PlantSpec,
-    Reallocation,
-    ReferenceChange,
-    Scenario,
-    Waypoint,
-    paper_scenario,
-)
-from .simulation import SimulationResult, simulate
-from .sweep import load_sweep, sweep
-from .sweep_spec import Distribution, SweepSpec, SweepSpecError
-from .schema import ScenarioError
+import sys
+import types
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # what the lazy names below are, for type checkers and editors
+    from .analysis import gamma
+    from .compare import ComparisonResult, compare
+    from .plant_models import (EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles,
+                               ReferenceRange, StateInfo, register_plant_model)
+    from .results import RunResult
+    from .runner import PAPER_STATS, run
+    from .scenario import (GuidanceSpec, HorizonSpec, InputFault, Objective, PlantSpec, Reallocation,
+                           ReferenceChange, Scenario, Waypoint, paper_scenario)
+    from .schema import ScenarioError
+    from .simulation import SimulationResult, simulate
+    from .sweep import load_sweep, sweep
+    from .sweep_spec import Distribution, SweepSpec, SweepSpecError
+
+# The pure-Python parts load on first use (PEP 562), so that `import qsscontrol` pays for the
+# C++ module only: the comparison, the sweeps and their dependencies (scipy for the MPC,
+# matplotlib for the figures) come in when a name that needs them is first looked up.
+_LAZY = {
+    "gamma": "analysis",
+    "ComparisonResult": "compare", "compare": "compare",
+    **{name: "plant_models" for name in ("EnvelopeRule", "InputInfo", "PlantDescription", "PlantParameter",
+                                          "PlantRoles", "ReferenceRange", "StateInfo", "register_plant_model")},
+    "RunResult": "results",
+    "PAPER_STATS": "runner", "run": "runner",
+    **{name: "scenario" for name in ("GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec",
+                                      "Reallocation", "ReferenceChange", "Scenario", "Waypoint", "paper_scenario")},
+    "ScenarioError": "schema",
+    "SimulationResult": "simulation", "simulate": "simulation",
+    "load_sweep": "sweep", "sweep": "sweep",
+    "Distribution": "sweep_spec", "SweepSpec": "sweep_spec", "SweepSpecError": "sweep_spec",
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'qsscontrol' has no attribute {name!r}")
+    import importlib
+
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value  # looked up once
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY))
+
+
+class _Package(types.ModuleType):
+    """The package module: `compare` and `sweep` name both a submodule and its function. On a
+    submodule's first import the import system sets the package's attribute to the module;
+    here the function wins, as it did when __init__ imported them eagerly."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in ("compare", "sweep") and isinstance(value, types.ModuleType) and hasattr(value, name):
+            value = getattr(value, name)
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
 
 # The error types come from the C++ module; give them the words a user looks for in help().
 # (MemoryBudgetError may not exist in this build: the table is looked up by name.)

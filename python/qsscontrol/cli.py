@@ -206,6 +206,27 @@ def _per_f_alone(points: int = 20000, repeat: int = 5) -> float:
     return best / points
 
 
+def _per_f_visited(scenario: Scenario, x: np.ndarray, u: np.ndarray, repeat: int = 5) -> float | None:
+    """Seconds per plain f of the scenario's plant at the states a run visited (fastest of
+    `repeat` vectorised passes); None for a plant model without a vectorised f here."""
+    from ._core import NpsAuv, Remus100
+
+    model = scenario.plant.model
+    p = scenario.plant.parameters
+    if model == "npsauv":
+        plant: Any = NpsAuv(scenario.plant.variant) if scenario.plant.variant else NpsAuv()
+    elif model == "remus100":
+        plant = Remus100(p.get("current_speed", 0.0), p.get("current_direction", 0.0), p.get("current_vertical", 0.0))
+    else:
+        return None
+    best = np.inf
+    for _ in range(repeat):
+        started = time.perf_counter()
+        plant.derivatives(x, u)
+        best = min(best, time.perf_counter() - started)
+    return float(best / len(x))
+
+
 def _cmd_bench(args: argparse.Namespace) -> int:
     from .runner import run
 
@@ -231,6 +252,14 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     per_f_run = statistics.median(s["wall_time_s"] * s["qss2"] / s["f_evaluations"] for s in stats)
     per_control = statistics.median(s["wall_time_s"] * s["control"] / s["control_calculations"] for s in stats)
     per_f_alone = _per_f_alone()
+    # Issue 15's figure: the wall time per event in plain f at the states the run visited,
+    # timed after each run in this process (the load cancels in the ratio).
+    f_visited = [_per_f_visited(scenario, r.x, r.u) for r in results]
+    feq_integrator = feq_event = None
+    if all(f is not None for f in f_visited):
+        feq_integrator = statistics.median(
+            s["wall_time_s"] / s["integrator_events"] / f for s, f in zip(stats, f_visited) if f)
+        feq_event = statistics.median(s["wall_time_s"] / s["events"] / f for s, f in zip(stats, f_visited) if f)
     split = {key: median(key) for key in ("qss2", "control", "executor")}
     print(f"{label}: {args.repeat} runs of {scenario.t_end:g} s simulated (after one warm-up run)")
     print(_paper_table([
@@ -245,10 +274,15 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         ("time per control calculation [us]", f"{1e6 * per_control:.2f}", ""),
         ("time per f evaluation, in the run [us]", f"{1e6 * per_f_run:.3f}", ""),
         ("time per f evaluation, alone [us]", f"{1e6 * per_f_alone:.3f}", ""),
+        ("  integrator / input events", f"{s0['integrator_events']:d} / {s0['input_events']:d}", ""),
+        ("f-equivalents per integrator event", "-" if feq_integrator is None else f"{feq_integrator:.1f}", ""),
+        ("f-equivalents per event", "-" if feq_event is None else f"{feq_event:.1f}", ""),
     ], with_paper=paper))
     print("per event: wall time / events. per f, in the run: the QSS2 share of the wall time / "
           f"{s0['f_evaluations']} f evaluations\n(so with the Jacobian columns, second derivatives and "
-          "scheduling); alone: NpsAuv.derivatives vectorised over 20000 points.")
+          "scheduling); alone: NpsAuv.derivatives vectorised over 20000 points.\n"
+          "f-equivalents: (wall time / events) / (one plain f of the plant at the run's sampled states, "
+          "vectorised, timed after each run).")
     return 0
 
 
