@@ -123,19 +123,23 @@ int bench(int runs) {
 int main(int argc, char** argv) {
   bool check = false;
   int bench_runs = 0;
+  int repeat_runs = 1;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--check") == 0) {
       check = true;
     } else if (std::strcmp(argv[a], "--bench") == 0 && a + 1 < argc && std::atoi(argv[a + 1]) > 0) {
       bench_runs = std::atoi(argv[++a]);
+    } else if (std::strcmp(argv[a], "--runs") == 0 && a + 1 < argc && std::atoi(argv[a + 1]) > 0) {
+      repeat_runs = std::atoi(argv[++a]);  // for a profiler: the default run, repeated
     } else {
-      std::fprintf(stderr, "usage: %s [--check] [--bench RUNS]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--check] [--bench RUNS] [--runs N]\n", argv[0]);
       return 2;
     }
   }
   try {
     if (bench_runs > 0) return bench(bench_runs);
     const Scenario scenario = paper_scenario();
+    for (int r = 1; r < repeat_runs; ++r) run_scenario(scenario);
     const ScenarioResult r = run_scenario(scenario);
     const double rate = r.control_calculations / r.t_end;
     std::printf("NPS AUV II combined manoeuvre, %g s (ours | paper)\n", r.t_end);
