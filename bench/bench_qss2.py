@@ -1,4 +1,6 @@
-"""Benchmark (not a test): QSS2 requantisations per second on Van der Pol, dQrel = 1e-4.
+"""Benchmark (not a test): QSS2 requantisations per second on Van der Pol, dQrel = 1e-4, and
+the cost of one transition on Lotka-Volterra, dQrel = 1e-5 over 30,000 s (issue 15's figure
+against qss-solver: about 70 ns per transition there on this machine, 60 ns the target).
 
 C++ plant called from Python, the Python-callable plant, and scipy's DOP853 tuned to the same
 final error, all in the same run; prints the ratios of wall times.
@@ -64,5 +66,18 @@ def main() -> None:
     print(f"  ratios: Python plant / C++ = {wall_py / wall_cpp:.0f}x, scipy / C++ = {wall_scipy / wall_cpp:.1f}x")
 
 
+def lotka_volterra(runs: int = 7) -> None:
+    """ns per transition (the core's own wall time / requantisations), median and minimum."""
+    dq = 1e-5
+    per: list[float] = []
+    for _ in range(runs):
+        r = qc.simulate(qc.LotkaVolterra(), [0.5, 0.5], 30000.0, dq_rel=dq, dq_min=1e-6, sample_times=[30000.0])
+        per.append(r.wall_time / r.requantizations)
+    per.sort()
+    print(f"Lotka-Volterra, t_end=30000, dq_rel={dq}: {r.requantizations} transitions, "
+          f"{1e9 * per[len(per) // 2]:.1f} ns per transition (median of {runs}; fastest {1e9 * per[0]:.1f} ns)")
+
+
 if __name__ == "__main__":
     main()
+    lotka_volterra()

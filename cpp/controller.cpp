@@ -384,6 +384,93 @@ QSSCONTROL_INLINE void row_product(const double* __restrict r, const double* __r
   }
 }
 
+// The same two products for n = 12 in explicit 4-wide vectors (GCC's vector extension: one
+// AVX2 register in the avx2 clone, two SSE2 ones in the baseline), three rows at a time: one
+// loaded row of Y feeds nine independent accumulators. One row at a time is a chain of 12
+// dependent additions per lane, latency-bound; nine chains keep the adders busy. Every entry is
+// the same sum, in the same order, of the same products as the loops above give (a skipped
+// zero weight is skipped here too), so the results are the same bit for bit.
+using V4 = double __attribute__((vector_size(32)));
+
+// By reference: a 32-byte vector passed or returned by value changes the ABI without AVX
+// (-Wpsabi), even where it is inlined.
+QSSCONTROL_INLINE void load4(V4& v, const double* p) { __builtin_memcpy(&v, p, sizeof v); }
+QSSCONTROL_INLINE void store4(double* p, const V4& v) { __builtin_memcpy(p, &v, sizeof v); }
+
+// Z = X Y, X rows x 12, Y 12 x 12, all row-major; SkipZeros as matrix_product (true) or
+// row_product (false).
+template <bool SkipZeros>
+QSSCONTROL_INLINE void rows_times_12(const double* __restrict X, int row_count, const double* __restrict Y,
+                                     double* __restrict Z) {
+  const std::ptrdiff_t rows = row_count;
+  std::ptrdiff_t i = 0;
+  for (; i + 3 <= rows; i += 3) {
+    const double* x0 = X + i * 12;
+    const double* x1 = x0 + 12;
+    const double* x2 = x1 + 12;
+    V4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0, b0 = a0, b1 = a0, b2 = a0, c0 = a0, c1 = a0, c2 = a0;
+    for (int k = 0; k < 12; ++k) {
+      const double w0 = x0[k], w1 = x1[k], w2 = x2[k];
+      if (SkipZeros && w0 == 0.0 && w1 == 0.0 && w2 == 0.0) continue;
+      V4 y0, y1, y2;
+      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4), load4(y2, Y + k * 12 + 8);
+      if (!SkipZeros || w0 != 0.0) {
+        a0 += w0 * y0;
+        a1 += w0 * y1;
+        a2 += w0 * y2;
+      }
+      if (!SkipZeros || w1 != 0.0) {
+        b0 += w1 * y0;
+        b1 += w1 * y1;
+        b2 += w1 * y2;
+      }
+      if (!SkipZeros || w2 != 0.0) {
+        c0 += w2 * y0;
+        c1 += w2 * y1;
+        c2 += w2 * y2;
+      }
+    }
+    double* z = Z + i * 12;
+    store4(z, a0), store4(z + 4, a1), store4(z + 8, a2);
+    store4(z + 12, b0), store4(z + 16, b1), store4(z + 20, b2);
+    store4(z + 24, c0), store4(z + 28, c1), store4(z + 32, c2);
+  }
+  double* z = Z + i * 12;
+  for (const double* x0 = X + i * 12; x0 != X + rows * 12; x0 += 12, z += 12) {
+    V4 a0 = {0, 0, 0, 0}, a1 = a0, a2 = a0;
+    for (int k = 0; k < 12; ++k) {
+      const double w0 = x0[k];
+      if (SkipZeros && w0 == 0.0) continue;
+      V4 y0, y1, y2;
+      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4), load4(y2, Y + k * 12 + 8);
+      a0 += w0 * y0;
+      a1 += w0 * y1;
+      a2 += w0 * y2;
+    }
+    store4(z, a0), store4(z + 4, a1), store4(z + 8, a2);
+  }
+}
+
+template <int N>
+QSSCONTROL_INLINE void square_product(const double* __restrict X, const double* __restrict Y, double* __restrict Z,
+                                      int n) {
+  if constexpr (N == 12)
+    rows_times_12<true>(X, 12, Y, Z);
+  else
+    matrix_product<N>(X, Y, Z, n);
+}
+
+// out_r = r_r Y for `rows` rows (row-major rows x n), each as row_product gives it.
+template <int N>
+QSSCONTROL_INLINE void rows_product(const double* __restrict r, int rows, const double* __restrict Y,
+                                    double* __restrict out, int n) {
+  if constexpr (N == 12) {
+    rows_times_12<false>(r, rows, Y, out);
+  } else {
+    for (int i = 0; i < rows; ++i) row_product<N>(r + i * n, Y, out + i * n, n);
+  }
+}
+
 // Taylor terms for ||A h||_1 = theta <= 1/8: the first term left out, theta^(K+1)/(K+1)!,
 // below 1e-17, a tenth of the rounding of the sum.
 int taylor_terms(double theta) {
@@ -411,8 +498,8 @@ QSSCONTROL_INLINE void ladder_kernel(const double* a_rows, int n_dynamic, const 
   double* product = scratch + 4 * nn;
   double* w_over_h = acc;
   for (int i = 0; i < nn; ++i) x1[i] = a_rows[i] * h;
-  matrix_product<N>(x1, x1, x2, n);
-  matrix_product<N>(x2, x1, x3, n);
+  square_product<N>(x1, x1, x2, n);
+  square_product<N>(x2, x1, x3, n);
   double coefficient[33];  // 1/(k+1)!
   coefficient[0] = 1.0;
   for (int k = 1; k <= terms; ++k) coefficient[k] = coefficient[k - 1] / (k + 1);
@@ -426,25 +513,23 @@ QSSCONTROL_INLINE void ladder_kernel(const double* a_rows, int n_dynamic, const 
   for (int i = 0; i < nn; ++i) acc[i] = 0.0;
   add_block(blocks - 1, acc);
   for (int block = blocks - 2; block >= 0; --block) {
-    matrix_product<N>(acc, x3, product, n);
+    square_product<N>(acc, x3, product, n);
     for (int i = 0; i < nn; ++i) acc[i] = product[i];
     add_block(block, acc);
   }
   double* phi0 = phi;
-  matrix_product<N>(x1, acc, phi0, n);
+  square_product<N>(x1, acc, phi0, n);
   for (int i = 0; i < n; ++i) phi0[i * n + i] += 1.0;
   for (int i = 0; i < nn; ++i) w_over_h[i] *= h;  // now W(h)
-  for (int r = 0; r < rows; ++r) row_product<N>(e_rows + r * n, w_over_h, rows_out + r * n, n);
+  rows_product<N>(e_rows, rows, w_over_h, rows_out, n);
   for (int j = 0; j < levels; ++j) {
     const double* phi_j = phi + j * nn;
     const double* from = rows_out + j * rows * n;
     double* to = rows_out + (j + 1) * rows * n;
     // e W(2t) = e W(t) + (e W(t)) Phi(t)
-    for (int r = 0; r < rows; ++r) {
-      row_product<N>(from + r * n, phi_j, to + r * n, n);
-      for (int c = 0; c < n; ++c) to[r * n + c] += from[r * n + c];
-    }
-    if (j + 1 < levels) matrix_product<N>(phi_j, phi_j, phi + (j + 1) * nn, n);
+    rows_product<N>(from, rows, phi_j, to, n);
+    for (int i = 0; i < rows * n; ++i) to[i] += from[i];
+    if (j + 1 < levels) square_product<N>(phi_j, phi_j, phi + (j + 1) * nn, n);
   }
 }
 
@@ -557,20 +642,23 @@ void adaptive_multiples(const GammaLadder& ladder, int base_level, const double*
       const double* b = b_cols + static_cast<std::size_t>(input) * n;
       std::uint64_t settled = floor_multiple;
       for (int t : term_rows[k]) {
-        const double at_top = dot(ladder.row(top, t), b);
+        // g(tau_j) on the grid, each dot product once (the tests below read it three times).
+        double g_at[GammaLadder::kMaxLevels + 1];
+        for (int j = base_level; j <= top; ++j) g_at[j] = dot(ladder.row(j, t), b);
+        const double at_top = g_at[top];
         double largest = 0.0;
-        for (int j = base_level; j <= top; ++j) largest = std::max(largest, std::abs(dot(ladder.row(j, t), b)));
+        for (int j = base_level; j <= top; ++j) largest = std::max(largest, std::abs(g_at[j]));
         if (at_top == 0.0 || std::abs(at_top) < 0.5 * largest) continue;  // not persistent
         const bool positive = at_top > 0.0;
         // A long-run sign must hold over the last octave of the grid; one that turns there is a
         // far reach of the local model, not a property of the vehicle.
         if (top > base_level) {
-          const double before_top = dot(ladder.row(top - 1, t), b);
+          const double before_top = g_at[top - 1];
           if (before_top == 0.0 || (before_top > 0.0) != positive) continue;
         }
         int last_wrong = -1;
         for (int j = base_level; j < top; ++j) {
-          const double g = dot(ladder.row(j, t), b);
+          const double g = g_at[j];
           if ((g > 0.0) != positive || g == 0.0) last_wrong = j;
         }
         if (last_wrong < 0) continue;  // the sign is the long-run one from T on

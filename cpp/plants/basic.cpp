@@ -67,6 +67,17 @@ void LotkaVolterra::directional_derivative(const double* x, const double*, const
   out[1] = c_ * x[1] * dx[0] + (c_ * x[0] - d_) * dx[1];
 }
 
+void LotkaVolterra::derivatives_and_tangents(const double* x, const double*, int count, const double* seeds,
+                                             double* xdot, double* tangents) const {
+  xdot[0] = a_ * x[0] - b_ * x[0] * x[1];
+  xdot[1] = c_ * x[0] * x[1] - d_ * x[1];
+  for (int j = 0; j < count; ++j) {
+    const double* dx = seeds + 2 * j;  // z = x: no inputs
+    tangents[2 * j] = (a_ - b_ * x[1]) * dx[0] - b_ * x[0] * dx[1];
+    tangents[2 * j + 1] = c_ * x[1] * dx[0] + (c_ * x[0] - d_) * dx[1];
+  }
+}
+
 DependencyPattern LotkaVolterra::dependency_pattern() const {
   return DependencyPattern::Constant(2, 2, true);
 }

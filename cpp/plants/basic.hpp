@@ -37,6 +37,10 @@ class LotkaVolterra final : public Plant {
   void jacobian_column(const double* x, const double* u, int k, double* column) const override;
   void directional_derivative(const double* x, const double* u, const double* dx, const double* du,
                               double* out) const override;
+  // f and the tangents in one call (the QSS2 event's pass), with the same arithmetic as
+  // derivatives and directional_derivative: no virtual call per seed.
+  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
+                                double* tangents) const override;
   DependencyPattern dependency_pattern() const override;
 
  private:

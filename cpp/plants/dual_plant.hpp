@@ -47,9 +47,13 @@ void tangent_pass(const Model& model, const double* x, const double* u, int coun
 
 // Passes of widths 1, 2, 4, (6 when WithSix), 8: the value part is computed once per pass, so
 // fewer, wider passes are cheaper than one pass per seed.
+// wide8, when given, runs the passes of width 7 or 8 instead of tangent_pass<8> (a model's
+// own copy, e.g. compiled for wider vectors; it must give the same values).
+using WidePass = void (*)(const void* model, const double* x, const double* u, int count, const double* seeds,
+                          double* xdot, double* tangents);
 template <bool WithSix, class Model>
 void derivatives_and_tangents(const Model& model, const double* x, const double* u, int count, const double* seeds,
-                              double* xdot, double* tangents) {
+                              double* xdot, double* tangents, WidePass wide8 = nullptr) {
   constexpr int n = Model::kStates, z = Model::kStates + Model::kInputs;
   for (int done = 0; done < count;) {
     const int width = std::min(count - done, 8);
@@ -63,6 +67,8 @@ void derivatives_and_tangents(const Model& model, const double* x, const double*
       tangent_pass<4>(model, x, u, width, s, xdot, t);
     else if (WithSix && width <= 6)
       tangent_pass<WithSix ? 6 : 8>(model, x, u, width, s, xdot, t);
+    else if (wide8)
+      wide8(&model, x, u, width, s, xdot, t);
     else
       tangent_pass<8>(model, x, u, width, s, xdot, t);
     done += width;

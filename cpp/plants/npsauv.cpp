@@ -1,4 +1,5 @@
 #include "plants/npsauv.hpp"
+#include "simd.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -623,6 +624,18 @@ struct Model {
   const char* name() const { return "NpsAuv"; }
 };
 
+// The pass the QSS2 integrator event makes (one state column, the six input columns and the
+// second derivative: eight tangents) with every call inlined into one body compiled twice,
+// for AVX2 and for the baseline (simd.hpp): the tangent arithmetic is loops over eight doubles,
+// two AVX2 registers instead of four SSE2 ones. Without FMA both copies round every operation
+// as the double code path does: the value part stays bit for bit f.
+QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* model, const double* x,
+                                                                     const double* u, int count,
+                                                                     const double* seeds, double* xdot,
+                                                                     double* tangents) {
+  dual_plant::tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
+}
+
 }  // namespace
 
 void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
@@ -636,7 +649,8 @@ void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int coun
     derivatives(x, u, xdot);
     return;
   }
-  dual_plant::derivatives_and_tangents<true>(Model{variant_, water(current_ned_)}, x, u, count, seeds, xdot, tangents);
+  dual_plant::derivatives_and_tangents<true>(Model{variant_, water(current_ned_)}, x, u, count, seeds, xdot, tangents,
+                                             &tangent_pass_8);
 }
 
 void NpsAuv::jacobian_column(const double* x, const double* u, int k, double* column) const {
