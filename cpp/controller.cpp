@@ -587,9 +587,43 @@ void GammaLadder::build(const double* a_rows, const double* e_rows, double h, in
     ladder_any(a_rows, n_, e_rows, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
 }
 
+namespace {
+// row_at's digit loop for n = 12 in 4-wide vectors: the same sums in the same order as the
+// loop in GammaLadder::row_at.
+QSSCONTROL_SIMD_CLONES
+void row_at_12(const double* phi, const double* rows, int rows_n, int r, std::uint64_t k, double* out) {
+  int j = 0;
+  while (!((k >> j) & 1u)) ++j;
+  V4 o0, o1, o2;
+  const double* first = rows + (static_cast<std::size_t>(j) * rows_n + r) * 12;
+  load4(o0, first), load4(o1, first + 4), load4(o2, first + 8);
+  for (++j; j < 64 && (k >> j); ++j) {
+    if (!((k >> j) & 1u)) continue;
+    double held[12];
+    store4(held, o0), store4(held + 4, o1), store4(held + 8, o2);
+    const double* phi_j = phi + static_cast<std::size_t>(j) * 144;
+    const double* base = rows + (static_cast<std::size_t>(j) * rows_n + r) * 12;
+    load4(o0, base), load4(o1, base + 4), load4(o2, base + 8);
+    for (int q = 0; q < 12; ++q) {
+      const double weight = held[q];
+      V4 y0, y1, y2;
+      load4(y0, phi_j + q * 12), load4(y1, phi_j + q * 12 + 4), load4(y2, phi_j + q * 12 + 8);
+      o0 += weight * y0;
+      o1 += weight * y1;
+      o2 += weight * y2;
+    }
+  }
+  store4(out, o0), store4(out + 4, o1), store4(out + 8, o2);
+}
+}  // namespace
+
 void GammaLadder::row_at(int r, std::uint64_t k, double* out) const {
   if (k == 0 || (levels_ < 63 && k > (std::uint64_t{1} << levels_)))
     throw std::invalid_argument("GammaLadder::row_at: the multiple lies outside the ladder");
+  if (n_ == 12) {
+    row_at_12(phi_.data(), rows_.data(), rows_n_, r, k, out);
+    return;
+  }
   // Lowest binary digit first: acc = e W(T); a higher digit 2^j h makes it
   // e W(2^j h + T) = e W(2^j h) + acc Phi(2^j h).
   int j = 0;
