@@ -26,7 +26,10 @@ from typing import Any
 import numpy as np
 
 import qsscontrol as qc
+from qsscontrol import _core
 from qsscontrol.scenario import resolve_scenario
+from qsscontrol.simulation import memory_budget_bytes
+from qsscontrol.validation import core_scenario
 
 REPO = Path(__file__).resolve().parent.parent
 SCENARIOS = [("paper", "paper"), ("REMUS 100", str(REPO / "scenarios/remus100.toml"))]
@@ -54,51 +57,69 @@ def plant_of(scenario: qc.Scenario) -> qc.Plant:
     raise ValueError(f"no f baseline for plant model {model!r}")
 
 
-def per_f(plant: qc.Plant, x: np.ndarray, u: np.ndarray, passes: int = 5) -> float:
-    """Seconds per plain f at the visited states (x, u: one row per sample), fastest pass."""
-    best = np.inf
+def per_f(plant: qc.Plant, x: np.ndarray, u: np.ndarray, passes: int = 5) -> tuple[float, float]:
+    """(wall, CPU) seconds per plain f at the visited states (x, u: one row per sample), fastest pass."""
+    wall = cpu = np.inf
     for _ in range(passes):
-        started = time.perf_counter()
+        started, started_cpu = time.perf_counter(), time.process_time()
         plant.derivatives(x, u)
-        best = min(best, time.perf_counter() - started)
-    return best / len(x)
+        cpu = min(cpu, time.process_time() - started_cpu)
+        wall = min(wall, time.perf_counter() - started)
+    return wall / len(x), cpu / len(x)
 
 
 def bench_scenario(label: str, name: str, runs: int) -> dict[str, Any]:
     scenario = resolve_scenario(name).scenario
     scenario.profile = True
     plant = plant_of(scenario)
+    budget = memory_budget_bytes(None)
     qc.run(scenario)  # warm-up: page in the code, fill the caches
     rows: list[dict[str, float]] = []
     for _ in range(runs):
-        started = time.perf_counter()
+        # The core alone (the scenario converted beforehand; the raw dict it returns), then the
+        # whole Python run: CPU time as well as wall time, since on a machine shared with
+        # other jobs the wall time of a 20 ms run is mostly time spent waiting for a core.
+        core = core_scenario(scenario, "scenario")
+        started_cpu = time.process_time()
+        _core.run_scenario(core, budget)
+        core_cpu = time.process_time() - started_cpu
+        started, started_cpu = time.perf_counter(), time.process_time()
         result = qc.run(scenario)
-        end_to_end = time.perf_counter() - started
+        end_to_end, end_to_end_cpu = time.perf_counter() - started, time.process_time() - started_cpu
         s = result.stats
-        f = per_f(plant, result.x, result.u)
+        f_wall, f_cpu = per_f(plant, result.x, result.u)
         wall = s["wall_time_s"]
         rows.append({
-            "rtf": s["real_time_factor"], "wall": wall, "end_to_end": end_to_end, "per_f": f,
-            "feq_integrator": wall / s["integrator_events"] / f, "feq_event": wall / s["events"] / f,
+            "rtf": s["real_time_factor"], "rtf_cpu": scenario.t_end / core_cpu, "wall": wall, "per_f": f_wall,
+            "per_f_cpu": f_cpu,
+            "feq_integrator": wall / s["integrator_events"] / f_wall, "feq_event": wall / s["events"] / f_wall,
+            "feq_integrator_cpu": core_cpu / s["integrator_events"] / f_cpu,
+            "feq_event_cpu": core_cpu / s["events"] / f_cpu,
             "qss2": s["qss2"], "control": s["control"], "executor": s["executor"],
-            "python_over_core": end_to_end / wall,
+            "python_over_core": end_to_end / wall, "python_over_core_cpu": end_to_end_cpu / core_cpu,
+            "end_to_end_cpu": end_to_end_cpu,
         })
     med = {key: statistics.median(r[key] for r in rows) for key in rows[0]}
     lo = {key: min(r[key] for r in rows) for key in rows[0]}
     hi = {key: max(r[key] for r in rows) for key in rows[0]}
-    print(f"{label}: {runs} runs of {scenario.t_end:g} s from Python (median, min..max)")
-    print(f"  events                         {s['events']} ({s['integrator_events']} integrator, "
-          f"{s['input_events']} input), {s['control_calculations']} control calculations, "
-          f"{s['f_evaluations']} plant passes")
-    print(f"  real-time factor (core clock)  {med['rtf']:8.0f}  ({lo['rtf']:.0f}..{hi['rtf']:.0f})")
-    print(f"  plain f at the visited states  {1e9 * med['per_f']:8.0f} ns")
-    print(f"  f-equivalents per integrator event {med['feq_integrator']:6.1f}  "
-          f"({lo['feq_integrator']:.1f}..{hi['feq_integrator']:.1f})")
-    print(f"  f-equivalents per event        {med['feq_event']:8.1f}  ({lo['feq_event']:.1f}..{hi['feq_event']:.1f})")
-    print(f"  split qss2/control/executor    {100 * med['qss2']:.0f}/{100 * med['control']:.0f}/"
+
+    def line(what: str, key: str, fmt: str) -> None:
+        print(f"  {what:38s} {med[key]:{fmt}}  ({lo[key]:{fmt}}..{hi[key]:{fmt}})")
+
+    print(f"{label}: {runs} runs of {scenario.t_end:g} s from Python (median, min..max); wall time / CPU time")
+    print(f"  events: {s['events']} ({s['integrator_events']} integrator, {s['input_events']} input), "
+          f"{s['control_calculations']} control calculations, {s['f_evaluations']} plant passes")
+    line("real-time factor, core wall clock", "rtf", ".0f")
+    line("real-time factor, core CPU time", "rtf_cpu", ".0f")
+    print(f"  {'plain f at the visited states':38s} {1e9 * med['per_f']:.0f} ns wall, {1e9 * med['per_f_cpu']:.0f} ns CPU")
+    line("f-equivalents per integrator event", "feq_integrator", ".1f")
+    line("  the same in CPU time", "feq_integrator_cpu", ".1f")
+    line("f-equivalents per event", "feq_event", ".1f")
+    line("  the same in CPU time", "feq_event_cpu", ".1f")
+    print(f"  {'split qss2/control/executor':38s} {100 * med['qss2']:.0f}/{100 * med['control']:.0f}/"
           f"{100 * med['executor']:.0f} %")
-    print(f"  Python end to end / core wall  {med['python_over_core']:8.3f}  "
-          f"({lo['python_over_core']:.3f}..{hi['python_over_core']:.3f})  (qsscontrol.run, conversions included)")
+    line("qsscontrol.run / the core run, wall", "python_over_core", ".3f")
+    line("qsscontrol.run / the core run, CPU", "python_over_core_cpu", ".3f")
     return {"median": med, "min": lo, "max": hi, "stats": s}
 
 
@@ -110,16 +131,13 @@ def main(runs: int = 9, python_only: bool = False) -> None:
     out = subprocess.run([str(program), "--bench", str(runs)], check=True, capture_output=True, text=True).stdout
     print(f"the C++ program ({program.relative_to(REPO)} --bench {runs}):")
     print(out.rstrip())
-    # Python against the C++ program: both medians, the program's unprofiled and ours profiled
-    # both ways measured in this one script, a minute apart at most.
+    # Python against the C++ program: CPU time per run of each (the program prints its own).
     for line in out.splitlines():
-        if "real-time factor, profiled" in line:
-            cpp_rtf = float(line.split()[3])
-            py = results["paper"]["median"]
-            py_rtf = qc.paper_scenario().t_end / py["end_to_end"]
-            print(f"paper: Python end to end {py_rtf:.0f}x real time against the C++ program's {cpp_rtf:.0f}x "
-                  f"(profiled both): ratio {cpp_rtf / py_rtf:.3f}")
-
+        if "CPU time per run" in line:
+            cpp_cpu = float(line.split()[-2]) * 1e-3
+            py_cpu = results["paper"]["median"]["end_to_end_cpu"]
+            print(f"paper: qsscontrol.run {1e3 * py_cpu:.2f} ms CPU against the C++ program's {1e3 * cpp_cpu:.2f} ms: "
+                  f"ratio {py_cpu / cpp_cpu:.3f}")
 
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if not a.startswith("--")]

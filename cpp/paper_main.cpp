@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <ctime>
 #include <vector>
 
 #include "plants/npsauv.hpp"
@@ -24,6 +25,13 @@ struct Checks {
   }
 };
 
+// The process's CPU time [s] (not the time it waits for a core).
+double cpu_seconds() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
@@ -33,11 +41,13 @@ double median(std::vector<double> v) {
 // one f evaluation at the states the run visited, both in this process.
 int bench(int runs) {
   Scenario scenario = paper_scenario();
-  std::vector<double> profiled, unprofiled;
+  std::vector<double> profiled, unprofiled, cpu_profiled;
   ScenarioResult last;
   for (int r = 0; r < runs; ++r) {
     scenario.profile = true;
+    const double cpu_started = cpu_seconds();
     last = run_scenario(scenario);
+    cpu_profiled.push_back(cpu_seconds() - cpu_started);
     profiled.push_back(last.t_end / last.wall_time);
     scenario.profile = false;
     const ScenarioResult plain = run_scenario(scenario);
@@ -48,15 +58,17 @@ int bench(int runs) {
   std::vector<double> f(12);
   double sink = 0.0;
   // The fastest of several passes over the visited states: the least disturbed by the machine.
-  double per_f = 1e9;
+  double per_f = 1e9, per_f_cpu = 1e9;
   for (int block = 0; block < 20; ++block) {
     const auto started = std::chrono::steady_clock::now();
+    const double cpu_started = cpu_seconds();
     for (std::size_t s = 0; s < samples; ++s) {
       plant.derivatives(&last.x[s * 12], &last.u[s * 6], f.data());
       sink += f[0];
     }
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
     per_f = std::min(per_f, elapsed / samples);
+    per_f_cpu = std::min(per_f_cpu, (cpu_seconds() - cpu_started) / samples);
   }
   // One control calculation (the controller's profile time per calculation, in the run): the
   // paper's 12-term series at the fixed-length horizon as before, the exact Gamma at the same
@@ -108,6 +120,11 @@ int bench(int runs) {
   std::printf("  time per event                %8.0f ns\n", 1e9 * per_event);
   std::printf("  time per f evaluation         %8.0f ns\n", 1e9 * per_f);
   std::printf("  event / f evaluation          %8.1f\n", per_event / per_f);
+  // CPU time: on a machine shared with other jobs most of a short run's wall time is waiting.
+  std::printf("  CPU time per run, profiled    %8.3f ms\n", 1e3 * median(cpu_profiled));
+  std::printf("  f-equivalents per integrator event, CPU time %5.1f (per event %.1f)\n",
+              median(cpu_profiled) / static_cast<double>(last.integrator_events) / per_f_cpu,
+              median(cpu_profiled) / events / per_f_cpu);
   // Issue 15's figure: the wall time per integrator event in plain f evaluations.
   std::printf("  f-equivalents per integrator event %5.1f (integrator %lld, input %lld)\n",
               (last.t_end / median(unprofiled)) / static_cast<double>(last.integrator_events) / per_f,
