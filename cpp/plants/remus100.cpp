@@ -1,4 +1,5 @@
 #include "plants/remus100.hpp"
+#include "simd.hpp"
 
 #include <Eigen/Cholesky>
 #include <algorithm>
@@ -602,6 +603,16 @@ struct Model {
   const char* name() const { return "Remus100"; }
 };
 
+// The pass of a QSS2 integrator event (one state column, the three input columns and the second
+// derivative: five tangents, run at width 8) inlined into one body with an AVX2 clone, as the
+// NPS AUV II's (simd.hpp; no FMA, so both copies give the same values as the width-8 template).
+QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* model, const double* x,
+                                                                     const double* u, int count,
+                                                                     const double* seeds, double* xdot,
+                                                                     double* tangents) {
+  dual_plant::tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
+}
+
 }  // namespace
 
 void Remus100::directional_derivative(const double* x, const double* u, const double* dx,
@@ -619,7 +630,7 @@ void Remus100::derivatives_and_tangents(const double* x, const double* u, int co
   }
   // Widths 1, 2, 4, 8 (no 6: REMUS's passes were timed that way).
   dual_plant::derivatives_and_tangents<false>(Model{{current_speed_, current_direction_, current_vertical_}}, x, u,
-                                              count, seeds, xdot, tangents);
+                                              count, seeds, xdot, tangents, &tangent_pass_8);
 }
 
 void Remus100::jacobian_column(const double* x, const double* u, int k, double* column) const {
