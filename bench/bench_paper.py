@@ -16,6 +16,7 @@ Usage: bench_paper.py [RUNS] [--python-only]
 
 from __future__ import annotations
 
+import resource
 import statistics
 import subprocess
 import sys
@@ -131,13 +132,26 @@ def main(runs: int = 9, python_only: bool = False) -> None:
     out = subprocess.run([str(program), "--bench", str(runs)], check=True, capture_output=True, text=True).stdout
     print(f"the C++ program ({program.relative_to(REPO)} --bench {runs}):")
     print(out.rstrip())
-    # Python against the C++ program: CPU time per run of each (the program prints its own).
-    for line in out.splitlines():
-        if "CPU time per run" in line:
-            cpp_cpu = float(line.split()[-2]) * 1e-3
-            py_cpu = results["paper"]["median"]["end_to_end_cpu"]
-            print(f"paper: qsscontrol.run {1e3 * py_cpu:.2f} ms CPU against the C++ program's {1e3 * cpp_cpu:.2f} ms: "
-                  f"ratio {py_cpu / cpp_cpu:.3f}")
+    # Python against the C++ program, interleaved so that both see the same load: the
+    # program's CPU time for 5 runs (resource usage of the child, its start-up included)
+    # against 5 runs of qsscontrol.run in this process, per pair.
+    scenario = qc.paper_scenario()
+    ratios, cpp_ms, py_ms = [], [], []
+    for _ in range(runs):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        subprocess.run([str(program), "--runs", "5"], check=True, capture_output=True)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpp = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime) / 5
+        started = time.process_time()
+        for _ in range(5):
+            qc.run(scenario)
+        py = (time.process_time() - started) / 5
+        ratios.append(py / cpp)
+        cpp_ms.append(1e3 * cpp)
+        py_ms.append(1e3 * py)
+    print(f"paper, interleaved: qsscontrol.run {statistics.median(py_ms):.2f} ms CPU per run, the C++ program "
+          f"{statistics.median(cpp_ms):.2f} ms; ratio {statistics.median(ratios):.3f} "
+          f"({min(ratios):.3f}..{max(ratios):.3f})")
 
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if not a.startswith("--")]
