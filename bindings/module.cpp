@@ -21,10 +21,20 @@ void bind_python_controller(py::module_& m);
 PYBIND11_MODULE(_core, m) {
   m.doc() = "qsscontrol C++ core: executor, QSS2, plants, controller";
   m.attr("__version__") = QSSCONTROL_VERSION;
-  py::register_exception<qsscontrol::ModelDomainError>(m, "ModelDomainError", PyExc_ValueError);
+  // The error types, with the words a user looks for in help().
+  auto domain_error = py::register_exception<qsscontrol::ModelDomainError>(m, "ModelDomainError", PyExc_ValueError);
+  domain_error.attr("__doc__") =
+      "A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message "
+      "names the condition, and in a run the time and the state.";
   auto simulation_error = py::register_exception<qsscontrol::SimulationError>(m, "SimulationError", PyExc_RuntimeError);
+  simulation_error.attr("__doc__") =
+      "A simulation that cannot go on (a RuntimeError): non-finite derivatives, or a solution diverging past the "
+      "doubles; the message names the time and the state.";
   // A SimulationError too: a run that does not fit its memory budget cannot go on.
-  py::register_exception<qsscontrol::MemoryBudgetError>(m, "MemoryBudgetError", simulation_error);
+  auto budget_error = py::register_exception<qsscontrol::MemoryBudgetError>(m, "MemoryBudgetError", simulation_error);
+  budget_error.attr("__doc__") =
+      "A run whose memory (samples, recorded events) would exceed the memory budget (a SimulationError); the "
+      "message names the keys to change and the estimate.";
   bind_executor(m);
   bind_plants(m);
   bind_npsauv(m);

@@ -8,24 +8,13 @@ or a TOML file) and returns a `RunResult`. `PAPER_STATS` holds the paper's own s
 
 from __future__ import annotations
 
-from ._core import (
-    LinearPlant,
-    LotkaVolterra,
-    MemoryBudgetError,
-    ModelDomainError,
-    NpsAuv,
-    Plant,
-    PythonPlant,
-    Remus100,
-    SimulationError,
-    VanDerPol,
-    __version__,
-)
 import sys
 import types
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # what the lazy names below are, for type checkers and editors
+    from ._core import (LinearPlant, LotkaVolterra, MemoryBudgetError, ModelDomainError, NpsAuv, Plant, PythonPlant,
+                        Remus100, SimulationError, VanDerPol, __version__)
     from .analysis import gamma
     from .compare import ComparisonResult, compare
     from .plant_models import (EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles,
@@ -39,10 +28,14 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers and editor
     from .sweep import load_sweep, sweep
     from .sweep_spec import Distribution, SweepSpec, SweepSpecError
 
-# The pure-Python parts load on first use (PEP 562), so that `import qsscontrol` pays for the
-# C++ module only: the comparison, the sweeps and their dependencies (scipy for the MPC,
-# matplotlib for the figures) come in when a name that needs them is first looked up.
+# Everything loads on first use (PEP 562), so that `import qsscontrol` costs about a millisecond
+# (the command line's --help and --version, tools that only import it): the C++ module and the
+# numpy it needs (100-190 ms on the 2-core machine of the README), the comparison, the sweeps and
+# their dependencies (scipy for the MPC, matplotlib for the figures) come in when a name that
+# needs them is first looked up.
 _LAZY = {
+    **{name: "_core" for name in ("LinearPlant", "LotkaVolterra", "MemoryBudgetError", "ModelDomainError", "NpsAuv",
+                                   "Plant", "PythonPlant", "Remus100", "SimulationError", "VanDerPol", "__version__")},
     "gamma": "analysis",
     "ComparisonResult": "compare", "compare": "compare",
     **{name: "plant_models" for name in ("EnvelopeRule", "InputInfo", "PlantDescription", "PlantParameter",
@@ -86,24 +79,6 @@ class _Package(types.ModuleType):
 
 sys.modules[__name__].__class__ = _Package
 
-
-# The error types come from the C++ module; give them the words a user looks for in help().
-# (MemoryBudgetError may not exist in this build: the table is looked up by name.)
-from . import _core as _core_module  # noqa: E402
-
-_ERROR_DOCS = {
-    "ModelDomainError": "A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at "
-                        "u = 0; the message names the condition, and in a run the time and the state.",
-    "SimulationError": "A simulation that cannot go on (a RuntimeError): non-finite derivatives, or a solution "
-                       "diverging past the doubles; the message names the time and the state.",
-    "MemoryBudgetError": "A run whose memory (samples, recorded events) would exceed the memory budget (a "
-                         "SimulationError); the message names the keys to change and the estimate.",
-}
-for _name, _doc in _ERROR_DOCS.items():
-    _error = getattr(_core_module, _name, None)
-    if _error is not None and not _error.__doc__:
-        _error.__doc__ = _doc
-del _name, _doc, _error
 
 __all__ = [
     "ComparisonResult",
