@@ -274,3 +274,19 @@ def test_to_xarray_without_xarray_names_the_extra(result: qc.RunResult, monkeypa
     monkeypatch.setitem(sys.modules, "xarray", None)  # import xarray now raises ImportError
     with pytest.raises(ImportError, match=r"pip install qsscontrol\[xarray\]"):
         result.to_xarray()
+
+
+def test_import_loads_nothing_until_a_name_is_used() -> None:
+    """`import qsscontrol` defers the C++ module, numpy and the Python modules to first use; the
+    names and submodules are then there as an eager package would have them."""
+    import subprocess
+
+    code = ("import sys, qsscontrol as qc\n"
+            "assert 'numpy' not in sys.modules and 'qsscontrol._core' not in sys.modules, sorted(sys.modules)\n"
+            "assert qc._core.__name__ == 'qsscontrol._core' and qc.mpc.__name__ == 'qsscontrol.mpc'\n"
+            "assert callable(qc.compare) and callable(qc.sweep) and qc.NpsAuv is qc._core.NpsAuv\n"
+            "assert 'A simulation that cannot go on' in qc.SimulationError.__doc__\n"
+            "try:\n    qc.no_such_name\nexcept AttributeError as e:\n    assert 'no_such_name' in str(e)\n"
+            "else:\n    raise SystemExit('no AttributeError')\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stdout + done.stderr

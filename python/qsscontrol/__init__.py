@@ -52,10 +52,17 @@ _LAZY = {
 
 
 def __getattr__(name: str) -> Any:
+    import importlib
+
     module = _LAZY.get(name)
     if module is None:
+        # A submodule not imported yet (`qsscontrol._core`, `qsscontrol.mpc`): as an eager
+        # package would have it once imported.
+        import importlib.util
+
+        if not name.startswith("__") and importlib.util.find_spec(f"{__name__}.{name}") is not None:
+            return importlib.import_module(f".{name}", __name__)
         raise AttributeError(f"module 'qsscontrol' has no attribute {name!r}")
-    import importlib
 
     value = getattr(importlib.import_module(f".{module}", __name__), name)
     globals()[name] = value  # looked up once
