@@ -14,13 +14,16 @@ import signal
 import subprocess
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
+import qsscontrol as qc
 from qsscontrol import _core
 from qsscontrol.compare import npsauv_manoeuvre, remus100_manoeuvre, run_controller
+from qsscontrol.mpc_loop import MPC_TUNING
 
 MANOEUVRES = {"npsauv": npsauv_manoeuvre, "remus100": remus100_manoeuvre}
 
@@ -196,9 +199,25 @@ def test_mpc_in_the_qss2_loop_meets_the_criteria(vehicle: str) -> None:
     heading_error = (psi - 0.9 + math.pi) % (2 * math.pi) - math.pi
     assert np.max(np.abs(heading_error[t >= 90.0])) <= 0.02
     assert z.min() > 0.0 and not run.stats["envelope_violations"]
-    # Sampled every plan step (0.2 s), each update timed.
+    # Sampled every plan step, each update timed.
+    step = float(MPC_TUNING["step"])
     assert run.stats["control_calculations"] == run.stats["timed_updates"] == len(run.update_times)
-    assert run.stats["control_calculations"] == pytest.approx(300.0 / 0.2, abs=2)
+    assert run.stats["control_calculations"] == pytest.approx(300.0 / step, abs=2)
+
+
+def test_mpc_flies_the_papers_own_manoeuvre_from_its_file() -> None:
+    """The paper's start (scenarios/paper.toml: 1.1 m/s, n ramping to the 1.5 m/s trim) under
+    `[controller] kind = "mpc"` with the tuned design: issue 12's criteria. (A 2 s plan failed
+    here, 8.8 m off from 150 s: the reason for the 5 s plan, scripts/tuning/mpc_design.py.)"""
+    pytest.importorskip("osqp")
+    s = qc.Scenario.from_toml(Path(__file__).resolve().parents[1] / "scenarios" / "paper.toml")
+    s.controller.kind = "mpc"
+    result = qc.run(s)
+    t, z, psi = result.t, result.state("z"), result.state("psi")
+    assert np.max(np.abs(z[t >= 150.0] - 30.0)) <= 0.5
+    heading_error = (psi - 0.9 + math.pi) % (2 * math.pi) - math.pi
+    assert np.max(np.abs(heading_error[t >= 90.0])) <= 0.02
+    assert z.min() > 0.0 and not result.stats["envelope_violations"]
 
 
 def test_mpc_relinearises_from_the_exact_jacobian() -> None:

@@ -13,7 +13,8 @@ process (Python call and GIL included). Needs the optional dependency osqp
 (`pip install 'qsscontrol[mpc]'`).
 
 The tuned weights (`MPC_TUNING`, the method in scripts/tuning/mpc_design.py): a plan of 10 steps
-of 0.2 s; state weights surge 10, depth 0.2, heading 2, pitch and yaw rates 1; planes 1, n 1e-6
+of 0.5 s (5 s), planned every 0.5 s; state weights surge 10, depth 0.2, heading 2, pitch 5, pitch
+and yaw rates 1; planes 1, n 1e-6
 with n free within +-300 rpm of its trim; planes boxed at the plant's limits; other inputs pinned
 at their value at the start. Rate limits are the actuators' (the loop's rate limiter).
 """
@@ -31,11 +32,12 @@ from .mpc import AutopilotRoles, MpcAutopilot, MpcConfig
 
 __all__ = ["MPC_TUNING", "mpc_config", "mpc_autopilot", "run_mpc", "require_osqp"]
 
-# The tuned design (scripts/tuning/mpc_design.py documents the sweep behind the depth weight).
+# The tuned design (scripts/tuning/mpc_design.py documents the sweep behind the depth weight, the
+# horizon and the pitch weight).
 MPC_TUNING: Mapping[str, Any] = {
     "horizon": 10,
-    "step": 0.2,
-    "state_weights": {"u": 10.0, "z": 0.2, "psi": 2.0, "q": 1.0, "r": 1.0},
+    "step": 0.5,
+    "state_weights": {"u": 10.0, "z": 0.2, "psi": 2.0, "theta": 5.0, "q": 1.0, "r": 1.0},
     "plane_weight": 1.0,
     "propeller_weight": 1e-6,
     "propeller_span": 300.0,  # rpm either side of the trim

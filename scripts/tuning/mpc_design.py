@@ -1,11 +1,21 @@
 """LTV MPC weights per vehicle (qsscontrol.mpc), for the paper-like manoeuvre.
 
-The plan: 10 steps of 0.2 s (2 s, the lookahead of issue 12's 20 x 0.1 s at half the QP size),
-re-linearised at every update from the exact Jacobian. Weights (state units): surge 10, depth
-0.2, heading 2, pitch and yaw rates 1; planes 1, n 1e-6 (n is free within +-300 rpm of trim, its
-cost is the surge error). The depth weight was chosen from a recorded sweep on the manoeuvre
-(depth weight 0.05 / 0.2 / 1.0: NPS AUV II settles to 0.5 m at 143 / 103 / 90 s with 0.08 / 1.8
-/ 2.5 m overshoot, REMUS 100 at 73 / 37 / 36 s; 0.2 is the compromise). Box: planes +-20 deg.
+The plan: 10 steps of 0.5 s (5 s), re-linearised at every update from the exact Jacobian and
+planned every 0.5 s. Weights (state units): surge 10, depth 0.2, heading 2, pitch 5, pitch and
+yaw rates 1; planes 1, n 1e-6 (n is free within +-300 rpm of trim, its cost is the surge error).
+The depth weight was chosen from a recorded sweep on the manoeuvre at 1.5 m/s with the first
+plan of 10 x 0.2 s (depth weight 0.05 / 0.2 / 1.0: NPS AUV II settles to 0.5 m at 143 / 103 / 90 s
+with 0.08 / 1.8 / 2.5 m overshoot, REMUS 100 at 73 / 37 / 36 s; 0.2 is the compromise).
+The horizon and the pitch weight come from the QSS2 loop on the paper's own start (1.1 m/s,
+scenarios/paper.toml) and the envelope cases (scripts/compare_matrix.py), measured 2026-12-17:
+with 2 s of plan the MPC barely dives below 1.5 m/s (the planes' effect on depth grows as u^2 and,
+through pitch, as the cube of the time: over 2 s it is too small to pay for the plane weight; at
+0.9 m/s it pitches 0.4 deg and stays 28 m short of a 30 m dive), and it fails the paper's
+manoeuvre (8.8 m off from 150 s). 25 steps of 0.2 s fly it (0.14 m) but cost 24 times as much per
+update (27 ms against 1.1 ms); 10 steps of 0.5 s fly it too (0.37 m from 150 s) at the old cost,
+but pitch REMUS 100 to 41.3 deg, past its 40 deg envelope; a pitch weight of 5 keeps it at
+37.6 deg (1: 41.4) and brings the paper's run to 0.22 m from 150 s and 0.011 rad from 90 s.
+Box: planes +-20 deg.
 Rate limits are left to the actuators (the loop's rate limiter), as for the other baselines.
 The values live in the package (qsscontrol.mpc_loop.MPC_TUNING, which the QSS2-loop MPC of
 compare() uses); this script reads them from there and runs them in its RK4 loop.
