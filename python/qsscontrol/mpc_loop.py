@@ -14,7 +14,7 @@ process (Python call and GIL included). Needs the optional dependency osqp
 
 The tuned weights (`MPC_TUNING`, the method in scripts/tuning/mpc_design.py): a plan of 10 steps
 of 0.5 s (5 s), planned every 0.5 s; state weights surge 10, depth 0.2, heading 2, pitch 5, pitch
-and yaw rates 1; planes 1, n 1e-6
+and yaw rates 1; planes 1 and 2 on their change per step, n 1e-6
 with n free within +-300 rpm of its trim; planes boxed at the plant's limits; other inputs pinned
 at their value at the start. Rate limits are the actuators' (the loop's rate limiter).
 """
@@ -39,6 +39,7 @@ MPC_TUNING: Mapping[str, Any] = {
     "step": 0.5,
     "state_weights": {"u": 10.0, "z": 0.2, "psi": 2.0, "theta": 5.0, "q": 1.0, "r": 1.0},
     "plane_weight": 1.0,
+    "plane_rate_weight": 2.0,  # on each plane's change per step: without it the 5 s plan chatters
     "propeller_weight": 1e-6,
     "propeller_span": 300.0,  # rpm either side of the trim
     "planes": ("delta_r", "delta_s"),
@@ -95,11 +96,12 @@ def _tuned_config(scenario: Any) -> MpcConfig:
                              f"{sorted(MPC_TUNING['state_weights'])}); give an MpcConfig")
         Q[states.index(name)] = w
     m = len(inputs)
-    R, lo, hi = np.zeros(m), u0.copy(), u0.copy()
+    R, S, lo, hi = np.zeros(m), np.zeros(m), u0.copy(), u0.copy()
     for name in MPC_TUNING["planes"]:
         if name in inputs:
             i = inputs.index(name)
             R[i], lo[i], hi[i] = MPC_TUNING["plane_weight"], lower[i], upper[i]
+            S[i] = MPC_TUNING["plane_rate_weight"]
     thrust = _thrust(d)
     if thrust is not None:
         span = MPC_TUNING["propeller_span"]
@@ -107,7 +109,7 @@ def _tuned_config(scenario: Any) -> MpcConfig:
         lo[thrust] = max(lower[thrust], u0[thrust] - span)
         hi[thrust] = min(upper[thrust], u0[thrust] + span)
     return MpcConfig(horizon=int(MPC_TUNING["horizon"]), step=float(MPC_TUNING["step"]), state_weights=Q.tolist(),
-                     input_weights=R.tolist(), lower=lo.tolist(), upper=hi.tolist())
+                     input_weights=R.tolist(), rate_weights=S.tolist(), lower=lo.tolist(), upper=hi.tolist())
 
 
 def _thrust(d: Mapping[str, Any]) -> int | None:

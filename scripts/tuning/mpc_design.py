@@ -14,7 +14,13 @@ through pitch, as the cube of the time: over 2 s it is too small to pay for the 
 manoeuvre (8.8 m off from 150 s). 25 steps of 0.2 s fly it (0.14 m) but cost 24 times as much per
 update (27 ms against 1.1 ms); 10 steps of 0.5 s fly it too (0.37 m from 150 s) at the old cost,
 but pitch REMUS 100 to 41.3 deg, past its 40 deg envelope; a pitch weight of 5 keeps it at
-37.6 deg (1: 41.4) and brings the paper's run to 0.22 m from 150 s and 0.011 rad from 90 s.
+37.6 deg (1: 41.4) and brings the paper's run to 0.22 m from 150 s and 0.011 rad from 90 s. That
+plan chatters, though: the stern plane travels 73 rad in the paper's 300 s (NPS AUV II), swinging
+between its limits. A weight on each plane's change per step (S) removes it: S = 20 gives 0.8 rad
+of plane travel but 0.023 rad of heading from 90 s (fails), S = 5 lets the speed-down case
+breach the surface (-0.26 m), S = 2 flies all of these (paper 0.064 m / 0.015 rad, 1.0 rad of
+travel; speed down 0.46 m over the last 100 s, 1.4 m below the surface at its shallowest).
+Keeping the actuators' rate limits in the QP instead left OSQP at its iteration limit.
 Box: planes +-20 deg.
 Rate limits are left to the actuators (the loop's rate limiter), as for the other baselines.
 The values live in the package (qsscontrol.mpc_loop.MPC_TUNING, which the QSS2-loop MPC of
@@ -38,7 +44,7 @@ from qsscontrol.mpc_loop import MPC_TUNING  # noqa: E402  (the package's copy of
 
 HORIZON, STEP = int(MPC_TUNING["horizon"]), float(MPC_TUNING["step"])
 WEIGHTS = dict(MPC_TUNING["state_weights"])
-PLANE_WEIGHT = float(MPC_TUNING["plane_weight"])
+PLANE_WEIGHT, PLANE_RATE_WEIGHT = float(MPC_TUNING["plane_weight"]), float(MPC_TUNING["plane_rate_weight"])
 PROPELLER_WEIGHT, PROPELLER_SPAN = float(MPC_TUNING["propeller_weight"]), float(MPC_TUNING["propeller_span"])
 
 
@@ -47,15 +53,15 @@ def config(v: Vehicle, u_trim: Array) -> MpcConfig:
     for name, w in WEIGHTS.items():
         Q[STATE[name]] = w
     m = v.n_inputs
-    R = np.zeros(m)
+    R, S = np.zeros(m), np.zeros(m)
     lo, hi = np.zeros(m), np.zeros(m)  # undriven inputs (NPS bow planes) pinned at 0
     for i in (v.rudder, v.stern):
-        R[i], lo[i], hi[i] = PLANE_WEIGHT, -v.plane_limit, v.plane_limit
+        R[i], S[i], lo[i], hi[i] = PLANE_WEIGHT, PLANE_RATE_WEIGHT, -v.plane_limit, v.plane_limit
     n = float(u_trim[v.propeller])
     R[v.propeller] = PROPELLER_WEIGHT
     lo[v.propeller], hi[v.propeller] = max(0.0, n - PROPELLER_SPAN), min(v.propeller_limit, n + PROPELLER_SPAN)
     return MpcConfig(horizon=HORIZON, step=STEP, state_weights=Q.tolist(), input_weights=R.tolist(),
-                     lower=lo.tolist(), upper=hi.tolist())
+                     rate_weights=S.tolist(), lower=lo.tolist(), upper=hi.tolist())
 
 
 class EveryNth:
