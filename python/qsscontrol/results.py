@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import __version__
+from . import estimation_results
 from .estimation_results import EstimationResult
 from .scenario import Scenario
 from .validation import plant_description
@@ -188,6 +189,8 @@ class RunResult:
         npz, summary = result_paths(path)
         npz.parent.mkdir(parents=True, exist_ok=True)
         arrays = {name: np.asarray(getattr(self, name)) for name in _ARRAYS}
+        if self.estimation is not None:  # its arrays beside the others, under "estimation.<name>"
+            arrays.update(estimation_results.to_files(self.estimation)[0])
         with _temporary(npz) as (file, npz_temp):
             np.savez_compressed(file, **arrays)  # type: ignore[arg-type]  # numpy's stub reads ** as allow_pickle
             file.flush()
@@ -225,6 +228,8 @@ class RunResult:
             "waypoint_reached_distances": [float(v) for v in self.waypoint_reached_distances],
             "stats": dict(self.stats),
             "scenario_toml": self.scenario.to_toml_string(),
+            # A run with a separate truth: the record's names and counts (its arrays are the .npz's).
+            **({"estimation": estimation_results.to_files(self.estimation)[1]} if self.estimation is not None else {}),
         }
 
     @classmethod
@@ -246,7 +251,11 @@ class RunResult:
         except RecursionError:  # tomllib recurses into nested arrays
             raise ValueError(f"{summary_path}: 'scenario_toml' is nested too deeply to read") from None
         _check_against_scenario(summary_path, meta, scenario)
-        # The arrays fill the array fields only (the estimation record is not saved: None).
+        estimation = None
+        if "estimation" in meta:
+            estimation = estimation_results.from_files(meta["estimation"], _read_estimation_arrays(npz, summary_path, meta),
+                                                       len(arrays["t"]), len(meta["state_names"]),
+                                                       str(summary_path), str(npz))
         return cls(
             **cast("dict[str, Any]", arrays),
             reference_labels=list(meta["reference_labels"]),
@@ -256,6 +265,7 @@ class RunResult:
             input_names=list(meta["input_names"]),
             stats=dict(meta["stats"]),
             scenario=scenario,
+            estimation=estimation,
         )
 
 
@@ -474,6 +484,28 @@ def _read_arrays(path: Path) -> dict[str, NDArray[Any]]:
         except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as error:
             # A truncated member, or an object array (which would need pickle).
             raise ValueError(f"{path}: damaged archive ({error})") from None
+    return arrays
+
+
+def _read_estimation_arrays(npz: Path, summary: Path, meta: dict[str, Any]) -> dict[str, NDArray[Any]]:
+    """The estimation record's arrays ("estimation.<name>"), each as the .json records it."""
+    names = [estimation_results.PREFIX + name for name in estimation_results.ARRAYS]
+    for key in ("array_shapes", "array_dtypes"):
+        missing = [name for name in names if name not in meta[key]]
+        if missing:
+            raise ValueError(f"{summary}: {key}: missing {missing[0]!r}")
+    with np.load(npz, allow_pickle=False) as data:
+        missing = [name for name in names if name not in data.files]
+        if missing:
+            raise ValueError(f"{npz}: missing array {missing[0]!r} (is it damaged? `RunResult.save` writes it)")
+        try:
+            arrays = {name: data[name] for name in names}
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, zlib.error) as error:
+            raise ValueError(f"{npz}: damaged archive ({error})") from None
+    for name, array in arrays.items():
+        if list(array.shape) != meta["array_shapes"][name] or array.dtype.str != meta["array_dtypes"][name]:
+            raise ValueError(f"{npz}: array {name!r} has shape {array.shape} and dtype {array.dtype.str}, "
+                             f"{summary.name} says {meta['array_shapes'][name]} and {meta['array_dtypes'][name]}")
     return arrays
 
 

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 from . import _core
 from .auv import INPUT_NAMES, STATE_NAMES  # noqa: F401  (re-exported: older imports use them from here)
 from .estimation_config import EstimationSpec
+from .estimation_config import from_core as _estimation_from_core
 from .estimation_config import to_core as _estimation_to_core
 from .scenario_files import PAPER_TOML_HEADER, dumps_scenario, read_scenario
 from .schema import (
@@ -209,7 +210,8 @@ class Scenario(OnlyFields):
         # The core holds the chosen kind's gains only (the MPC's table stays in Python).
         gains = self.controller.gains if self.controller.kind in GAIN_TABLES else {}
         core.controller.gains = {str(k): float(v) for k, v in gains.items()}
-        if self.estimation.enabled():
+        # Anything but an empty EstimationSpec goes through to_core's checks (a wrong type named there).
+        if not isinstance(self.estimation, EstimationSpec) or self.estimation.enabled():
             _estimation_to_core(self.estimation, core, _core)
         return core
 
@@ -232,6 +234,8 @@ class Scenario(OnlyFields):
             set_path(s, path, [item_type(**{key: getattr(item, key) for key in keys}) for item in get_path(core, path)])
         if core.controller.kind in GAIN_TABLES:
             setattr(s.controller, core.controller.kind, dict(core.controller.gains))
+        if core.estimation.enabled():
+            s.estimation = _estimation_from_core(core.estimation, _core)
         return s
 
 
