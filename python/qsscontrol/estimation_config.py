@@ -102,7 +102,7 @@ def _value(kind: str, value: Any, key: str, fail: Fail) -> Any:
         return number(value, key)
     if kind == "int":
         if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)) \
-                or not 0 <= value <= _MOST_SEED:
+                or not 0 <= int(value) <= _MOST_SEED:
             fail(key, f"expected a non-negative integer below 2**64, got {value!r}")
         return int(value)
     if kind == "str":
