@@ -171,6 +171,8 @@ def test_python_forms_give_the_core_what_the_file_gives() -> None:
     s.estimation.truth["damping_scale"] = 1.2  # float32's 1.2 is another double
     s.validate()
     assert _settings(s.to_core()) == _settings(from_file.to_core())
+    # Written as TOML (RunResult.save does), it reads back as the file's tables.
+    assert _read(s.to_toml_string()).estimation == from_file.estimation
 
 
 def test_from_core_reads_the_tables_back() -> None:

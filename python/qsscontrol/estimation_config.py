@@ -3,7 +3,9 @@
 They say how the truth differs from the controller's model, the ocean current the truth moves
 in, the sensors that sample it and what corrects the controller's model (docs/estimation.md).
 A scenario without any of them runs the paper's loop unchanged. This module reads and writes
-the tables (types and shapes, naming the key) and fills the core's `Scenario.estimation`; every
+the tables (types and shapes, naming the key: one set of rules for a file's tables and for a
+spec built or changed in Python, check_estimation), fills the core's `Scenario.estimation`
+(to_core) and reads it back (from_core); every
 value rule is the core's (cpp/estimation/estimated_loop.cpp, validate_estimation), whose errors
 name the key too.
 """
@@ -323,7 +325,9 @@ def _toml(value: Any) -> str:
 
 
 def dumps_estimation(spec: EstimationSpec) -> list[str]:
-    """The tables as TOML lines (none when absent)."""
+    """The tables as TOML lines (none when absent), in the reader's form (check_estimation), so
+    that a spec built in Python (tuples, numpy values) writes as plain TOML values."""
+    spec = check_estimation(spec, _fail)
     out: list[str] = []
 
     def table(name: str, values: dict[str, Any] | None, keys: dict[str, tuple[str, str]]) -> None:

@@ -3,7 +3,8 @@
 On disk a result is two open files side by side: `NAME.npz` (the numeric arrays, numpy's zip
 of .npy files, loaded without pickle) and `NAME.json` (names, units, statistics, the waypoint
 log, the scenario as TOML text, and the shape, dtype and SHA-256 of what the .npz holds). Both
-round-trip exactly. `save` writes each file to a temporary in the same folder and renames it
+round-trip exactly, the estimation record of a run with a separate truth included (its arrays
+as "estimation.<name>" in the .npz, its names and counts under "estimation" in the .json). `save` writes each file to a temporary in the same folder and renames it
 into place (the .npz first, the .json last), so an interrupted save leaves either the previous
 pair or a pair that `load` refuses, never a half-written file read as a result.
 """
