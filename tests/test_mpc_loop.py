@@ -112,6 +112,26 @@ def test_reference_changes_and_faults_reach_the_law_as_for_the_adapters() -> Non
     np.testing.assert_array_equal(u[t >= 1.5, 0], 0.01)
 
 
+def test_guided_references_reach_a_python_law_and_are_recorded() -> None:
+    """The box's waypoint guidance sets the heading reference as the vehicle moves; the law gets
+    each new one, and the run records the references the law followed (as for PID and SMC)."""
+    from qsscontrol.compare import core_scenario
+
+    s, _ = core_scenario("box")
+    s.t_end = 30.0
+    law = Constant(0.05)  # a steady turn off the leg: the line-of-sight heading follows
+    raw = _core.run_with_python_law(s, law, 0.5)
+    labels = list(raw["reference_labels"])
+    psi_ref = np.asarray(raw["references"])[:, labels.index("heading.psi")]
+    headings = sorted({round(h, 12) for _, h, _ in law.references})
+    assert len(headings) > 2  # guidance moved it
+    assert np.ptp(psi_ref) > 0.0
+    # Every recorded value is one the law was given (on the state's branch: psi ref - 2 pi k).
+    wrapped = (psi_ref + math.pi) % (2 * math.pi) - math.pi
+    given = (np.asarray(headings) + math.pi) % (2 * math.pi) - math.pi
+    assert np.all(np.min(np.abs(wrapped[:, None] - given[None, :]), axis=1) < 1e-9)
+
+
 class Raises:
     def step(self, t: float, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         if t > 1.0:

@@ -67,6 +67,9 @@ ControllerFactory make_callback_factory(const std::string& name, double period, 
     CallbackLaw law(period, actuators.n_inputs(), make_law(source.n_states(), actuators.n_inputs()));
     auto controller = std::make_unique<CallbackController>(name, std::move(law), integrator, actuators, source,
                                                            d.roles, driven, depth, heading, speed, times);
+    // As the PID and SMC: the references the law follows are written into the objectives, which
+    // the loop records (guided and changed references included).
+    controller->mirror_references(config.objectives);
     const int thrust = d.roles.thrust;
     if (thrust >= 0) {
       const double now = integrator.executor().now();
