@@ -7,7 +7,12 @@ a shared machine cancels as far as it can:
   integrator event on the paper's manoeuvre);
 - the profile split QSS2 model updates / controller / executor (the in-process Profile clocks);
 - Python against the core: `qsscontrol.run` end to end (scenario in, arrays out) against the
-  core's own wall time of the same run, and against the C++ program `qsscontrol_paper`.
+  core's own wall time of the same run;
+- the two builds of the core (this extension, built by scikit-build-core, and the C++ program
+  `qsscontrol_paper` of `make test-cpp`): the program's `--bench` prints the same figures,
+  defined the same way, for the paper's run; then both run the preset alternately, CPU time
+  per run (they compile the core with the same flags and run the same code: the ratio is 1
+  within the noise of a shared machine).
 Each figure is the median over `runs` runs (the f baseline is re-timed after every run; its
 minimum over passes is the least disturbed).
 
@@ -16,7 +21,6 @@ Usage: bench_paper.py [RUNS] [--python-only]
 
 from __future__ import annotations
 
-import resource
 import statistics
 import subprocess
 import sys
@@ -132,26 +136,38 @@ def main(runs: int = 9, python_only: bool = False) -> None:
     out = subprocess.run([str(program), "--bench", str(runs)], check=True, capture_output=True, text=True).stdout
     print(f"the C++ program ({program.relative_to(REPO)} --bench {runs}):")
     print(out.rstrip())
-    # Python against the C++ program, interleaved so that both see the same load: the
-    # program's CPU time for 5 runs (resource usage of the child, its start-up included)
-    # against 5 runs of qsscontrol.run in this process, per pair.
+    # The two builds of the core, interleaved so that both see the same load: the C++
+    # program's median CPU time per run of the preset (`--cpu-runs`: after a warm-up run,
+    # each run timed from the scenario in to the result out, start-up excluded) against the
+    # same runs of the extension's `_core.run_scenario` in this process, and against
+    # `qsscontrol.run` end to end (the Python side's conversions included); a ratio per pair.
     scenario = qc.paper_scenario()
-    ratios, cpp_ms, py_ms = [], [], []
+    core = core_scenario(scenario, "scenario")
+    cpp_ms, ext_ms, py_ms = [], [], []
     for _ in range(runs):
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
-        subprocess.run([str(program), "--runs", "5"], check=True, capture_output=True)
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
-        cpp = (after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime) / 5
+        out = subprocess.run([str(program), "--cpu-runs", "5"], check=True, capture_output=True, text=True).stdout
+        cpp_ms.append(float(out.split()[-1]))
+        ext_ms.append(1e3 * median_cpu(lambda: _core.run_scenario(core, 0), 5))
+        py_ms.append(1e3 * median_cpu(lambda: qc.run(scenario), 5))
+    ext_ratio = [e / c for e, c in zip(ext_ms, cpp_ms)]
+    py_ratio = [p / c for p, c in zip(py_ms, cpp_ms)]
+    print(f"paper, interleaved ({runs} x 5 runs each, CPU time per run, median): the C++ program "
+          f"{statistics.median(cpp_ms):.2f} ms, the extension's core {statistics.median(ext_ms):.2f} ms, "
+          f"qsscontrol.run {statistics.median(py_ms):.2f} ms")
+    print(f"  extension / program {statistics.median(ext_ratio):.3f} ({min(ext_ratio):.3f}..{max(ext_ratio):.3f}); "
+          f"qsscontrol.run / program {statistics.median(py_ratio):.3f} ({min(py_ratio):.3f}..{max(py_ratio):.3f})")
+
+
+def median_cpu(call: Any, runs: int) -> float:
+    """Median CPU seconds of `call` over `runs` calls, after one untimed call (as --cpu-runs)."""
+    call()
+    times = []
+    for _ in range(runs):
         started = time.process_time()
-        for _ in range(5):
-            qc.run(scenario)
-        py = (time.process_time() - started) / 5
-        ratios.append(py / cpp)
-        cpp_ms.append(1e3 * cpp)
-        py_ms.append(1e3 * py)
-    print(f"paper, interleaved: qsscontrol.run {statistics.median(py_ms):.2f} ms CPU per run, the C++ program "
-          f"{statistics.median(cpp_ms):.2f} ms; ratio {statistics.median(ratios):.3f} "
-          f"({min(ratios):.3f}..{max(ratios):.3f})")
+        call()
+        times.append(time.process_time() - started)
+    return statistics.median(times)
+
 
 if __name__ == "__main__":
     args = [a for a in sys.argv[1:] if not a.startswith("--")]

@@ -6,8 +6,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <string>
 #include <ctime>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "plants/npsauv.hpp"
@@ -37,39 +38,78 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// One plain f per visited state, in the fastest of 20 passes (the least disturbed by the
+// machine), {wall, CPU} seconds: the f-equivalents' unit. The same loop as the Python
+// binding's vectorised Plant.derivatives (bench/bench_paper.py's baseline): each row through
+// the Plant interface with its finiteness check, so that both benchmarks divide by the same f.
+std::pair<double, double> per_f_at(const ScenarioResult& run, double& sink) {
+  const NpsAuv nps;
+  const Plant& plant = nps;
+  const std::size_t samples = run.t.size();
+  std::vector<double> f(12);
+  double wall = 1e9, cpu = 1e9;
+  for (int block = 0; block < 20; ++block) {
+    const double started = wall_seconds(), cpu_started = cpu_seconds();
+    for (std::size_t s = 0; s < samples; ++s) {
+      plant.derivatives(&run.x[s * 12], &run.u[s * 6], f.data());
+      plant.check_finite_derivatives(f.data());
+      sink += f[0];
+    }
+    cpu = std::min(cpu, (cpu_seconds() - cpu_started) / static_cast<double>(samples));
+    wall = std::min(wall, (wall_seconds() - started) / static_cast<double>(samples));
+  }
+  return {wall, cpu};
+}
+
+// --cpu-runs N: one untimed run (pages in the code and data, as bench_paper.py's warm-up
+// does), then N runs of run_scenario(paper_scenario()), each timed in CPU time from the
+// scenario in to the result out; prints the median in ms. bench_paper.py alternates this
+// with the same runs in its own process, so both builds are compared on the same work.
+int cpu_runs(int runs) {
+  const Scenario scenario = paper_scenario();
+  run_scenario(scenario);
+  std::vector<double> cpu;
+  for (int r = 0; r < runs; ++r) {
+    const double started = cpu_seconds();
+    const ScenarioResult result = run_scenario(scenario);
+    cpu.push_back(cpu_seconds() - started);
+  }
+  std::printf("%.4f\n", 1e3 * median(cpu));
+  return 0;
+}
+
+std::pair<double, double> range(const std::vector<double>& v) {
+  return {*std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end())};
+}
+
 // Real-time factor over repeated runs, and the cost of an event measured against the cost of
-// one f evaluation at the states the run visited, both in this process.
+// one f evaluation at the states the run visited, both in this process. The figures are
+// defined as bench_paper.py's are (its "paper" block measures the same run from Python): a
+// warm-up run first; the core's own wall clock (ScenarioResult::wall_time, the event loop) and
+// the CPU time of the whole run_scenario call (setup included), profiled as the preset is;
+// the unprofiled run's real-time factor beside them for the cost of the clock reads.
 int bench(int runs) {
   Scenario scenario = paper_scenario();
-  std::vector<double> profiled, unprofiled, cpu_profiled;
-  ScenarioResult last;
+  std::vector<double> profiled, unprofiled, cpu_profiled, wall_profiled;
+  scenario.profile = true;
+  ScenarioResult last = run_scenario(scenario);  // warm-up
   for (int r = 0; r < runs; ++r) {
     scenario.profile = true;
     const double cpu_started = cpu_seconds();
     last = run_scenario(scenario);
     cpu_profiled.push_back(cpu_seconds() - cpu_started);
     profiled.push_back(last.t_end / last.wall_time);
+    wall_profiled.push_back(last.wall_time);
     scenario.profile = false;
     const ScenarioResult plain = run_scenario(scenario);
     unprofiled.push_back(plain.t_end / plain.wall_time);
   }
-  const NpsAuv plant;
-  const std::size_t samples = last.t.size();
-  std::vector<double> f(12);
   double sink = 0.0;
-  // The fastest of several passes over the visited states: the least disturbed by the machine.
-  double per_f = 1e9, per_f_cpu = 1e9;
-  for (int block = 0; block < 20; ++block) {
-    const auto started = std::chrono::steady_clock::now();
-    const double cpu_started = cpu_seconds();
-    for (std::size_t s = 0; s < samples; ++s) {
-      plant.derivatives(&last.x[s * 12], &last.u[s * 6], f.data());
-      sink += f[0];
-    }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-    per_f = std::min(per_f, elapsed / samples);
-    per_f_cpu = std::min(per_f_cpu, (cpu_seconds() - cpu_started) / samples);
-  }
+  const auto [per_f, per_f_cpu] = per_f_at(last, sink);
   // One control calculation (the controller's profile time per calculation, in the run): the
   // paper's 12-term series at the fixed-length horizon as before, the exact Gamma at the same
   // horizon, and the default adaptive horizon (exact Gamma up to the cap, the sign search),
@@ -107,28 +147,29 @@ int bench(int runs) {
                                   static_cast<double>(result.control_calculations));
     }
   const double events = static_cast<double>(last.integrator_events + last.input_events);
-  const double per_event = (last.t_end / median(unprofiled)) / events;
-  std::printf("paper manoeuvre, %d runs (median, min..max)\n", runs);
-  std::printf("  real-time factor, profiled    %8.0f  (%.0f..%.0f)\n", median(profiled),
-              *std::min_element(profiled.begin(), profiled.end()), *std::max_element(profiled.begin(), profiled.end()));
-  std::printf("  real-time factor, unprofiled  %8.0f  (%.0f..%.0f)\n", median(unprofiled),
-              *std::min_element(unprofiled.begin(), unprofiled.end()), *std::max_element(unprofiled.begin(), unprofiled.end()));
-  std::printf("  split qss2/control/executor   %.0f/%.0f/%.0f %%\n", 100 * last.qss2_fraction, 100 * last.control_fraction,
-              100 * last.executor_fraction);
-  std::printf("  events (integrator + input)   %.0f, control calculations %lld\n", events,
+  const double integrator = static_cast<double>(last.integrator_events);
+  const double wall = median(wall_profiled), cpu = median(cpu_profiled);
+  std::printf("paper manoeuvre, %d runs (median, min..max); profiled unless said\n", runs);
+  std::printf("  events: %.0f (%lld integrator, %lld input), %lld control calculations\n", events,
+              static_cast<long long>(last.integrator_events), static_cast<long long>(last.input_events),
               static_cast<long long>(last.control_calculations));
-  std::printf("  time per event                %8.0f ns\n", 1e9 * per_event);
-  std::printf("  time per f evaluation         %8.0f ns\n", 1e9 * per_f);
-  std::printf("  event / f evaluation          %8.1f\n", per_event / per_f);
-  // CPU time: on a machine shared with other jobs most of a short run's wall time is waiting.
-  std::printf("  CPU time per run, profiled    %8.3f ms\n", 1e3 * median(cpu_profiled));
-  std::printf("  f-equivalents per integrator event, CPU time %5.1f (per event %.1f)\n",
-              median(cpu_profiled) / static_cast<double>(last.integrator_events) / per_f_cpu,
-              median(cpu_profiled) / events / per_f_cpu);
-  // Issue 15's figure: the wall time per integrator event in plain f evaluations.
-  std::printf("  f-equivalents per integrator event %5.1f (integrator %lld, input %lld)\n",
-              (last.t_end / median(unprofiled)) / static_cast<double>(last.integrator_events) / per_f,
-              static_cast<long long>(last.integrator_events), static_cast<long long>(last.input_events));
+  std::printf("  real-time factor, core wall clock     %8.0f  (%.0f..%.0f)\n", median(profiled), range(profiled).first,
+              range(profiled).second);
+  std::vector<double> rtf_cpu;
+  for (double c : cpu_profiled) rtf_cpu.push_back(last.t_end / c);
+  std::printf("  real-time factor, core CPU time       %8.0f  (%.0f..%.0f)\n", median(rtf_cpu), range(rtf_cpu).first,
+              range(rtf_cpu).second);
+  std::printf("  real-time factor, unprofiled, wall    %8.0f  (%.0f..%.0f)\n", median(unprofiled),
+              range(unprofiled).first, range(unprofiled).second);
+  std::printf("  CPU time per run                      %8.3f ms\n", 1e3 * cpu);
+  std::printf("  plain f at the visited states         %.0f ns wall, %.0f ns CPU\n", 1e9 * per_f, 1e9 * per_f_cpu);
+  // Issue 15's figure: the time per integrator event in plain f evaluations.
+  std::printf("  f-equivalents per integrator event    %8.1f\n", wall / integrator / per_f);
+  std::printf("    the same in CPU time                %8.1f\n", cpu / integrator / per_f_cpu);
+  std::printf("  f-equivalents per event               %8.1f\n", wall / events / per_f);
+  std::printf("    the same in CPU time                %8.1f\n", cpu / events / per_f_cpu);
+  std::printf("  split qss2/control/executor           %.0f/%.0f/%.0f %%\n", 100 * last.qss2_fraction,
+              100 * last.control_fraction, 100 * last.executor_fraction);
   std::printf("one control calculation (median over the runs)\n");
   for (const auto& v : variants)
     std::printf("  %-50s %6.2f us\n", v.what, 1e6 * median(v.per_calculation));
@@ -141,6 +182,7 @@ int main(int argc, char** argv) {
   bool check = false;
   int bench_runs = 0;
   int repeat_runs = 1;
+  int timed_runs = 0;
   for (int a = 1; a < argc; ++a) {
     if (std::strcmp(argv[a], "--check") == 0) {
       check = true;
@@ -148,13 +190,16 @@ int main(int argc, char** argv) {
       bench_runs = std::atoi(argv[++a]);
     } else if (std::strcmp(argv[a], "--runs") == 0 && a + 1 < argc && std::atoi(argv[a + 1]) > 0) {
       repeat_runs = std::atoi(argv[++a]);  // for a profiler: the default run, repeated
+    } else if (std::strcmp(argv[a], "--cpu-runs") == 0 && a + 1 < argc && std::atoi(argv[a + 1]) > 0) {
+      timed_runs = std::atoi(argv[++a]);
     } else {
-      std::fprintf(stderr, "usage: %s [--check] [--bench RUNS] [--runs N]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--check] [--bench RUNS] [--runs N] [--cpu-runs N]\n", argv[0]);
       return 2;
     }
   }
   try {
     if (bench_runs > 0) return bench(bench_runs);
+    if (timed_runs > 0) return cpu_runs(timed_runs);
     const Scenario scenario = paper_scenario();
     for (int r = 1; r < repeat_runs; ++r) run_scenario(scenario);
     const ScenarioResult r = run_scenario(scenario);
