@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <ctime>
+#include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
@@ -44,8 +45,8 @@ double wall_seconds() {
 
 // One plain f per visited state, in the fastest of 20 passes (the least disturbed by the
 // machine), {wall, CPU} seconds: the f-equivalents' unit. The same loop as the Python
-// binding's vectorised Plant.derivatives (bench/bench_paper.py's baseline): each row through
-// the Plant interface with its finiteness check, so that both benchmarks divide by the same f.
+// binding's vectorised Plant.derivatives (bench/bench_paper.py's baseline): each row's x and u
+// checked, f through the Plant interface with its finiteness check, so that both benchmarks divide by the same f.
 std::pair<double, double> per_f_at(const ScenarioResult& run, double& sink) {
   const NpsAuv nps;
   const Plant& plant = nps;
@@ -55,7 +56,13 @@ std::pair<double, double> per_f_at(const ScenarioResult& run, double& sink) {
   for (int block = 0; block < 20; ++block) {
     const double started = wall_seconds(), cpu_started = cpu_seconds();
     for (std::size_t s = 0; s < samples; ++s) {
-      plant.derivatives(&run.x[s * 12], &run.u[s * 6], f.data());
+      const double* x = &run.x[s * 12];
+      const double* u = &run.u[s * 6];
+      // The binding checks its arguments row by row as well.
+      if (!std::all_of(x, x + 12, [](double v) { return std::isfinite(v); }) ||
+          !std::all_of(u, u + 6, [](double v) { return std::isfinite(v); }))
+        throw std::invalid_argument("a visited state is not finite");
+      plant.derivatives(x, u, f.data());
       plant.check_finite_derivatives(f.data());
       sink += f[0];
     }
