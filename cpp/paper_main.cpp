@@ -46,7 +46,8 @@ double wall_seconds() {
 // One plain f per visited state, in the fastest of 20 passes (the least disturbed by the
 // machine), {wall, CPU} seconds: the f-equivalents' unit. The same loop as the Python
 // binding's vectorised Plant.derivatives (bench/bench_paper.py's baseline): each row's x and u
-// checked, f through the Plant interface with its finiteness check, so that both benchmarks divide by the same f.
+// checked, f through the Plant interface with its finiteness check, so that both benchmarks
+// divide by the same f (a direct, devirtualised call without the checks is about 10 % faster).
 std::pair<double, double> per_f_at(const ScenarioResult& run, double& sink) {
   const NpsAuv nps;
   const Plant& plant = nps;
