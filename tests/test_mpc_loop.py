@@ -130,6 +130,9 @@ def test_guided_references_reach_a_python_law_and_are_recorded() -> None:
     wrapped = (psi_ref + math.pi) % (2 * math.pi) - math.pi
     given = (np.asarray(headings) + math.pi) % (2 * math.pi) - math.pi
     assert np.all(np.min(np.abs(wrapped[:, None] - given[None, :]), axis=1) < 1e-9)
+    # The first leg's depth (20 m), not the objective's initial 30 m, is what is recorded.
+    z_ref = np.asarray(raw["references"])[:, labels.index("depth.z")]
+    assert law.references[-1][0] == 20.0 and np.all(z_ref[1:] == 20.0), np.unique(z_ref)
 
 
 class Raises:
