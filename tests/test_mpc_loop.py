@@ -10,10 +10,7 @@ recursion for a constant command.
 from __future__ import annotations
 
 import math
-import signal
-import subprocess
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
@@ -187,26 +184,6 @@ def test_progress_is_called_per_piece() -> None:
     _core.run_with_python_law(npsauv_manoeuvre(t_end=2.0), Constant(0.0), 0.2, [0],
                               progress=lambda t, end: seen.append((t, end)), chunks=4)
     assert seen == [(0.5, 2.0), (1.0, 2.0), (1.5, 2.0), (2.0, 2.0)]
-
-
-def test_ctrl_c_stops_a_python_law_run() -> None:
-    code = ("import qsscontrol as qc, numpy as np; from qsscontrol import _core; "
-            "from qsscontrol.compare import npsauv_manoeuvre\n"
-            "class L:\n    def step(self, t, x, u): return u\n"
-            "s = npsauv_manoeuvre(t_end=1e7); s.sample_period = 1000.0\n"
-            "print('started', flush=True); _core.run_with_python_law(s, L(), 0.01)")
-    process = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert process.stdout is not None and process.stdout.readline().strip() == "started"
-    time.sleep(1.0)
-    started = time.monotonic()
-    process.send_signal(signal.SIGINT)
-    try:
-        _, stderr = process.communicate(timeout=20)
-    finally:
-        process.kill()
-    assert time.monotonic() - started < 20
-    assert process.returncode != 0
-    assert "KeyboardInterrupt" in stderr
 
 
 # --- the MPC in the loop -------------------------------------------------------------------

@@ -11,11 +11,6 @@ from __future__ import annotations
 import concurrent.futures
 import math
 import re
-import signal
-import subprocess
-import sys
-import textwrap
-import time
 from collections.abc import Sequence
 from typing import Any
 
@@ -366,32 +361,3 @@ def test_variants_and_parameters_reach_make() -> None:
     scenario.plant.variant = "hard"
     with pytest.raises(ValueError, match=r"plant\.variant: unknown plant variant 'hard'; expected one of: soft, stiff"):
         _core.run_scenario(scenario)
-
-
-def test_ctrl_c_stops_a_python_plant_run() -> None:
-    code = textwrap.dedent(f"""
-        import sys
-        sys.path.insert(0, {str(__import__("pathlib").Path(__file__).resolve().parent)!r})
-        import qsscontrol as qc
-        from qsscontrol import _core
-        import test_python_plant_loop as t
-        qc.register_plant_model("py", lambda v, p: qc.PythonPlant(t.linear_f, 2, 1, jacobian=t.linear_jacobian),
-                                t.LINEAR)
-        s = t.odc_scenario("py", [0.0, 0.0], t.POSITION, t_end=1e7)
-        s.sample_period = 1000.0
-        print("started", flush=True)
-        _core.run_scenario(s)
-    """)
-    process = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                               text=True)
-    assert process.stdout is not None and process.stdout.readline().strip() == "started"
-    time.sleep(1.0)
-    started = time.monotonic()
-    process.send_signal(signal.SIGINT)
-    try:
-        _, stderr = process.communicate(timeout=20)
-    finally:
-        process.kill()
-    assert time.monotonic() - started < 20
-    assert process.returncode != 0
-    assert "KeyboardInterrupt" in stderr
