@@ -9,6 +9,7 @@
 
 #include "closed_loop.hpp"
 #include "controllers/controller_registry.hpp"
+#include "manoeuvre_scenario.hpp"
 
 using namespace qsscontrol;
 using namespace qsscontrol::baselines;
@@ -17,22 +18,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// Straight and level at 1.5 m/s and 10 m on the plant's trim; references 30 m, 0.9 rad,
-// 1.5 m/s from t = 0; 300 s; the plant descriptor's limits, penalties and quanta.
-Scenario manoeuvre(const std::string& model) {
-  Scenario s;
-  s.plant.model = model;
-  s.plant.variant.clear();
-  s.x0 = Vector::Zero(12);
-  s.x0[0] = 1.5;
-  s.x0[8] = 10.0;
-  s.objectives = {{"speed", {"u"}, {10.0}, {1.5}, {"n"}},
-                  {"heading", {"psi"}, {2.0}, {0.9}, {"delta_r"}},
-                  {"depth", {"z", "q"}, {1.0, 3.0}, {30.0, 0.0}, {"delta_s"}}};
-  s.t_end = 300.0;
-  s.sample_period = 0.1;
-  return s;
-}
+// 300 s of the paper-like manoeuvre.
+Scenario manoeuvre(const std::string& model) { return test_scenarios::manoeuvre_scenario(model, 300.0); }
 
 double wrap(double a) { return std::remainder(a, 2.0 * kPi); }
 

@@ -7,6 +7,7 @@
 
 #include "closed_loop.hpp"
 #include "controllers/controller_registry.hpp"
+#include "manoeuvre_scenario.hpp"
 #include "scenario_validation.hpp"
 
 using namespace qsscontrol;
@@ -14,19 +15,7 @@ using namespace qsscontrol;
 namespace {
 
 // A short dive and turn on the plant's trim (60 s: the comparison is exact, so short suffices).
-Scenario dive(const std::string& model) {
-  Scenario s;
-  s.plant.model = model;
-  s.plant.variant.clear();
-  s.x0 = Vector::Zero(12);
-  s.x0[0] = 1.5;
-  s.x0[8] = 10.0;
-  s.objectives = {{"speed", {"u"}, {10.0}, {1.5}, {"n"}},
-                  {"heading", {"psi"}, {2.0}, {0.9}, {"delta_r"}},
-                  {"depth", {"z", "q"}, {1.0, 3.0}, {30.0, 0.0}, {"delta_s"}}};
-  s.t_end = 60.0;
-  return s;
-}
+Scenario dive(const std::string& model) { return test_scenarios::manoeuvre_scenario(model, 60.0); }
 
 // The descriptor's values where the scenario leaves them out, as a run fills them.
 Scenario completed(const Scenario& s) { return complete_scenario(s, describe_plant(s.plant)); }
