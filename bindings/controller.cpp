@@ -283,8 +283,18 @@ void bind_scenario(py::module_& m) {
         py::arg("scenario"), py::arg("memory_budget") = 0,
         "Every value rule of the scenario against its plant; ScenarioValueError (key_path, problem) or "
         "MemoryBudgetError for the first problem.");
-  m.def("validate_plant_config", [](const PlantConfig& c) { validate_plant_config(c); }, py::arg("plant"),
-        "A known model, one of its variants, only its parameters; ScenarioValueError naming plant.<key>.");
+  m.def(
+      "validate_plant_config",
+      [](const PlantConfig& c) {
+        validate_plant_config(c);
+        // The sizes are what the scenario's shape checks need: returning them here spares every
+        // run the whole descriptor as a Python dict (a quarter of the Python side of a run).
+        const PlantDescriptor d = describe_plant(c);
+        return std::make_pair(d.states.size(), d.inputs.size());
+      },
+      py::arg("plant"),
+      "A known model, one of its variants, only its parameters; ScenarioValueError naming plant.<key>. Returns "
+      "the plant's numbers of states and inputs.");
   m.def("scenario_limits", [] {
           py::dict d;
           d["horizon_longest"] = Horizon::kLongest;

@@ -128,6 +128,26 @@ def test_fields_stay_settable_and_scenarios_copy_and_pickle() -> None:
         s.nonsense = 1
 
 
+def test_a_copy_shares_nothing_mutable_with_its_original() -> None:
+    # Scenario.copy is a hand-written deep copy (run copies every scenario): every array, list,
+    # dict and nested dataclass of the copy must be its own.
+    s = qc.paper_scenario()
+    s.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
+    s.controller.pid = {"depth.kp": 1.0}
+    before = pickle.loads(pickle.dumps(s))  # not the copy under test
+    for twin in (s.copy(), copy.deepcopy(s)):
+        assert twin == s
+        twin.x0[0] += 1.0
+        twin.P[0, 0] += 1.0
+        twin.objectives[0].weights.append(2.0)
+        twin.objectives[1].name = "other"
+        twin.plant.parameters["extra"] = 1.0
+        twin.horizon.length = 9.0
+        twin.waypoints[0].x = -5.0
+        twin.controller.pid["depth.kp"] = 2.0
+        assert s == before and twin != s
+
+
 # ------------------------------------------------------------------------------ equality
 
 

@@ -1730,9 +1730,9 @@ def ssa(angle: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     The toolbox's smallest signed angle, in [-pi, pi).
     """
-def validate_plant_config(plant: PlantConfig) -> None:
+def validate_plant_config(plant: PlantConfig) -> tuple[int, int]:
     """
-    A known model, one of its variants, only its parameters; ScenarioValueError naming plant.<key>.
+    A known model, one of its variants, only its parameters; ScenarioValueError naming plant.<key>. Returns the plant's numbers of states and inputs.
     """
 def validate_scenario(scenario: Scenario, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
     """

@@ -65,6 +65,35 @@ def _empty() -> NDArray[np.float64]:
 _CONVERT: dict[type, Any] = {float: float, int: int, bool: bool, str: str}
 
 
+_IMMUTABLE = (str, int, float, bool, type(None), np.generic, Path)
+
+
+def _deep_copy(value: Any) -> Any:
+    """copy.deepcopy for what a scenario holds (its dataclasses, lists, dicts, arrays, numbers,
+    strings), five times faster: `run` copies every scenario it is given, and the generic
+    deepcopy's memo and reduce protocol were a third of the Python side of a run. Anything else
+    goes to copy.deepcopy. Unlike deepcopy it does not keep one object shared by two fields
+    shared in the copy; a scenario never relies on that."""
+    if isinstance(value, _IMMUTABLE):
+        return value
+    kind = type(value)
+    if kind is list:
+        return [_deep_copy(item) for item in value]
+    if kind is dict:
+        return {key: _deep_copy(item) for key, item in value.items()}
+    if kind is tuple:
+        return tuple(_deep_copy(item) for item in value)
+    if kind is np.ndarray:
+        return value.copy()
+    if dataclasses.is_dataclass(value) and hasattr(value, "__dict__"):
+        duplicate = object.__new__(kind)
+        # Straight into __dict__: OnlyFields' __setattr__ (and a frozen dataclass's) would refuse
+        # or re-check names that are the original's own.
+        duplicate.__dict__.update({name: _deep_copy(item) for name, item in value.__dict__.items()})
+        return duplicate
+    return copy.deepcopy(value)
+
+
 @dataclass
 class Scenario(OnlyFields):
     """Everything that defines a run; every field may be changed before `run`.
@@ -140,7 +169,10 @@ class Scenario(OnlyFields):
 
     def copy(self) -> Scenario:
         """A deep copy: changing it leaves this scenario as it is."""
-        return copy.deepcopy(self)
+        return _deep_copy(self)
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Scenario:
+        return _deep_copy(self)
 
     def __eq__(self, other: object) -> bool:
         # Field by field, arrays exactly: the dataclass default would ask numpy for one bool.

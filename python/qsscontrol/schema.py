@@ -11,7 +11,9 @@ is the bottom of the import graph (schema -> validation -> scenario_files -> sce
 from __future__ import annotations
 
 import difflib
-from collections.abc import Sequence
+import functools
+import operator
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
@@ -86,18 +88,28 @@ class Alias:
         set_path(obj, self.path, value)
 
 
+# Compiled once per path: every run reads and writes each scenario field by its path (the
+# type checks, to_core), and splitting the strings each time was a tenth of the Python side.
+@functools.lru_cache(maxsize=None)
+def _getter(path: str) -> Callable[[Any], Any]:
+    return operator.attrgetter(path)
+
+
+@functools.lru_cache(maxsize=None)
+def _parent_and_name(path: str) -> tuple[Callable[[Any], Any] | None, str]:
+    parent, _, name = path.rpartition(".")
+    return (operator.attrgetter(parent) if parent else None), name
+
+
 def get_path(obj: Any, path: str) -> Any:
     """obj.a.b for the path "a.b"."""
-    for name in path.split("."):
-        obj = getattr(obj, name)
-    return obj
+    return _getter(path)(obj)
 
 
 def set_path(obj: Any, path: str, value: Any) -> None:
-    *parents, name = path.split(".")
-    for parent in parents:
-        obj = getattr(obj, parent)
-    setattr(obj, name, value)
+    """obj.a.b = value for the path "a.b"."""
+    parent, name = _parent_and_name(path)
+    setattr(obj if parent is None else parent(obj), name, value)
 
 
 @dataclass

@@ -73,10 +73,16 @@ _MEMORY_PREFIX = "scenario: sample_period: "
 
 def is_number(value: Any) -> bool:
     """A real number, numpy's included; not a bool (True is an int to Python, not a number here)."""
+    # float and int first: the ABC check costs ten times as much, on every field of every run.
+    kind = type(value)
+    if kind is float or kind is int:
+        return True
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 def is_integer(value: Any) -> bool:
+    if type(value) is int:
+        return True
     return isinstance(value, numbers.Integral) and not isinstance(value, (bool, np.bool_))
 
 
@@ -155,17 +161,19 @@ class _Types:
             if not isinstance(value, (list, tuple)):
                 self.fail(key, f'expected a list of strings like ["a", "b"], got {describe(value)}')
             for i, item in enumerate(value):
-                self.typed(f"{key}[{i}]", item, str)
+                if not isinstance(item, str):  # the key is formatted only for the error
+                    self.typed(f"{key}[{i}]", item, str)
         elif kind == "float_list":
             if not (isinstance(value, (list, tuple)) or (isinstance(value, np.ndarray) and value.ndim == 1)):
                 self.fail(key, f"expected a list of numbers like [1.0, 2.0], got {describe(value)}")
             for i, item in enumerate(value):
-                self.typed(f"{key}[{i}]", item, float)
+                if not is_number(item):
+                    self.typed(f"{key}[{i}]", item, float)
         else:
             raise AssertionError(f"no type check for {kind!r}")
 
-    def run(self) -> dict[str, Any]:
-        """Checks everything; returns the plant's names and limits (plant_description)."""
+    def run(self) -> None:
+        """Checks everything."""
         s = self.s
         for scalar in SCALARS:
             self.typed(scalar.path, get_path(s, scalar.attr), scalar.kind)
@@ -177,10 +185,7 @@ class _Types:
             self.typed(f"plant.{name}", value, float)
         # The plant's sizes come from its descriptor, so the model must be known first.
         with core_errors(self.source):
-            config = s.plant_config()
-            _core.validate_plant_config(config)
-        plant = plant_description(config)
-        n, m = len(plant["states"]), len(plant["inputs"])
+            n, m = _core.validate_plant_config(s.plant_config())
         for attr in ("x0", "dq_min"):
             self.vector(attr, n, "state")
         for attr in ("u0", "lower", "upper", "rate_limit", "u_f"):
@@ -199,7 +204,6 @@ class _Types:
                 for field, key in spec.items():
                     self.typed(f"{name}[{k}].{field}", getattr(item, field), key.kind)
         self.controller()
-        return plant
 
     def controller(self) -> None:
         """The [controller.<kind>] tables: dicts of numbers by name; the MPC's by MPC_KEYS."""
