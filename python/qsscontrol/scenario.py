@@ -222,11 +222,18 @@ class Scenario(OnlyFields):
         for name in _VECTORS:
             setattr(core, name, np.asarray(getattr(self, name), dtype=float))
         core.P = np.asarray(self.P, dtype=float)
+        # Each nested table of the core (core.horizon, ...) fetched once: pybind11 makes a new
+        # wrapper, with a keep-alive, at every attribute read.
+        tables: dict[str, Any] = {"": core}
         for scalar in SCALARS:
             if scalar.attr.startswith("plant."):
                 continue  # plant_config() above
+            table_path, _, name = scalar.core_path.rpartition(".")
+            table = tables.get(table_path)
+            if table is None:
+                table = tables[table_path] = get_path(core, table_path)
             try:
-                set_path(core, scalar.core_path, _CONVERT[scalar.kind](get_path(self, scalar.attr)))
+                setattr(table, name, _CONVERT[scalar.kind](get_path(self, scalar.attr)))
             except ValueError as error:
                 raise ScenarioError("scenario", scalar.path, str(error)) from None
         for name, keys in LISTS.items():
