@@ -67,6 +67,13 @@ add_library(qsscontrol_core STATIC
 target_include_directories(qsscontrol_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cpp)
 target_link_libraries(qsscontrol_core PUBLIC Eigen3::Eigen)
 qsscontrol_warnings(qsscontrol_core)
+# Built as position-independent code for the Python module, the core's own functions would
+# otherwise be interposable: every call between them goes through the PLT and none is inlined
+# (QSS2's per-event helpers, the executor's tree). Nothing interposes them, so say so (GCC and
+# Clang); the arithmetic is unchanged, only calls are.
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(qsscontrol_core PRIVATE -fno-semantic-interposition)
+endif()
 
 if(QSSCONTROL_BUILD_PYTHON)
   find_package(Python 3.11 REQUIRED COMPONENTS Interpreter Development.Module)

@@ -30,7 +30,11 @@ void MinTree::set(int slot, double time) {
   for (int node = (leaves_ + slot) / 2; node >= 1; node /= 2) {
     const int left = winner_[2 * node], right = winner_[2 * node + 1];
     // '<=' keeps the left (lower) slot on ties.
-    winner_[node] = times_[left] <= times_[right] ? left : right;
+    const int winner = times_[left] <= times_[right] ? left : right;
+    // The same winner, and not the slot whose time moved: every node above compares the same
+    // times as before, so it keeps its winner too.
+    if (winner == winner_[node] && winner != slot) return;
+    winner_[node] = winner;
   }
 }
 
@@ -42,29 +46,31 @@ std::int64_t Executor::Counters::total() const {
 
 int Executor::attach(Component& component, EventKind kind, int n_slots) {
   entries_.push_back(Entry{&component, kind, MinTree(n_slots)});
+  tops_.push_back(kNever);
   return static_cast<int>(entries_.size()) - 1;
 }
 
 double Executor::next_time() const {
   double earliest = kNever;
-  for (const auto& entry : entries_) earliest = std::min(earliest, entry.tree.top_time());
+  for (const double t : tops_) earliest = std::min(earliest, t);
   return earliest;
 }
 
 bool Executor::step(double t_end) {
-  Entry* due = nullptr;
+  // Strict '<': the component attached first wins a tie.
+  int due = -1;
   double earliest = kNever;
-  for (auto& entry : entries_) {
-    const double t = entry.tree.top_time();
-    if (t < earliest) {
-      earliest = t;
-      due = &entry;
+  const int count = static_cast<int>(tops_.size());
+  for (int c = 0; c < count; ++c)
+    if (tops_[c] < earliest) {
+      earliest = tops_[c];
+      due = c;
     }
-  }
-  if (due == nullptr || earliest > t_end) return false;
+  if (due < 0 || earliest > t_end) return false;
+  Entry& entry = entries_[static_cast<std::size_t>(due)];
   now_ = earliest;
-  ++counters_.per_kind[static_cast<int>(due->kind)];
-  due->component->on_event(due->tree.top(), earliest);
+  ++counters_.per_kind[static_cast<int>(entry.kind)];
+  entry.component->on_event(entry.tree.top(), earliest);
   return true;
 }
 

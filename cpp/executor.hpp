@@ -54,7 +54,11 @@ class Executor {
   // Registers a component with n_slots slots, all unscheduled; returns its id. Components
   // registered earlier win ties at equal times, then the lower slot.
   int attach(Component& component, EventKind kind, int n_slots);
-  void schedule(int component, int slot, double time) { entries_[component].tree.set(slot, time); }
+  void schedule(int component, int slot, double time) {
+    MinTree& tree = entries_[component].tree;
+    tree.set(slot, time);
+    tops_[component] = tree.top_time();
+  }
   void cancel(int component, int slot) { schedule(component, slot, kNever); }
 
   double now() const { return now_; }
@@ -74,6 +78,9 @@ class Executor {
     MinTree tree;
   };
   std::vector<Entry> entries_;
+  // Per component, its tree's top time: step() scans this short contiguous array instead of
+  // following every entry's tree (kept equal to entries_[c].tree.top_time() by schedule()).
+  std::vector<double> tops_;
   Counters counters_;
   double now_ = 0.0;
 };

@@ -24,12 +24,22 @@ double min_positive_root(double c, double b, double a) {
     return min_positive_root(c / scale, b / scale, a / scale);
   }
   if (discriminant < 0.0) return kNever;
+  // The roots' product is a / c and their sum -b / c: with a and c of one sign and b not of
+  // the other, no root is positive (real or not), and the lines below would find none either
+  // (q then has the sign opposite to c and a). Half the band solves of an event end here,
+  // without the square root.
+  const bool c_positive = c > 0.0;
+  if (a != 0.0 && (a > 0.0) == c_positive && (b == 0.0 || (b > 0.0) == c_positive)) return kNever;
   // q has the sign of b, so b + sign(b) sqrt(...) never cancels.
   const double q = -0.5 * (b + std::copysign(std::sqrt(discriminant), b));
+  // The roots are q / c and a / q; only one of the signs of q and a allows a positive one, so
+  // the other division is skipped (it could only give a value <= 0).
   double best = kNever;
-  const double r1 = q / c;
-  if (r1 > 0.0) best = r1;
-  if (q != 0.0) {
+  if ((q > 0.0) == c_positive) {
+    const double r1 = q / c;
+    if (r1 > 0.0) best = r1;
+  }
+  if (q != 0.0 && (a > 0.0) == (q > 0.0)) {
     const double r2 = a / q;
     if (r2 > 0.0 && r2 < best) best = r2;
   }
@@ -105,14 +115,20 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   if (pattern_.size() == 0) pattern_ = probe_dependency_pattern(*plant_, x0, u0);
   if (pattern_.rows() != n_ || pattern_.cols() != n_ + m_)
     throw std::invalid_argument(plant_->name() + ": dependency pattern has the wrong shape");
-  dependents_.assign(n_ + m_, {});
-  dependencies_.assign(n_, {});
-  for (int k = 0; k < n_ + m_; ++k)
+  dependent_start_.assign(1, 0);
+  for (int k = 0; k < n_ + m_; ++k) {
     for (int j = 0; j < n_; ++j)
-      if (pattern_(j, k)) {
-        dependents_[k].push_back(j);
-        dependencies_[j].push_back(k);
-      }
+      if (pattern_(j, k)) dependent_index_.push_back(j);
+    dependent_start_.push_back(static_cast<int>(dependent_index_.size()));
+  }
+  dependency_start_.assign(1, 0);
+  for (int j = 0; j < n_; ++j) {
+    for (int k = 0; k < n_ + m_; ++k)
+      if (pattern_(j, k)) dependency_index_.push_back(k);
+    dependency_start_.push_back(static_cast<int>(dependency_index_.size()));
+  }
+  self_dependent_.resize(n_);
+  for (int i = 0; i < n_; ++i) self_dependent_[i] = pattern_(i, i);
 
   const double t0 = executor_.now();
   tx_.assign(n_, t0);
@@ -287,7 +303,7 @@ void Qss2::update_numerical_column(int k) {
   const double step = z_[k] - saved;  // the step actually taken, after rounding
   evaluate_f(z_.data(), f_step_.data());
   z_[k] = saved;
-  for (int j : dependents_[k]) jacobian_(j, k) = (f_step_[j] - f_[j]) / step;
+  for_each_dependent(k, [&](int j) { jacobian_(j, k) = (f_step_[j] - f_[j]) / step; });
 }
 
 bool Qss2::can_reuse_pass(double time) const {
@@ -301,12 +317,19 @@ void Qss2::evaluate_exact() {
   // One plant call gives f, the columns of the variables that changed and, for the
   // directional second derivative, (df/dz) zdot: dual numbers share the value part.
   const bool directional = second_derivative_ == SecondDerivative::Directional;
-  columns_.assign(changed_.begin(), changed_.end());
-  if (prefetch_inputs_ && directional)
+  // The seeds: the changed variables' unit vectors, then (prefetching) the other inputs', then
+  // zdot. Without prefetching the list is changed_ itself, not a copy of it.
+  const bool prefetch = prefetch_inputs_ && directional;
+  if (prefetch) {
+    columns_.assign(changed_.begin(), changed_.end());
     for (int k = n_; k < n_ + m_; ++k)
       if (std::find(columns_.begin(), columns_.end(), k) == columns_.end()) columns_.push_back(k);
+  }
+  const std::vector<int>& columns = prefetch ? columns_ : changed_;
+  // Eigen's column assignments rather than std::copy/std::fill: for a few elements its inline
+  // loops cost less than the memmove/memset calls those become.
   int count = 0;
-  for (int k : columns_) {
+  for (int k : columns) {
     seeds_.col(count).setZero();
     seeds_(k, count) = 1.0;
     ++count;
@@ -316,18 +339,20 @@ void Qss2::evaluate_exact() {
   call_plant(z_.data(), [&] {
     plant_->derivatives_and_tangents(z_.data(), z_.data() + n_, count, seeds_.data(), f_.data(), tangents_.data());
   });
+  const std::size_t n_changed = changed_.size();
   int inputs_updated = 0;
-  for (std::size_t r = 0; r < columns_.size(); ++r) {
-    const int k = columns_[r];
-    const auto column = tangents_.col(static_cast<Eigen::Index>(r));
-    if (r < changed_.size()) {
+  for (std::size_t r = 0; r < columns.size(); ++r) {
+    const int k = columns[r];
+    const double* column = tangents_.data() + static_cast<Eigen::Index>(r) * n_;
+    if (r < n_changed) {
       jacobian_points_.col(k) = z_;
-      for (int j : dependents_[k]) jacobian_(j, k) = column[j];
+      double* jacobian_column = jacobian_.data() + static_cast<Eigen::Index>(k) * n_;
+      for_each_dependent(k, [&](int j) { jacobian_column[j] = column[j]; });
     }
     // Held aside: an input's column enters the Jacobian only at that input's own event, as
     // eq. (6) has it, so prefetching changes the work, not what the controller sees.
     if (k >= n_) {
-      prefetched_.col(k - n_) = column;
+      prefetched_.col(k - n_) = tangents_.col(static_cast<Eigen::Index>(r));
       ++inputs_updated;
     }
   }
@@ -369,7 +394,7 @@ void Qss2::refresh(double time) {
     // slopes moved, and (df/dz) zdot is linear in them.
     for (int k : changed_) {
       jacobian_points_.col(k) = z_;
-      for (int j : dependents_[k]) jacobian_(j, k) = prefetched_(j, k - n_);
+      for_each_dependent(k, [&](int j) { jacobian_(j, k) = prefetched_(j, k - n_); });
       second_ += prefetched_.col(k - n_) * slope_change_[k - n_];
     }
   } else if (exact_jacobian_) {
@@ -380,16 +405,23 @@ void Qss2::refresh(double time) {
   }
   fresh_time_ = time;
   input_value_jumped_ = false;
-  slope_change_.setZero();
-  for (int j = 0; j < n_; ++j)
-    if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
+  if (m_ > 0) slope_change_.setZero();
+  // One test for all of f: f - f is 0 for a finite value and NaN otherwise, so the sum is 0
+  // exactly when every component is finite (no branch per component); the loop that names
+  // the first bad component runs only then.
+  double finite_test = 0.0;
+  for (int j = 0; j < n_; ++j) finite_test += f_[j] - f_[j];
+  if (finite_test != 0.0)
+    for (int j = 0; j < n_; ++j)
+      if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
 
   for (int k : changed_) {
-    for (int j : dependents_[k])
+    for_each_dependent(k, [&](int j) {
       if (!is_affected_[j]) {
         is_affected_[j] = 1;
         affected_.push_back(j);
       }
+    });
   }
   for (int j : affected_) {
     advance_state(j, time);
@@ -398,7 +430,10 @@ void Qss2::refresh(double time) {
     if (second_derivative_ == SecondDerivative::Directional) {
       second = second_[j];
     } else {
-      for (int k : dependencies_[j]) second += jacobian_(j, k) * zdot_[k];
+      for (int r = dependency_start_[j]; r < dependency_start_[j + 1]; ++r) {
+        const int k = dependency_index_[r];
+        second += jacobian_(j, k) * zdot_[k];
+      }
     }
     if (!std::isfinite(second)) fail("the second derivative of " + plant_->state_names()[j] + " is not finite", time);
     x2_[j] = 0.5 * second;
@@ -409,7 +444,7 @@ void Qss2::refresh(double time) {
   }
   // A requantised state that f does not feed back to still needs its own next event.
   for (int k : changed_)
-    if (k < n_ && !pattern_(k, k)) reschedule(k, time);
+    if (k < n_ && !self_dependent_[k]) reschedule(k, time);
   changed_.clear();
   affected_.clear();
 }

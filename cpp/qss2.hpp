@@ -193,8 +193,18 @@ class Qss2 final : public Component, public Integrator {
   double magnitude(int i, double x) const { return std::abs(angle_[i] ? wrap_angle(x) : x); }
 
   DependencyPattern pattern_;
-  std::vector<std::vector<int>> dependents_;    // per z_k: the f_j that depend on it
-  std::vector<std::vector<int>> dependencies_;  // per f_j: the z_k it depends on
+  // The pattern as flat index lists (compressed columns and rows, as qss-solver keeps its
+  // incidence): the f_j that depend on z_k are dependent_index_[dependent_start_[k] ..
+  // dependent_start_[k + 1]), the z_k that f_j depends on dependency_index_[dependency_start_[j] ..].
+  std::vector<int> dependent_start_, dependent_index_;
+  std::vector<int> dependency_start_, dependency_index_;
+  std::vector<char> self_dependent_;  // per state: f_i depends on x_i
+  template <class Visit>
+  void for_each_dependent(int k, Visit&& visit) const {
+    const int* it = dependent_index_.data() + dependent_start_[k];
+    const int* end = dependent_index_.data() + dependent_start_[k + 1];
+    for (; it != end; ++it) visit(*it);
+  }
   Matrix jacobian_;
   Matrix jacobian_points_;
 

@@ -2,9 +2,12 @@
 #include <gtest/gtest.h>
 
 #include <unsupported/Eigen/MatrixFunctions>
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <functional>
 #include <memory>
+#include <random>
 
 #include "plants/basic.hpp"
 #include "simulation.hpp"
@@ -187,6 +190,70 @@ TEST(Qss2, TimeToBandIsCancellationFree) {
   EXPECT_EQ(time_to_band(1e-3, 1.0, 0.0, 1e-3), 0.0);  // already on the band: immediate
   EXPECT_NEAR(time_to_band(0.0, 0.0, 4.0, 1e-2), 0.05, 1e-15);
   EXPECT_NEAR(time_to_band(0.5e-3, -1.0, 0.0, 1e-3), 1.5e-3, 1e-15);  // the lower band
+}
+
+namespace {
+// The band solve as it was before the sign shortcuts: both quadratics, both roots of each,
+// every division done. time_to_band must return exactly (bit for bit) what this returns.
+double plain_root(double c, double b, double a) {
+  if (c == 0.0) {
+    if (b == 0.0) return kNever;
+    const double tau = -a / b;
+    return tau > 0.0 ? tau : kNever;
+  }
+  const double discriminant = b * b - 4.0 * c * a;
+  if (!std::isfinite(discriminant)) {
+    const double scale = std::max({std::abs(a), std::abs(b), std::abs(c)});
+    return plain_root(c / scale, b / scale, a / scale);
+  }
+  if (discriminant < 0.0) return kNever;
+  const double q = -0.5 * (b + std::copysign(std::sqrt(discriminant), b));
+  double best = kNever;
+  const double r1 = q / c;
+  if (r1 > 0.0) best = r1;
+  if (q != 0.0) {
+    const double r2 = a / q;
+    if (r2 > 0.0 && r2 < best) best = r2;
+  }
+  return best;
+}
+
+double plain_time_to_band(double a, double b, double c, double dq) {
+  if (std::abs(a) >= dq * (1.0 - 1e-9)) return 0.0;
+  return std::min(plain_root(c, b, a - dq), plain_root(c, b, a + dq));
+}
+}  // namespace
+
+TEST(Qss2, TimeToBandEqualsThePlainTwoRootSolveBitForBit) {
+  // Random coefficients over many decades and both signs, signed zeros, a = 0 (a state just
+  // requantised), coefficients whose squares overflow and ones that underflow.
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  std::uniform_real_distribution<double> decade(-300.0, 300.0);
+  auto value = [&](int kind) {
+    switch (kind) {
+      case 0: return 0.0;
+      case 1: return -0.0;
+      case 2: return unit(rng);
+      default: return std::copysign(std::pow(10.0, decade(rng)), unit(rng));
+    }
+  };
+  int compared = 0, finite = 0;
+  for (int round = 0; round < 400000; ++round) {
+    const double dq = std::pow(10.0, decade(rng) / 2.0);
+    const int kind_a = static_cast<int>(rng() % 5);
+    const double a = kind_a == 0 ? 0.0 : kind_a == 1 ? -0.0 : dq * unit(rng);
+    const double b = value(static_cast<int>(rng() % 5));
+    const double c = value(static_cast<int>(rng() % 5));
+    const double expected = plain_time_to_band(a, b, c, dq);
+    const double got = time_to_band(a, b, c, dq);
+    ASSERT_EQ(std::memcmp(&expected, &got, sizeof(double)), 0)
+        << "a=" << a << " b=" << b << " c=" << c << " dq=" << dq << ": " << got << " != " << expected;
+    ++compared;
+    if (got != kNever) ++finite;
+  }
+  EXPECT_EQ(compared, 400000);
+  EXPECT_GT(finite, 100000);  // most cases reach a band: the comparison is not of kNever only
 }
 
 TEST(Qss2, BadOptionsThrow) {
