@@ -4,10 +4,20 @@ against qss-solver: about 70 ns per transition there on this machine, 60 ns the 
 
 C++ plant called from Python, the Python-callable plant, and scipy's DOP853 tuned to the same
 final error, all in the same run; prints the ratios of wall times.
+
+`--baseline DIR` (a folder holding another build's `qsscontrol` package, e.g. one installed with
+`pip install --target DIR`) also times the Lotka-Volterra run alternately in fresh processes of
+this package and of that one, and prints the medians of the core's clock and of CPU time per
+transition, their ratio, and whether both runs end in the same state bit for bit.
 """
 
 from __future__ import annotations
 
+import argparse
+import json
+import statistics
+import subprocess
+import sys
 import time
 
 import numpy as np
@@ -78,6 +88,48 @@ def lotka_volterra(runs: int = 7) -> None:
           f"{1e9 * per[len(per) // 2]:.1f} ns per transition (median of {runs}; fastest {1e9 * per[0]:.1f} ns)")
 
 
+# One Lotka-Volterra run in a fresh process (argv[1]: a folder to import qsscontrol from, or "").
+_CHILD = """
+import json, sys, time
+if sys.argv[1]:
+    sys.path.insert(0, sys.argv[1])
+import qsscontrol as qc
+out = []
+for _ in range(int(sys.argv[2])):
+    start = time.process_time()
+    r = qc.simulate(qc.LotkaVolterra(), [0.5, 0.5], 30000.0, dq_rel=1e-5, dq_min=1e-6, sample_times=[30000.0])
+    cpu = time.process_time() - start
+    out.append([r.wall_time / r.requantizations, cpu / r.requantizations, r.requantizations, [float(v).hex() for v in r.x[-1]]])
+print(json.dumps(out))
+"""
+
+
+def against_baseline(baseline: str, rounds: int = 5, runs: int = 3) -> None:
+    """Alternates fresh processes of this package and of `baseline`; medians per transition."""
+    figures: dict[str, list[list]] = {"this": [], "baseline": []}
+    for _ in range(rounds):
+        for name, path in (("this", ""), ("baseline", baseline)):
+            out = subprocess.run([sys.executable, "-c", _CHILD, path, str(runs)], check=True,
+                                 capture_output=True, text=True).stdout
+            figures[name] += json.loads(out)
+    ends = {name: {(row[2], str(row[3])) for row in rows} for name, rows in figures.items()}
+    for name in ("this", "baseline"):
+        rows = figures[name]
+        print(f"  {name:8s}: core clock {1e9 * statistics.median(r[0] for r in rows):6.1f} ns, "
+              f"CPU {1e9 * statistics.median(r[1] for r in rows):6.1f} ns per transition "
+              f"(medians of {len(rows)} runs in {rounds} alternations; fastest {1e9 * min(r[0] for r in rows):.1f} ns)")
+    ratio = statistics.median(r[0] for r in figures["this"]) / statistics.median(r[0] for r in figures["baseline"])
+    cpu_ratio = statistics.median(r[1] for r in figures["this"]) / statistics.median(r[1] for r in figures["baseline"])
+    print(f"  this / baseline: {ratio:.2f} (core clock), {cpu_ratio:.2f} (CPU); "
+          f"same transitions and final state bit for bit: {ends['this'] == ends['baseline']}")
+
+
 if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--baseline", help="folder holding another build's qsscontrol package")
+    args = parser.parse_args()
     main()
     lotka_volterra()
+    if args.baseline:
+        print(f"Lotka-Volterra against the package in {args.baseline}:")
+        against_baseline(args.baseline)

@@ -30,11 +30,7 @@ void MinTree::set(int slot, double time) {
   for (int node = (leaves_ + slot) / 2; node >= 1; node /= 2) {
     const int left = winner_[2 * node], right = winner_[2 * node + 1];
     // '<=' keeps the left (lower) slot on ties.
-    const int winner = times_[left] <= times_[right] ? left : right;
-    // The same winner, and not the slot whose time moved: every node above compares the same
-    // times as before, so it keeps its winner too.
-    if (winner == winner_[node] && winner != slot) return;
-    winner_[node] = winner;
+    winner_[node] = times_[left] <= times_[right] ? left : right;
   }
 }
 

@@ -9,24 +9,29 @@ namespace qsscontrol {
 
 namespace {
 
+double min_positive_root(double c, double b, double a);
+
+// b^2 or 4ca overflowed (a state growing without bound): the roots do not change when all
+// three coefficients are divided by the largest of them. Out of line, so that the common path
+// below has no recursion and inlines into its caller.
+__attribute__((noinline)) double min_positive_root_scaled(double c, double b, double a) {
+  const double scale = std::max({std::abs(a), std::abs(b), std::abs(c)});
+  return min_positive_root(c / scale, b / scale, a / scale);
+}
+
 // Smallest positive root of c tau^2 + b tau + a = 0, or kNever.
-double min_positive_root(double c, double b, double a) {
+inline double min_positive_root(double c, double b, double a) {
   if (c == 0.0) {
     if (b == 0.0) return kNever;
     const double tau = -a / b;
     return tau > 0.0 ? tau : kNever;
   }
-  double discriminant = b * b - 4.0 * c * a;
-  if (!std::isfinite(discriminant)) {
-    // b^2 or 4ca overflowed (a state growing without bound): the roots do not change when
-    // all three coefficients are divided by the largest of them.
-    const double scale = std::max({std::abs(a), std::abs(b), std::abs(c)});
-    return min_positive_root(c / scale, b / scale, a / scale);
-  }
+  const double discriminant = b * b - 4.0 * c * a;
+  if (!std::isfinite(discriminant)) return min_positive_root_scaled(c, b, a);
   if (discriminant < 0.0) return kNever;
   // The roots' product is a / c and their sum -b / c: with a and c of one sign and b not of
   // the other, no root is positive (real or not), and the lines below would find none either
-  // (q then has the sign opposite to c and a). Half the band solves of an event end here,
+  // (q then has the sign opposite to c and a). One of a state's two bands often ends here,
   // without the square root.
   const bool c_positive = c > 0.0;
   if (a != 0.0 && (a > 0.0) == c_positive && (b == 0.0 || (b > 0.0) == c_positive)) return kNever;
@@ -157,6 +162,8 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   f_step_.resize(n_);
   second_.resize(n_);
   seeds_.resize(n_ + m_, n_ + m_ + 1);
+  pair_seeds_ = Matrix::Zero(n_ + m_, 2 * (n_ + m_));
+  for (int k = 0; k < n_ + m_; ++k) pair_seeds_(k, 2 * k) = 1.0;
   slope_change_ = Vector::Zero(m_);
   prefetched_ = Matrix::Zero(n_, m_);
   tangents_.resize(n_, n_ + m_ + 1);
@@ -320,6 +327,35 @@ void Qss2::evaluate_exact() {
   // The seeds: the changed variables' unit vectors, then (prefetching) the other inputs', then
   // zdot. Without prefetching the list is changed_ itself, not a copy of it.
   const bool prefetch = prefetch_inputs_ && directional;
+  if (!prefetch && directional && changed_.size() == 1) {
+    // The same seeds and the same plant call as below, without building them: plain loops
+    // over a few elements, where Eigen's dynamic-size assignments spend more on alignment
+    // peeling than on the copy.
+    const int k = changed_.front();
+    const int rows = n_ + m_;
+    double* pair = pair_seeds_.data() + static_cast<Eigen::Index>(2 * k) * rows;
+    const double* zdot = zdot_.data();
+    for (int i = 0; i < rows; ++i) pair[rows + i] = zdot[i];
+    ++f_evaluations_;
+    call_plant(z_.data(), [&] {
+      plant_->derivatives_and_tangents(z_.data(), z_.data() + n_, 2, pair, f_.data(), tangents_.data());
+    });
+    const double* z = z_.data();
+    double* point = jacobian_points_.data() + static_cast<Eigen::Index>(k) * rows;
+    for (int i = 0; i < rows; ++i) point[i] = z[i];
+    const double* column = tangents_.data();
+    double* jacobian_column = jacobian_.data() + static_cast<Eigen::Index>(k) * n_;
+    for_each_dependent(k, [&](int j) { jacobian_column[j] = column[j]; });
+    if (k >= n_) {
+      double* held = prefetched_.data() + static_cast<Eigen::Index>(k - n_) * n_;
+      for (int j = 0; j < n_; ++j) held[j] = column[j];
+    }
+    const double* directional_column = tangents_.data() + n_;
+    double* second = second_.data();
+    for (int j = 0; j < n_; ++j) second[j] = directional_column[j];
+    inputs_fresh_ = (k >= n_ ? 1 : 0) == m_;
+    return;
+  }
   if (prefetch) {
     columns_.assign(changed_.begin(), changed_.end());
     for (int k = n_; k < n_ + m_; ++k)

@@ -213,6 +213,10 @@ class Qss2 final : public Component, public Integrator {
   Vector slope_change_;  // per input, since the last refresh
   Matrix prefetched_;    // input columns at the operating point of time fresh_time_
   Matrix seeds_, tangents_;  // unit seeds for the changed columns, then zdot
+  // For the common event that changes one variable k (no prefetching): columns 2k and 2k + 1
+  // are e_k, written once, and zdot, written per event, side by side as the plant wants them;
+  // the unit columns never need zeroing again.
+  Matrix pair_seeds_;
   std::vector<int> changed_, affected_, columns_;
   std::vector<char> is_affected_;
 
