@@ -25,15 +25,6 @@ void MinTree::resize(int size) {
   for (int node = leaves_ - 1; node >= 1; --node) winner_[node] = winner_[2 * node];
 }
 
-void MinTree::set(int slot, double time) {
-  times_[slot] = time;
-  for (int node = (leaves_ + slot) / 2; node >= 1; node /= 2) {
-    const int left = winner_[2 * node], right = winner_[2 * node + 1];
-    // '<=' keeps the left (lower) slot on ties.
-    winner_[node] = times_[left] <= times_[right] ? left : right;
-  }
-}
-
 std::int64_t Executor::Counters::total() const {
   std::int64_t sum = 0;
   for (auto count : per_kind) sum += count;
@@ -50,24 +41,6 @@ double Executor::next_time() const {
   double earliest = kNever;
   for (const double t : tops_) earliest = std::min(earliest, t);
   return earliest;
-}
-
-bool Executor::step(double t_end) {
-  // Strict '<': the component attached first wins a tie.
-  int due = -1;
-  double earliest = kNever;
-  const int count = static_cast<int>(tops_.size());
-  for (int c = 0; c < count; ++c)
-    if (tops_[c] < earliest) {
-      earliest = tops_[c];
-      due = c;
-    }
-  if (due < 0 || earliest > t_end) return false;
-  Entry& entry = entries_[static_cast<std::size_t>(due)];
-  now_ = earliest;
-  ++counters_.per_kind[static_cast<int>(entry.kind)];
-  entry.component->on_event(entry.tree.top(), earliest);
-  return true;
 }
 
 }  // namespace qsscontrol

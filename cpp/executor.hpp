@@ -23,7 +23,15 @@ class MinTree {
   explicit MinTree(int size = 0);
   void resize(int size);
   int size() const { return size_; }
-  void set(int slot, double time);
+  // Inline: the integrator calls it for every affected state of every event.
+  void set(int slot, double time) {
+    times_[slot] = time;
+    for (int node = (leaves_ + slot) / 2; node >= 1; node /= 2) {
+      const int left = winner_[2 * node], right = winner_[2 * node + 1];
+      // '<=' keeps the left (lower) slot on ties.
+      winner_[node] = times_[left] <= times_[right] ? left : right;
+    }
+  }
   double time(int slot) const { return times_[slot]; }
   int top() const { return winner_[1]; }
   double top_time() const { return times_[winner_[1]]; }
@@ -68,7 +76,24 @@ class Executor {
   double scheduled_time(int component, int slot) const { return entries_[component].tree.time(slot); }
 
   // Runs the earliest event if it is due at or before t_end; returns false when none is.
-  bool step(double t_end);
+  // Inline, so that a run's event loop has no call of its own per event.
+  bool step(double t_end) {
+    // Strict '<': the component attached first wins a tie.
+    int due = -1;
+    double earliest = kNever;
+    const int count = static_cast<int>(tops_.size());
+    for (int c = 0; c < count; ++c)
+      if (tops_[c] < earliest) {
+        earliest = tops_[c];
+        due = c;
+      }
+    if (due < 0 || earliest > t_end) return false;
+    Entry& entry = entries_[static_cast<std::size_t>(due)];
+    now_ = earliest;
+    ++counters_.per_kind[static_cast<int>(entry.kind)];
+    entry.component->on_event(entry.tree.top(), earliest);
+    return true;
+  }
   const Counters& counters() const { return counters_; }
 
  private:

@@ -417,9 +417,18 @@ void Qss2::evaluate_numerical_second_derivative() {
 }
 
 void Qss2::refresh(double time) {
-  for (int i = 0; i < n_; ++i) {
-    z_[i] = quantised(i, time);
-    zdot_[i] = q1_[i];
+  {
+    // Distinct arrays: restrict spares the loop its run-time overlap checks, which cost more
+    // than the loop itself at a few states.
+    double* __restrict z = z_.data();
+    double* __restrict zdot = zdot_.data();
+    const double* __restrict q0 = q0_.data();
+    const double* __restrict q1 = q1_.data();
+    const double* __restrict tq = tq_.data();
+    for (int i = 0; i < n_; ++i) {
+      z[i] = q0[i] + q1[i] * (time - tq[i]);  // quantised(i, time)
+      zdot[i] = q1[i];
+    }
   }
   for (int k = 0; k < m_; ++k) {
     z_[n_ + k] = input(k, time);
