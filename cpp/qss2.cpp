@@ -51,6 +51,17 @@ inline double min_positive_root(double c, double b, double a) {
   return best;
 }
 
+// z_i = the quantised trajectory i at t (Qss2::quantised), zdot_i its slope. The arrays are
+// distinct: restrict (on parameters, where GCC honours it) spares the loop its run-time overlap
+// checks, which cost more than the loop itself at a few states.
+inline void quantised_point(int n, double t, const double* __restrict q0, const double* __restrict q1,
+                            const double* __restrict tq, double* __restrict z, double* __restrict zdot) {
+  for (int i = 0; i < n; ++i) {
+    z[i] = q0[i] + q1[i] * (t - tq[i]);
+    zdot[i] = q1[i];
+  }
+}
+
 // Requantise when the band is reached up to rounding in the band test itself.
 constexpr double kBandTolerance = 1.0 - 1e-9;
 
@@ -417,19 +428,7 @@ void Qss2::evaluate_numerical_second_derivative() {
 }
 
 void Qss2::refresh(double time) {
-  {
-    // Distinct arrays: restrict spares the loop its run-time overlap checks, which cost more
-    // than the loop itself at a few states.
-    double* __restrict z = z_.data();
-    double* __restrict zdot = zdot_.data();
-    const double* __restrict q0 = q0_.data();
-    const double* __restrict q1 = q1_.data();
-    const double* __restrict tq = tq_.data();
-    for (int i = 0; i < n_; ++i) {
-      z[i] = q0[i] + q1[i] * (time - tq[i]);  // quantised(i, time)
-      zdot[i] = q1[i];
-    }
-  }
+  quantised_point(n_, time, q0_.data(), q1_.data(), tq_.data(), z_.data(), zdot_.data());
   for (int k = 0; k < m_; ++k) {
     z_[n_ + k] = input(k, time);
     zdot_[n_ + k] = u1_[k];
