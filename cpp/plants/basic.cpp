@@ -67,15 +67,25 @@ void LotkaVolterra::directional_derivative(const double* x, const double*, const
   out[1] = c_ * x[1] * dx[0] + (c_ * x[0] - d_) * dx[1];
 }
 
+namespace {
+// The tangent loop of LotkaVolterra::derivatives_and_tangents. Seeds and tangents are distinct
+// arrays: restrict (on parameters, where GCC honours it) spares the loop the run-time overlap
+// checks that cost more than its two or three iterations.
+void lotka_volterra_tangents(double a, double b, double c, double d, const double* __restrict x, int count,
+                             const double* __restrict seeds, double* __restrict tangents) {
+  for (int j = 0; j < count; ++j) {
+    const double* dx = seeds + 2 * j;  // z = x: no inputs
+    tangents[2 * j] = (a - b * x[1]) * dx[0] - b * x[0] * dx[1];
+    tangents[2 * j + 1] = c * x[1] * dx[0] + (c * x[0] - d) * dx[1];
+  }
+}
+}  // namespace
+
 void LotkaVolterra::derivatives_and_tangents(const double* x, const double*, int count, const double* seeds,
                                              double* xdot, double* tangents) const {
   xdot[0] = a_ * x[0] - b_ * x[0] * x[1];
   xdot[1] = c_ * x[0] * x[1] - d_ * x[1];
-  for (int j = 0; j < count; ++j) {
-    const double* dx = seeds + 2 * j;  // z = x: no inputs
-    tangents[2 * j] = (a_ - b_ * x[1]) * dx[0] - b_ * x[0] * dx[1];
-    tangents[2 * j + 1] = c_ * x[1] * dx[0] + (c_ * x[0] - d_) * dx[1];
-  }
+  lotka_volterra_tangents(a_, b_, c_, d_, x, count, seeds, tangents);
 }
 
 DependencyPattern LotkaVolterra::dependency_pattern() const {
