@@ -25,15 +25,6 @@ void MinTree::resize(int size) {
   for (int node = leaves_ - 1; node >= 1; --node) winner_[node] = winner_[2 * node];
 }
 
-void MinTree::set(int slot, double time) {
-  times_[slot] = time;
-  for (int node = (leaves_ + slot) / 2; node >= 1; node /= 2) {
-    const int left = winner_[2 * node], right = winner_[2 * node + 1];
-    // '<=' keeps the left (lower) slot on ties.
-    winner_[node] = times_[left] <= times_[right] ? left : right;
-  }
-}
-
 std::int64_t Executor::Counters::total() const {
   std::int64_t sum = 0;
   for (auto count : per_kind) sum += count;
@@ -42,30 +33,14 @@ std::int64_t Executor::Counters::total() const {
 
 int Executor::attach(Component& component, EventKind kind, int n_slots) {
   entries_.push_back(Entry{&component, kind, MinTree(n_slots)});
+  tops_.push_back(kNever);
   return static_cast<int>(entries_.size()) - 1;
 }
 
 double Executor::next_time() const {
   double earliest = kNever;
-  for (const auto& entry : entries_) earliest = std::min(earliest, entry.tree.top_time());
+  for (const double t : tops_) earliest = std::min(earliest, t);
   return earliest;
-}
-
-bool Executor::step(double t_end) {
-  Entry* due = nullptr;
-  double earliest = kNever;
-  for (auto& entry : entries_) {
-    const double t = entry.tree.top_time();
-    if (t < earliest) {
-      earliest = t;
-      due = &entry;
-    }
-  }
-  if (due == nullptr || earliest > t_end) return false;
-  now_ = earliest;
-  ++counters_.per_kind[static_cast<int>(due->kind)];
-  due->component->on_event(due->tree.top(), earliest);
-  return true;
 }
 
 }  // namespace qsscontrol

@@ -9,31 +9,57 @@ namespace qsscontrol {
 
 namespace {
 
+double min_positive_root(double c, double b, double a);
+
+// b^2 or 4ca overflowed (a state growing without bound): the roots do not change when all
+// three coefficients are divided by the largest of them. Out of line, so that the common path
+// below has no recursion and inlines into its caller.
+__attribute__((noinline)) double min_positive_root_scaled(double c, double b, double a) {
+  const double scale = std::max({std::abs(a), std::abs(b), std::abs(c)});
+  return min_positive_root(c / scale, b / scale, a / scale);
+}
+
 // Smallest positive root of c tau^2 + b tau + a = 0, or kNever.
-double min_positive_root(double c, double b, double a) {
+inline double min_positive_root(double c, double b, double a) {
   if (c == 0.0) {
     if (b == 0.0) return kNever;
     const double tau = -a / b;
     return tau > 0.0 ? tau : kNever;
   }
-  double discriminant = b * b - 4.0 * c * a;
-  if (!std::isfinite(discriminant)) {
-    // b^2 or 4ca overflowed (a state growing without bound): the roots do not change when
-    // all three coefficients are divided by the largest of them.
-    const double scale = std::max({std::abs(a), std::abs(b), std::abs(c)});
-    return min_positive_root(c / scale, b / scale, a / scale);
-  }
+  const double discriminant = b * b - 4.0 * c * a;
+  if (!std::isfinite(discriminant)) return min_positive_root_scaled(c, b, a);
   if (discriminant < 0.0) return kNever;
+  // The roots' product is a / c and their sum -b / c: with a and c of one sign and b not of
+  // the other, no root is positive (real or not), and the lines below would find none either
+  // (q then has the sign opposite to c and a). One of a state's two bands often ends here,
+  // without the square root.
+  const bool c_positive = c > 0.0;
+  if (a != 0.0 && (a > 0.0) == c_positive && (b == 0.0 || (b > 0.0) == c_positive)) return kNever;
   // q has the sign of b, so b + sign(b) sqrt(...) never cancels.
   const double q = -0.5 * (b + std::copysign(std::sqrt(discriminant), b));
+  // The roots are q / c and a / q; only one of the signs of q and a allows a positive one, so
+  // the other division is skipped (it could only give a value <= 0).
   double best = kNever;
-  const double r1 = q / c;
-  if (r1 > 0.0) best = r1;
-  if (q != 0.0) {
+  if ((q > 0.0) == c_positive) {
+    const double r1 = q / c;
+    if (r1 > 0.0) best = r1;
+  }
+  if (q != 0.0 && (a > 0.0) == (q > 0.0)) {
     const double r2 = a / q;
     if (r2 > 0.0 && r2 < best) best = r2;
   }
   return best;
+}
+
+// z_i = the quantised trajectory i at t (Qss2::quantised), zdot_i its slope. The arrays are
+// distinct: restrict (on parameters, where GCC honours it) spares the loop its run-time overlap
+// checks, which cost more than the loop itself at a few states.
+inline void quantised_point(int n, double t, const double* __restrict q0, const double* __restrict q1,
+                            const double* __restrict tq, double* __restrict z, double* __restrict zdot) {
+  for (int i = 0; i < n; ++i) {
+    z[i] = q0[i] + q1[i] * (t - tq[i]);
+    zdot[i] = q1[i];
+  }
 }
 
 // Requantise when the band is reached up to rounding in the band test itself.
@@ -105,14 +131,20 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   if (pattern_.size() == 0) pattern_ = probe_dependency_pattern(*plant_, x0, u0);
   if (pattern_.rows() != n_ || pattern_.cols() != n_ + m_)
     throw std::invalid_argument(plant_->name() + ": dependency pattern has the wrong shape");
-  dependents_.assign(n_ + m_, {});
-  dependencies_.assign(n_, {});
-  for (int k = 0; k < n_ + m_; ++k)
+  dependent_start_.assign(1, 0);
+  for (int k = 0; k < n_ + m_; ++k) {
     for (int j = 0; j < n_; ++j)
-      if (pattern_(j, k)) {
-        dependents_[k].push_back(j);
-        dependencies_[j].push_back(k);
-      }
+      if (pattern_(j, k)) dependent_index_.push_back(j);
+    dependent_start_.push_back(static_cast<int>(dependent_index_.size()));
+  }
+  dependency_start_.assign(1, 0);
+  for (int j = 0; j < n_; ++j) {
+    for (int k = 0; k < n_ + m_; ++k)
+      if (pattern_(j, k)) dependency_index_.push_back(k);
+    dependency_start_.push_back(static_cast<int>(dependency_index_.size()));
+  }
+  self_dependent_.resize(n_);
+  for (int i = 0; i < n_; ++i) self_dependent_[i] = pattern_(i, i);
 
   const double t0 = executor_.now();
   tx_.assign(n_, t0);
@@ -141,6 +173,8 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   f_step_.resize(n_);
   second_.resize(n_);
   seeds_.resize(n_ + m_, n_ + m_ + 1);
+  pair_seeds_ = Matrix::Zero(n_ + m_, 2 * (n_ + m_));
+  for (int k = 0; k < n_ + m_; ++k) pair_seeds_(k, 2 * k) = 1.0;
   slope_change_ = Vector::Zero(m_);
   prefetched_ = Matrix::Zero(n_, m_);
   tangents_.resize(n_, n_ + m_ + 1);
@@ -287,7 +321,7 @@ void Qss2::update_numerical_column(int k) {
   const double step = z_[k] - saved;  // the step actually taken, after rounding
   evaluate_f(z_.data(), f_step_.data());
   z_[k] = saved;
-  for (int j : dependents_[k]) jacobian_(j, k) = (f_step_[j] - f_[j]) / step;
+  for_each_dependent(k, [&](int j) { jacobian_(j, k) = (f_step_[j] - f_[j]) / step; });
 }
 
 bool Qss2::can_reuse_pass(double time) const {
@@ -301,12 +335,48 @@ void Qss2::evaluate_exact() {
   // One plant call gives f, the columns of the variables that changed and, for the
   // directional second derivative, (df/dz) zdot: dual numbers share the value part.
   const bool directional = second_derivative_ == SecondDerivative::Directional;
-  columns_.assign(changed_.begin(), changed_.end());
-  if (prefetch_inputs_ && directional)
+  // The seeds: the changed variables' unit vectors, then (prefetching) the other inputs', then
+  // zdot. Without prefetching the list is changed_ itself, not a copy of it.
+  const bool prefetch = prefetch_inputs_ && directional;
+  if (!prefetch && directional && changed_.size() == 1) {
+    // The same seeds and the same plant call as below, without building them: plain loops
+    // over a few elements, where Eigen's dynamic-size assignments spend more on alignment
+    // peeling than on the copy.
+    const int k = changed_.front();
+    const int rows = n_ + m_;
+    double* pair = pair_seeds_.data() + static_cast<Eigen::Index>(2 * k) * rows;
+    const double* zdot = zdot_.data();
+    for (int i = 0; i < rows; ++i) pair[rows + i] = zdot[i];
+    ++f_evaluations_;
+    call_plant(z_.data(), [&] {
+      plant_->derivatives_and_tangents(z_.data(), z_.data() + n_, 2, pair, f_.data(), tangents_.data());
+    });
+    const double* z = z_.data();
+    double* point = jacobian_points_.data() + static_cast<Eigen::Index>(k) * rows;
+    for (int i = 0; i < rows; ++i) point[i] = z[i];
+    const double* column = tangents_.data();
+    double* jacobian_column = jacobian_.data() + static_cast<Eigen::Index>(k) * n_;
+    for_each_dependent(k, [&](int j) { jacobian_column[j] = column[j]; });
+    if (k >= n_) {
+      double* held = prefetched_.data() + static_cast<Eigen::Index>(k - n_) * n_;
+      for (int j = 0; j < n_; ++j) held[j] = column[j];
+    }
+    const double* directional_column = tangents_.data() + n_;
+    double* second = second_.data();
+    for (int j = 0; j < n_; ++j) second[j] = directional_column[j];
+    inputs_fresh_ = (k >= n_ ? 1 : 0) == m_;
+    return;
+  }
+  if (prefetch) {
+    columns_.assign(changed_.begin(), changed_.end());
     for (int k = n_; k < n_ + m_; ++k)
       if (std::find(columns_.begin(), columns_.end(), k) == columns_.end()) columns_.push_back(k);
+  }
+  const std::vector<int>& columns = prefetch ? columns_ : changed_;
+  // Eigen's column assignments rather than std::copy/std::fill: for a few elements its inline
+  // loops cost less than the memmove/memset calls those become.
   int count = 0;
-  for (int k : columns_) {
+  for (int k : columns) {
     seeds_.col(count).setZero();
     seeds_(k, count) = 1.0;
     ++count;
@@ -316,18 +386,20 @@ void Qss2::evaluate_exact() {
   call_plant(z_.data(), [&] {
     plant_->derivatives_and_tangents(z_.data(), z_.data() + n_, count, seeds_.data(), f_.data(), tangents_.data());
   });
+  const std::size_t n_changed = changed_.size();
   int inputs_updated = 0;
-  for (std::size_t r = 0; r < columns_.size(); ++r) {
-    const int k = columns_[r];
-    const auto column = tangents_.col(static_cast<Eigen::Index>(r));
-    if (r < changed_.size()) {
+  for (std::size_t r = 0; r < columns.size(); ++r) {
+    const int k = columns[r];
+    const double* column = tangents_.data() + static_cast<Eigen::Index>(r) * n_;
+    if (r < n_changed) {
       jacobian_points_.col(k) = z_;
-      for (int j : dependents_[k]) jacobian_(j, k) = column[j];
+      double* jacobian_column = jacobian_.data() + static_cast<Eigen::Index>(k) * n_;
+      for_each_dependent(k, [&](int j) { jacobian_column[j] = column[j]; });
     }
     // Held aside: an input's column enters the Jacobian only at that input's own event, as
     // eq. (6) has it, so prefetching changes the work, not what the controller sees.
     if (k >= n_) {
-      prefetched_.col(k - n_) = column;
+      prefetched_.col(k - n_) = tangents_.col(static_cast<Eigen::Index>(r));
       ++inputs_updated;
     }
   }
@@ -356,10 +428,7 @@ void Qss2::evaluate_numerical_second_derivative() {
 }
 
 void Qss2::refresh(double time) {
-  for (int i = 0; i < n_; ++i) {
-    z_[i] = quantised(i, time);
-    zdot_[i] = q1_[i];
-  }
+  quantised_point(n_, time, q0_.data(), q1_.data(), tq_.data(), z_.data(), zdot_.data());
   for (int k = 0; k < m_; ++k) {
     z_[n_ + k] = input(k, time);
     zdot_[n_ + k] = u1_[k];
@@ -369,7 +438,7 @@ void Qss2::refresh(double time) {
     // slopes moved, and (df/dz) zdot is linear in them.
     for (int k : changed_) {
       jacobian_points_.col(k) = z_;
-      for (int j : dependents_[k]) jacobian_(j, k) = prefetched_(j, k - n_);
+      for_each_dependent(k, [&](int j) { jacobian_(j, k) = prefetched_(j, k - n_); });
       second_ += prefetched_.col(k - n_) * slope_change_[k - n_];
     }
   } else if (exact_jacobian_) {
@@ -380,16 +449,23 @@ void Qss2::refresh(double time) {
   }
   fresh_time_ = time;
   input_value_jumped_ = false;
-  slope_change_.setZero();
-  for (int j = 0; j < n_; ++j)
-    if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
+  if (m_ > 0) slope_change_.setZero();
+  // One test for all of f: f - f is 0 for a finite value and NaN otherwise, so the sum is 0
+  // exactly when every component is finite (no branch per component); the loop that names
+  // the first bad component runs only then.
+  double finite_test = 0.0;
+  for (int j = 0; j < n_; ++j) finite_test += f_[j] - f_[j];
+  if (finite_test != 0.0)
+    for (int j = 0; j < n_; ++j)
+      if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
 
   for (int k : changed_) {
-    for (int j : dependents_[k])
+    for_each_dependent(k, [&](int j) {
       if (!is_affected_[j]) {
         is_affected_[j] = 1;
         affected_.push_back(j);
       }
+    });
   }
   for (int j : affected_) {
     advance_state(j, time);
@@ -398,7 +474,10 @@ void Qss2::refresh(double time) {
     if (second_derivative_ == SecondDerivative::Directional) {
       second = second_[j];
     } else {
-      for (int k : dependencies_[j]) second += jacobian_(j, k) * zdot_[k];
+      for (int r = dependency_start_[j]; r < dependency_start_[j + 1]; ++r) {
+        const int k = dependency_index_[r];
+        second += jacobian_(j, k) * zdot_[k];
+      }
     }
     if (!std::isfinite(second)) fail("the second derivative of " + plant_->state_names()[j] + " is not finite", time);
     x2_[j] = 0.5 * second;
@@ -409,7 +488,7 @@ void Qss2::refresh(double time) {
   }
   // A requantised state that f does not feed back to still needs its own next event.
   for (int k : changed_)
-    if (k < n_ && !pattern_(k, k)) reschedule(k, time);
+    if (k < n_ && !self_dependent_[k]) reschedule(k, time);
   changed_.clear();
   affected_.clear();
 }
