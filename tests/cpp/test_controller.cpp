@@ -4,6 +4,7 @@
 #include <unsupported/Eigen/MatrixFunctions>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 
 #include "controller.hpp"
@@ -413,6 +414,48 @@ TEST(Controller, InputColumnsPrefetchedAtIntegratorEventsHalveThePlantPasses) {
   for (std::size_t k = 0; k < a.size(); ++k)
     ASSERT_NEAR(a[k], b[k], 1e-10 * std::max(1.0, std::abs(b[k]))) << "t = " << 0.05 * (k / 12 + 1) << " state " << k % 12;
   EXPECT_LT(with, 0.6 * without);  // about one pass per integrator event instead of two
+}
+
+namespace {
+// After each event that made a calculation: whether A is, bit for bit, the A of the calculation
+// before (registered after the controller's driver, so it sees the A the controller saw).
+struct ModelWatch final : IntegratorObserver {
+  const Controller& controller;
+  std::int64_t seen = 0, unchanged = 0;
+  Matrix last;
+  explicit ModelWatch(const Controller& c) : controller(c) {}
+  void after_event(Integrator& integrator, EventKind, int, double) override {
+    if (controller.calculations() == seen) return;
+    seen = controller.calculations();
+    const Matrix A = integrator.jacobian().leftCols(integrator.n_states());
+    if (last.size() != 0 && std::memcmp(A.data(), last.data(), sizeof(double) * A.size()) == 0) ++unchanged;
+    last = A;
+  }
+};
+}  // namespace
+
+TEST(Controller, TheLadderSplitsOffTheAuvsDownstreamStatesAndReusesAnUnchangedModel) {
+  // The NPS AUV's pattern: x, y, z and psi feed nothing back, so the ladder's products take
+  // the block-triangular form; an event of x, y or z leaves A as it was, and the calculation
+  // after it reuses the ladder (the ladder tests show that reuse is bit for bit).
+  const Scenario s = paper_scenario();
+  auto plant = std::make_shared<NpsAuv>();
+  Executor executor;
+  Qss2Options options;
+  options.dq_rel = Vector::Constant(12, s.dq_rel);
+  options.dq_min = s.dq_min;
+  Qss2 qss(plant, executor, s.x0, s.u0, options);
+  Controller controller(qss, controller_config(s, *plant));
+  ModelWatch watch(controller);
+  qss.add_observer(&watch);
+  while (executor.step(20.0)) {
+  }
+  const GammaLadder& ladder = controller.ladder();
+  EXPECT_TRUE(ladder.blocked());
+  EXPECT_EQ(ladder.coupled(), 8);
+  EXPECT_EQ(ladder.builds(), controller.calculations());
+  EXPECT_GT(watch.unchanged, 0);
+  EXPECT_EQ(ladder.reuses(), watch.unchanged);
 }
 
 TEST(Scenario, ASpeedReferenceChangeMovesThePropellersPresetLevel) {
