@@ -150,6 +150,7 @@ OdcController::OdcController(Integrator& integrator, Actuators& actuators, const
   input_tau_.assign(m_, 0.0);
   input_effect_.assign(m_, 0.0);
   row_scratch_.resize(n_);
+  bisection_scratch_.resize(2 * n_);
   b_ordered_.resize(n_, m_);
   rate_ordered_.resize(n_);
   // The exact Gamma and the predicted gradient both come from one ladder of rows e_t W(tau),
@@ -941,6 +942,75 @@ void GammaLadder::row_at(int r, std::uint64_t k, double* out) const {
 }
 
 namespace {
+// sum_c a[c] b[c] in four interleaved partial sums (c mod 4) added pairwise at the end: three
+// dependent additions per chain for n = 12 instead of one chain of twelve (the adaptive rule's
+// dot products were latency-bound), and no size or alignment dispatch as in Eigen's dot.
+inline double dot_n(const double* a, const double* b, int n) {
+  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  int c = 0;
+  for (; c + 4 <= n; c += 4) {
+    s0 += a[c] * b[c];
+    s1 += a[c + 1] * b[c + 1];
+    s2 += a[c + 2] * b[c + 2];
+    s3 += a[c + 3] * b[c + 3];
+  }
+  for (; c < n; ++c) s0 += a[c] * b[c];
+  return (s0 + s1) + (s2 + s3);
+}
+
+// compose for n = 12 in 4-wide vectors; Blocked as row_at_12_kernel.
+template <bool Blocked>
+QSSCONTROL_INLINE void compose_12_kernel(const double* phi_j, const double* base, const double* from, double* out) {
+  V4 o0, o1, o2;
+  load4(o0, base), load4(o1, base + 4), load4(o2, base + 8);
+  for (int q = 0; q < 12; ++q) {
+    const double weight = from[q];
+    V4 y0, y1;
+    load4(y0, phi_j + q * 12), load4(y1, phi_j + q * 12 + 4);
+    o0 += weight * y0;
+    o1 += weight * y1;
+    if (!Blocked || q >= 8) {
+      V4 y2;
+      load4(y2, phi_j + q * 12 + 8);
+      o2 += weight * y2;
+    }
+  }
+  store4(out, o0), store4(out + 4, o1), store4(out + 8, o2);
+}
+
+QSSCONTROL_SIMD_CLONES
+void compose_12(const double* phi_j, const double* base, const double* from, double* out) {
+  compose_12_kernel<false>(phi_j, base, from, out);
+}
+
+QSSCONTROL_SIMD_CLONES
+void compose_12_8(const double* phi_j, const double* base, const double* from, double* out) {
+  compose_12_kernel<true>(phi_j, base, from, out);
+}
+}  // namespace
+
+void GammaLadder::compose(int r, const double* from, int level, double* out) const {
+  if (level < 0 || level >= levels_) throw std::invalid_argument("GammaLadder::compose: no Phi at that level");
+  const double* phi_j = &phi_[static_cast<std::size_t>(level) * n_ * n_];
+  const double* base = row(level, r);
+  if (n_ == 12) {
+    if (blocked_)
+      compose_12_8(phi_j, base, from, out);
+    else
+      compose_12(phi_j, base, from, out);
+    return;
+  }
+  const int nc = blocked_ ? coupled_ : n_;
+  for (int c = 0; c < n_; ++c) out[c] = base[c];
+  for (int q = 0; q < n_; ++q) {
+    const double weight = from[q];
+    const double* y = phi_j + static_cast<std::size_t>(q) * n_;
+    const int width = q < nc ? nc : n_;
+    for (int c = 0; c < width; ++c) out[c] += weight * y[c];
+  }
+}
+
+namespace {
 constexpr double kGuardShare = 0.5;  // the same "at least half the largest" as the persistence test below
 }  // namespace
 
@@ -956,18 +1026,15 @@ namespace {
 // step. tau_a = max(T, kSettleMargin x the latest settling over the terms), capped at tau_J.
 // kSettleMargin = 1.125: at trim, from 0.5 to 1.8 m/s, Gamma[z, delta_s] recovers the
 // wrong-way excursion it makes before its sign change at 1.13 times the sign change.
-// b_cols: B's columns (n values each) in the ladder's order (GammaLadder::to_order).
+// b_cols: B's columns (n values each) in the ladder's order (GammaLadder::to_order);
+// row_scratch: 2 n values.
 void adaptive_multiples(const GammaLadder& ladder, int base_level, const double* b_cols, int n,
                         const std::vector<std::vector<int>>& term_rows, const std::vector<std::vector<int>>& sets,
                         std::vector<std::uint64_t>& multiples, double* row_scratch) {
   const int top = ladder.levels();
   const std::uint64_t floor_multiple = std::uint64_t{1} << base_level;
   const std::uint64_t cap_multiple = std::uint64_t{1} << top;
-  auto dot = [n](const double* row, const double* col) {
-    double sum = 0.0;
-    for (int c = 0; c < n; ++c) sum += row[c] * col[c];
-    return sum;
-  };
+  auto dot = [n](const double* row, const double* col) { return dot_n(row, col, n); };
   for (std::size_t k = 0; k < sets.size(); ++k)
     for (int input : sets[k]) {
       const double* b = b_cols + static_cast<std::size_t>(input) * n;
@@ -994,14 +1061,21 @@ void adaptive_multiples(const GammaLadder& ladder, int base_level, const double*
         }
         if (last_wrong < 0) continue;  // the sign is the long-run one from T on
         std::uint64_t lo = std::uint64_t{1} << last_wrong, hi = lo << 1;  // wrong at lo, right at hi
-        while (hi - lo > 1) {
-          const std::uint64_t mid = lo + (hi - lo) / 2;
-          ladder.row_at(t, mid, row_scratch);
-          const double g = dot(row_scratch, b);
-          if (g != 0.0 && (g > 0.0) == positive)
+        // Each step fixes the next lower binary digit of lo: e_t W(mid h) is e_t W(lo h), held,
+        // composed with that digit (one row product).
+        double* lo_row = row_scratch;
+        double* mid_row = row_scratch + n;
+        std::copy(ladder.row(last_wrong, t), ladder.row(last_wrong, t) + n, lo_row);
+        for (int digit = last_wrong - 1; digit >= 0; --digit) {
+          const std::uint64_t mid = lo + (std::uint64_t{1} << digit);
+          ladder.compose(t, lo_row, digit, mid_row);
+          const double g = dot(mid_row, b);
+          if (g != 0.0 && (g > 0.0) == positive) {
             hi = mid;
-          else
+          } else {
             lo = mid;
+            std::swap(lo_row, mid_row);
+          }
         }
         settled = std::max(settled, hi);
       }
@@ -1090,7 +1164,7 @@ std::vector<double> OdcController::adaptive_horizons(const Matrix& A, const Matr
   ladder.set_structure(order, coupled);
   ladder.build(a_rows.data(), rows.data(), step, levels);
   std::vector<std::uint64_t> multiples(B.cols(), 0);
-  Vector scratch(n);
+  Vector scratch(2 * n);
   Matrix b(n, B.cols());
   for (Eigen::Index i = 0; i < B.cols(); ++i) {
     const Vector column = B.col(i);
@@ -1198,7 +1272,7 @@ void OdcController::solve(double time) {
     ladder_.build(a_rows_.data(), ladder_rows_.data(), step, levels);
     order_columns(J);
     adaptive_multiples(ladder_, base_level, b_ordered_.data(), n_, term_rows_, config_.actuator_sets, multiples_,
-                       row_scratch_.data());
+                       bisection_scratch_.data());
   } else if (exact || predicted || !guards_.empty()) {
     // The ladder that ends at the common tau: rows e_t W(tau) at its top.
     const int s = GammaLadder::halvings(a_rows_.data(), n_, common_tau);
@@ -1234,7 +1308,7 @@ void OdcController::solve(double time) {
         if (predicted) {
           // The objective reads only its term states: each at x_t + e_t W(tau_i) x_dot.
           for (int t : rows) gradient_point_[unit_states_[t]] = x_now_[unit_states_[t]] +
-                                                               rows_at_.row(t).dot(rate_ordered_.transpose());
+                                                               dot_n(rows_at_.row(t).data(), rate_ordered_.data(), n_);
           gradients_.row(k).setZero();
           objective.gradient(gradient_point_.data(), gradients_.row(k).data());
         }
@@ -1245,7 +1319,7 @@ void OdcController::solve(double time) {
       double effect = 0.0;
       for (int t : rows) {
         const double weight = gradients_(k, unit_states_[t]);
-        if (weight != 0.0) effect += weight * rows_at_.row(t).dot(Eigen::Map<const Eigen::RowVectorXd>(b, n_));
+        if (weight != 0.0) effect += weight * dot_n(rows_at_.row(t).data(), b, n_);
       }
       input_effect_[i] = effect;
     }
@@ -1273,8 +1347,8 @@ void OdcController::solve(double time) {
       for (const auto& set : config_.actuator_sets)
         for (int i : set) {
           ladder_.row_at(guard.row, multiples_[i], row_scratch_.data());
-          guard_effect_[i] = row_scratch_.dot(b_ordered_.col(i));
-          guard_predicted_[i] = x_now_[unit_states_[guard.row]] + row_scratch_.dot(rate_ordered_);
+          guard_effect_[i] = dot_n(row_scratch_.data(), b_ordered_.col(i).data(), n_);
+          guard_predicted_[i] = x_now_[unit_states_[guard.row]] + dot_n(row_scratch_.data(), rate_ordered_.data(), n_);
           largest = std::max(largest, std::abs(guard_effect_[i]));
         }
       if (!(largest > 0.0)) continue;

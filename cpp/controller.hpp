@@ -132,6 +132,10 @@ class GammaLadder {
   const double* row(int level, int r) const { return &rows_[(static_cast<std::size_t>(level) * rows_n_ + r) * n_]; }
   // e_r W(k h) into out (n values, in order()); 1 <= k <= 2^levels.
   void row_at(int r, std::uint64_t k, double* out) const;
+  // e_r W(T + 2^level h) = e_r W(2^level h) + e_r W(T) Phi(2^level h) from e_r W(T) (`from`, in
+  // order()), level < levels: one row product, where row_at takes one per binary digit (a
+  // bisection that fixes the digits from the top keeps e_r W(T) of the digits fixed so far).
+  void compose(int r, const double* from, int level, double* out) const;
 
  private:
   int n_ = 0, rows_n_ = 0, levels_ = 0;
@@ -295,7 +299,7 @@ class OdcController final : public ClosedLoopController {
   RowMajorMatrix ladder_rows_;
   std::vector<std::uint64_t> multiples_;  // adaptive: tau_i / step, per input
   std::vector<double> input_tau_, input_effect_;  // adaptive: tau_i and e_k W(tau_i) b_i, per input
-  Vector row_scratch_;
+  Vector row_scratch_, bisection_scratch_;  // n; 2 n (adaptive_multiples)
   // B's columns and x_dot in the ladder's order (GammaLadder::to_order), per calculation.
   Matrix b_ordered_;
   Vector rate_ordered_;

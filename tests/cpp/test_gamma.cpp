@@ -119,6 +119,43 @@ TEST(Gamma, RowsAtAnyMultipleOfTheStepMatchTheExponential) {
   }
 }
 
+TEST(Gamma, ComposingWithOneMoreDigitIsTheRowAtTheLongerMultiple) {
+  // The adaptive bisection's step: e W(T + 2^j h) from e W(T) with one row product, against
+  // row_at and the exponential, for the dense ladder and the block-triangular one.
+  const NpsAuv plant;
+  const auto point = operating_points()[5];
+  const Matrix A = plant.jacobian(point.x, point.u).leftCols(12);
+  const Controller::RowMajorMatrix a_rows = A;
+  Controller::RowMajorMatrix rows = Controller::RowMajorMatrix::Zero(2, 12);
+  rows(0, NpsAuv::kZ) = 1.0;
+  rows(1, NpsAuv::kPsi) = 1.0;
+  std::vector<int> order;
+  const int coupled = GammaLadder::downstream_order(NpsAuv().dependency_pattern(), order);
+  const double h = 0.05;
+  for (bool structured : {false, true}) {
+    GammaLadder ladder(12, 2);
+    if (structured) ladder.set_structure(order, coupled);
+    ladder.build(a_rows.data(), rows.data(), h, 6);
+    ASSERT_EQ(ladder.blocked(), structured);
+    Vector from(12), composed(12), direct(12);
+    for (std::uint64_t k = 1; k < 64; ++k)
+      for (int j = 0; j < 6 && k + (std::uint64_t{1} << j) <= 64; ++j) {
+        const std::uint64_t longer = k + (std::uint64_t{1} << j);
+        const Matrix W = augmented_gamma(A, Matrix::Identity(12, 12), static_cast<double>(longer) * h);
+        for (int r = 0; r < 2; ++r) {
+          ladder.row_at(r, k, from.data());
+          ladder.compose(r, from.data(), j, composed.data());
+          ladder.row_at(r, longer, direct.data());
+          EXPECT_LE((composed - direct).norm(), 1e-13 * direct.norm()) << k << " + 2^" << j;
+          const Vector w_row = W.row(r == 0 ? NpsAuv::kZ : NpsAuv::kPsi).transpose();
+          Vector reference(12);
+          ladder.to_order(w_row.data(), reference.data());
+          EXPECT_LE((composed - reference).norm(), 1e-12 * reference.norm()) << k << " + 2^" << j;
+        }
+      }
+  }
+}
+
 TEST(Gamma, BadInputIsRefused) {
   EXPECT_THROW(Controller::gamma_exact(Matrix::Identity(3, 3), Matrix::Ones(2, 1), 1.0), std::invalid_argument);
   EXPECT_THROW(Controller::gamma_exact(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 0.0), std::invalid_argument);
