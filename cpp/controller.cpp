@@ -150,9 +150,6 @@ OdcController::OdcController(Integrator& integrator, Actuators& actuators, const
   input_tau_.assign(m_, 0.0);
   input_effect_.assign(m_, 0.0);
   row_scratch_.resize(n_);
-  bisection_scratch_.resize(2 * n_);
-  b_ordered_.resize(n_, m_);
-  rate_ordered_.resize(n_);
   // The exact Gamma and the predicted gradient both come from one ladder of rows e_t W(tau),
   // W(tau) = int_0^tau e^{A s} ds: one unit row per state that is a term of some objective
   // (shared between objectives), so that e_k W(tau) b_i is the gradient's combination of those
@@ -195,19 +192,6 @@ OdcController::OdcController(Integrator& integrator, Actuators& actuators, const
   ladder_rows_ = RowMajorMatrix::Zero(rows, n_);
   for (std::size_t r = 0; r < unit_states_.size(); ++r) ladder_rows_(static_cast<Eigen::Index>(r), unit_states_[r]) = 1.0;
   ladder_ = GammaLadder(n_, rows);
-  // The states downstream of the rest (for the AUVs x, y, z and psi) from the structural
-  // pattern of the Jacobian: QSS2's (the plant's declared or probed one), else the plant's. The
-  // held A has zeros wherever the pattern has (build() checks that it does).
-  DependencyPattern pattern;
-  if (const auto* qss2 = dynamic_cast<const Qss2*>(&integrator))
-    pattern = qss2->pattern();
-  else
-    pattern = integrator.plant().dependency_pattern();
-  if (pattern.rows() == n_ && pattern.cols() >= n_) {
-    std::vector<int> order;
-    const int coupled = GammaLadder::downstream_order(pattern, order);
-    ladder_.set_structure(order, coupled);
-  }
   rows_at_.resize(rows, n_);
   integrator.prefetch_input_columns(true);
 }
@@ -468,167 +452,25 @@ QSSCONTROL_INLINE void rows_times_12(const double* __restrict X, int row_count, 
   }
 }
 
-// The block-triangular products, in the structure's order (coupled states C = [0, nc), then
-// the downstream ones D = [nc, n)): X[i][k] = Y[i][k] = 0 for i < nc <= k, and so for Z. Row i
-// of Z sums rows k of Y over the columns of X's row that can be non-zero (k < nc for a coupled
-// row), each row of Y over its own non-zero columns (c < nc for a coupled row k); Z's zero
-// block is written. Z must not alias X or Y.
-QSSCONTROL_INLINE void block_product_any(const double* __restrict X, const double* __restrict Y,
-                                         double* __restrict Z, int n, int nc) {
-  for (int i = 0; i < n; ++i) {
-    double* z = Z + i * n;
-    const double* x = X + i * n;
-    for (int c = 0; c < n; ++c) z[c] = 0.0;
-    const int reach = i < nc ? nc : n;
-    for (int k = 0; k < reach; ++k) {
-      const double weight = x[k];
-      if (weight == 0.0) continue;
-      const double* y = Y + k * n;
-      const int width = k < nc ? nc : n;
-      for (int c = 0; c < width; ++c) z[c] += weight * y[c];
-    }
-  }
+template <int N>
+QSSCONTROL_INLINE void square_product(const double* __restrict X, const double* __restrict Y, double* __restrict Z,
+                                      int n) {
+  if constexpr (N == 12)
+    rows_times_12<true>(X, 12, Y, Z);
+  else
+    matrix_product<N>(X, Y, Z, n);
 }
 
-// out_r = r_r Y for `rows` full rows r_r (the rows e W are not block-structured) and a block
-// lower-triangular Y, as above.
-QSSCONTROL_INLINE void block_rows_any(const double* __restrict r, int rows, const double* __restrict Y,
-                                      double* __restrict out, int n, int nc) {
-  for (int i = 0; i < rows; ++i) {
-    double* o = out + i * n;
-    const double* x = r + i * n;
-    for (int c = 0; c < n; ++c) o[c] = 0.0;
-    for (int k = 0; k < n; ++k) {
-      const double weight = x[k];
-      const double* y = Y + k * n;
-      const int width = k < nc ? nc : n;
-      for (int c = 0; c < width; ++c) o[c] += weight * y[c];
-    }
+// out_r = r_r Y for `rows` rows (row-major rows x n), each as row_product gives it.
+template <int N>
+QSSCONTROL_INLINE void rows_product(const double* __restrict r, int rows, const double* __restrict Y,
+                                    double* __restrict out, int n) {
+  if constexpr (N == 12) {
+    rows_times_12<false>(r, rows, Y, out);
+  } else {
+    for (int i = 0; i < rows; ++i) row_product<N>(r + i * n, Y, out + i * n, n);
   }
 }
-
-// The same for 12 states of which 8 are coupled (the AUVs: u, v, w, p, q, r, phi, theta; then
-// x, y, z, psi) in 4-wide vectors: columns 0-7 are two vectors, 8-11 one. Several rows at a
-// time for independent accumulation chains, as rows_times_12. A coupled row costs 8 x 2 vector
-// multiply-adds, a downstream row 12 x 2 + 4: 240 per product against 360 for the dense one
-// (which skips only the weights that are zero in three rows at once).
-QSSCONTROL_INLINE void block_times_12_8(const double* __restrict X, const double* __restrict Y, double* __restrict Z) {
-  const V4 zero = {0, 0, 0, 0};
-  for (int i = 0; i < 8; i += 4) {
-    const double* x = X + i * 12;
-    V4 a0 = zero, a1 = zero, b0 = zero, b1 = zero, c0 = zero, c1 = zero, d0 = zero, d1 = zero;
-    for (int k = 0; k < 8; ++k) {
-      V4 y0, y1;
-      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4);
-      const double w0 = x[k], w1 = x[12 + k], w2 = x[24 + k], w3 = x[36 + k];
-      a0 += w0 * y0, a1 += w0 * y1;
-      b0 += w1 * y0, b1 += w1 * y1;
-      c0 += w2 * y0, c1 += w2 * y1;
-      d0 += w3 * y0, d1 += w3 * y1;
-    }
-    double* z = Z + i * 12;
-    store4(z, a0), store4(z + 4, a1), store4(z + 8, zero);
-    store4(z + 12, b0), store4(z + 16, b1), store4(z + 20, zero);
-    store4(z + 24, c0), store4(z + 28, c1), store4(z + 32, zero);
-    store4(z + 36, d0), store4(z + 40, d1), store4(z + 44, zero);
-  }
-  for (int i = 8; i < 12; i += 2) {
-    const double* x = X + i * 12;
-    V4 a0 = zero, a1 = zero, a2 = zero, b0 = zero, b1 = zero, b2 = zero;
-    for (int k = 0; k < 8; ++k) {
-      V4 y0, y1;
-      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4);
-      const double w0 = x[k], w1 = x[12 + k];
-      a0 += w0 * y0, a1 += w0 * y1;
-      b0 += w1 * y0, b1 += w1 * y1;
-    }
-    for (int k = 8; k < 12; ++k) {
-      V4 y0, y1, y2;
-      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4), load4(y2, Y + k * 12 + 8);
-      const double w0 = x[k], w1 = x[12 + k];
-      a0 += w0 * y0, a1 += w0 * y1, a2 += w0 * y2;
-      b0 += w1 * y0, b1 += w1 * y1, b2 += w1 * y2;
-    }
-    double* z = Z + i * 12;
-    store4(z, a0), store4(z + 4, a1), store4(z + 8, a2);
-    store4(z + 12, b0), store4(z + 16, b1), store4(z + 20, b2);
-  }
-}
-
-// out_r = r_r Y for full rows r_r and the block lower-triangular 12 x 12 Y (8 coupled), two
-// rows at a time.
-QSSCONTROL_INLINE void block_rows_12_8(const double* __restrict r, int row_count, const double* __restrict Y,
-                                       double* __restrict out) {
-  const V4 zero = {0, 0, 0, 0};
-  int i = 0;
-  for (; i + 2 <= row_count; i += 2) {
-    const double* x = r + i * 12;
-    V4 a0 = zero, a1 = zero, a2 = zero, b0 = zero, b1 = zero, b2 = zero;
-    for (int k = 0; k < 8; ++k) {
-      V4 y0, y1;
-      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4);
-      const double w0 = x[k], w1 = x[12 + k];
-      a0 += w0 * y0, a1 += w0 * y1;
-      b0 += w1 * y0, b1 += w1 * y1;
-    }
-    for (int k = 8; k < 12; ++k) {
-      V4 y0, y1, y2;
-      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4), load4(y2, Y + k * 12 + 8);
-      const double w0 = x[k], w1 = x[12 + k];
-      a0 += w0 * y0, a1 += w0 * y1, a2 += w0 * y2;
-      b0 += w1 * y0, b1 += w1 * y1, b2 += w1 * y2;
-    }
-    double* o = out + i * 12;
-    store4(o, a0), store4(o + 4, a1), store4(o + 8, a2);
-    store4(o + 12, b0), store4(o + 16, b1), store4(o + 20, b2);
-  }
-  for (; i < row_count; ++i) {
-    const double* x = r + i * 12;
-    V4 a0 = zero, a1 = zero, a2 = zero;
-    for (int k = 0; k < 8; ++k) {
-      V4 y0, y1;
-      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4);
-      a0 += x[k] * y0, a1 += x[k] * y1;
-    }
-    for (int k = 8; k < 12; ++k) {
-      V4 y0, y1, y2;
-      load4(y0, Y + k * 12), load4(y1, Y + k * 12 + 4), load4(y2, Y + k * 12 + 8);
-      a0 += x[k] * y0, a1 += x[k] * y1, a2 += x[k] * y2;
-    }
-    double* o = out + i * 12;
-    store4(o, a0), store4(o + 4, a1), store4(o + 8, a2);
-  }
-}
-
-// The products of one ladder. Coupled = 0: dense, with n fixed at N (12) or from the argument
-// (N = 0). Coupled = 8 (N = 12): the 12/8 block kernels. Coupled = -1: the block kernels for
-// any n and nc (the argument).
-template <int N, int Coupled>
-struct LadderProducts {
-  int n, nc;
-  QSSCONTROL_INLINE void square(const double* __restrict X, const double* __restrict Y, double* __restrict Z) const {
-    if constexpr (Coupled == 8 && N == 12)
-      block_times_12_8(X, Y, Z);
-    else if constexpr (Coupled < 0)
-      block_product_any(X, Y, Z, n, nc);
-    else if constexpr (N == 12)
-      rows_times_12<true>(X, 12, Y, Z);
-    else
-      matrix_product<N>(X, Y, Z, n);
-  }
-  QSSCONTROL_INLINE void rows(const double* __restrict r, int count, const double* __restrict Y,
-                              double* __restrict out) const {
-    if constexpr (Coupled == 8 && N == 12) {
-      block_rows_12_8(r, count, Y, out);
-    } else if constexpr (Coupled < 0) {
-      block_rows_any(r, count, Y, out, n, nc);
-    } else if constexpr (N == 12) {
-      rows_times_12<false>(r, count, Y, out);
-    } else {
-      for (int i = 0; i < count; ++i) row_product<N>(r + i * n, Y, out + i * n, n);
-    }
-  }
-};
 
 // Taylor terms for ||A h||_1 = theta <= 1/8: the first term left out, theta^(K+1)/(K+1)!,
 // below 1e-17, a tenth of the rounding of the sum.
@@ -643,13 +485,10 @@ int taylor_terms(double theta) {
 }
 
 // scratch: 5 n^2. phi: levels n^2 (Phi(h 2^j), j < levels). rows_out: (levels + 1) rows n.
-// Every matrix here (powers of A h, the Paterson-Stockmeyer sums, W(h), Phi) has the zero
-// block of A when A has one, so the block products apply throughout.
-template <int N, int Coupled>
-QSSCONTROL_INLINE void ladder_kernel(const LadderProducts<N, Coupled>& ops, const double* a_rows, const double* e_rows,
-                                     int rows, double h, int levels, int terms, double* phi, double* rows_out,
-                                     double* scratch) {
-  const int n = N > 0 ? N : ops.n;
+template <int N>
+QSSCONTROL_INLINE void ladder_kernel(const double* a_rows, int n_dynamic, const double* e_rows, int rows, double h,
+                                     int levels, int terms, double* phi, double* rows_out, double* scratch) {
+  const int n = N > 0 ? N : n_dynamic;
   const int nn = n * n;
   // W(h)/h = sum_{k<=K} X^k/(k+1)!, X = A h, by Paterson-Stockmeyer in blocks of three
   // powers (K/3 + 2 products instead of K), then Phi(h) = I + X W(h)/h.
@@ -660,8 +499,8 @@ QSSCONTROL_INLINE void ladder_kernel(const LadderProducts<N, Coupled>& ops, cons
   double* product = scratch + 4 * nn;
   double* w_over_h = acc;
   for (int i = 0; i < nn; ++i) x1[i] = a_rows[i] * h;
-  ops.square(x1, x1, x2);
-  ops.square(x2, x1, x3);
+  square_product<N>(x1, x1, x2, n);
+  square_product<N>(x2, x1, x3, n);
   double coefficient[33];  // 1/(k+1)!
   coefficient[0] = 1.0;
   for (int k = 1; k <= terms; ++k) coefficient[k] = coefficient[k - 1] / (k + 1);
@@ -675,48 +514,36 @@ QSSCONTROL_INLINE void ladder_kernel(const LadderProducts<N, Coupled>& ops, cons
   for (int i = 0; i < nn; ++i) acc[i] = 0.0;
   add_block(blocks - 1, acc);
   for (int block = blocks - 2; block >= 0; --block) {
-    ops.square(acc, x3, product);
+    square_product<N>(acc, x3, product, n);
     for (int i = 0; i < nn; ++i) acc[i] = product[i];
     add_block(block, acc);
   }
   double* phi0 = phi;
-  ops.square(x1, acc, phi0);
+  square_product<N>(x1, acc, phi0, n);
   for (int i = 0; i < n; ++i) phi0[i * n + i] += 1.0;
   for (int i = 0; i < nn; ++i) w_over_h[i] *= h;  // now W(h)
-  ops.rows(e_rows, rows, w_over_h, rows_out);
+  rows_product<N>(e_rows, rows, w_over_h, rows_out, n);
   for (int j = 0; j < levels; ++j) {
     const double* phi_j = phi + j * nn;
     const double* from = rows_out + j * rows * n;
     double* to = rows_out + (j + 1) * rows * n;
     // e W(2t) = e W(t) + (e W(t)) Phi(t)
-    ops.rows(from, rows, phi_j, to);
+    rows_product<N>(from, rows, phi_j, to, n);
     for (int i = 0; i < rows * n; ++i) to[i] += from[i];
-    if (j + 1 < levels) ops.square(phi_j, phi_j, phi + (j + 1) * nn);
+    if (j + 1 < levels) square_product<N>(phi_j, phi_j, phi + (j + 1) * nn, n);
   }
 }
 
 QSSCONTROL_SIMD_CLONES
 void ladder_12(const double* a_rows, const double* e_rows, int rows, double h, int levels, int terms, double* phi,
                double* rows_out, double* scratch) {
-  ladder_kernel(LadderProducts<12, 0>{12, 12}, a_rows, e_rows, rows, h, levels, terms, phi, rows_out, scratch);
-}
-
-QSSCONTROL_SIMD_CLONES
-void ladder_12_8(const double* a_rows, const double* e_rows, int rows, double h, int levels, int terms, double* phi,
-                 double* rows_out, double* scratch) {
-  ladder_kernel(LadderProducts<12, 8>{12, 8}, a_rows, e_rows, rows, h, levels, terms, phi, rows_out, scratch);
+  ladder_kernel<12>(a_rows, 12, e_rows, rows, h, levels, terms, phi, rows_out, scratch);
 }
 
 QSSCONTROL_SIMD_CLONES
 void ladder_any(const double* a_rows, int n, const double* e_rows, int rows, double h, int levels, int terms,
                 double* phi, double* rows_out, double* scratch) {
-  ladder_kernel(LadderProducts<0, 0>{n, n}, a_rows, e_rows, rows, h, levels, terms, phi, rows_out, scratch);
-}
-
-QSSCONTROL_SIMD_CLONES
-void ladder_block_any(const double* a_rows, int n, int nc, const double* e_rows, int rows, double h, int levels,
-                      int terms, double* phi, double* rows_out, double* scratch) {
-  ladder_kernel(LadderProducts<0, -1>{n, nc}, a_rows, e_rows, rows, h, levels, terms, phi, rows_out, scratch);
+  ladder_kernel<0>(a_rows, n, e_rows, rows, h, levels, terms, phi, rows_out, scratch);
 }
 
 double norm_1(const double* a_rows, int n) {  // largest column sum of |A|
@@ -731,80 +558,15 @@ double norm_1(const double* a_rows, int n) {  // largest column sum of |A|
 
 constexpr double kTaylorRange = 0.125;  // ||A h||_1 at the bottom of the ladder
 
-// The peel of downstream_order on a pattern given as reads(j, k): f_j reads x_k.
-template <class Reads>
-int peel_downstream(int n, const Reads& reads, std::vector<int>& order) {
-  std::vector<char> downstream(n, 0);
-  for (bool peeled = true; peeled;) {
-    peeled = false;
-    for (int k = 0; k < n; ++k) {
-      if (downstream[k]) continue;
-      bool read = false;
-      for (int j = 0; j < n && !read; ++j) read = !downstream[j] && reads(j, k);
-      if (!read) downstream[k] = 1, peeled = true;
-    }
-  }
-  order.clear();
-  for (int k = 0; k < n; ++k)
-    if (!downstream[k]) order.push_back(k);
-  const int coupled = static_cast<int>(order.size());
-  for (int k = 0; k < n; ++k)
-    if (downstream[k]) order.push_back(k);
-  return coupled;
-}
-
 }  // namespace
 
-GammaLadder::GammaLadder(int n, int rows) : n_(n), rows_n_(rows), coupled_(n) {
-  const std::size_t nn = static_cast<std::size_t>(n) * n, rn = static_cast<std::size_t>(rows) * n;
-  phi_.assign(kMaxLevels * nn, 0.0);
-  rows_.assign((kMaxLevels + 1) * rn, 0.0);
-  scratch_.assign(5 * nn, 0.0);
+GammaLadder::GammaLadder(int n, int rows) : n_(n), rows_n_(rows) {
+  phi_.assign(static_cast<std::size_t>(kMaxLevels) * n * n, 0.0);
+  rows_.assign(static_cast<std::size_t>(kMaxLevels + 1) * rows * n, 0.0);
+  scratch_.assign(static_cast<std::size_t>(5) * n * n, 0.0);
   held_.assign(n, 0.0);
-  order_.resize(n);
-  for (int i = 0; i < n; ++i) order_[i] = i;
-  last_a_.assign(nn, 0.0);
-  last_e_.assign(rn, 0.0);
-}
-
-int GammaLadder::downstream_order(const DependencyPattern& pattern, std::vector<int>& order) {
-  const int n = static_cast<int>(pattern.rows());
-  if (pattern.cols() < n) throw std::invalid_argument("GammaLadder::downstream_order: the pattern needs n columns");
-  return peel_downstream(n, [&](int j, int k) { return pattern(j, k); }, order);
-}
-
-int GammaLadder::downstream_order(const double* a_rows, int n, std::vector<int>& order) {
-  return peel_downstream(n, [&](int j, int k) { return a_rows[j * n + k] != 0.0; }, order);
-}
-
-void GammaLadder::set_structure(const std::vector<int>& order, int coupled) {
-  if (static_cast<int>(order.size()) != n_ || coupled < 0 || coupled > n_)
-    throw std::invalid_argument("GammaLadder::set_structure: an order of all n states and 0 <= coupled <= n needed");
-  std::vector<char> seen(n_, 0);
-  for (int state : order) {
-    if (state < 0 || state >= n_ || seen[state])
-      throw std::invalid_argument("GammaLadder::set_structure: not an order of the states");
-    seen[state] = 1;
-  }
-  built_ = false;
-  blocked_ = false;
-  // A split pays for 12 states with the 12/8 kernels, and for any other n (whose dense
-  // products are plain loops too); for 12 states split otherwise the dense four-wide products
-  // are faster than the plain block loops.
-  const bool split = coupled > 0 && coupled < n_ && (n_ != 12 || coupled == 8);
-  coupled_ = split ? coupled : n_;
-  reordered_ = false;
-  for (int p = 0; p < n_; ++p) {
-    order_[p] = split ? order[p] : p;
-    reordered_ = reordered_ || order_[p] != p;
-  }
-  const std::size_t nn = static_cast<std::size_t>(n_) * n_, rn = static_cast<std::size_t>(rows_n_) * n_;
-  a_ordered_.assign(reordered_ ? nn : 0, 0.0);
-  e_ordered_.assign(reordered_ ? rn : 0, 0.0);
-}
-
-void GammaLadder::to_order(const double* v, double* out) const {
-  for (int p = 0; p < n_; ++p) out[p] = v[order_[p]];
+  last_a_.assign(static_cast<std::size_t>(n) * n, 0.0);
+  last_e_.assign(static_cast<std::size_t>(rows) * n, 0.0);
 }
 
 int GammaLadder::halvings(const double* a_rows, int n, double tau) {
@@ -831,30 +593,10 @@ void GammaLadder::build(const double* a_rows, const double* e_rows, double h, in
   h_ = h;
   levels_ = levels;
   const int terms = taylor_terms(norm_1(a_rows, n_) * h);
-  const double* a = a_rows;
-  const double* e = e_rows;
-  blocked_ = false;
-  if (reordered_) {  // A and e in order_; the block [C, D] of A must be zero for the block products
-    blocked_ = true;
-    for (int p = 0; p < n_; ++p) {
-      const double* from = a_rows + static_cast<std::size_t>(order_[p]) * n_;
-      double* to = a_ordered_.data() + static_cast<std::size_t>(p) * n_;
-      for (int q = 0; q < n_; ++q) to[q] = from[order_[q]];
-      if (p < coupled_)
-        for (int q = coupled_; q < n_; ++q) blocked_ = blocked_ && to[q] == 0.0;
-    }
-    for (int r = 0; r < rows_n_; ++r) to_order(e_rows + static_cast<std::size_t>(r) * n_, e_ordered_.data() + static_cast<std::size_t>(r) * n_);
-    a = a_ordered_.data();
-    e = e_ordered_.data();
-  }
-  if (blocked_ && n_ == 12)
-    ladder_12_8(a, e, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
-  else if (blocked_)
-    ladder_block_any(a, n_, coupled_, e, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
-  else if (n_ == 12)
-    ladder_12(a, e, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
+  if (n_ == 12)
+    ladder_12(a_rows, e_rows, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
   else
-    ladder_any(a, n_, e, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
+    ladder_any(a_rows, n_, e_rows, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
   std::memcpy(last_a_.data(), a_rows, nn * sizeof(double));
   std::memcpy(last_e_.data(), e_rows, rn * sizeof(double));
   built_ = true;
@@ -862,11 +604,9 @@ void GammaLadder::build(const double* a_rows, const double* e_rows, double h, in
 
 namespace {
 // row_at's digit loop for n = 12 in 4-wide vectors: the same sums in the same order as the
-// loop in digits_row. Blocked: phi and rows in the structure's order with 8 coupled states,
-// whose rows of Phi are zero in the last four columns (skipped).
-template <bool Blocked>
-QSSCONTROL_INLINE void row_at_12_kernel(const double* phi, const double* rows, int rows_n, int r, std::uint64_t k,
-                                        double* out) {
+// loop in GammaLadder::row_at.
+QSSCONTROL_SIMD_CLONES
+void row_at_12(const double* phi, const double* rows, int rows_n, int r, std::uint64_t k, double* out) {
   int j = 0;
   while (!((k >> j) & 1u)) ++j;
   V4 o0, o1, o2;
@@ -881,132 +621,41 @@ QSSCONTROL_INLINE void row_at_12_kernel(const double* phi, const double* rows, i
     load4(o0, base), load4(o1, base + 4), load4(o2, base + 8);
     for (int q = 0; q < 12; ++q) {
       const double weight = held[q];
-      V4 y0, y1;
-      load4(y0, phi_j + q * 12), load4(y1, phi_j + q * 12 + 4);
+      V4 y0, y1, y2;
+      load4(y0, phi_j + q * 12), load4(y1, phi_j + q * 12 + 4), load4(y2, phi_j + q * 12 + 8);
       o0 += weight * y0;
       o1 += weight * y1;
-      if (!Blocked || q >= 8) {
-        V4 y2;
-        load4(y2, phi_j + q * 12 + 8);
-        o2 += weight * y2;
-      }
+      o2 += weight * y2;
     }
   }
   store4(out, o0), store4(out + 4, o1), store4(out + 8, o2);
-}
-
-QSSCONTROL_SIMD_CLONES
-void row_at_12(const double* phi, const double* rows, int rows_n, int r, std::uint64_t k, double* out) {
-  row_at_12_kernel<false>(phi, rows, rows_n, r, k, out);
-}
-
-QSSCONTROL_SIMD_CLONES
-void row_at_12_8(const double* phi, const double* rows, int rows_n, int r, std::uint64_t k, double* out) {
-  row_at_12_kernel<true>(phi, rows, rows_n, r, k, out);
-}
-
-// Lowest binary digit first: acc = e W(T); a higher digit 2^j h makes it
-// e W(2^j h + T) = e W(2^j h) + acc Phi(2^j h). Rows q < nc of Phi are zero beyond column nc
-// (nc = n: dense). held: n values of scratch.
-void digits_row(const double* phi, const double* rows, int n, int nc, int rows_n, int r, std::uint64_t k,
-                double* out, double* held) {
-  int j = 0;
-  while (!((k >> j) & 1u)) ++j;
-  const double* first = rows + (static_cast<std::size_t>(j) * rows_n + r) * n;
-  std::copy(first, first + n, out);
-  for (++j; j < 64 && (k >> j); ++j) {
-    if (!((k >> j) & 1u)) continue;
-    std::copy(out, out + n, held);
-    const double* phi_j = phi + static_cast<std::size_t>(j) * n * n;
-    const double* base = rows + (static_cast<std::size_t>(j) * rows_n + r) * n;
-    for (int c = 0; c < n; ++c) out[c] = base[c];
-    for (int q = 0; q < n; ++q) {
-      const double weight = held[q];
-      const double* y = phi_j + static_cast<std::size_t>(q) * n;
-      const int width = q < nc ? nc : n;
-      for (int c = 0; c < width; ++c) out[c] += weight * y[c];
-    }
-  }
 }
 }  // namespace
 
 void GammaLadder::row_at(int r, std::uint64_t k, double* out) const {
   if (k == 0 || (levels_ < 63 && k > (std::uint64_t{1} << levels_)))
     throw std::invalid_argument("GammaLadder::row_at: the multiple lies outside the ladder");
-  if (n_ == 12 && blocked_)
-    row_at_12_8(phi_.data(), rows_.data(), rows_n_, r, k, out);
-  else if (n_ == 12)
-    row_at_12(phi_.data(), rows_.data(), rows_n_, r, k, out);
-  else
-    digits_row(phi_.data(), rows_.data(), n_, blocked_ ? coupled_ : n_, rows_n_, r, k, out, held_.data());
-}
-
-namespace {
-// sum_c a[c] b[c] in four interleaved partial sums (c mod 4) added pairwise at the end: three
-// dependent additions per chain for n = 12 instead of one chain of twelve (the adaptive rule's
-// dot products were latency-bound), and no size or alignment dispatch as in Eigen's dot.
-inline double dot_n(const double* a, const double* b, int n) {
-  double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-  int c = 0;
-  for (; c + 4 <= n; c += 4) {
-    s0 += a[c] * b[c];
-    s1 += a[c + 1] * b[c + 1];
-    s2 += a[c + 2] * b[c + 2];
-    s3 += a[c + 3] * b[c + 3];
-  }
-  for (; c < n; ++c) s0 += a[c] * b[c];
-  return (s0 + s1) + (s2 + s3);
-}
-
-// compose for n = 12 in 4-wide vectors; Blocked as row_at_12_kernel.
-template <bool Blocked>
-QSSCONTROL_INLINE void compose_12_kernel(const double* phi_j, const double* base, const double* from, double* out) {
-  V4 o0, o1, o2;
-  load4(o0, base), load4(o1, base + 4), load4(o2, base + 8);
-  for (int q = 0; q < 12; ++q) {
-    const double weight = from[q];
-    V4 y0, y1;
-    load4(y0, phi_j + q * 12), load4(y1, phi_j + q * 12 + 4);
-    o0 += weight * y0;
-    o1 += weight * y1;
-    if (!Blocked || q >= 8) {
-      V4 y2;
-      load4(y2, phi_j + q * 12 + 8);
-      o2 += weight * y2;
-    }
-  }
-  store4(out, o0), store4(out + 4, o1), store4(out + 8, o2);
-}
-
-QSSCONTROL_SIMD_CLONES
-void compose_12(const double* phi_j, const double* base, const double* from, double* out) {
-  compose_12_kernel<false>(phi_j, base, from, out);
-}
-
-QSSCONTROL_SIMD_CLONES
-void compose_12_8(const double* phi_j, const double* base, const double* from, double* out) {
-  compose_12_kernel<true>(phi_j, base, from, out);
-}
-}  // namespace
-
-void GammaLadder::compose(int r, const double* from, int level, double* out) const {
-  if (level < 0 || level >= levels_) throw std::invalid_argument("GammaLadder::compose: no Phi at that level");
-  const double* phi_j = &phi_[static_cast<std::size_t>(level) * n_ * n_];
-  const double* base = row(level, r);
   if (n_ == 12) {
-    if (blocked_)
-      compose_12_8(phi_j, base, from, out);
-    else
-      compose_12(phi_j, base, from, out);
+    row_at_12(phi_.data(), rows_.data(), rows_n_, r, k, out);
     return;
   }
-  const int nc = blocked_ ? coupled_ : n_;
-  for (int c = 0; c < n_; ++c) out[c] = base[c];
-  for (int q = 0; q < n_; ++q) {
-    const double weight = from[q];
-    const double* y = phi_j + static_cast<std::size_t>(q) * n_;
-    const int width = q < nc ? nc : n_;
-    for (int c = 0; c < width; ++c) out[c] += weight * y[c];
+  // Lowest binary digit first: acc = e W(T); a higher digit 2^j h makes it
+  // e W(2^j h + T) = e W(2^j h) + acc Phi(2^j h).
+  int j = 0;
+  while (!((k >> j) & 1u)) ++j;
+  const double* first = row(j, r);
+  std::copy(first, first + n_, out);
+  for (++j; j < 64 && (k >> j); ++j) {
+    if (!((k >> j) & 1u)) continue;
+    std::copy(out, out + n_, held_.begin());
+    const double* phi_j = &phi_[static_cast<std::size_t>(j) * n_ * n_];
+    const double* base = row(j, r);
+    for (int c = 0; c < n_; ++c) out[c] = base[c];
+    for (int q = 0; q < n_; ++q) {
+      const double weight = held_[q];
+      const double* y = phi_j + static_cast<std::size_t>(q) * n_;
+      for (int c = 0; c < n_; ++c) out[c] += weight * y[c];
+    }
   }
 }
 
@@ -1026,15 +675,17 @@ namespace {
 // step. tau_a = max(T, kSettleMargin x the latest settling over the terms), capped at tau_J.
 // kSettleMargin = 1.125: at trim, from 0.5 to 1.8 m/s, Gamma[z, delta_s] recovers the
 // wrong-way excursion it makes before its sign change at 1.13 times the sign change.
-// b_cols: B's columns (n values each) in the ladder's order (GammaLadder::to_order);
-// row_scratch: 2 n values.
 void adaptive_multiples(const GammaLadder& ladder, int base_level, const double* b_cols, int n,
                         const std::vector<std::vector<int>>& term_rows, const std::vector<std::vector<int>>& sets,
                         std::vector<std::uint64_t>& multiples, double* row_scratch) {
   const int top = ladder.levels();
   const std::uint64_t floor_multiple = std::uint64_t{1} << base_level;
   const std::uint64_t cap_multiple = std::uint64_t{1} << top;
-  auto dot = [n](const double* row, const double* col) { return dot_n(row, col, n); };
+  auto dot = [n](const double* row, const double* col) {
+    double sum = 0.0;
+    for (int c = 0; c < n; ++c) sum += row[c] * col[c];
+    return sum;
+  };
   for (std::size_t k = 0; k < sets.size(); ++k)
     for (int input : sets[k]) {
       const double* b = b_cols + static_cast<std::size_t>(input) * n;
@@ -1061,21 +712,14 @@ void adaptive_multiples(const GammaLadder& ladder, int base_level, const double*
         }
         if (last_wrong < 0) continue;  // the sign is the long-run one from T on
         std::uint64_t lo = std::uint64_t{1} << last_wrong, hi = lo << 1;  // wrong at lo, right at hi
-        // Each step fixes the next lower binary digit of lo: e_t W(mid h) is e_t W(lo h), held,
-        // composed with that digit (one row product).
-        double* lo_row = row_scratch;
-        double* mid_row = row_scratch + n;
-        std::copy(ladder.row(last_wrong, t), ladder.row(last_wrong, t) + n, lo_row);
-        for (int digit = last_wrong - 1; digit >= 0; --digit) {
-          const std::uint64_t mid = lo + (std::uint64_t{1} << digit);
-          ladder.compose(t, lo_row, digit, mid_row);
-          const double g = dot(mid_row, b);
-          if (g != 0.0 && (g > 0.0) == positive) {
+        while (hi - lo > 1) {
+          const std::uint64_t mid = lo + (hi - lo) / 2;
+          ladder.row_at(t, mid, row_scratch);
+          const double g = dot(row_scratch, b);
+          if (g != 0.0 && (g > 0.0) == positive)
             hi = mid;
-          } else {
+          else
             lo = mid;
-            std::swap(lo_row, mid_row);
-          }
         }
         settled = std::max(settled, hi);
       }
@@ -1120,13 +764,9 @@ Matrix OdcController::gamma_exact(const Matrix& A, const Matrix& B, double tau, 
   const RowMajorMatrix a_rows = A;
   const int s = GammaLadder::halvings(a_rows.data(), n, tau);
   GammaLadder ladder(n, static_cast<int>(rows.rows()));
-  std::vector<int> order;
-  const int coupled = GammaLadder::downstream_order(a_rows.data(), n, order);  // A's own zeros, as the controller's pattern
-  ladder.set_structure(order, coupled);
   ladder.build(a_rows.data(), rows.data(), std::ldexp(tau, -s), s);
   RowMajorMatrix w(rows.rows(), n);
-  for (Eigen::Index r = 0; r < rows.rows(); ++r)
-    for (int p = 0; p < n; ++p) w(r, ladder.order()[p]) = ladder.row(s, static_cast<int>(r))[p];
+  for (Eigen::Index r = 0; r < rows.rows(); ++r) std::copy(ladder.row(s, static_cast<int>(r)), ladder.row(s, static_cast<int>(r)) + n, w.row(r).data());
   return w * B;
 }
 
@@ -1159,17 +799,10 @@ std::vector<double> OdcController::adaptive_horizons(const Matrix& A, const Matr
   int base_level = 0, levels = 0;
   adaptive_grid(a_rows.data(), n, horizon, step, base_level, levels);
   GammaLadder ladder(n, static_cast<int>(states.size()));
-  std::vector<int> order;
-  const int coupled = GammaLadder::downstream_order(a_rows.data(), n, order);
-  ladder.set_structure(order, coupled);
   ladder.build(a_rows.data(), rows.data(), step, levels);
   std::vector<std::uint64_t> multiples(B.cols(), 0);
-  Vector scratch(2 * n);
-  Matrix b(n, B.cols());
-  for (Eigen::Index i = 0; i < B.cols(); ++i) {
-    const Vector column = B.col(i);
-    ladder.to_order(column.data(), b.col(i).data());
-  }
+  Vector scratch(n);
+  const Matrix b = B;
   adaptive_multiples(ladder, base_level, b.data(), n, term_rows, actuator_sets, multiples, scratch.data());
   std::vector<double> taus;
   for (const auto& set : actuator_sets) {
@@ -1231,11 +864,6 @@ void series_gamma_rows(const double* a_rows, int n, const double* e_rows, int ro
       series_row(a_rows, n, e_rows + r * n, tau, terms, out + r * n, term.data(), next.data());
 }
 
-void OdcController::order_columns(const Matrix& J) {
-  for (int i = 0; i < m_; ++i)
-    ladder_.to_order(J.data() + static_cast<std::size_t>(n_ + i) * n_, b_ordered_.col(i).data());
-}
-
 void OdcController::solve(double time) {
   Profile* profile = qss_.profile();
   const double started = profile ? Profile::now() : 0.0;
@@ -1270,22 +898,19 @@ void OdcController::solve(double time) {
     int base_level = 0, levels = 0;
     adaptive_grid(a_rows_.data(), n_, config_.horizon, step, base_level, levels);
     ladder_.build(a_rows_.data(), ladder_rows_.data(), step, levels);
-    order_columns(J);
-    adaptive_multiples(ladder_, base_level, b_ordered_.data(), n_, term_rows_, config_.actuator_sets, multiples_,
-                       bisection_scratch_.data());
+    adaptive_multiples(ladder_, base_level, J.data() + static_cast<std::size_t>(n_) * n_, n_, term_rows_,
+                       config_.actuator_sets, multiples_, row_scratch_.data());
   } else if (exact || predicted || !guards_.empty()) {
     // The ladder that ends at the common tau: rows e_t W(tau) at its top.
     const int s = GammaLadder::halvings(a_rows_.data(), n_, common_tau);
     step = std::ldexp(common_tau, -s);
     ladder_.build(a_rows_.data(), ladder_rows_.data(), step, s);
-    order_columns(J);
     std::fill(multiples_.begin(), multiples_.end(), std::uint64_t{1} << s);
   }
   if (predicted || !guards_.empty()) {
     source_.rate(time, state_rate_.data());
     source_.state(time, x_now_.data());
     gradient_point_ = x_now_;
-    ladder_.to_order(state_rate_.data(), rate_ordered_.data());
   }
 
   for (Eigen::Index k = 0; k < objectives; ++k) {
@@ -1308,18 +933,18 @@ void OdcController::solve(double time) {
         if (predicted) {
           // The objective reads only its term states: each at x_t + e_t W(tau_i) x_dot.
           for (int t : rows) gradient_point_[unit_states_[t]] = x_now_[unit_states_[t]] +
-                                                               dot_n(rows_at_.row(t).data(), rate_ordered_.data(), n_);
+                                                               rows_at_.row(t).dot(state_rate_.transpose());
           gradients_.row(k).setZero();
           objective.gradient(gradient_point_.data(), gradients_.row(k).data());
         }
       }
       if (!exact) continue;
       // e_k W(tau_i) b_i: the gradient is a combination of its terms' unit rows.
-      const double* b = b_ordered_.col(i).data();
+      const double* b = J.data() + static_cast<std::size_t>(n_ + i) * n_;
       double effect = 0.0;
       for (int t : rows) {
         const double weight = gradients_(k, unit_states_[t]);
-        if (weight != 0.0) effect += weight * dot_n(rows_at_.row(t).data(), b, n_);
+        if (weight != 0.0) effect += weight * rows_at_.row(t).dot(Eigen::Map<const Eigen::RowVectorXd>(b, n_));
       }
       input_effect_[i] = effect;
     }
@@ -1347,8 +972,9 @@ void OdcController::solve(double time) {
       for (const auto& set : config_.actuator_sets)
         for (int i : set) {
           ladder_.row_at(guard.row, multiples_[i], row_scratch_.data());
-          guard_effect_[i] = dot_n(row_scratch_.data(), b_ordered_.col(i).data(), n_);
-          guard_predicted_[i] = x_now_[unit_states_[guard.row]] + dot_n(row_scratch_.data(), rate_ordered_.data(), n_);
+          const double* b = J.data() + static_cast<std::size_t>(n_ + i) * n_;
+          guard_effect_[i] = row_scratch_.dot(Eigen::Map<const Vector>(b, n_));
+          guard_predicted_[i] = x_now_[unit_states_[guard.row]] + row_scratch_.dot(state_rate_);
           largest = std::max(largest, std::abs(guard_effect_[i]));
         }
       if (!(largest > 0.0)) continue;

@@ -83,18 +83,9 @@ const char* horizon_policy_name(Horizon::Policy policy);
 // Phi(2t) = Phi(t)^2 and e W(2t) = e W(t) (I + Phi(t)). e W(k h) for any 1 <= k <= 2^levels
 // follows from the binary digits of k, W(a + b) = W(a) + W(b) Phi(a), with row products
 // only. Gamma = W B. All storage is sized at construction; build() allocates nothing.
-//
-// Two savings that keep the result exact:
-// - Downstream states (set_structure): states that no coupled state reads (the AUV's x, y, z,
-//   then psi: positions and heading feed nothing back). With the coupled states C first and
-//   the downstream ones D last, A = [[A_CC, 0], [A_DC, A_DD]], so every power, Phi and W has
-//   the same zero block and a product costs the blocks that are not zero (for 8 + 4 states,
-//   240 instead of 360 four-wide multiply-adds per squaring). Only the summation order moves.
-//   The ladder then works in that order: its rows (row, row_at) list the states as order()
-//   does, and a column they multiply is put in that order first (to_order), so that no row
-//   is permuted back.
-// - Reuse: a build with the same A, rows, step and levels as the last one (bit for bit)
-//   returns at once; the ladder it would make is the one it holds.
+// A build with the same A, rows, step and levels as the last one (bit for bit) returns at
+// once: the ladder it would make is the one it holds. In the closed loop A is unchanged after
+// an event of a state that nothing reads (the AUVs' x, y, z), about one calculation in five.
 class GammaLadder {
  public:
   static constexpr int kMaxLevels = 62;
@@ -102,51 +93,21 @@ class GammaLadder {
   GammaLadder(int n, int rows);
   // The number of halvings of tau that brings ||A tau||_1 down to the Taylor range.
   static int halvings(const double* a_rows, int n, double tau);
-  // The order of set_structure from a dependency pattern (n x n, or n x (n + m): the first n
-  // columns are read; pattern(j, k): f_j reads x_k): the downstream states are peeled off
-  // repeatedly, each one a state that no state left reads (itself included); the coupled
-  // states first, then the downstream ones, each in their own index order. Returns the number
-  // of coupled states (n when none is downstream).
-  static int downstream_order(const DependencyPattern& pattern, std::vector<int>& order);
-  // The same from the non-zero entries of A (row-major n x n).
-  static int downstream_order(const double* a_rows, int n, std::vector<int>& order);
-  // Declares that the states order[coupled..n) are downstream of order[0..coupled). Taken
-  // when the split pays (C and D non-empty; for 12 states, 8 coupled: the kernels there are);
-  // otherwise the ladder keeps the states' order. build() takes the block products whenever
-  // A's block [C, D] is zero (it checks: a non-zero entry there makes that build dense).
-  void set_structure(const std::vector<int>& order, int coupled);
-  // A and e_rows in the states' order: A row-major n x n, e_rows row-major rows x n.
+  // A row-major n x n, e_rows row-major rows x n.
   void build(const double* a_rows, const double* e_rows, double h, int levels);
   double step() const { return h_; }
   int levels() const { return levels_; }
-  // Position p of a row holds state order()[p].
-  const std::vector<int>& order() const { return order_; }
-  bool reordered() const { return reordered_; }
-  // out[p] = v[order()[p]]: a column (b, x_dot) in the rows' order.
-  void to_order(const double* v, double* out) const;
-  int coupled() const { return coupled_; }
-  bool blocked() const { return blocked_; }  // the last build took the block-triangular products
   std::int64_t builds() const { return builds_; }  // calls of build(), reused or not
   std::int64_t reuses() const { return reuses_; }
-  // e_r W(2^level h), in order().
   const double* row(int level, int r) const { return &rows_[(static_cast<std::size_t>(level) * rows_n_ + r) * n_]; }
-  // e_r W(k h) into out (n values, in order()); 1 <= k <= 2^levels.
+  // e_r W(k h) into out (n values); 1 <= k <= 2^levels.
   void row_at(int r, std::uint64_t k, double* out) const;
-  // e_r W(T + 2^level h) = e_r W(2^level h) + e_r W(T) Phi(2^level h) from e_r W(T) (`from`, in
-  // order()), level < levels: one row product, where row_at takes one per binary digit (a
-  // bisection that fixes the digits from the top keeps e_r W(T) of the digits fixed so far).
-  void compose(int r, const double* from, int level, double* out) const;
 
  private:
   int n_ = 0, rows_n_ = 0, levels_ = 0;
   double h_ = 0.0;
-  // phi_: kMaxLevels n x n, rows_: (kMaxLevels + 1) rows x n, in order_.
-  std::vector<double> phi_, rows_, scratch_;
+  std::vector<double> phi_, rows_, scratch_;  // phi_: kMaxLevels n x n, rows_: (kMaxLevels + 1) rows x n
   mutable std::vector<double> held_;
-  std::vector<int> order_;  // position -> state
-  int coupled_ = 0;
-  bool reordered_ = false, blocked_ = false;
-  std::vector<double> a_ordered_, e_ordered_;  // A and the rows in order_ (when reordered_)
   // The inputs of the last build, for reuse.
   bool built_ = false;
   std::vector<double> last_a_, last_e_;
@@ -254,7 +215,7 @@ class OdcController final : public ClosedLoopController {
                                                const std::vector<std::vector<int>>& term_states,
                                                const std::vector<std::vector<int>>& actuator_sets,
                                                const Horizon& horizon);
-  // The ladder of the last calculation (its structure and how often a calculation reused it).
+  // The ladder of the last calculation (and how often a calculation reused it).
   const GammaLadder& ladder() const { return ladder_; }
   // tau of each objective at the last calculation.
   const std::vector<double>& last_horizons() const { return last_horizons_; }
@@ -268,7 +229,6 @@ class OdcController final : public ClosedLoopController {
   static void check_sets(const Integrator& integrator, const ControllerConfig& config,
                          const std::vector<std::vector<int>>& sets, const Actuators* actuators);
   QuadraticObjective* term_objective(int state) const;
-  void order_columns(const Matrix& J);  // B's columns into b_ordered_
 
   std::unique_ptr<Owned> owned_;
   Integrator& qss_;
@@ -299,10 +259,7 @@ class OdcController final : public ClosedLoopController {
   RowMajorMatrix ladder_rows_;
   std::vector<std::uint64_t> multiples_;  // adaptive: tau_i / step, per input
   std::vector<double> input_tau_, input_effect_;  // adaptive: tau_i and e_k W(tau_i) b_i, per input
-  Vector row_scratch_, bisection_scratch_;  // n; 2 n (adaptive_multiples)
-  // B's columns and x_dot in the ladder's order (GammaLadder::to_order), per calculation.
-  Matrix b_ordered_;
-  Vector rate_ordered_;
+  Vector row_scratch_;
   // Scratch, sized once. One row per objective, so that all objectives share each product
   // with A; row-major so that a row is the contiguous gradient an objective writes.
   RowMajorMatrix gradients_, sums_, a_rows_;

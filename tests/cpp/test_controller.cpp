@@ -434,10 +434,10 @@ struct ModelWatch final : IntegratorObserver {
 };
 }  // namespace
 
-TEST(Controller, TheLadderSplitsOffTheAuvsDownstreamStatesAndReusesAnUnchangedModel) {
-  // The NPS AUV's pattern: x, y, z and psi feed nothing back, so the ladder's products take
-  // the block-triangular form; an event of x, y or z leaves A as it was, and the calculation
-  // after it reuses the ladder (the ladder tests show that reuse is bit for bit).
+TEST(Controller, ACalculationAfterAnEventThatLeftAUnchangedReusesTheLadder) {
+  // x, y and z feed nothing back: an event of one of them leaves A as it was, and the
+  // calculation after it reuses the ladder (test_gamma.cpp shows that reuse is bit for bit).
+  // The count is that of the calculations that saw the same A as the one before.
   const Scenario s = paper_scenario();
   auto plant = std::make_shared<NpsAuv>();
   Executor executor;
@@ -451,8 +451,6 @@ TEST(Controller, TheLadderSplitsOffTheAuvsDownstreamStatesAndReusesAnUnchangedMo
   while (executor.step(20.0)) {
   }
   const GammaLadder& ladder = controller.ladder();
-  EXPECT_TRUE(ladder.blocked());
-  EXPECT_EQ(ladder.coupled(), 8);
   EXPECT_EQ(ladder.builds(), controller.calculations());
   EXPECT_GT(watch.unchanged, 0);
   EXPECT_EQ(ladder.reuses(), watch.unchanged);
