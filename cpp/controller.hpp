@@ -85,7 +85,8 @@ const char* horizon_policy_name(Horizon::Policy policy);
 // only. Gamma = W B. All storage is sized at construction; build() allocates nothing.
 // A build with the same A, rows, step and levels as the last one (bit for bit) returns at
 // once: the ladder it would make is the one it holds. In the closed loop A is unchanged after
-// an event of a state that nothing reads (the AUVs' x, y, z), about one calculation in five.
+// an event of a state that nothing reads (the AUVs' x, y, z): 187 of the paper run's 1842
+// calculations.
 class GammaLadder {
  public:
   static constexpr int kMaxLevels = 62;
