@@ -5,6 +5,7 @@
 #include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <sstream>
 
@@ -564,6 +565,8 @@ GammaLadder::GammaLadder(int n, int rows) : n_(n), rows_n_(rows) {
   rows_.assign(static_cast<std::size_t>(kMaxLevels + 1) * rows * n, 0.0);
   scratch_.assign(static_cast<std::size_t>(5) * n * n, 0.0);
   held_.assign(n, 0.0);
+  last_a_.assign(static_cast<std::size_t>(n) * n, 0.0);
+  last_e_.assign(static_cast<std::size_t>(rows) * n, 0.0);
 }
 
 int GammaLadder::halvings(const double* a_rows, int n, double tau) {
@@ -578,6 +581,15 @@ int GammaLadder::halvings(const double* a_rows, int n, double tau) {
 
 void GammaLadder::build(const double* a_rows, const double* e_rows, double h, int levels) {
   if (levels < 0 || levels > kMaxLevels) throw std::invalid_argument("GammaLadder: levels must lie in 0..62");
+  ++builds_;
+  const std::size_t nn = static_cast<std::size_t>(n_) * n_, rn = static_cast<std::size_t>(rows_n_) * n_;
+  // The ladder is a function of these four alone: the same bits give the same ladder.
+  if (built_ && h == h_ && levels == levels_ && std::memcmp(a_rows, last_a_.data(), nn * sizeof(double)) == 0 &&
+      std::memcmp(e_rows, last_e_.data(), rn * sizeof(double)) == 0) {
+    ++reuses_;
+    return;
+  }
+  built_ = false;
   h_ = h;
   levels_ = levels;
   const int terms = taylor_terms(norm_1(a_rows, n_) * h);
@@ -585,6 +597,9 @@ void GammaLadder::build(const double* a_rows, const double* e_rows, double h, in
     ladder_12(a_rows, e_rows, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
   else
     ladder_any(a_rows, n_, e_rows, rows_n_, h, levels, terms, phi_.data(), rows_.data(), scratch_.data());
+  std::memcpy(last_a_.data(), a_rows, nn * sizeof(double));
+  std::memcpy(last_e_.data(), e_rows, rn * sizeof(double));
+  built_ = true;
 }
 
 namespace {

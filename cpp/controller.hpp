@@ -83,6 +83,10 @@ const char* horizon_policy_name(Horizon::Policy policy);
 // Phi(2t) = Phi(t)^2 and e W(2t) = e W(t) (I + Phi(t)). e W(k h) for any 1 <= k <= 2^levels
 // follows from the binary digits of k, W(a + b) = W(a) + W(b) Phi(a), with row products
 // only. Gamma = W B. All storage is sized at construction; build() allocates nothing.
+// A build with the same A, rows, step and levels as the last one (bit for bit) returns at
+// once: the ladder it would make is the one it holds. In the closed loop A is unchanged after
+// an event of a state that nothing reads (the AUVs' x, y, z): 187 of the paper run's 1842
+// calculations.
 class GammaLadder {
  public:
   static constexpr int kMaxLevels = 62;
@@ -94,6 +98,8 @@ class GammaLadder {
   void build(const double* a_rows, const double* e_rows, double h, int levels);
   double step() const { return h_; }
   int levels() const { return levels_; }
+  std::int64_t builds() const { return builds_; }  // calls of build(), reused or not
+  std::int64_t reuses() const { return reuses_; }
   const double* row(int level, int r) const { return &rows_[(static_cast<std::size_t>(level) * rows_n_ + r) * n_]; }
   // e_r W(k h) into out (n values); 1 <= k <= 2^levels.
   void row_at(int r, std::uint64_t k, double* out) const;
@@ -103,6 +109,10 @@ class GammaLadder {
   double h_ = 0.0;
   std::vector<double> phi_, rows_, scratch_;  // phi_: kMaxLevels n x n, rows_: (kMaxLevels + 1) rows x n
   mutable std::vector<double> held_;
+  // The inputs of the last build, for reuse.
+  bool built_ = false;
+  std::vector<double> last_a_, last_e_;
+  std::int64_t builds_ = 0, reuses_ = 0;
 };
 
 // E W(tau) by the paper's series truncated at `terms` (eq. 13 without B), rows x n into out:
@@ -206,6 +216,8 @@ class OdcController final : public ClosedLoopController {
                                                const std::vector<std::vector<int>>& term_states,
                                                const std::vector<std::vector<int>>& actuator_sets,
                                                const Horizon& horizon);
+  // The ladder of the last calculation (and how often a calculation reused it).
+  const GammaLadder& ladder() const { return ladder_; }
   // tau of each objective at the last calculation.
   const std::vector<double>& last_horizons() const { return last_horizons_; }
 

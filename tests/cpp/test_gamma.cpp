@@ -126,3 +126,64 @@ TEST(Gamma, BadInputIsRefused) {
   const Matrix wrong_e = Matrix::Ones(1, 3);
   EXPECT_THROW(Controller::gamma_exact(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 1.0, &wrong_e), std::invalid_argument);
 }
+
+TEST(Gamma, ARebuildFromTheSameInputsIsTheLadderItHolds) {
+  // A build whose A, rows, step and depth are the last build's, bit for bit, reuses the ladder;
+  // any other is built anew and equals a fresh ladder's, bit for bit (nothing of the last kept).
+  const NpsAuv plant;
+  const auto points = operating_points();
+  const Controller::RowMajorMatrix a1 = plant.jacobian(points[5].x, points[5].u).leftCols(12);
+  const Controller::RowMajorMatrix a2 = plant.jacobian(points[6].x, points[6].u).leftCols(12);
+  Controller::RowMajorMatrix E = Controller::RowMajorMatrix::Zero(2, 12);
+  E(0, NpsAuv::kZ) = 1.0;
+  E(1, NpsAuv::kPsi) = 1.0;
+  auto expect_same = [](const GammaLadder& ours, const GammaLadder& fresh) {
+    ASSERT_EQ(ours.levels(), fresh.levels());
+    ASSERT_EQ(ours.step(), fresh.step());
+    for (int j = 0; j <= ours.levels(); ++j)
+      for (int r = 0; r < 2; ++r)
+        for (int c = 0; c < 12; ++c) ASSERT_EQ(ours.row(j, r)[c], fresh.row(j, r)[c]) << j << " " << r << " " << c;
+    Vector a(12), b(12);
+    for (std::uint64_t k : {std::uint64_t{1}, std::uint64_t{37}, std::uint64_t{1} << ours.levels()})
+      for (int r = 0; r < 2; ++r) {
+        ours.row_at(r, k, a.data());
+        fresh.row_at(r, k, b.data());
+        for (int c = 0; c < 12; ++c) ASSERT_EQ(a[c], b[c]) << "k = " << k;
+      }
+  };
+  auto fresh = [](const Controller::RowMajorMatrix& a, const Controller::RowMajorMatrix& e, double h, int levels) {
+    GammaLadder ladder(12, 2);
+    ladder.build(a.data(), e.data(), h, levels);
+    return ladder;
+  };
+  const double h = 0.01;
+  GammaLadder ladder(12, 2);
+  ladder.build(a1.data(), E.data(), h, 12);
+  ladder.build(a1.data(), E.data(), h, 12);
+  EXPECT_EQ(ladder.builds(), 2);
+  EXPECT_EQ(ladder.reuses(), 1);
+  expect_same(ladder, fresh(a1, E, h, 12));
+  ladder.build(a2.data(), E.data(), h, 12);  // another A
+  EXPECT_EQ(ladder.reuses(), 1);
+  expect_same(ladder, fresh(a2, E, h, 12));
+  Controller::RowMajorMatrix other = E;  // other rows
+  other(1, NpsAuv::kU) = 0.5;
+  ladder.build(a2.data(), other.data(), h, 12);
+  EXPECT_EQ(ladder.reuses(), 1);
+  expect_same(ladder, fresh(a2, other, h, 12));
+  ladder.build(a2.data(), other.data(), h, 11);  // fewer levels
+  EXPECT_EQ(ladder.reuses(), 1);
+  expect_same(ladder, fresh(a2, other, h, 11));
+  ladder.build(a2.data(), other.data(), 2.0 * h, 11);  // another step
+  EXPECT_EQ(ladder.reuses(), 1);
+  expect_same(ladder, fresh(a2, other, 2.0 * h, 11));
+  // A differing in one entry by one unit in the last place is another A.
+  Controller::RowMajorMatrix nudged = a2;
+  nudged(3, 4) = std::nextafter(nudged(3, 4), 1e300);
+  ladder.build(nudged.data(), other.data(), 2.0 * h, 11);
+  EXPECT_EQ(ladder.reuses(), 1);
+  expect_same(ladder, fresh(nudged, other, 2.0 * h, 11));
+  ladder.build(nudged.data(), other.data(), 2.0 * h, 11);
+  EXPECT_EQ(ladder.reuses(), 2);
+  EXPECT_EQ(ladder.builds(), 8);
+}
