@@ -379,24 +379,33 @@ TEST(Controller, BadConfigurationIsRejectedWithAClearMessage) {
 #include "scenario.hpp"
 
 namespace {
+// The paper's preset as a bare QSS2 integrator and ODC controller on one executor.
+struct PaperParts {
+  Scenario s = paper_scenario();
+  std::shared_ptr<NpsAuv> plant = std::make_shared<NpsAuv>();
+  Executor executor;
+  Qss2 qss;
+  Controller controller;
+  static Qss2Options options_of(const Scenario& s) {
+    Qss2Options options;
+    options.dq_rel = Vector::Constant(12, s.dq_rel);
+    options.dq_min = s.dq_min;
+    return options;
+  }
+  PaperParts() : qss(plant, executor, s.x0, s.u0, options_of(s)), controller(qss, controller_config(s, *plant)) {}
+};
+
 // The paper's closed loop for `t_end` seconds, sampled once per second.
 std::vector<double> paper_loop(bool prefetch, double t_end, std::int64_t* f_evaluations, double sample = 1.0) {
-  const Scenario s = paper_scenario();
-  auto plant = std::make_shared<NpsAuv>();
-  Executor executor;
-  Qss2Options options;
-  options.dq_rel = Vector::Constant(12, s.dq_rel);
-  options.dq_min = s.dq_min;
-  Qss2 qss(plant, executor, s.x0, s.u0, options);
-  Controller controller(qss, controller_config(s, *plant));
-  qss.prefetch_input_columns(prefetch);
+  PaperParts loop;
+  loop.qss.prefetch_input_columns(prefetch);
   std::vector<double> samples;
   for (double t = sample; t <= t_end + 1e-12; t += sample) {
-    while (executor.step(t)) {
+    while (loop.executor.step(t)) {
     }
-    for (int i = 0; i < 12; ++i) samples.push_back(qss.state(i, t));
+    for (int i = 0; i < 12; ++i) samples.push_back(loop.qss.state(i, t));
   }
-  *f_evaluations = qss.f_evaluations();
+  *f_evaluations = loop.qss.f_evaluations();
   return samples;
 }
 }  // namespace
@@ -438,20 +447,13 @@ TEST(Controller, ACalculationAfterAnEventThatLeftAUnchangedReusesTheLadder) {
   // x, y and z feed nothing back: an event of one of them leaves A as it was, and the
   // calculation after it reuses the ladder (test_gamma.cpp shows that reuse is bit for bit).
   // The count is that of the calculations that saw the same A as the one before.
-  const Scenario s = paper_scenario();
-  auto plant = std::make_shared<NpsAuv>();
-  Executor executor;
-  Qss2Options options;
-  options.dq_rel = Vector::Constant(12, s.dq_rel);
-  options.dq_min = s.dq_min;
-  Qss2 qss(plant, executor, s.x0, s.u0, options);
-  Controller controller(qss, controller_config(s, *plant));
-  ModelWatch watch(controller);
-  qss.add_observer(&watch);
-  while (executor.step(20.0)) {
+  PaperParts loop;
+  ModelWatch watch(loop.controller);
+  loop.qss.add_observer(&watch);
+  while (loop.executor.step(20.0)) {
   }
-  const GammaLadder& ladder = controller.ladder();
-  EXPECT_EQ(ladder.builds(), controller.calculations());
+  const GammaLadder& ladder = loop.controller.ladder();
+  EXPECT_EQ(ladder.builds(), loop.controller.calculations());
   EXPECT_GT(watch.unchanged, 0);
   EXPECT_EQ(ladder.reuses(), watch.unchanged);
 }
