@@ -11,31 +11,15 @@
 #include "closed_loop.hpp"
 #include "controllers/callback_controller.hpp"
 #include "controllers/controller_registry.hpp"
+#include "manoeuvre_scenario.hpp"
 
 using namespace qsscontrol;
 using namespace qsscontrol::baselines;
-
-namespace {
-
-Scenario manoeuvre(const std::string& model, double t_end) {
-  Scenario s;
-  s.plant.model = model;
-  s.x0 = Vector::Zero(12);
-  s.x0[0] = 1.5;
-  s.x0[8] = 10.0;
-  s.objectives = {{"speed", {"u"}, {10.0}, {1.5}, {"n"}},
-                  {"heading", {"psi"}, {2.0}, {0.9}, {"delta_r"}},
-                  {"depth", {"z", "q"}, {1.0, 3.0}, {30.0, 0.0}, {"delta_s"}}};
-  s.t_end = t_end;
-  s.sample_period = 0.1;
-  return s;
-}
-
-}  // namespace
+using test_scenarios::manoeuvre_scenario;
 
 TEST(CallbackController, PidThroughCallbacksEqualsThePidAdapter) {
   for (const std::string model : {"npsauv", "remus100"}) {
-    const Scenario s = manoeuvre(model, 60.0);
+    const Scenario s = manoeuvre_scenario(model, 60.0);
     const PlantDescriptor d = describe_plant(s.plant);
     const Scenario c = complete_scenario(s, d);
     const int thrust = d.roles.thrust;
@@ -62,7 +46,7 @@ TEST(CallbackController, PidThroughCallbacksEqualsThePidAdapter) {
 }
 
 TEST(CallbackController, StepSeesTheHeldInputsAndItsCommandIsRateLimited) {
-  const Scenario s = manoeuvre("npsauv", 2.0);
+  const Scenario s = manoeuvre_scenario("npsauv", 2.0);
   const Scenario c = complete_scenario(s, describe_plant(s.plant));
   auto held = std::make_shared<std::vector<double>>();
   const CallbackLawMaker maker = [held](int, int) {
