@@ -8,6 +8,10 @@ a shared machine cancels as far as it can:
 - the profile split QSS2 model updates / controller / executor (the in-process Profile clocks);
 - Python against the core: `qsscontrol.run` end to end (scenario in, arrays out) against the
   core's own wall time of the same run;
+- the paper's manoeuvre under the controller's other configurations (fixed horizon, bang-bang,
+  the paper's truncated series): f-equivalents per integrator event and the split, to show how
+  much of the cost is the default controller's (exact Gamma, adaptive horizon) and how much any
+  configuration pays (the QSS2 pass with the input columns, the executor);
 - the two builds of the core (this extension, built by scikit-build-core, and the C++ program
   `qsscontrol_paper` of `make test-cpp`): the program's `--bench` prints the same figures,
   defined the same way, for the paper's run; then both run the preset alternately, CPU time
@@ -33,6 +37,7 @@ import numpy as np
 import qsscontrol as qc
 from qsscontrol import _core
 from qsscontrol.scenario import resolve_scenario
+from qsscontrol.schema import set_path
 from qsscontrol.simulation import memory_budget_bytes
 from qsscontrol.validation import core_scenario
 
@@ -128,8 +133,42 @@ def bench_scenario(label: str, name: str, runs: int) -> dict[str, Any]:
     return {"median": med, "min": lo, "max": hi, "stats": s}
 
 
+# The paper's manoeuvre under other controller settings (Python attribute paths of Scenario).
+CONFIGURATIONS: list[tuple[str, dict[str, Any]]] = [
+    ("default: exact Gamma, adaptive horizon, boundary layer", {}),
+    ("exact Gamma, fixed 2.4 s horizon", {"horizon.policy": "fixed", "horizon.length": 2.4}),
+    ("exact Gamma, fixed 2.4 s, bang-bang", {"horizon.policy": "fixed", "horizon.length": 2.4, "boundary_layer": 0.0}),
+    ("series of 4 terms, fixed 2.4 s, bang-bang",
+     {"horizon.policy": "fixed", "horizon.length": 2.4, "boundary_layer": 0.0, "series_terms": 4}),
+    ("series of 4 terms, literal horizon, bang-bang",
+     {"horizon.policy": "literal", "boundary_layer": 0.0, "series_terms": 4}),
+]
+
+
+def configurations(runs: int) -> None:
+    """f-equivalents per integrator event of the paper's manoeuvre under CONFIGURATIONS."""
+    print(f"paper under other controller settings ({runs} runs each, median; wall time):")
+    for label, changes in CONFIGURATIONS:
+        scenario = resolve_scenario("paper").scenario
+        for path, value in changes.items():
+            set_path(scenario, path, value)
+        scenario.profile = True
+        plant = plant_of(scenario)
+        qc.run(scenario)
+        rows = []
+        for _ in range(runs):
+            result = qc.run(scenario)
+            s = result.stats
+            f_wall, _ = per_f(plant, result.x, result.u)
+            rows.append((s["wall_time_s"] / s["integrator_events"] / f_wall, s["qss2"], s["control"]))
+        feq, qss2, control = (statistics.median(r[k] for r in rows) for k in range(3))
+        print(f"  {label:54s} {feq:5.1f} f per integrator event ({s['integrator_events']} of them), "
+              f"qss2/control {100 * qss2:.0f}/{100 * control:.0f} %")
+
+
 def main(runs: int = 9, python_only: bool = False) -> None:
     results = {label: bench_scenario(label, name, runs) for label, name in SCENARIOS}
+    configurations(max(3, runs // 2))
     if python_only:
         return
     program = cpp_program()
