@@ -142,6 +142,11 @@ CONFIGURATIONS: list[tuple[str, dict[str, Any]]] = [
      {"horizon.policy": "fixed", "horizon.length": 2.4, "boundary_layer": 0.0, "series_terms": 4}),
     ("series of 4 terms, literal horizon, bang-bang",
      {"horizon.policy": "literal", "boundary_layer": 0.0, "series_terms": 4}),
+    # The controller of 8a71d99, on which issue 15 measured 24 f per integrator event (the
+    # same 17,355 events): the series of 12 terms at a fixed 1.8 s, bang-bang, E at x_bar.
+    ("issue 15's: series 12, fixed 1.8 s, bang-bang, E at x_bar",
+     {"horizon.policy": "fixed", "horizon.length": 1.8, "boundary_layer": 0.0, "series_terms": 12,
+      "gradient": "current", "envelope_guard": False}),
 ]
 
 
@@ -162,7 +167,7 @@ def configurations(runs: int) -> None:
             f_wall, _ = per_f(plant, result.x, result.u)
             rows.append((s["wall_time_s"] / s["integrator_events"] / f_wall, s["qss2"], s["control"]))
         feq, qss2, control = (statistics.median(r[k] for r in rows) for k in range(3))
-        print(f"  {label:54s} {feq:5.1f} f per integrator event ({s['integrator_events']} of them), "
+        print(f"  {label:58s} {feq:5.1f} f per integrator event ({s['integrator_events']} of them), "
               f"qss2/control {100 * qss2:.0f}/{100 * control:.0f} %")
 
 
