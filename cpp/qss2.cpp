@@ -53,8 +53,10 @@ inline double min_positive_root(double c, double b, double a) {
 
 // z_i = the quantised trajectory i at t (Qss2::quantised), zdot_i its slope. The arrays are
 // distinct: restrict (on parameters, where GCC honours it) spares the loop its run-time overlap
-// checks, which cost more than the loop itself at a few states.
-inline void quantised_point(int n, double t, const double* __restrict q0, const double* __restrict q1,
+// checks, which cost more than the loop itself at a few states. Scalar, not vectorised: the
+// event has just stored q0, q1 and tq of one state, and a 16-byte load over an 8-byte store
+// still in flight cannot be forwarded from it; it waits until the store has retired.
+__attribute__((optimize("no-tree-vectorize"))) inline void quantised_point(int n, double t, const double* __restrict q0, const double* __restrict q1,
                             const double* __restrict tq, double* __restrict z, double* __restrict zdot) {
   for (int i = 0; i < n; ++i) {
     z[i] = q0[i] + q1[i] * (t - tq[i]);
