@@ -27,7 +27,7 @@ set -euo pipefail
 fail() { echo "bench_qss_solver.sh: $*" >&2; exit 1; }
 
 [ -n "${QSS_SOLVER_SRC:-}" ] || fail "set QSS_SOLVER_SRC to an exported qss-solver source tree (the folder holding src/engine)"
-SRC=$(cd "$QSS_SOLVER_SRC" && pwd) || fail "QSS_SOLVER_SRC=$QSS_SOLVER_SRC is not a folder"
+SRC=$(cd "$QSS_SOLVER_SRC" 2> /dev/null && pwd) || fail "QSS_SOLVER_SRC=$QSS_SOLVER_SRC is not a folder"
 GT="$SRC/src/mmoc/tests/system/gt_data/lotka_volterra"
 [ -f "$SRC/src/engine/Makefile" ] || fail "$SRC/src/engine/Makefile not found: not a qss-solver source tree"
 [ -f "$GT/lotka_volterra.c" ] && [ -f "$GT/lotka_volterra.h" ] || fail "$GT/lotka_volterra.{c,h} not found"
