@@ -461,15 +461,27 @@ void Qss2::refresh(double time) {
     for (int j = 0; j < n_; ++j)
       if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
 
-  for (int k : changed_) {
-    for_each_dependent(k, [&](int j) {
-      if (!is_affected_[j]) {
-        is_affected_[j] = 1;
-        affected_.push_back(j);
-      }
-    });
+  // The states whose f changed: one changed variable's dependents as they are (the usual
+  // integrator event, a list without repeats), else their union.
+  const int* affected_begin;
+  const int* affected_end;
+  if (changed_.size() == 1) {
+    affected_begin = dependent_index_.data() + dependent_start_[changed_.front()];
+    affected_end = dependent_index_.data() + dependent_start_[changed_.front() + 1];
+  } else {
+    for (int k : changed_) {
+      for_each_dependent(k, [&](int j) {
+        if (!is_affected_[j]) {
+          is_affected_[j] = 1;
+          affected_.push_back(j);
+        }
+      });
+    }
+    affected_begin = affected_.data();
+    affected_end = affected_begin + affected_.size();
   }
-  for (int j : affected_) {
+  for (const int* next_affected = affected_begin; next_affected != affected_end; ++next_affected) {
+    const int j = *next_affected;
     advance_state(j, time);
     x1_[j] = f_[j];
     double second = 0.0;
