@@ -78,6 +78,9 @@ bench: install test-cpp
 	$(PY) bench/bench_qss2.py
 	$(PY) bench/bench_npsauv.py
 	$(PY) bench/bench_paper.py
+	@# Against qss-solver on this machine, when a qss-solver source tree is given (see the script).
+	@if [ -n "$$QSS_SOLVER_SRC" ]; then PYTHON=$(abspath $(PY)) bash bench/bench_qss_solver.sh; \
+	else echo "(QSS_SOLVER_SRC not set: the comparison with qss-solver, bench/bench_qss_solver.sh, skipped)"; fi
 
 # Where the time goes in the paper's manoeuvre: perf (self time per function), else callgrind.
 profile: test-cpp

@@ -1,6 +1,7 @@
 """Benchmark (not a test): QSS2 requantisations per second on Van der Pol, dQrel = 1e-4, and
-the cost of one transition on Lotka-Volterra, dQrel = 1e-5 over 30,000 s (issue 15's figure
-against qss-solver: about 70 ns per transition there on this machine, 60 ns the target).
+the cost of one transition on Lotka-Volterra, dQrel = 1e-5 over 30,000 s (issue 15's target 2:
+below qss-solver's cost on the same run; `bench/bench_qss_solver.sh` builds qss-solver and
+alternates the two on this machine).
 
 C++ plant called from Python, the Python-callable plant, and scipy's DOP853 tuned to the same
 final error, all in the same run; prints the ratios of wall times.
