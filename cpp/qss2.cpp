@@ -462,10 +462,11 @@ void Qss2::refresh(double time) {
       if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
 
   // The states whose f changed: one changed variable's dependents as they are (the usual
-  // integrator event, a list without repeats), else their union.
+  // integrator event, a list without repeats), else their union with what the caller marked
+  // (the first evaluation and a reset mark every state, for those whose f depends on nothing).
   const int* affected_begin;
   const int* affected_end;
-  if (changed_.size() == 1) {
+  if (changed_.size() == 1 && affected_.empty()) {
     affected_begin = dependent_index_.data() + dependent_start_[changed_.front()];
     affected_end = dependent_index_.data() + dependent_start_[changed_.front() + 1];
   } else {
