@@ -68,6 +68,18 @@ class Plant {
   virtual void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
                                         double* xdot, double* tangents) const;
 
+  // A plant capability for the integrator event that prefetches the input columns: f, the
+  // products (df/dz) s_j for count <= input_columns_pass_seeds() seeds (laid out as above) and
+  // all m input columns df/du (input_columns: n x m, column-major) in one pass, bit for bit what
+  // derivatives_and_tangents gives with the seeds s_j followed by the m input unit vectors.
+  // 0 (the default): not offered, the integrator calls derivatives_and_tangents.
+  virtual int input_columns_pass_seeds() const { return 0; }
+  virtual void derivatives_tangents_and_input_columns(const double* /*x*/, const double* /*u*/, int /*count*/,
+                                                      const double* /*seeds*/, double* /*xdot*/,
+                                                      double* /*tangents*/, double* /*input_columns*/) const {
+    throw std::logic_error(name() + ": derivatives_tangents_and_input_columns is not offered");
+  }
+
   // The structural pattern of df/dz, n_states x (n_states + n_inputs). An empty matrix
   // means "not declared": the simulator then finds it by probing.
   virtual DependencyPattern dependency_pattern() const { return {}; }

@@ -179,6 +179,7 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   for (int k = 0; k < n_ + m_; ++k) pair_seeds_(k, 2 * k) = 1.0;
   slope_change_ = Vector::Zero(m_);
   prefetched_ = Matrix::Zero(n_, m_);
+  input_columns_pass_ = exact_jacobian_ && plant_->input_columns_pass_seeds() >= 2;
   tangents_.resize(n_, n_ + m_ + 1);
   changed_.reserve(n_ + m_);
   columns_.reserve(n_ + m_);
@@ -367,6 +368,30 @@ void Qss2::evaluate_exact() {
     double* second = second_.data();
     for (int j = 0; j < n_; ++j) second[j] = directional_column[j];
     inputs_fresh_ = (k >= n_ ? 1 : 0) == m_;
+    return;
+  }
+  if (prefetch && input_columns_pass_ && changed_.size() == 1 && changed_.front() < n_) {
+    // The integrator event: the changed state's column and zdot, with every input column
+    // written straight into prefetched_, in the plant's own pass for that (one plant pass,
+    // counted as one evaluation like the general call below).
+    const int k = changed_.front();
+    const int rows = n_ + m_;
+    double* pair = pair_seeds_.data() + static_cast<Eigen::Index>(2 * k) * rows;
+    const double* zdot = zdot_.data();
+    for (int i = 0; i < rows; ++i) pair[rows + i] = zdot[i];
+    ++f_evaluations_;
+    call_plant(z_.data(), [&] {
+      plant_->derivatives_tangents_and_input_columns(z_.data(), z_.data() + n_, 2, pair, f_.data(),
+                                                     tangents_.data(), prefetched_.data());
+    });
+    jacobian_points_.col(k) = z_;
+    const double* column = tangents_.data();
+    double* jacobian_column = jacobian_.data() + static_cast<Eigen::Index>(k) * n_;
+    for_each_dependent(k, [&](int j) { jacobian_column[j] = column[j]; });
+    const double* directional_column = tangents_.data() + n_;
+    double* second = second_.data();
+    for (int j = 0; j < n_; ++j) second[j] = directional_column[j];
+    inputs_fresh_ = true;
     return;
   }
   if (prefetch) {

@@ -173,6 +173,8 @@ class Qss2 final : public Component, public Integrator {
   int n_ = 0, m_ = 0;
   bool exact_jacobian_ = false;
   bool prefetch_inputs_ = false;
+  // The plant offers derivatives_tangents_and_input_columns for the integrator event's seeds.
+  bool input_columns_pass_ = false;
   // The input columns were all evaluated at the current operating point (time fresh_time_).
   bool inputs_fresh_ = false;
   double fresh_time_ = 0.0;

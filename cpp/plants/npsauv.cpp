@@ -241,7 +241,9 @@ CrossFlow<T> crossflow(Variant variant, const T& v, const T& w, const T& q, cons
   return out;
 }
 
-template <class T>
+// LogicalK: the lanes of the pass the cross-flow belongs to, which choose the formula (a pass
+// in lane-compressed form, see XLanes, carries fewer lanes than it stands for).
+template <int LogicalK, class T>
 CrossFlow<T> crossflow_of(Variant variant, const T& v, const T& w, const T& q, const T& r) {
   if constexpr (is_dual<T>::value) {
     // Most Jacobian columns seed neither v, w, q nor r; the strip loop (11 square roots and
@@ -256,7 +258,7 @@ CrossFlow<T> crossflow_of(Variant variant, const T& v, const T& w, const T& q, c
       return out;
     }
     constexpr int K = static_cast<int>(std::tuple_size<typename T::Tangents>::value);
-    if constexpr (K > 4) {
+    if constexpr (LogicalK > 4) {
       // The sums depend on four variables only: differentiate the strip loop along those four
       // and chain into the K seeds, so its cost does not grow with K.
       using D4 = Duals<4>;
@@ -278,6 +280,41 @@ CrossFlow<T> crossflow_of(Variant variant, const T& v, const T& w, const T& q, c
   }
   return crossflow(variant, v, w, q, r);
 }
+
+// The lanes of a scalar type: K for Duals<K>, 0 for double.
+template <class T> constexpr int kLanes = 0;
+template <int K> constexpr int kLanes<Duals<K>> = K;
+
+// The integrator event's pass (one state column, the zdot direction and the six input columns)
+// in lane-compressed form. x is seeded +0 in every input lane, so a quantity of x alone holds
+// the same bits in all six input lanes (each lane runs the same formulas on the same operands):
+// it is carried as XLanes [state column, zdot, the shared input lane] and widened to ZLanes
+// [state column, zdot, six inputs] where it meets an input. Per lane the arithmetic is that of
+// the eight-lane pass, signed zeros included, with about half its tangent work.
+using XLanes = Duals<3>;
+using ZLanes = Duals<8>;
+inline ZLanes widen(const XLanes& a) {
+  ZLanes out(a.value);
+  out.d[0] = a.d[0];
+  out.d[1] = a.d[1];
+  for (int k = 2; k < 8; ++k) out.d[k] = a.d[2];
+  return out;
+}
+template <class TU, class TX>
+TU lift(const TX& a) {
+  if constexpr (std::is_same_v<TU, TX>)
+    return a;
+  else
+    return widen(a);
+}
+inline ZLanes operator+(const XLanes& a, const ZLanes& b) { return widen(a) + b; }
+inline ZLanes operator+(const ZLanes& a, const XLanes& b) { return a + widen(b); }
+inline ZLanes operator-(const XLanes& a, const ZLanes& b) { return widen(a) - b; }
+inline ZLanes operator-(const ZLanes& a, const XLanes& b) { return a - widen(b); }
+inline ZLanes operator*(const XLanes& a, const ZLanes& b) { return widen(a) * b; }
+inline ZLanes operator*(const ZLanes& a, const XLanes& b) { return a * widen(b); }
+inline ZLanes operator/(const XLanes& a, const ZLanes& b) { return widen(a) / b; }
+inline ZLanes operator/(const ZLanes& a, const XLanes& b) { return a / widen(b); }
 
 template <class T>
 struct Attitude {
@@ -312,16 +349,19 @@ inline Attitude<Duals<K>> attitude(const Duals<K>* x) {
 }
 
 // tau = [X, Y, Z, K, M, N]; ui in the paper's order.
-template <class T>
-void body_forces(Variant variant, const T* x, const T* ui, const Attitude<T>& a, T* tau) {
+// TX: the scalar type of the states, TU: of the inputs and of what depends on them (the same
+// type except in the lane-compressed pass).
+template <class TX, class TU>
+void body_forces(Variant variant, const TX* x, const TU* ui, const Attitude<TX>& a, TU* tau) {
   using std::abs;
   using std::sqrt;
-  const T& u = x[NpsAuv::kU];
-  const T& v = x[NpsAuv::kV];
-  const T& w = x[NpsAuv::kW];
-  const T& p = x[NpsAuv::kP];
-  const T& q = x[NpsAuv::kQ];
-  const T& r = x[NpsAuv::kR];
+  using T = TU;
+  const TX& u = x[NpsAuv::kU];
+  const TX& v = x[NpsAuv::kV];
+  const TX& w = x[NpsAuv::kW];
+  const TX& p = x[NpsAuv::kP];
+  const TX& q = x[NpsAuv::kQ];
+  const TX& r = x[NpsAuv::kR];
   if (!(std::abs(value_of(u)) >= NpsAuv::kMinSurgeSpeed) && std::isfinite(value_of(u)))
     throw_surge_singular(value_of(u));
 
@@ -343,12 +383,12 @@ void body_forces(Variant variant, const T* x, const T* ui, const Attitude<T>& a,
   const T epsilon = -1.0 + (sign(value_of(n_rad)) / sign(value_of(u))) * (sqrt(Ct + 1.0) - 1.0) /
                                kEpsilonDenominator;
 
-  const CrossFlow<T> cf = crossflow_of(variant, v, w, q, r);
+  const CrossFlow<TX> cf = crossflow_of<kLanes<TU>>(variant, v, w, q, r);
 
-  const T& s_phi = a.s_phi;
-  const T& c_phi = a.c_phi;
-  const T& s_theta = a.s_theta;
-  const T& c_theta = a.c_theta;
+  const TX& s_phi = a.s_phi;
+  const TX& c_phi = a.c_phi;
+  const TX& s_theta = a.s_theta;
+  const TX& c_theta = a.c_theta;
 
   const T tau1 = r3 * (Xrdr * u * r * dr + (Xqds * ds + Xqdb2 * dbp + Xqdb2 * dbs) * u * q) +
                  r2 * (Xvdr * u * v * dr + (Xwds * ds + Xwdb2 * dbs + Xwdb2 * dbp) * u * w +
@@ -404,15 +444,16 @@ struct Current {
   bool none() const { return north == 0.0 && east == 0.0 && down == 0.0; }
 };
 
-template <class T>
-void evaluate_model(Variant variant, const Current& current, const T* x, const T* ui, T* xdot) {
+template <class TX, class TU>
+void evaluate_model(Variant variant, const Current& current, const TX* x, const TU* ui, TU* xdot) {
+  using T = TX;
   const Attitude<T> a = attitude(x);
   // Written as !(>=) so that NaN falls through to the finiteness check, which names it.
   const double theta = value_of(x[NpsAuv::kTheta]);
   if (!(std::abs(value_of(a.c_theta)) >= NpsAuv::kMinCosPitch) && std::isfinite(theta))
     throw_pitch_singular(theta);
 
-  T tau[6];
+  TU tau[6];
   // nu_c = R^T v_c (R: body to NED, whose rows the kinematics below use); zero without current.
   T uc(0.0), vc(0.0), wc(0.0);
   if (current.none()) {
@@ -446,9 +487,9 @@ void evaluate_model(Variant variant, const Current& current, const T* x, const T
     const T& p = x[NpsAuv::kP];
     const T& q = x[NpsAuv::kQ];
     const T& r = x[NpsAuv::kR];
-    xdot[NpsAuv::kU] += vc * r - wc * q;
-    xdot[NpsAuv::kV] += wc * p - uc * r;
-    xdot[NpsAuv::kW] += uc * q - vc * p;
+    xdot[NpsAuv::kU] += lift<TU>(vc * r - wc * q);
+    xdot[NpsAuv::kV] += lift<TU>(wc * p - uc * r);
+    xdot[NpsAuv::kW] += lift<TU>(uc * q - vc * p);
   }
 
   const T& u = x[NpsAuv::kU];
@@ -464,14 +505,14 @@ void evaluate_model(Variant variant, const Current& current, const T* x, const T
   const T& t_theta = a.t_theta;
   const T& s_psi = a.s_psi;
   const T& c_psi = a.c_psi;
-  xdot[NpsAuv::kX] = c_psi * c_theta * u + (c_psi * s_theta * s_phi - s_psi * c_phi) * v +
-                     (s_psi * s_phi + c_psi * c_phi * s_theta) * w;
-  xdot[NpsAuv::kY] = s_psi * c_theta * u + (c_phi * c_psi + s_phi * s_theta * s_psi) * v +
-                     (c_phi * s_theta * s_psi - c_psi * s_phi) * w;
-  xdot[NpsAuv::kZ] = -s_theta * u + c_theta * s_phi * v + c_phi * c_theta * w;
-  xdot[NpsAuv::kPhi] = p + s_phi * t_theta * q + c_phi * t_theta * r;
-  xdot[NpsAuv::kTheta] = c_phi * q - s_phi * r;
-  xdot[NpsAuv::kPsi] = s_phi / c_theta * q + c_phi / c_theta * r;
+  xdot[NpsAuv::kX] = lift<TU>(c_psi * c_theta * u + (c_psi * s_theta * s_phi - s_psi * c_phi) * v +
+                               (s_psi * s_phi + c_psi * c_phi * s_theta) * w);
+  xdot[NpsAuv::kY] = lift<TU>(s_psi * c_theta * u + (c_phi * c_psi + s_phi * s_theta * s_psi) * v +
+                               (c_phi * s_theta * s_psi - c_psi * s_phi) * w);
+  xdot[NpsAuv::kZ] = lift<TU>(-s_theta * u + c_theta * s_phi * v + c_phi * c_theta * w);
+  xdot[NpsAuv::kPhi] = lift<TU>(p + s_phi * t_theta * q + c_phi * t_theta * r);
+  xdot[NpsAuv::kTheta] = lift<TU>(c_phi * q - s_phi * r);
+  xdot[NpsAuv::kPsi] = lift<TU>(s_phi / c_theta * q + c_phi / c_theta * r);
 }
 
 }  // namespace
@@ -636,7 +677,53 @@ QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* 
   dual_plant::tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
 }
 
+// f, the tangents along count <= 2 seeds and the six input columns df/du in one pass, in the
+// lane-compressed form (XLanes): per lane the same arithmetic as tangent_pass_8 with the seeds
+// [s_0, s_1, e_u0 .. e_u5], so bit for bit its results, with about half its tangent work.
+// Compiled twice, like tangent_pass_8.
+QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void input_columns_pass(const Model& model, const double* x,
+                                                                         const double* u, int count,
+                                                                         const double* seeds, double* xdot,
+                                                                         double* tangents, double* input_columns) {
+  constexpr int n = NpsAuv::kStates, m = NpsAuv::kInputs, z = n + m;
+  XLanes xd[n];
+  ZLanes ud[m], fd[n];
+  for (int i = 0; i < n; ++i) xd[i] = XLanes(x[i]);
+  for (int i = 0; i < m; ++i) {
+    ud[i] = ZLanes(u[i]);
+    ud[i].d[2 + i] = 1.0;
+  }
+  for (int j = 0; j < count; ++j) {
+    for (int i = 0; i < n; ++i) xd[i].d[j] = seeds[j * z + i];
+    for (int i = 0; i < m; ++i) ud[i].d[j] = seeds[j * z + n + i];
+  }
+  evaluate_model(model.variant, model.current, xd, ud, fd);
+  for (int i = 0; i < n; ++i) {
+    xdot[i] = fd[i].value;
+    if (!std::isfinite(xdot[i])) model.non_finite(x, u, model.rate_name(i), xdot[i]);
+    for (int j = 0; j < count; ++j) {
+      tangents[j * n + i] = fd[i].d[j];
+      if (!std::isfinite(fd[i].d[j]))
+        model.non_finite(x, u, "d" + model.rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
+    }
+    for (int c = 0; c < m; ++c) {
+      input_columns[c * n + i] = fd[i].d[2 + c];
+      if (!std::isfinite(fd[i].d[2 + c]))
+        model.non_finite(x, u, "d" + model.rate_name(i) + "/d" + kInputNames[c], fd[i].d[2 + c]);
+    }
+  }
+}
+
 }  // namespace
+
+void NpsAuv::derivatives_tangents_and_input_columns(const double* x, const double* u, int count,
+                                                     const double* seeds, double* xdot, double* tangents,
+                                                     double* input_columns) const {
+  if (count < 0 || count > kInputColumnsPassSeeds)
+    throw std::out_of_range("NpsAuv::derivatives_tangents_and_input_columns: count = " + std::to_string(count) +
+                            " outside [0, " + std::to_string(kInputColumnsPassSeeds) + "]");
+  input_columns_pass(Model{variant_, water(current_ned_)}, x, u, count, seeds, xdot, tangents, input_columns);
+}
 
 void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
                                     const double* du, double* out) const {

@@ -113,6 +113,16 @@ class NpsAuv : public Plant {
   void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
                                 double* tangents) const override;
 
+  // The integrator event's pass: the tangents along up to two seeds (the changed state's
+  // column and zdot) and all six input columns, bit for bit those of derivatives_and_tangents
+  // with the seeds followed by the six input unit vectors (one eight-lane pass), but computing
+  // what depends on x alone with three lanes instead of eight.
+  static constexpr int kInputColumnsPassSeeds = 2;
+  int input_columns_pass_seeds() const override { return kInputColumnsPassSeeds; }
+  void derivatives_tangents_and_input_columns(const double* x, const double* u, int count, const double* seeds,
+                                              double* xdot, double* tangents,
+                                              double* input_columns) const override;
+
   DependencyPattern dependency_pattern() const override;
 
   // Safe envelope: z >= 0 (no surface breach), |theta| <= 40 deg, |phi| <= 10 deg (the bounds

@@ -9,6 +9,7 @@ add_executable(qsscontrol_tests
   test_executor.cpp
   test_qss2.cpp
   test_npsauv.cpp
+  test_npsauv_input_columns.cpp
   test_remus100.cpp
   test_controller.cpp
   test_guidance.cpp
