@@ -370,29 +370,45 @@ void Qss2::evaluate_exact() {
     inputs_fresh_ = (k >= n_ ? 1 : 0) == m_;
     return;
   }
-  if (prefetch && input_columns_pass_ && changed_.size() == 1 && changed_.front() < n_) {
-    // The integrator event: the changed state's column and zdot, with every input column
-    // written straight into prefetched_, in the plant's own pass for that (one plant pass,
-    // counted as one evaluation like the general call below).
-    const int k = changed_.front();
-    const int rows = n_ + m_;
-    double* pair = pair_seeds_.data() + static_cast<Eigen::Index>(2 * k) * rows;
-    const double* zdot = zdot_.data();
-    for (int i = 0; i < rows; ++i) pair[rows + i] = zdot[i];
-    ++f_evaluations_;
-    call_plant(z_.data(), [&] {
-      plant_->derivatives_tangents_and_input_columns(z_.data(), z_.data() + n_, 2, pair, f_.data(),
-                                                     tangents_.data(), prefetched_.data());
-    });
-    jacobian_points_.col(k) = z_;
-    const double* column = tangents_.data();
-    double* jacobian_column = jacobian_.data() + static_cast<Eigen::Index>(k) * n_;
-    for_each_dependent(k, [&](int j) { jacobian_column[j] = column[j]; });
-    const double* directional_column = tangents_.data() + n_;
-    double* second = second_.data();
-    for (int j = 0; j < n_; ++j) second[j] = directional_column[j];
-    inputs_fresh_ = true;
-    return;
+  if (prefetch && input_columns_pass_) {
+    // The plant's own pass for the prefetching event: the columns of at most one changed state
+    // and zdot as tangents, every input column written straight into prefetched_ (one plant
+    // pass, counted as one evaluation like the general call below).
+    int state = -1, states = 0;
+    for (int k : changed_)
+      if (k < n_) {
+        state = k;
+        ++states;
+      }
+    if (states <= 1) {
+      const int rows = n_ + m_;
+      const double* seeds = zdot_.data();
+      int count = 1;
+      if (state >= 0) {
+        double* pair = pair_seeds_.data() + static_cast<Eigen::Index>(2 * state) * rows;
+        const double* zdot = zdot_.data();
+        for (int i = 0; i < rows; ++i) pair[rows + i] = zdot[i];
+        seeds = pair;
+        count = 2;
+      }
+      ++f_evaluations_;
+      call_plant(z_.data(), [&] {
+        plant_->derivatives_tangents_and_input_columns(z_.data(), z_.data() + n_, count, seeds, f_.data(),
+                                                       tangents_.data(), prefetched_.data());
+      });
+      for (int k : changed_) {
+        jacobian_points_.col(k) = z_;
+        const double* column =
+            k < n_ ? tangents_.data() : prefetched_.data() + static_cast<Eigen::Index>(k - n_) * n_;
+        double* jacobian_column = jacobian_.data() + static_cast<Eigen::Index>(k) * n_;
+        for_each_dependent(k, [&](int j) { jacobian_column[j] = column[j]; });
+      }
+      const double* directional_column = tangents_.data() + static_cast<Eigen::Index>(count - 1) * n_;
+      double* second = second_.data();
+      for (int j = 0; j < n_; ++j) second[j] = directional_column[j];
+      inputs_fresh_ = true;
+      return;
+    }
   }
   if (prefetch) {
     columns_.assign(changed_.begin(), changed_.end());

@@ -84,19 +84,27 @@ void expect_input_columns_pass_is_the_wide_pass(const NpsAuv& auv, const std::st
       // The new pass's seeds: e_k, then zdot.
       double seeds[2 * kZ] = {};
       double* first = seeds;
-      if (count == 1) {
+      // With one seed: the state column (an integrator event) or zdot (an input event).
+      const bool zdot_only = count == 1 && index % 2 == 1;
+      if (count == 1 && zdot_only) {
+        std::memcpy(seeds, zdot, sizeof zdot);
+      } else if (count == 1) {
         first[k] = 1.0;
       } else if (count == 2) {
         first[k] = 1.0;
         std::memcpy(seeds + kZ, zdot, sizeof zdot);
       }
-      // The wide pass as QSS2 built it: the changed column, the six inputs, zdot last.
+      // The wide pass as QSS2 built it: the changed column, the six inputs, zdot last (QSS2
+      // put the changed inputs first; the lanes do not see their order).
       const int wide = count + kM;
       double wide_seeds[8 * kZ] = {};
       int lane = 0;
-      if (count >= 1) wide_seeds[lane++ * kZ + k] = 1.0;
+      if (count >= 1 && !zdot_only) wide_seeds[lane++ * kZ + k] = 1.0;
       for (int c = 0; c < kM; ++c) wide_seeds[lane++ * kZ + kN + c] = 1.0;
-      if (count == 2) std::memcpy(wide_seeds + lane++ * kZ, zdot, sizeof zdot);
+      if (count == 2 || zdot_only) std::memcpy(wide_seeds + lane++ * kZ, zdot, sizeof zdot);
+      // Where the wide pass has each of the new pass's tangents.
+      const int input_lane = count >= 1 && !zdot_only ? 1 : 0;
+      const int seed_lane[2] = {zdot_only ? kM : 0, 7};
       ASSERT_EQ(lane, wide);
 
       double f_wide[kN], t_wide[8 * kN];
@@ -108,17 +116,18 @@ void expect_input_columns_pass_is_the_wide_pass(const NpsAuv& auv, const std::st
       for (int i = 0; i < kN; ++i) {
         ASSERT_TRUE(same_bits(f[i], f_wide[i])) << where << " f[" << i << "] " << f[i] << " vs " << f_wide[i];
         for (int c = 0; c < kM; ++c) {
-          const double expected = t_wide[(count >= 1 ? 1 + c : c) * kN + i];
+          const double expected = t_wide[(input_lane + c) * kN + i];
           ASSERT_TRUE(same_bits(b[c * kN + i], expected))
               << where << " input column " << c << " row " << i << ": " << b[c * kN + i] << " vs " << expected;
         }
         if (count >= 1) {
-          ASSERT_TRUE(same_bits(t[i], t_wide[i])) << where << " state column row " << i << ": " << t[i] << " vs "
-                                                  << t_wide[i];
+          const double expected = t_wide[seed_lane[0] * kN + i];
+          ASSERT_TRUE(same_bits(t[i], expected)) << where << " first seed, row " << i << ": " << t[i] << " vs "
+                                                 << expected;
         }
         if (count == 2) {
-          ASSERT_TRUE(same_bits(t[kN + i], t_wide[7 * kN + i]))
-              << where << " zdot tangent row " << i << ": " << t[kN + i] << " vs " << t_wide[7 * kN + i];
+          ASSERT_TRUE(same_bits(t[kN + i], t_wide[seed_lane[1] * kN + i]))
+              << where << " zdot tangent row " << i << ": " << t[kN + i] << " vs " << t_wide[seed_lane[1] * kN + i];
         }
       }
       ++compared;
