@@ -1,15 +1,20 @@
 // NpsAuv::derivatives_tangents_and_input_columns, the integrator event's lane-compressed pass,
 // against the pass QSS2 made before it existed: derivatives_and_tangents with the seeds
-// [e_k, e_u0 .. e_u5, zdot] in one eight-lane pass. Equality is bitwise (memcmp, so signed
-// zeros count): the simulation's results must not change by a single bit.
+// [e_k, e_u0 .. e_u5, zdot] in one eight-lane pass; then a prefetching QSS2 run with the
+// capability offered and hidden. Equality is bitwise (memcmp, so signed zeros count): the
+// simulation's results must not change by a single bit.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <cstring>
+#include <memory>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "plants/npsauv.hpp"
+#include "simulation.hpp"
 
 namespace {
 
@@ -167,6 +172,129 @@ TEST(NpsAuvInputColumns, CountOutsideTheOfferedSeedsIsRejected) {
   EXPECT_EQ(auv.input_columns_pass_seeds(), 2);
   double x[kN] = {1.1}, u[kM] = {}, seeds[3 * kZ] = {}, f[kN], t[3 * kN], b[kN * kM];
   EXPECT_THROW(auv.derivatives_tangents_and_input_columns(x, u, 3, seeds, f, t, b), std::out_of_range);
+}
+
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------
+// In the integrator: the same run with and without the capability, bit for bit.
+
+namespace {
+
+using qsscontrol::DependencyPattern;
+using qsscontrol::Plant;
+using qsscontrol::Simulation;
+using qsscontrol::SimulationOptions;
+using qsscontrol::Vector;
+
+// NpsAuv with its input-column pass offered or hidden, counting the passes of either kind.
+class CountingNpsAuv : public Plant {
+ public:
+  CountingNpsAuv(bool offer, const NpsAuv& auv) : offer_(offer), auv_(auv) {}
+  int n_states() const override { return kN; }
+  int n_inputs() const override { return kM; }
+  std::string name() const override { return "CountingNpsAuv"; }
+  bool is_angle(int state) const override { return auv_.is_angle(state); }
+  void derivatives(const double* x, const double* u, double* xdot) const override { auv_.derivatives(x, u, xdot); }
+  bool has_jacobian() const override { return true; }
+  void jacobian_column(const double* x, const double* u, int k, double* column) const override {
+    auv_.jacobian_column(x, u, k, column);
+  }
+  void directional_derivative(const double* x, const double* u, const double* dx, const double* du,
+                              double* out) const override {
+    auv_.directional_derivative(x, u, dx, du, out);
+  }
+  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
+                                double* tangents) const override {
+    ++wide_passes;
+    auv_.derivatives_and_tangents(x, u, count, seeds, xdot, tangents);
+  }
+  int input_columns_pass_seeds() const override { return offer_ ? auv_.input_columns_pass_seeds() : 0; }
+  void derivatives_tangents_and_input_columns(const double* x, const double* u, int count, const double* seeds,
+                                              double* xdot, double* tangents, double* input_columns) const override {
+    ++input_column_passes;
+    auv_.derivatives_tangents_and_input_columns(x, u, count, seeds, xdot, tangents, input_columns);
+  }
+  DependencyPattern dependency_pattern() const override { return auv_.dependency_pattern(); }
+
+  mutable long wide_passes = 0, input_column_passes = 0;
+
+ private:
+  bool offer_;
+  NpsAuv auv_;
+};
+
+struct Run {
+  std::vector<double> times, values;
+  std::int64_t f_evaluations = 0;
+  long wide_passes = 0, input_column_passes = 0;
+};
+
+// 60 s of a turning, diving run with the input columns prefetched, as the controller does:
+// input events every 0.25 s set values and ramps on a few inputs (some past the planes'
+// limits, the shaft reversed for a while), a few of them at the same instant.
+Run prefetching_run(bool offer, const NpsAuv& auv) {
+  auto plant = std::make_shared<CountingNpsAuv>(offer, auv);
+  SimulationOptions options;
+  options.t_end = 60.0;
+  options.qss.dq_rel = Vector::Constant(kN, 1e-3);
+  options.qss.dq_min = NpsAuv::default_dq_min(1e-3);
+  for (int s = 1; s <= 120; ++s) options.sample_times.push_back(0.5 * s);
+  Vector x0 = Vector::Zero(kN), u0 = Vector::Zero(kM);
+  x0[NpsAuv::kU] = 1.5;
+  x0[NpsAuv::kV] = 0.02;
+  x0[NpsAuv::kW] = -0.03;
+  x0[NpsAuv::kZ] = 20.0;
+  u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(1.5);
+  Simulation sim(plant, x0, u0, options);
+  sim.qss().prefetch_input_columns(true);
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (int e = 1; e < 240; ++e) {
+    std::vector<int> inputs;
+    std::vector<double> values, slopes;
+    for (int c = 0; c < kM; ++c) {
+      if ((e + c) % 3 != 0) continue;
+      inputs.push_back(c);
+      if (c == NpsAuv::kShaftSpeed) {
+        values.push_back(e > 100 && e < 120 ? -300.0 : 600.0 + 600.0 * unit(rng));
+        slopes.push_back(50.0 * unit(rng));
+      } else {
+        values.push_back(1.3 * NpsAuv::kPlaneLimit * unit(rng));
+        slopes.push_back(0.3 * unit(rng));
+      }
+    }
+    sim.time_events().add(0.25 * e, [&sim, inputs, values, slopes](double t) {
+      sim.qss().set_inputs(t, inputs, values.data(), slopes.data());
+    });
+  }
+  sim.run();
+  Run run;
+  run.times = sim.sampler().times();
+  run.values = sim.sampler().values();
+  run.f_evaluations = sim.qss().f_evaluations();
+  run.wide_passes = plant->wide_passes;
+  run.input_column_passes = plant->input_column_passes;
+  return run;
+}
+
+void expect_same_run(const NpsAuv& auv) {
+  const Run before = prefetching_run(false, auv), after = prefetching_run(true, auv);
+  EXPECT_EQ(before.input_column_passes, 0);
+  EXPECT_GT(after.input_column_passes, 1000);  // the integrator events take the new pass
+  // One plant pass, one evaluation, either way.
+  EXPECT_EQ(after.f_evaluations, before.f_evaluations);
+  EXPECT_EQ(after.wide_passes + after.input_column_passes, before.wide_passes);
+  ASSERT_EQ(after.times.size(), before.times.size());
+  ASSERT_EQ(after.values.size(), before.values.size());
+  EXPECT_EQ(std::memcmp(after.times.data(), before.times.data(), sizeof(double) * before.times.size()), 0);
+  for (std::size_t i = 0; i < before.values.size(); ++i)
+    ASSERT_TRUE(same_bits(after.values[i], before.values[i])) << "sample value " << i;
+}
+
+TEST(NpsAuvInputColumns, PrefetchingIntegratorGivesTheSameRunBitForBit) {
+  expect_same_run(NpsAuv());
+  expect_same_run(NpsAuv(NpsAuv::Variant::Toolbox, 0.2, 0.7, 0.0));
 }
 
 }  // namespace
