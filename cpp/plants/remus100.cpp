@@ -336,15 +336,45 @@ struct Current {
   double speed, direction, vertical;
 };
 
+// The lanes of the integrator event's pass in lane-compressed form (see input_columns_pass):
+// x is seeded +0 in every input lane, so a quantity of x alone holds the same bits in the three
+// input lanes (the same formulas on the same operands). It is carried as XLanes [state column,
+// zdot, the shared input lane] and widened to ZLanes [state column, zdot, the three inputs]
+// where it meets an input. Per lane the arithmetic is that of the wide pass.
+using XLanes = Duals<3>;
+using ZLanes = Duals<5>;
+inline ZLanes widen(const XLanes& a) {
+  ZLanes out(a.value);
+  out.d[0] = a.d[0];
+  out.d[1] = a.d[1];
+  for (int k = 2; k < 5; ++k) out.d[k] = a.d[2];
+  return out;
+}
+template <class TU, class TX>
+TU lift(const TX& a) {
+  if constexpr (std::is_same_v<TU, TX>)
+    return a;
+  else
+    return widen(a);
+}
+inline ZLanes operator+(const XLanes& a, const ZLanes& b) { return widen(a) + b; }
+inline ZLanes operator+(const ZLanes& a, const XLanes& b) { return a + widen(b); }
+inline ZLanes operator-(const XLanes& a, const ZLanes& b) { return widen(a) - b; }
+inline ZLanes operator-(const ZLanes& a, const XLanes& b) { return a - widen(b); }
+inline ZLanes operator*(const XLanes& a, const ZLanes& b) { return widen(a) * b; }
+inline ZLanes operator*(const ZLanes& a, const XLanes& b) { return a * widen(b); }
+
 // The right-hand side of M (nudot - Dnu_c) = tau + tau_liftdrag + tau_crossflow - C nu_r -
 // D nu_r - g, and Dnu_c. Branches compare values only, so the dual derivative is that of the
-// branch taken.
-template <class T>
-void body_forces(const Current& current, const T* x, const T* ui, T* rhs, T* dnu_c) {
+// branch taken. TX: the scalar type of the states and of what depends on them alone, TU: of
+// the inputs and of what they enter (the same type except in the lane-compressed pass).
+template <class TX, class TU>
+void body_forces(const Current& current, const TX* x, const TU* ui, TU* rhs, TX* dnu_c) {
   using std::abs;
   using std::cos;
   using std::sin;
   using std::sqrt;
+  using T = TX;
   const Constants& c = constants();
   const T& u = x[Remus100::kU];
   const T& v = x[Remus100::kV];
@@ -354,9 +384,9 @@ void body_forces(const Current& current, const T* x, const T* ui, T* rhs, T* dnu
   const T& r = x[Remus100::kR];
   const T& psi = x[Remus100::kPsi];
 
-  const T delta_r = sat(ui[Remus100::kRudder], Remus100::kPlaneLimit);
-  const T delta_s = sat(ui[Remus100::kSternPlanes], Remus100::kPlaneLimit);
-  const T n_p = sat(ui[Remus100::kShaftSpeed], Remus100::kShaftSpeedLimit) / 60.0;  // rps
+  const TU delta_r = sat(ui[Remus100::kRudder], Remus100::kPlaneLimit);
+  const TU delta_s = sat(ui[Remus100::kSternPlanes], Remus100::kPlaneLimit);
+  const TU n_p = sat(ui[Remus100::kShaftSpeed], Remus100::kShaftSpeedLimit) / 60.0;  // rps
 
   // The current in BODY (horizontal part rotated by psi only, as the toolbox does) and the
   // rotating-frame term Dnu_c = [r v_c, -r u_c, 0, 0, 0, 0].
@@ -379,7 +409,7 @@ void body_forces(const Current& current, const T* x, const T* ui, T* rhs, T* dnu
 
   // Propeller: thrust and roll moment, linear in Ja for forward thrust only.
   const double rho = kRhoModel;
-  T X_prop, K_prop;
+  TU X_prop, K_prop;
   if (n_p > 0.0) {
     const T Va = kWakeFactor * U;
     X_prop = c.rho_d4 *
@@ -394,11 +424,11 @@ void body_forces(const Current& current, const T* x, const T* ui, T* rhs, T* dnu
   // Fins: drag and lift from the horizontal (rudder) and vertical (stern) relative speeds.
   const T U_rh2 = u_r * u_r + v_r * v_r;
   const T U_rv2 = u_r * u_r + w_r * w_r;
-  const T X_r = -0.5 * rho * U_rh2 * kRudderArea * kRudderLift * delta_r * delta_r;
-  const T X_s = -0.5 * rho * U_rv2 * kSternArea * kSternLift * delta_s * delta_s;
-  const T Y_r = -0.5 * rho * U_rh2 * kRudderArea * kRudderLift * delta_r;
-  const T Z_s = -0.5 * rho * U_rv2 * kSternArea * kSternLift * delta_s;
-  T tau[6];
+  const TU X_r = -0.5 * rho * U_rh2 * kRudderArea * kRudderLift * delta_r * delta_r;
+  const TU X_s = -0.5 * rho * U_rv2 * kSternArea * kSternLift * delta_s * delta_s;
+  const TU Y_r = -0.5 * rho * U_rh2 * kRudderArea * kRudderLift * delta_r;
+  const TU Z_s = -0.5 * rho * U_rv2 * kSternArea * kSternLift * delta_s;
+  TU tau[6];
   tau[0] = (1.0 - kThrustDeduction) * X_prop + X_r + X_s;
   tau[1] = Y_r;
   tau[2] = Z_s;
@@ -493,19 +523,20 @@ void body_forces(const Current& current, const T* x, const T* ui, T* rhs, T* dnu
     rhs[i] = tau[i] + liftdrag[i] + crossflow[i] - (crb_nu[i] + ca_nu[i]) - d_nu[i] - g[i];
 }
 
-template <class T>
-void evaluate_model(const Current& current, const T* x, const T* ui, T* xdot) {
+template <class TX, class TU>
+void evaluate_model(const Current& current, const TX* x, const TU* ui, TU* xdot) {
   using std::cos;
   using std::sin;
+  using T = TX;
   // Written as !(>=) so that NaN falls through to the finiteness check, which names it.
   const double theta = value_of(x[Remus100::kTheta]);
   const double cos_theta = std::cos(theta);
   if (!(std::abs(cos_theta) >= Remus100::kMinCosPitch) && std::isfinite(theta))
     throw_pitch_singular(theta);
 
-  T rhs[6], dnu_c[2];
+  TU rhs[6], accel[6];
+  TX dnu_c[2];
   body_forces(current, x, ui, rhs, dnu_c);
-  T accel[6];
   solve_mass(rhs, accel);
   xdot[0] = dnu_c[0] + accel[0];
   xdot[1] = dnu_c[1] + accel[1];
@@ -521,14 +552,14 @@ void evaluate_model(const Current& current, const T* x, const T* ui, T* xdot) {
   const T s_phi = sin(x[Remus100::kPhi]), c_phi = cos(x[Remus100::kPhi]);
   const T s_th = sin(x[Remus100::kTheta]), c_th = cos(x[Remus100::kTheta]);
   const T s_psi = sin(x[Remus100::kPsi]), c_psi = cos(x[Remus100::kPsi]);
-  xdot[Remus100::kX] = c_psi * c_th * u + (-s_psi * c_phi + c_psi * s_th * s_phi) * v +
-                       (s_psi * s_phi + c_psi * c_phi * s_th) * w;
-  xdot[Remus100::kY] = s_psi * c_th * u + (c_psi * c_phi + s_phi * s_th * s_psi) * v +
-                       (-c_psi * s_phi + s_th * s_psi * c_phi) * w;
-  xdot[Remus100::kZ] = -s_th * u + c_th * s_phi * v + c_th * c_phi * w;
-  xdot[Remus100::kPhi] = p + s_phi * s_th / c_th * q + c_phi * s_th / c_th * r;
-  xdot[Remus100::kTheta] = c_phi * q - s_phi * r;
-  xdot[Remus100::kPsi] = s_phi / c_th * q + c_phi / c_th * r;
+  xdot[Remus100::kX] = lift<TU>(c_psi * c_th * u + (-s_psi * c_phi + c_psi * s_th * s_phi) * v +
+                                 (s_psi * s_phi + c_psi * c_phi * s_th) * w);
+  xdot[Remus100::kY] = lift<TU>(s_psi * c_th * u + (c_psi * c_phi + s_phi * s_th * s_psi) * v +
+                                 (-c_psi * s_phi + s_th * s_psi * c_phi) * w);
+  xdot[Remus100::kZ] = lift<TU>(-s_th * u + c_th * s_phi * v + c_th * c_phi * w);
+  xdot[Remus100::kPhi] = lift<TU>(p + s_phi * s_th / c_th * q + c_phi * s_th / c_th * r);
+  xdot[Remus100::kTheta] = lift<TU>(c_phi * q - s_phi * r);
+  xdot[Remus100::kPsi] = lift<TU>(s_phi / c_th * q + c_phi / c_th * r);
 }
 
 }  // namespace
@@ -613,7 +644,57 @@ QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* 
   dual_plant::tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
 }
 
+// f, the tangents along count <= 2 seeds and the three input columns df/du in one pass, in the
+// lane-compressed form (XLanes): per lane the same arithmetic as the wide pass with the seeds
+// [s_0, s_1, e_rudder, e_stern, e_shaft] (tangent_pass_8 for QSS2's integrator event,
+// tangent_pass<4> for its input event), so bit for bit its results. The mass solve's Eigen
+// triangular solves treat each right-hand column alone, whatever their number (the 6 x 6 factor
+// is one panel), so its five columns round as the wide pass's. Compiled twice, like
+// tangent_pass_8.
+QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void input_columns_pass(const Model& model, const double* x,
+                                                                         const double* u, int count,
+                                                                         const double* seeds, double* xdot,
+                                                                         double* tangents, double* input_columns) {
+  constexpr int n = Remus100::kStates, m = Remus100::kInputs, z = n + m;
+  XLanes xd[n];
+  ZLanes ud[m], fd[n];
+  for (int i = 0; i < n; ++i) xd[i] = XLanes(x[i]);
+  for (int i = 0; i < m; ++i) {
+    ud[i] = ZLanes(u[i]);
+    ud[i].d[2 + i] = 1.0;
+  }
+  for (int j = 0; j < count; ++j) {
+    for (int i = 0; i < n; ++i) xd[i].d[j] = seeds[j * z + i];
+    for (int i = 0; i < m; ++i) ud[i].d[j] = seeds[j * z + n + i];
+  }
+  evaluate_model(model.current, xd, ud, fd);
+  for (int i = 0; i < n; ++i) {
+    xdot[i] = fd[i].value;
+    if (!std::isfinite(xdot[i])) model.non_finite(x, u, model.rate_name(i), xdot[i]);
+    for (int j = 0; j < count; ++j) {
+      tangents[j * n + i] = fd[i].d[j];
+      if (!std::isfinite(fd[i].d[j]))
+        model.non_finite(x, u, "d" + model.rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
+    }
+    for (int c = 0; c < m; ++c) {
+      input_columns[c * n + i] = fd[i].d[2 + c];
+      if (!std::isfinite(fd[i].d[2 + c]))
+        model.non_finite(x, u, "d" + model.rate_name(i) + "/d" + kInputNames[c], fd[i].d[2 + c]);
+    }
+  }
+}
+
 }  // namespace
+
+void Remus100::derivatives_tangents_and_input_columns(const double* x, const double* u, int count,
+                                                       const double* seeds, double* xdot, double* tangents,
+                                                       double* input_columns) const {
+  if (count < 0 || count > kInputColumnsPassSeeds)
+    throw std::out_of_range("Remus100::derivatives_tangents_and_input_columns: count = " + std::to_string(count) +
+                            " outside [0, " + std::to_string(kInputColumnsPassSeeds) + "]");
+  input_columns_pass(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, count, seeds, xdot,
+                     tangents, input_columns);
+}
 
 void Remus100::directional_derivative(const double* x, const double* u, const double* dx,
                                       const double* du, double* out) const {

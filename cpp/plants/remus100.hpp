@@ -89,6 +89,16 @@ class Remus100 : public Plant {
   void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
                                 double* xdot, double* tangents) const override;
 
+  // The integrator event's pass: the tangents along up to two seeds (the changed state's
+  // column and zdot) and the three input columns, bit for bit those of derivatives_and_tangents
+  // with the seeds followed by the input unit vectors (one wide pass), but computing what
+  // depends on x alone with three lanes instead of eight.
+  static constexpr int kInputColumnsPassSeeds = 2;
+  int input_columns_pass_seeds() const override { return kInputColumnsPassSeeds; }
+  void derivatives_tangents_and_input_columns(const double* x, const double* u, int count, const double* seeds,
+                                              double* xdot, double* tangents,
+                                              double* input_columns) const override;
+
   // psi enters the dynamics only through the current, so the pattern depends on Vc != 0.
   DependencyPattern dependency_pattern() const override;
 

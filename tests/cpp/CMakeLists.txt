@@ -11,6 +11,7 @@ add_executable(qsscontrol_tests
   test_npsauv.cpp
   test_npsauv_input_columns.cpp
   test_remus100.cpp
+  test_remus100_input_columns.cpp
   test_controller.cpp
   test_guidance.cpp
   test_slopes.cpp
