@@ -340,7 +340,9 @@ struct Current {
 // x is seeded +0 in every input lane, so a quantity of x alone holds the same bits in the three
 // input lanes (the same formulas on the same operands). It is carried as XLanes [state column,
 // zdot, the shared input lane] and widened to ZLanes [state column, zdot, the three inputs]
-// where it meets an input. Per lane the arithmetic is that of the wide pass.
+// where it meets an input. Per lane the arithmetic is that of the wide pass. The wide pass's
+// idle lanes (zero seeds, up to its width 4 or 8) are dropped: no value of the model reads them,
+// and the only cross-lane reads (has_tangent) are of quantities of x alone.
 using XLanes = Duals<3>;
 using ZLanes = Duals<5>;
 inline ZLanes widen(const XLanes& a) {
