@@ -129,4 +129,38 @@ template <int K> constexpr double value_of(const Duals<K>& a) { return a.value; 
 template <class T> struct is_dual : std::false_type {};
 template <int K> struct is_dual<Duals<K>> : std::true_type {};
 
+// The lane-compressed form of the integrator event's pass (dual_plant::input_columns_pass): the
+// state is seeded +0 in every input lane, so a quantity of the state alone holds the same bits
+// in all of them (the same formulas on the same operands). It is carried as a Duals<3> [state
+// column, zdot, the shared input lane] and widened to the pass's Duals<W> [state column, zdot,
+// the W - 2 inputs] where it meets an input; per lane the arithmetic is that of a Duals<W> pass.
+template <class T> constexpr int kLanes = 0;  // the lanes a dual type carries; 0 for double
+template <int K> constexpr int kLanes<Duals<K>> = K;
+template <int W>
+constexpr Duals<W> widen(const Duals<3>& a) {
+  Duals<W> out(a.value);
+  out.d[0] = a.d[0];
+  out.d[1] = a.d[1];
+  for (int k = 2; k < W; ++k) out.d[k] = a.d[2];
+  return out;
+}
+// a as the type TU of the input-dependent quantities (the identity when TX is TU).
+template <class TU, class TX>
+constexpr TU lift(const TX& a) {
+  if constexpr (std::is_same_v<TU, TX>)
+    return a;
+  else
+    return widen<kLanes<TU>>(a);
+}
+#define QSSCONTROL_LANE_COMPRESSED(op)                                                       \
+  template <int W, std::enable_if_t<(W > 3), int> = 0>                                       \
+  constexpr Duals<W> operator op(const Duals<3>& a, const Duals<W>& b) { return widen<W>(a) op b; } \
+  template <int W, std::enable_if_t<(W > 3), int> = 0>                                       \
+  constexpr Duals<W> operator op(const Duals<W>& a, const Duals<3>& b) { return a op widen<W>(b); }
+QSSCONTROL_LANE_COMPRESSED(+)
+QSSCONTROL_LANE_COMPRESSED(-)
+QSSCONTROL_LANE_COMPRESSED(*)
+QSSCONTROL_LANE_COMPRESSED(/)
+#undef QSSCONTROL_LANE_COMPRESSED
+
 }  // namespace qsscontrol

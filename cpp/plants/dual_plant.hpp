@@ -15,7 +15,8 @@ namespace qsscontrol::dual_plant {
 
 // Model needs:
 //   static constexpr int kStates, kInputs;
-//   template <class T> void evaluate(const T* x, const T* u, T* xdot) const;
+//   template <class TX, class TU> void evaluate(const TX* x, const TU* u, TU* xdot) const;
+//     (TX = TU but for input_columns_pass)
 //   [[noreturn]] void non_finite(const double* x, const double* u, const std::string& quantity, double value) const;
 //   std::string rate_name(int i) const;     // "udot"
 //   std::string variable_name(int k) const; // name of z_k, z = [x; u]
@@ -72,6 +73,45 @@ void derivatives_and_tangents(const Model& model, const double* x, const double*
     else
       tangent_pass<8>(model, x, u, width, s, xdot, t);
     done += width;
+  }
+}
+
+// f, the tangents along count <= 2 seeds and the m input columns df/du (n x m, column-major) in
+// one pass in the lane-compressed form (dual.hpp): per lane the arithmetic of a pass of width
+// 2 + m with the seeds [s_0, s_1, e_u0 .. e_u(m-1)], so bit for bit its results, with the
+// state's quantities carried in three lanes. Model::evaluate must take the state and the
+// inputs as two scalar types (Duals<3> and Duals<2 + m>).
+template <class Model>
+void input_columns_pass(const Model& model, const double* x, const double* u, int count, const double* seeds,
+                        double* xdot, double* tangents, double* input_columns) {
+  constexpr int n = Model::kStates, m = Model::kInputs, z = n + m;
+  using XLanes = Duals<3>;
+  using ZLanes = Duals<2 + m>;
+  XLanes xd[n];
+  ZLanes ud[m], fd[n];
+  for (int i = 0; i < n; ++i) xd[i] = XLanes(x[i]);
+  for (int i = 0; i < m; ++i) {
+    ud[i] = ZLanes(u[i]);
+    ud[i].d[2 + i] = 1.0;
+  }
+  for (int j = 0; j < count; ++j) {
+    for (int i = 0; i < n; ++i) xd[i].d[j] = seeds[j * z + i];
+    for (int i = 0; i < m; ++i) ud[i].d[j] = seeds[j * z + n + i];
+  }
+  model.evaluate(xd, ud, fd);
+  for (int i = 0; i < n; ++i) {
+    xdot[i] = fd[i].value;
+    if (!std::isfinite(xdot[i])) model.non_finite(x, u, model.rate_name(i), xdot[i]);
+    for (int j = 0; j < count; ++j) {
+      tangents[j * n + i] = fd[i].d[j];
+      if (!std::isfinite(fd[i].d[j]))
+        model.non_finite(x, u, "d" + model.rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
+    }
+    for (int c = 0; c < m; ++c) {
+      input_columns[c * n + i] = fd[i].d[2 + c];
+      if (!std::isfinite(fd[i].d[2 + c]))
+        model.non_finite(x, u, "d" + model.rate_name(i) + "/d" + model.variable_name(n + c), fd[i].d[2 + c]);
+    }
   }
 }
 

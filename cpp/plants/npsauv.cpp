@@ -241,8 +241,8 @@ CrossFlow<T> crossflow(Variant variant, const T& v, const T& w, const T& q, cons
   return out;
 }
 
-// LogicalK: the lanes of the pass the cross-flow belongs to, which choose the formula (a pass
-// in lane-compressed form, see XLanes, carries fewer lanes than it stands for).
+// LogicalK: the lanes of the pass the cross-flow belongs to, which choose the formula (a pass in
+// the lane-compressed form of dual.hpp carries fewer lanes than it stands for).
 template <int LogicalK, class T>
 CrossFlow<T> crossflow_of(Variant variant, const T& v, const T& w, const T& q, const T& r) {
   if constexpr (is_dual<T>::value) {
@@ -282,39 +282,6 @@ CrossFlow<T> crossflow_of(Variant variant, const T& v, const T& w, const T& q, c
 }
 
 // The lanes of a scalar type: K for Duals<K>, 0 for double.
-template <class T> constexpr int kLanes = 0;
-template <int K> constexpr int kLanes<Duals<K>> = K;
-
-// The integrator event's pass (one state column, the zdot direction and the six input columns)
-// in lane-compressed form. x is seeded +0 in every input lane, so a quantity of x alone holds
-// the same bits in all six input lanes (each lane runs the same formulas on the same operands):
-// it is carried as XLanes [state column, zdot, the shared input lane] and widened to ZLanes
-// [state column, zdot, six inputs] where it meets an input. Per lane the arithmetic is that of
-// the eight-lane pass, signed zeros included, with about half its tangent work.
-using XLanes = Duals<3>;
-using ZLanes = Duals<8>;
-inline ZLanes widen(const XLanes& a) {
-  ZLanes out(a.value);
-  out.d[0] = a.d[0];
-  out.d[1] = a.d[1];
-  for (int k = 2; k < 8; ++k) out.d[k] = a.d[2];
-  return out;
-}
-template <class TU, class TX>
-TU lift(const TX& a) {
-  if constexpr (std::is_same_v<TU, TX>)
-    return a;
-  else
-    return widen(a);
-}
-inline ZLanes operator+(const XLanes& a, const ZLanes& b) { return widen(a) + b; }
-inline ZLanes operator+(const ZLanes& a, const XLanes& b) { return a + widen(b); }
-inline ZLanes operator-(const XLanes& a, const ZLanes& b) { return widen(a) - b; }
-inline ZLanes operator-(const ZLanes& a, const XLanes& b) { return a - widen(b); }
-inline ZLanes operator*(const XLanes& a, const ZLanes& b) { return widen(a) * b; }
-inline ZLanes operator*(const ZLanes& a, const XLanes& b) { return a * widen(b); }
-inline ZLanes operator/(const XLanes& a, const ZLanes& b) { return widen(a) / b; }
-inline ZLanes operator/(const ZLanes& a, const XLanes& b) { return a / widen(b); }
 
 template <class T>
 struct Attitude {
@@ -653,8 +620,8 @@ struct Model {
   static constexpr int kStates = NpsAuv::kStates, kInputs = NpsAuv::kInputs;
   Variant variant;
   Current current;
-  template <class T>
-  void evaluate(const T* x, const T* u, T* xdot) const {
+  template <class TX, class TU>
+  void evaluate(const TX* x, const TU* u, TU* xdot) const {
     evaluate_model(variant, current, x, u, xdot);
   }
   [[noreturn]] void non_finite(const double* x, const double* u, const std::string& quantity, double value) const {
@@ -678,40 +645,14 @@ QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* 
 }
 
 // f, the tangents along count <= 2 seeds and the six input columns df/du in one pass, in the
-// lane-compressed form (XLanes): per lane the same arithmetic as tangent_pass_8 with the seeds
+// lane-compressed form (dual.hpp): per lane the same arithmetic as tangent_pass_8 with the seeds
 // [s_0, s_1, e_u0 .. e_u5], so bit for bit its results, with about half its tangent work.
 // Compiled twice, like tangent_pass_8.
 QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void input_columns_pass(const Model& model, const double* x,
                                                                          const double* u, int count,
                                                                          const double* seeds, double* xdot,
                                                                          double* tangents, double* input_columns) {
-  constexpr int n = NpsAuv::kStates, m = NpsAuv::kInputs, z = n + m;
-  XLanes xd[n];
-  ZLanes ud[m], fd[n];
-  for (int i = 0; i < n; ++i) xd[i] = XLanes(x[i]);
-  for (int i = 0; i < m; ++i) {
-    ud[i] = ZLanes(u[i]);
-    ud[i].d[2 + i] = 1.0;
-  }
-  for (int j = 0; j < count; ++j) {
-    for (int i = 0; i < n; ++i) xd[i].d[j] = seeds[j * z + i];
-    for (int i = 0; i < m; ++i) ud[i].d[j] = seeds[j * z + n + i];
-  }
-  evaluate_model(model.variant, model.current, xd, ud, fd);
-  for (int i = 0; i < n; ++i) {
-    xdot[i] = fd[i].value;
-    if (!std::isfinite(xdot[i])) model.non_finite(x, u, model.rate_name(i), xdot[i]);
-    for (int j = 0; j < count; ++j) {
-      tangents[j * n + i] = fd[i].d[j];
-      if (!std::isfinite(fd[i].d[j]))
-        model.non_finite(x, u, "d" + model.rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
-    }
-    for (int c = 0; c < m; ++c) {
-      input_columns[c * n + i] = fd[i].d[2 + c];
-      if (!std::isfinite(fd[i].d[2 + c]))
-        model.non_finite(x, u, "d" + model.rate_name(i) + "/d" + kInputNames[c], fd[i].d[2 + c]);
-    }
-  }
+  dual_plant::input_columns_pass(model, x, u, count, seeds, xdot, tangents, input_columns);
 }
 
 }  // namespace

@@ -336,36 +336,6 @@ struct Current {
   double speed, direction, vertical;
 };
 
-// The lanes of the integrator event's pass in lane-compressed form (see input_columns_pass):
-// x is seeded +0 in every input lane, so a quantity of x alone holds the same bits in the three
-// input lanes (the same formulas on the same operands). It is carried as XLanes [state column,
-// zdot, the shared input lane] and widened to ZLanes [state column, zdot, the three inputs]
-// where it meets an input. Per lane the arithmetic is that of the wide pass. The wide pass's
-// idle lanes (zero seeds, up to its width 4 or 8) are dropped: no value of the model reads them,
-// and the only cross-lane reads (has_tangent) are of quantities of x alone.
-using XLanes = Duals<3>;
-using ZLanes = Duals<5>;
-inline ZLanes widen(const XLanes& a) {
-  ZLanes out(a.value);
-  out.d[0] = a.d[0];
-  out.d[1] = a.d[1];
-  for (int k = 2; k < 5; ++k) out.d[k] = a.d[2];
-  return out;
-}
-template <class TU, class TX>
-TU lift(const TX& a) {
-  if constexpr (std::is_same_v<TU, TX>)
-    return a;
-  else
-    return widen(a);
-}
-inline ZLanes operator+(const XLanes& a, const ZLanes& b) { return widen(a) + b; }
-inline ZLanes operator+(const ZLanes& a, const XLanes& b) { return a + widen(b); }
-inline ZLanes operator-(const XLanes& a, const ZLanes& b) { return widen(a) - b; }
-inline ZLanes operator-(const ZLanes& a, const XLanes& b) { return a - widen(b); }
-inline ZLanes operator*(const XLanes& a, const ZLanes& b) { return widen(a) * b; }
-inline ZLanes operator*(const ZLanes& a, const XLanes& b) { return a * widen(b); }
-
 // The right-hand side of M (nudot - Dnu_c) = tau + tau_liftdrag + tau_crossflow - C nu_r -
 // D nu_r - g, and Dnu_c. Branches compare values only, so the dual derivative is that of the
 // branch taken. TX: the scalar type of the states and of what depends on them alone, TU: of
@@ -624,8 +594,8 @@ namespace {
 struct Model {
   static constexpr int kStates = Remus100::kStates, kInputs = Remus100::kInputs;
   Current current;
-  template <class T>
-  void evaluate(const T* x, const T* u, T* xdot) const {
+  template <class TX, class TU>
+  void evaluate(const TX* x, const TU* u, TU* xdot) const {
     evaluate_model(current, x, u, xdot);
   }
   [[noreturn]] void non_finite(const double* x, const double* u, const std::string& quantity, double value) const {
@@ -647,7 +617,7 @@ QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* 
 }
 
 // f, the tangents along count <= 2 seeds and the three input columns df/du in one pass, in the
-// lane-compressed form (XLanes): per lane the same arithmetic as the wide pass with the seeds
+// lane-compressed form (dual.hpp): per lane the same arithmetic as the wide pass with the seeds
 // [s_0, s_1, e_rudder, e_stern, e_shaft] (tangent_pass_8 for QSS2's integrator event,
 // tangent_pass<4> for its input event), so bit for bit its results. The mass solve's Eigen
 // triangular solves treat each right-hand column alone, whatever their number (the 6 x 6 factor
@@ -657,33 +627,7 @@ QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void input_columns_pass(const Mo
                                                                          const double* u, int count,
                                                                          const double* seeds, double* xdot,
                                                                          double* tangents, double* input_columns) {
-  constexpr int n = Remus100::kStates, m = Remus100::kInputs, z = n + m;
-  XLanes xd[n];
-  ZLanes ud[m], fd[n];
-  for (int i = 0; i < n; ++i) xd[i] = XLanes(x[i]);
-  for (int i = 0; i < m; ++i) {
-    ud[i] = ZLanes(u[i]);
-    ud[i].d[2 + i] = 1.0;
-  }
-  for (int j = 0; j < count; ++j) {
-    for (int i = 0; i < n; ++i) xd[i].d[j] = seeds[j * z + i];
-    for (int i = 0; i < m; ++i) ud[i].d[j] = seeds[j * z + n + i];
-  }
-  evaluate_model(model.current, xd, ud, fd);
-  for (int i = 0; i < n; ++i) {
-    xdot[i] = fd[i].value;
-    if (!std::isfinite(xdot[i])) model.non_finite(x, u, model.rate_name(i), xdot[i]);
-    for (int j = 0; j < count; ++j) {
-      tangents[j * n + i] = fd[i].d[j];
-      if (!std::isfinite(fd[i].d[j]))
-        model.non_finite(x, u, "d" + model.rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
-    }
-    for (int c = 0; c < m; ++c) {
-      input_columns[c * n + i] = fd[i].d[2 + c];
-      if (!std::isfinite(fd[i].d[2 + c]))
-        model.non_finite(x, u, "d" + model.rate_name(i) + "/d" + kInputNames[c], fd[i].d[2 + c]);
-    }
-  }
+  dual_plant::input_columns_pass(model, x, u, count, seeds, xdot, tangents, input_columns);
 }
 
 }  // namespace

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "plants/npsauv.hpp"
+#include "counting_plant.hpp"
 #include "simulation.hpp"
 
 namespace {
@@ -181,48 +182,11 @@ TEST(NpsAuvInputColumns, CountOutsideTheOfferedSeedsIsRejected) {
 
 namespace {
 
-using qsscontrol::DependencyPattern;
-using qsscontrol::Plant;
 using qsscontrol::Simulation;
 using qsscontrol::SimulationOptions;
 using qsscontrol::Vector;
 
-// NpsAuv with its input-column pass offered or hidden, counting the passes of either kind.
-class CountingNpsAuv : public Plant {
- public:
-  CountingNpsAuv(bool offer, const NpsAuv& auv) : offer_(offer), auv_(auv) {}
-  int n_states() const override { return kN; }
-  int n_inputs() const override { return kM; }
-  std::string name() const override { return "CountingNpsAuv"; }
-  bool is_angle(int state) const override { return auv_.is_angle(state); }
-  void derivatives(const double* x, const double* u, double* xdot) const override { auv_.derivatives(x, u, xdot); }
-  bool has_jacobian() const override { return true; }
-  void jacobian_column(const double* x, const double* u, int k, double* column) const override {
-    auv_.jacobian_column(x, u, k, column);
-  }
-  void directional_derivative(const double* x, const double* u, const double* dx, const double* du,
-                              double* out) const override {
-    auv_.directional_derivative(x, u, dx, du, out);
-  }
-  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
-                                double* tangents) const override {
-    ++wide_passes;
-    auv_.derivatives_and_tangents(x, u, count, seeds, xdot, tangents);
-  }
-  int input_columns_pass_seeds() const override { return offer_ ? auv_.input_columns_pass_seeds() : 0; }
-  void derivatives_tangents_and_input_columns(const double* x, const double* u, int count, const double* seeds,
-                                              double* xdot, double* tangents, double* input_columns) const override {
-    ++input_column_passes;
-    auv_.derivatives_tangents_and_input_columns(x, u, count, seeds, xdot, tangents, input_columns);
-  }
-  DependencyPattern dependency_pattern() const override { return auv_.dependency_pattern(); }
-
-  mutable long wide_passes = 0, input_column_passes = 0;
-
- private:
-  bool offer_;
-  NpsAuv auv_;
-};
+using CountingNpsAuv = qsscontrol::testing::CountingPlant<NpsAuv>;
 
 struct Run {
   std::vector<double> times, values;

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "plants/remus100.hpp"
+#include "counting_plant.hpp"
 #include "simulation.hpp"
 
 namespace {
@@ -179,48 +180,11 @@ TEST(Remus100InputColumns, CountOutsideTheOfferedSeedsIsRejected) {
 
 namespace {
 
-using qsscontrol::DependencyPattern;
-using qsscontrol::Plant;
 using qsscontrol::Simulation;
 using qsscontrol::SimulationOptions;
 using qsscontrol::Vector;
 
-// Remus100 with its input-column pass offered or hidden, counting the passes of either kind.
-class CountingRemus : public Plant {
- public:
-  CountingRemus(bool offer, const Remus100& auv) : offer_(offer), auv_(auv) {}
-  int n_states() const override { return kN; }
-  int n_inputs() const override { return kM; }
-  std::string name() const override { return "CountingRemus"; }
-  bool is_angle(int state) const override { return auv_.is_angle(state); }
-  void derivatives(const double* x, const double* u, double* xdot) const override { auv_.derivatives(x, u, xdot); }
-  bool has_jacobian() const override { return true; }
-  void jacobian_column(const double* x, const double* u, int k, double* column) const override {
-    auv_.jacobian_column(x, u, k, column);
-  }
-  void directional_derivative(const double* x, const double* u, const double* dx, const double* du,
-                              double* out) const override {
-    auv_.directional_derivative(x, u, dx, du, out);
-  }
-  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
-                                double* tangents) const override {
-    ++wide_passes;
-    auv_.derivatives_and_tangents(x, u, count, seeds, xdot, tangents);
-  }
-  int input_columns_pass_seeds() const override { return offer_ ? auv_.input_columns_pass_seeds() : 0; }
-  void derivatives_tangents_and_input_columns(const double* x, const double* u, int count, const double* seeds,
-                                              double* xdot, double* tangents, double* input_columns) const override {
-    ++input_column_passes;
-    auv_.derivatives_tangents_and_input_columns(x, u, count, seeds, xdot, tangents, input_columns);
-  }
-  DependencyPattern dependency_pattern() const override { return auv_.dependency_pattern(); }
-
-  mutable long wide_passes = 0, input_column_passes = 0;
-
- private:
-  bool offer_;
-  Remus100 auv_;
-};
+using CountingRemus = qsscontrol::testing::CountingPlant<Remus100>;
 
 struct Run {
   std::vector<double> times, values;
