@@ -22,6 +22,23 @@ namespace qsscontrol::dual_plant {
 //   std::string variable_name(int k) const; // name of z_k, z = [x; u]
 //   const char* name() const;               // "NpsAuv", for the range error
 
+// f and the tangents of a pass's first `count` lanes out of fd (n duals), each checked finite:
+// the model names the first one that is not.
+template <class Model, class D>
+void store_checked(const Model& model, const double* x, const double* u, const D* fd, int count, double* xdot,
+                   double* tangents) {
+  constexpr int n = Model::kStates;
+  for (int i = 0; i < n; ++i) {
+    xdot[i] = fd[i].value;
+    if (!std::isfinite(xdot[i])) model.non_finite(x, u, model.rate_name(i), xdot[i]);
+    for (int j = 0; j < count; ++j) {
+      tangents[j * n + i] = fd[i].d[j];
+      if (!std::isfinite(fd[i].d[j]))
+        model.non_finite(x, u, "d" + model.rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
+    }
+  }
+}
+
 // One pass with count <= K seeds; unused tangent slots stay zero.
 template <int K, class Model>
 void tangent_pass(const Model& model, const double* x, const double* u, int count, const double* seeds,
@@ -35,15 +52,7 @@ void tangent_pass(const Model& model, const double* x, const double* u, int coun
     for (int i = 0; i < m; ++i) ud[i].d[j] = seeds[j * z + n + i];
   }
   model.evaluate(xd, ud, fd);
-  for (int i = 0; i < n; ++i) {
-    xdot[i] = fd[i].value;
-    if (!std::isfinite(xdot[i])) model.non_finite(x, u, model.rate_name(i), xdot[i]);
-    for (int j = 0; j < count; ++j) {
-      tangents[j * n + i] = fd[i].d[j];
-      if (!std::isfinite(fd[i].d[j]))
-        model.non_finite(x, u, "d" + model.rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
-    }
-  }
+  store_checked(model, x, u, fd, count, xdot, tangents);
 }
 
 // Passes of widths 1, 2, 4, (6 when WithSix), 8: the value part is computed once per pass, so
@@ -99,14 +108,8 @@ void input_columns_pass(const Model& model, const double* x, const double* u, in
     for (int i = 0; i < m; ++i) ud[i].d[j] = seeds[j * z + n + i];
   }
   model.evaluate(xd, ud, fd);
+  store_checked(model, x, u, fd, count, xdot, tangents);
   for (int i = 0; i < n; ++i) {
-    xdot[i] = fd[i].value;
-    if (!std::isfinite(xdot[i])) model.non_finite(x, u, model.rate_name(i), xdot[i]);
-    for (int j = 0; j < count; ++j) {
-      tangents[j * n + i] = fd[i].d[j];
-      if (!std::isfinite(fd[i].d[j]))
-        model.non_finite(x, u, "d" + model.rate_name(i) + " along seed " + std::to_string(j), fd[i].d[j]);
-    }
     for (int c = 0; c < m; ++c) {
       input_columns[c * n + i] = fd[i].d[2 + c];
       if (!std::isfinite(fd[i].d[2 + c]))
