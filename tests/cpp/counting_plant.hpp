@@ -3,9 +3,16 @@
 // so that one run with the capability and one without can be compared bit for bit.
 #pragma once
 
+#include <gtest/gtest.h>
+
+#include <cstdint>
+#include <cstring>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "plant.hpp"
+#include "simulation.hpp"
 
 namespace qsscontrol::testing {
 
@@ -45,5 +52,39 @@ class CountingPlant : public Plant {
   bool offer_;
   P plant_;
 };
+
+inline bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// What a run with the pass offered or hidden is compared by.
+struct PassRun {
+  std::vector<double> times, values;
+  std::int64_t f_evaluations = 0;
+  long wide_passes = 0, input_column_passes = 0;
+};
+
+template <class P>
+PassRun collect(Simulation& sim, const CountingPlant<P>& plant) {
+  PassRun run;
+  run.times = sim.sampler().times();
+  run.values = sim.sampler().values();
+  run.f_evaluations = sim.qss().f_evaluations();
+  run.wide_passes = plant.wide_passes;
+  run.input_column_passes = plant.input_column_passes;
+  return run;
+}
+
+// The run with the pass (after) against the one without (before): the same samples bit for bit,
+// one plant pass and one evaluation either way, and the integrator events on the new pass.
+inline void expect_same_pass_run(const PassRun& before, const PassRun& after) {
+  EXPECT_EQ(before.input_column_passes, 0);
+  EXPECT_GT(after.input_column_passes, 1000);
+  EXPECT_EQ(after.f_evaluations, before.f_evaluations);
+  EXPECT_EQ(after.wide_passes + after.input_column_passes, before.wide_passes);
+  ASSERT_EQ(after.times.size(), before.times.size());
+  ASSERT_EQ(after.values.size(), before.values.size());
+  EXPECT_EQ(std::memcmp(after.times.data(), before.times.data(), sizeof(double) * before.times.size()), 0);
+  for (std::size_t i = 0; i < before.values.size(); ++i)
+    ASSERT_TRUE(same_bits(after.values[i], before.values[i])) << "sample value " << i;
+}
 
 }  // namespace qsscontrol::testing

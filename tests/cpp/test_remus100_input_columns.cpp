@@ -26,7 +26,7 @@ constexpr int kN = Remus100::kStates;
 constexpr int kM = Remus100::kInputs;
 constexpr int kZ = kN + kM;
 
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+using qsscontrol::testing::same_bits;
 
 struct Point {
   double x[kN];
@@ -186,16 +186,12 @@ using qsscontrol::Vector;
 
 using CountingRemus = qsscontrol::testing::CountingPlant<Remus100>;
 
-struct Run {
-  std::vector<double> times, values;
-  std::int64_t f_evaluations = 0;
-  long wide_passes = 0, input_column_passes = 0;
-};
+using qsscontrol::testing::PassRun;
 
 // 60 s of a turning, diving run with the input columns prefetched, as the controller does:
 // input events every 0.25 s set values and ramps on a few inputs (some past the fins' limits,
 // the propeller stopped and reversed for a while), a few of them at the same instant.
-Run prefetching_run(bool offer, const Remus100& auv) {
+PassRun prefetching_run(bool offer, const Remus100& auv) {
   auto plant = std::make_shared<CountingRemus>(offer, auv);
   SimulationOptions options;
   options.t_end = 60.0;
@@ -233,27 +229,11 @@ Run prefetching_run(bool offer, const Remus100& auv) {
     });
   }
   sim.run();
-  Run run;
-  run.times = sim.sampler().times();
-  run.values = sim.sampler().values();
-  run.f_evaluations = sim.qss().f_evaluations();
-  run.wide_passes = plant->wide_passes;
-  run.input_column_passes = plant->input_column_passes;
-  return run;
+  return qsscontrol::testing::collect(sim, *plant);
 }
 
 void expect_same_run(const Remus100& auv) {
-  const Run before = prefetching_run(false, auv), after = prefetching_run(true, auv);
-  EXPECT_EQ(before.input_column_passes, 0);
-  EXPECT_GT(after.input_column_passes, 1000);  // the integrator events take the new pass
-  // One plant pass, one evaluation, either way.
-  EXPECT_EQ(after.f_evaluations, before.f_evaluations);
-  EXPECT_EQ(after.wide_passes + after.input_column_passes, before.wide_passes);
-  ASSERT_EQ(after.times.size(), before.times.size());
-  ASSERT_EQ(after.values.size(), before.values.size());
-  EXPECT_EQ(std::memcmp(after.times.data(), before.times.data(), sizeof(double) * before.times.size()), 0);
-  for (std::size_t i = 0; i < before.values.size(); ++i)
-    ASSERT_TRUE(same_bits(after.values[i], before.values[i])) << "sample value " << i;
+  qsscontrol::testing::expect_same_pass_run(prefetching_run(false, auv), prefetching_run(true, auv));
 }
 
 TEST(Remus100InputColumns, PrefetchingIntegratorGivesTheSameRunBitForBit) {
