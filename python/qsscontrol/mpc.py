@@ -183,10 +183,11 @@ class LtvMpc:
         x0 = np.asarray(x0, dtype=float)
         up = np.asarray(u_prev, dtype=float)
         A_array, B_array = np.asarray(A, dtype=float), np.asarray(B, dtype=float)
-        As = [A_array] * N if A_array.ndim == 2 else list(A_array)
-        Bs = [B_array] * N if B_array.ndim == 2 else list(B_array)
+        # One model for every step, or one per step (the rows of a stacked array).
+        As: list[Array] = [A_array] * N if A_array.ndim == 2 else [np.asarray(a) for a in A_array]
+        Bs: list[Array] = [B_array] * N if B_array.ndim == 2 else [np.asarray(b) for b in B_array]
         c_array = np.zeros(n) if c is None else np.asarray(c, dtype=float)
-        cs = [c_array] * N if c_array.ndim == 1 else list(c_array)
+        cs: list[Array] = [c_array] * N if c_array.ndim == 1 else [np.asarray(ci) for ci in c_array]
         if len(As) != N or len(Bs) != N or len(cs) != N:
             raise ValueError(f"mpc: give one model or {N} (one per step)")
         r = np.zeros((N, n)) if reference is None else np.broadcast_to(np.asarray(reference, dtype=float), (N, n))
