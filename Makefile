@@ -17,32 +17,59 @@ VENV_PATH := PATH="$(abspath $(VENV))/bin:$$PATH"
 PACKAGE_SOURCES := CMakeLists.txt pyproject.toml README.md LICENSE \
 	$(shell find cpp bindings python scenarios -name __pycache__ -prune -o -not -name '*.pyc' -print 2>/dev/null)
 
-.PHONY: demo test test-python test-cpp test-sanitize install system-deps bench profile sdist wheel clean
+.PHONY: demo test test-python test-cpp test-sanitize test-latest lock install system-deps bench profile sdist wheel clean
 
 demo: install
+	@echo "==> running the paper's manoeuvre (out: $(OUT))"
 	$(VENV)/bin/qsscontrol run paper --out $(OUT)
 
 test: install test-python test-cpp
 
 system-deps:
-	bash scripts/system-deps.sh
+	@echo "==> Debian packages (scripts/system-deps.sh)"
+	@bash scripts/system-deps.sh
+
+# The environment comes from the committed lock (requirements/*.txt, written by `make lock`):
+# build.txt holds the build tools, test.txt everything the venv has (build tools, the package's
+# dependencies and its test extras), each at one exact version, so that a venv made on any day
+# is the same. LOCK=off takes the newest release of everything instead (`make test-latest`).
+LOCK ?= on
+PIP_INSTALL := $(PY) scripts/pip_progress.py $(VENV)/install.log --
+ifeq ($(LOCK),on)
+BUILD_REQUIREMENTS := -r requirements/build.txt
+DEPENDENCY_REQUIREMENTS := -r requirements/test.txt
+PACKAGE_INSTALL := --no-deps
+else
+BUILD_REQUIREMENTS := --upgrade -r requirements/build.in
+DEPENDENCY_REQUIREMENTS := --upgrade --upgrade-strategy eager -r requirements/build.in
+PACKAGE_INSTALL := --upgrade --upgrade-strategy eager
+endif
 
 $(VENV)/.created: | system-deps
+	@echo "==> creating the virtual environment $(VENV)"
 	$(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q --upgrade pip
 	touch $@
 
 # The build requirements live in the venv (pyproject.toml's [build-system] list plus CMake and
 # Ninja), so that the package builds without pip's isolated environment.
-$(VENV)/.build-deps: $(VENV)/.created Makefile
-	$(PY) -m pip install -q cmake ninja "scikit-build-core>=1.0" "pybind11>=2.10" build
+$(VENV)/.build-deps: $(VENV)/.created requirements/build.txt Makefile
+	@echo "==> installing the build tools ($(if $(filter on,$(LOCK)),requirements/build.txt,newest releases))"
+	$(PIP_INSTALL) $(BUILD_REQUIREMENTS)
+	touch $@
+
+$(VENV)/.dependencies: $(VENV)/.build-deps requirements/test.txt
+	@echo "==> installing the dependencies ($(if $(filter on,$(LOCK)),requirements/test.txt,newest releases))"
+	$(PIP_INSTALL) $(DEPENDENCY_REQUIREMENTS)
 	touch $@
 
 # Reinstalls only when a package source changed. Without build isolation the CMake build
 # directory (build/<wheel tag>) sees the same paths every time, so the reinstall recompiles
-# only the changed files and relinks.
-$(VENV)/.installed: $(VENV)/.build-deps $(VENV)/.werror-$(WERROR) $(PACKAGE_SOURCES)
-	$(PY) -m pip install -q --no-build-isolation \
+# only the changed files and relinks. With the lock, the dependencies are all in place already
+# (--no-deps); a dependency that pyproject.toml asks for and the lock lacks fails
+# tests/test_environment.py.
+$(VENV)/.installed: $(VENV)/.dependencies $(VENV)/.werror-$(WERROR) $(PACKAGE_SOURCES)
+	@echo "==> building and installing qsscontrol (the first build compiles the C++ core: a few minutes)"
+	$(PIP_INSTALL) $(PACKAGE_INSTALL) --no-build-isolation \
 		--config-settings=cmake.define.QSSCONTROL_WERROR=$(WERROR) ".[test]"
 	touch $@
 
@@ -51,12 +78,34 @@ $(VENV)/.werror-$(WERROR): $(VENV)/.created
 	rm -f $(VENV)/.werror-*
 	touch $@
 
+# Writes the lock anew from requirements/build.in and pyproject.toml (the newest releases that
+# fit), with pip-tools in a venv of its own. Then `make test` in a fresh clone checks it.
+LOCK_VENV := build/lock-venv
+PIP_COMPILE := $(LOCK_VENV)/bin/pip-compile -q --upgrade --allow-unsafe --strip-extras \
+	--no-emit-find-links --no-emit-index-url --no-emit-trusted-host
+lock:
+	@echo "==> pip-tools in $(LOCK_VENV)"
+	rm -rf $(LOCK_VENV)
+	$(PYTHON) -m venv $(LOCK_VENV)
+	$(LOCK_VENV)/bin/python -m pip install -q pip-tools
+	@echo "==> requirements/build.txt"
+	$(PIP_COMPILE) -o requirements/build.txt requirements/build.in
+	@echo "==> requirements/test.txt"
+	$(PIP_COMPILE) --extra test -o requirements/test.txt requirements/build.in pyproject.toml
+
+# The whole test command in a venv of its own that takes the newest release of everything (no
+# lock): for the day the lock is refreshed. Not part of `make test`.
+test-latest:
+	$(MAKE) test VENV=.venv-latest LOCK=off CPP_BUILD=build/cpp-latest
+
 install: system-deps $(VENV)/.installed
 
 test-python: install
+	@echo "==> pytest"
 	$(PY) -m pytest -q tests
 
 test-cpp: system-deps $(VENV)/.build-deps
+	@echo "==> C++ build and ctest ($(CPP_BUILD))"
 	$(VENV_PATH) cmake -S . -B $(CPP_BUILD) -G Ninja -DQSSCONTROL_BUILD_PYTHON=OFF \
 		-DCMAKE_BUILD_TYPE=Release -DQSSCONTROL_WERROR=$(WERROR)
 	$(VENV_PATH) cmake --build $(CPP_BUILD) -j2
@@ -96,4 +145,4 @@ wheel: $(VENV)/.build-deps
 	$(PY) -m pip wheel -q --no-build-isolation --no-deps . -w dist/
 
 clean:
-	rm -rf build $(VENV) out dist
+	rm -rf build $(VENV) .venv-latest out dist
