@@ -17,7 +17,7 @@ VENV_PATH := PATH="$(abspath $(VENV))/bin:$$PATH"
 PACKAGE_SOURCES := CMakeLists.txt pyproject.toml README.md LICENSE \
 	$(shell find cpp bindings python scenarios -name __pycache__ -prune -o -not -name '*.pyc' -print 2>/dev/null)
 
-.PHONY: demo test test-python test-cpp test-sanitize test-latest lock install system-deps bench profile sdist wheel clean
+.PHONY: demo docs test test-python test-cpp test-sanitize test-latest lock install system-deps bench profile sdist wheel clean
 
 demo: install
 	@echo "==> running the paper's manoeuvre (out: $(OUT))"
@@ -31,7 +31,7 @@ system-deps:
 
 # The environment comes from the committed lock (requirements/*.txt, written by `make lock`):
 # build.txt holds the build tools, test.txt everything the venv has (build tools, the package's
-# dependencies and its test extras), each at one exact version, so that a venv made on any day
+# dependencies, its test and docs extras), each at one exact version, so that a venv made on any day
 # is the same. LOCK=off takes the newest release of everything instead (`make test-latest`).
 LOCK ?= on
 PIP_INSTALL := $(PY) scripts/pip_progress.py $(VENV)/install.log --
@@ -70,7 +70,7 @@ $(VENV)/.dependencies: $(VENV)/.build-deps requirements/test.txt
 $(VENV)/.installed: $(VENV)/.dependencies $(VENV)/.werror-$(WERROR) $(PACKAGE_SOURCES)
 	@echo "==> building and installing qsscontrol (the first build compiles the C++ core: a few minutes)"
 	$(PIP_INSTALL) $(PACKAGE_INSTALL) --no-build-isolation \
-		--config-settings=cmake.define.QSSCONTROL_WERROR=$(WERROR) ".[test]"
+		--config-settings=cmake.define.QSSCONTROL_WERROR=$(WERROR) ".[test,docs]"
 	touch $@
 
 # Remembers the WERROR setting of the last install, so that changing it reinstalls.
@@ -91,7 +91,7 @@ lock:
 	@echo "==> requirements/build.txt"
 	$(PIP_COMPILE) -o requirements/build.txt requirements/build.in
 	@echo "==> requirements/test.txt"
-	$(PIP_COMPILE) --extra test -o requirements/test.txt requirements/build.in pyproject.toml
+	$(PIP_COMPILE) --extra test --extra docs -o requirements/test.txt requirements/build.in pyproject.toml
 
 # The whole test command in a venv of its own that takes the newest release of everything (no
 # lock): for the day the lock is refreshed. Not part of `make test`.
@@ -110,6 +110,12 @@ test-cpp: system-deps $(VENV)/.build-deps
 		-DCMAKE_BUILD_TYPE=Release -DQSSCONTROL_WERROR=$(WERROR)
 	$(VENV_PATH) cmake --build $(CPP_BUILD) -j2
 	cd $(CPP_BUILD) && $(VENV_PATH) ctest --output-on-failure
+
+# The documentation site (mkdocs.yml) in build/site; any warning (a broken link, a page left out
+# of the navigation, a docstring that does not parse) is an error.
+docs: install
+	@echo "==> the documentation site (build/site)"
+	NO_MKDOCS_2_WARNING=1 $(PY) -m mkdocs build --strict
 
 # The C++ tests (GoogleTest executable and qsscontrol_paper --check) under AddressSanitizer and
 # UndefinedBehaviorSanitizer, in their own build folder: -O1 -g1 (line numbers in the reports),

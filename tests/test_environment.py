@@ -52,6 +52,7 @@ def test_every_requirement_of_pyproject_is_locked_inside_its_range() -> None:
         *project["build-system"]["requires"],
         *project["project"]["dependencies"],
         *project["project"]["optional-dependencies"]["test"],
+        *project["project"]["optional-dependencies"]["docs"],
     ]
     locked = pins(REQUIREMENTS / "test.txt")
     problems = []

@@ -1,0 +1,61 @@
+site_name: qsscontrol
+site_description: QSS simulation and objective directed control of nonlinear MIMO plants, shown on underwater vehicles
+docs_dir: docs
+site_dir: build/site
+strict: true
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - content.code.copy
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - User guide:
+      - Scenarios, results, command line: scenarios.md
+      - Controllers side by side: controllers.md
+      - Estimation and currents: estimation.md
+      - Sweeps and Monte Carlo: sweeps.md
+      - Your own plant: own-plant.md
+  - Vehicles:
+      - NPS AUV II: npsauv.md
+      - REMUS 100: remus100.md
+  - Results:
+      - The paper's manoeuvre: paper-results.md
+      - Baselines: baselines.md
+      - The comparison matrix: compare_matrix.md
+      - Performance: performance.md
+  - Reference:
+      - Python API: api.md
+  - Architecture: architecture.md
+  - Development: development.md
+  - Changelog: changelog.md
+markdown_extensions:
+  - admonition
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.snippets:
+      base_path: ["."]
+      check_paths: true
+plugins:
+  - search
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [python]
+          options:
+            show_source: false
+            docstring_style: google
+            show_root_heading: true
+            show_signature_annotations: true
+            separate_signature: true
+validation:
+  omitted_files: warn
+  absolute_links: warn
+  unrecognized_links: warn
+  not_found: warn
+exclude_docs: |
+  *.py
