@@ -17,7 +17,7 @@ VENV_PATH := PATH="$(abspath $(VENV))/bin:$$PATH"
 PACKAGE_SOURCES := CMakeLists.txt pyproject.toml README.md LICENSE \
 	$(shell find cpp bindings python scenarios -name __pycache__ -prune -o -not -name '*.pyc' -print 2>/dev/null)
 
-.PHONY: demo docs test test-python test-cpp test-sanitize test-latest lock install system-deps bench profile sdist wheel clean
+.PHONY: demo docs mutations test test-python test-cpp test-sanitize test-latest lock install system-deps bench profile sdist wheel clean
 
 demo: install
 	@echo "==> running the paper's manoeuvre (out: $(OUT))"
@@ -136,6 +136,11 @@ bench: install test-cpp
 	@# Against qss-solver on this machine, when a qss-solver source tree is given (see the script).
 	@if [ -n "$$QSS_SOLVER_SRC" ]; then PYTHON=$(abspath $(PY)) bash bench/bench_qss_solver.sh; \
 	else echo "(QSS_SOLVER_SRC not set: the comparison with qss-solver, bench/bench_qss_solver.sh, skipped)"; fi
+
+# Each mutation of scripts/mutations.py applied to a scratch clone of HEAD, the suite run against
+# it; the table says which test catches each (about 15 minutes and more; not part of `make test`).
+mutations: install
+	$(PY) scripts/mutations.py
 
 # Where the time goes in the paper's manoeuvre: perf (self time per function), else callgrind.
 profile: test-cpp

@@ -16,9 +16,10 @@ file restored. A mutation that no test catches is reported as SURVIVED.
 
 By default a mutation's run stops at the first test that fails (`--all` runs everything and
 lists every failing test). Not part of `make test` or CI: a run takes about 15 minutes on
-two shared cores, most of it the first build and the baseline. Use it when the
-controller (cpp/controller.cpp, cpp/scenario.cpp, cpp/guidance.cpp) changes, and add a
-mutation here for any new way of being wrong that the tests should notice.
+two shared cores, most of it the first build and the baseline (`make mutations` runs it). Use it
+when a file named below changes, and add a mutation here for any new way of being wrong that the
+tests should notice; tests/test_mutations.py checks that every mutation's text still occurs
+exactly once in its file, so that a refactor cannot silently disarm one.
 """
 
 from __future__ import annotations
@@ -39,7 +40,7 @@ from pathlib import Path
 @dataclass(frozen=True)
 class Mutation:
     name: str
-    description: str  # what the issue calls it
+    description: str  # the way of being wrong, as the table names it
     path: str  # source file, relative to the repository
     old: str  # must occur exactly once
     new: str
@@ -49,8 +50,8 @@ MUTATIONS = [
     Mutation(
         "reallocation_noop",
         "reallocation made a no-op",
-        "cpp/scenario.cpp",
-        "      controller->set_actuator_sets(sets);\n",
+        "cpp/closed_loop.cpp",
+        "      odc->set_actuator_sets(sets);\n",
         "      (void)sets;  // mutation: the new allocation is dropped\n",
     ),
     Mutation(
@@ -71,7 +72,7 @@ MUTATIONS = [
         "waypoint_speed_keeps_u_f",
         "a waypoint's speed no longer moving n's u_f",
         "cpp/guidance.cpp",
-        "  controller_.set_preset(NpsAuv::kShaftSpeed, NpsAuv::trim_rpm(w.speed));\n",
+        "    controller_.set_preset(roles_.thrust, preset_);\n",
         "",
     ),
     Mutation(
@@ -135,7 +136,10 @@ class Scratch:
     def create(self, commit: str) -> None:
         must(["git", "clone", "--quiet", "--no-checkout", str(self.repo), str(self.clone)], self.folder)
         must(["git", "checkout", "--quiet", commit], self.clone)
-        # The tests read ../shared/reference beside the checkout.
+        # The installed package carries the scenario files as qsscontrol/scenarios/ (CMake's
+        # install step); the clone's package on PYTHONPATH finds them at the same place.
+        (self.clone / "python" / "qsscontrol" / "scenarios").symlink_to(self.clone / "scenarios", target_is_directory=True)
+        # Tests that compare against the toolbox's own files read ../shared/reference when it exists.
         if self.shared is not None:
             (self.folder / "shared").symlink_to(self.shared.resolve())
         pybind11_dir = must([str(self.python), "-m", "pybind11", "--cmakedir"], self.folder).strip()
@@ -234,7 +238,8 @@ def main(argv: list[str] | None = None) -> int:
                              "by default a mutation's run stops at its first failing test")
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write the outcome as JSON")
     parser.add_argument("--shared", type=Path, metavar="DIR",
-                        help="the folder with reference/ that the tests read (default: ../shared beside the repository)")
+                        help="a folder with reference/ for the tests that read it (default: ../shared beside the "
+                             "repository, when it exists; the suite's own data is in tests/data)")
     args = parser.parse_args(argv)
     if args.list:
         for m in MUTATIONS:
@@ -256,9 +261,11 @@ def main(argv: list[str] | None = None) -> int:
     if not python.exists():
         sys.exit("mutations: no .venv in the repository; run `make install` first")
 
-    shared = args.shared or repo.parent / "shared"
-    if not (shared / "reference").is_dir():
-        sys.exit(f"mutations: no reference data at {shared / 'reference'}; give --shared DIR")
+    shared: Path | None = args.shared or repo.parent / "shared"
+    if args.shared is not None and not (args.shared / "reference").is_dir():
+        sys.exit(f"mutations: no reference data at {args.shared / 'reference'}")
+    if shared is not None and not (shared / "reference").is_dir():
+        shared = None
 
     folder = Path(tempfile.mkdtemp(prefix="qsscontrol-mutations-"))
     scratch = Scratch(repo, folder, python, shared)
