@@ -34,6 +34,8 @@ system-deps:
 # dependencies, its test and docs extras), each at one exact version, so that a venv made on any day
 # is the same. LOCK=off takes the newest release of everything instead (`make test-latest`).
 LOCK ?= on
+# The package's CMake build folder; each venv has its own, since its cache records the venv's tools.
+PACKAGE_BUILD_DIR ?= build/{wheel_tag}
 PIP_INSTALL := $(PY) scripts/pip_progress.py $(VENV)/install.log --
 ifeq ($(LOCK),on)
 BUILD_REQUIREMENTS := -r requirements/build.txt
@@ -69,7 +71,7 @@ $(VENV)/.dependencies: $(VENV)/.build-deps requirements/test.txt
 # tests/test_environment.py.
 $(VENV)/.installed: $(VENV)/.dependencies $(VENV)/.werror-$(WERROR) $(PACKAGE_SOURCES)
 	@echo "==> building and installing qsscontrol (the first build compiles the C++ core: a few minutes)"
-	$(PIP_INSTALL) $(PACKAGE_INSTALL) --no-build-isolation \
+	$(PIP_INSTALL) $(PACKAGE_INSTALL) --no-build-isolation --config-settings=build-dir=$(PACKAGE_BUILD_DIR) \
 		--config-settings=cmake.define.QSSCONTROL_WERROR=$(WERROR) ".[test,docs]"
 	touch $@
 
@@ -96,7 +98,7 @@ lock:
 # The whole test command in a venv of its own that takes the newest release of everything (no
 # lock): for the day the lock is refreshed. Not part of `make test`.
 test-latest:
-	$(MAKE) test VENV=.venv-latest LOCK=off CPP_BUILD=build/cpp-latest
+	$(MAKE) test VENV=.venv-latest LOCK=off CPP_BUILD=build/cpp-latest PACKAGE_BUILD_DIR="build/latest/{wheel_tag}"
 
 install: system-deps $(VENV)/.installed
 
