@@ -41,6 +41,11 @@ markdown_extensions:
       check_paths: true
 plugins:
   - search
+  # Tables of figures computed from the package while the site is built (docs/macros.py).
+  - macros:
+      module_name: docs/macros
+      render_by_default: false
+      on_error_fail: true
   - mkdocstrings:
       default_handler: python
       handlers:
