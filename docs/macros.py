@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -103,7 +104,101 @@ def remus100_table() -> str:
     ])
 
 
+def box_waypoints() -> str:
+    """When the box reaches each waypoint and how near it passes (scenarios/box.toml)."""
+    from qsscontrol import analysis
+
+    waypoints = analysis.summarize(shipped_run("box"))["waypoints"]
+    times = ", ".join(f"{w['time_s']:g}" for w in waypoints if w["reached"])
+    distances = [w["distance_m"] for w in waypoints if w["reached"]]
+    return (f"It reaches the waypoints at {times} s, {min(distances):.1f}-{max(distances):.1f} m from each"
+            if len(distances) == len(waypoints) else f"It reaches {len(distances)} of {len(waypoints)} waypoints")
+
+
+def box_cross_track_table() -> str:
+    from qsscontrol import analysis
+
+    legs = analysis.summarize(shipped_run("box"))["cross_track"]
+    return "\n".join([
+        "| leg | " + " | ".join(f"{leg['leg'] + 1}" for leg in legs) + " |",
+        "| --- |" + " --- |" * len(legs),
+        "| max / RMS [m] | " + " | ".join(f"{leg['max_m']:.2f} / {leg['rms_m']:.2f}" for leg in legs) + " |",
+    ])
+
+
+SWEEPS = Path(__file__).resolve().parents[1] / "sweeps"
+
+
+@functools.cache
+def sweep_table(name: str) -> Any:
+    """The table of a shipped sweep spec, run serially into a temporary folder."""
+    import tempfile
+
+    with tempfile.TemporaryDirectory() as folder:
+        return qc.sweep(SWEEPS / f"{name}.toml", Path(folder) / name)
+
+
+def quantum_horizon_table() -> str:
+    """Depth error at the end and mean update rate per (dQrel, T) of sweeps/quantum_horizon.toml."""
+    t = sweep_table("quantum_horizon")
+    lengths = sorted(t["horizon.length"].unique())
+    lines = ["| dQrel \\ T | " + " | ".join(f"{T:g} s" for T in lengths) + " |",
+             "| --- |" + " --- |" * len(lengths)]
+    for dq, rows in t.groupby("quantum.dq_rel"):
+        cells = []
+        for T in lengths:
+            row = rows[rows["horizon.length"] == T].iloc[0]
+            if row["status"] != "ok":
+                cells.append(f"{row['status']}")
+            else:
+                cells.append(f"{abs(row['final_error.depth.z']):.4f} m, {row['update_rate_hz']:.1f} Hz")
+        lines.append(f"| {dq:g} | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def envelope_map_table() -> str:
+    """Heading settling time (2 % band) per start speed and heading reference of sweeps/envelope_map.toml."""
+    t = sweep_table("envelope_map")
+    speed_key = "states.u.initial"
+    heading_key = "objectives[1].references[0]"  # the heading objective's psi_r
+    headings = sorted(t[heading_key].unique())
+    lines = ["| start speed \\ heading reference | " + " | ".join(f"{h:g} rad" for h in headings) + " |",
+             "| --- |" + " --- |" * len(headings)]
+    for speed, rows in t.groupby(speed_key):
+        cells = []
+        for h in headings:
+            row = rows[rows[heading_key] == h].iloc[0]
+            settle = row["settling_time.heading.psi"]
+            cells.append(row["status"] if row["status"] != "ok" else ("-" if settle != settle else f"{settle:.1f} s"))
+        lines.append(f"| {speed:g} m/s | " + " | ".join(cells) + " |")
+    return "\n".join(lines)
+
+
+def monte_carlo_summary() -> str:
+    """The Monte Carlo study of sweeps/monte_carlo_paper.toml in a few figures."""
+    t = sweep_table("monte_carlo_paper")
+    ok = t[t["status"] == "ok"]
+    z = ok["final_error.depth.z"]
+    psi = ok["final_error.heading.psi"].abs()
+    rate = ok["update_rate_hz"]
+    settled = ok["settling_time.depth.z"].notna()
+    return "\n".join([
+        "| Monte Carlo of the paper's manoeuvre | value |",
+        "| --- | --- |",
+        f"| runs that completed | {len(ok)} of {len(t)} |",
+        f"| depth error at the end: median, 5-95 % | {z.median():.4f} m, {z.quantile(0.05):.4f} .. {z.quantile(0.95):.4f} m |",
+        f"| largest heading error at the end | {psi.max():.2g} rad |",
+        f"| mean update rate, 5-95 % | {rate.quantile(0.05):.1f} .. {rate.quantile(0.95):.1f} Hz |",
+        f"| runs whose depth settles into its band | {int(settled.sum())} of {len(ok)} |",
+    ])
+
+
 def define_env(env: Any) -> None:
     """The mkdocs-macros entry point."""
     env.macro(paper_rule_table)
     env.macro(remus100_table)
+    env.macro(quantum_horizon_table)
+    env.macro(monte_carlo_summary)
+    env.macro(envelope_map_table)
+    env.macro(box_waypoints)
+    env.macro(box_cross_track_table)
