@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/bench_compare.py [--t-end 300] [--no-mpc] [--json FILE]
 
-For each vehicle (NPS AUV II, REMUS 100) the paper-like manoeuvre (qsscontrol.compare's
+For each vehicle (NPS AUV II, REMUS 100) the paper-like manoeuvre (qsscontrol.studies.comparison's
 npsauv_manoeuvre / remus100_manoeuvre: 1.5 m/s, 10 m -> 30 m, heading 0.9 rad, 300 s) is flown
 once by each of odc, pid, smc and mpc in the same QSS2 loop, after one warm-up run each. CPU
 time per update is measured in process around each control calculation (ODC through a timing
@@ -22,7 +22,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from qsscontrol.compare import compare, npsauv_manoeuvre, remus100_manoeuvre
+from qsscontrol.studies.comparison import compare, npsauv_manoeuvre, remus100_manoeuvre
 
 
 def main(argv: list[str] | None = None) -> int:

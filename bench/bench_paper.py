@@ -36,10 +36,10 @@ import numpy as np
 
 import qsscontrol as qc
 from qsscontrol import _core
-from qsscontrol.scenario import resolve_scenario
-from qsscontrol.schema import set_path
+from qsscontrol.scenario.scenario import resolve_scenario
+from qsscontrol.scenario.schema import set_path
 from qsscontrol.simulation import memory_budget_bytes
-from qsscontrol.validation import core_scenario
+from qsscontrol.scenario.validation import core_scenario
 
 REPO = Path(__file__).resolve().parent.parent
 SCENARIOS = [("paper", "paper"), ("REMUS 100", str(REPO / "scenarios/remus100.toml"))]

@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 import qsscontrol as qc
-from qsscontrol.sweep_spec import SweepSpec, plan
+from qsscontrol.studies.sweep_spec import SweepSpec, plan
 
 # The paper's manoeuvre (300 s), the quantum and the horizon floor drawn near the preset so
 # that every run costs about the same.
@@ -157,7 +157,7 @@ def main() -> None:
             LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         root = Path(tmp)
-        client.run(lambda: __import__("qsscontrol.sweep"))
+        client.run(lambda: __import__("qsscontrol.studies.sweeps"))
         timed(short, root / "warm-up")  # imports pyarrow and pandas, which the first sweep would pay for
         # Rounds in turn: load from other work on the machine comes and goes, and it only ever
         # slows a sweep down; each sweep measures how much of the cores others took meanwhile.
@@ -183,7 +183,7 @@ def main() -> None:
             LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None,
                          silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
         root = Path(tmp)
-        client.run(lambda: __import__("qsscontrol.sweep"))
+        client.run(lambda: __import__("qsscontrol.studies.sweeps"))
         timed(short, root / "warm-up", client=client)
         short_serial, short_dask = [], []
         for j in range(args.rounds):

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import qsscontrol as qc
-from qsscontrol.estimation_plots import plot_estimate, plot_tracking
+from qsscontrol.plots.estimation import plot_estimate, plot_tracking
 
 DOCS = Path(__file__).resolve().parent
 SCENARIOS = DOCS.parent / "scenarios"

@@ -7,7 +7,7 @@ Cases: the paper's manoeuvre (scenarios/paper.toml), the 21 envelope cases
 (scenarios/envelope/*.toml), the box (scenarios/box.toml, waypoint guidance), REMUS 100
 (scenarios/remus100.toml) and the paper's manoeuvre with the stern plane stuck at 0 from 5 s
 (`paper_stuck_stern`: ODC drops it from the depth set and dives with the bow planes; the
-baselines' stern channel is lost, nothing takes over). Each is flown by qsscontrol.compare in
+baselines' stern channel is lost, nothing takes over). Each is flown by qsscontrol.studies.comparison in
 the same QSS2 loop; mpc is added when compare runs it in the loop (not while it is marked
 NOT_IN_LOOP).
 
@@ -35,8 +35,8 @@ from typing import Any, Sequence
 import numpy as np
 
 from qsscontrol import _core
-from qsscontrol.compare import ComparisonResult, compare, core_scenario, run_outcome
-from qsscontrol.compare_metrics import ENVELOPE_CRITERIA, PAPER_CRITERIA, HoldCriteria
+from qsscontrol.studies.comparison import ComparisonResult, compare, core_scenario, run_outcome
+from qsscontrol.studies.comparison_metrics import ENVELOPE_CRITERIA, PAPER_CRITERIA, HoldCriteria
 
 ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
@@ -72,8 +72,7 @@ def cases() -> list[Case]:
 
 def default_controllers() -> list[str]:
     """odc, pid, smc, and mpc once compare flies it in the loop."""
-    # (qsscontrol.compare is also the function's name: the module by its full name)
-    not_in_loop = getattr(importlib.import_module("qsscontrol.compare"), "NOT_IN_LOOP", {})  # the mpc row's marker while it is outside
+    not_in_loop = getattr(importlib.import_module("qsscontrol.studies.comparison"), "NOT_IN_LOOP", {})  # the mpc row's marker while it is outside
     mpc = "mpc" not in not_in_loop and importlib.util.find_spec("osqp") is not None  # the MPC's QP solver
     return ["odc", "pid", "smc"] + (["mpc"] if mpc else [])
 

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import qsscontrol as qc
-from qsscontrol import scenario as scenario_module
+from qsscontrol.scenario import scenario as scenario_module
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -246,7 +246,8 @@ def test_every_public_name_has_a_docstring() -> None:
 
 
 def test_plot_and_analysis_functions_have_docstrings() -> None:
-    from qsscontrol import analysis, plots
+    from qsscontrol.plots import figures as plots
+    from qsscontrol.results import analysis
 
     for module in (plots, analysis):
         missing = [name for name, value in vars(module).items()
@@ -303,7 +304,7 @@ def test_import_loads_nothing_until_a_name_is_used() -> None:
 
     code = ("import sys, qsscontrol as qc\n"
             "assert 'numpy' not in sys.modules and 'qsscontrol._core' not in sys.modules, sorted(sys.modules)\n"
-            "assert qc._core.__name__ == 'qsscontrol._core' and qc.mpc.__name__ == 'qsscontrol.mpc'\n"
+            "assert qc._core.__name__ == 'qsscontrol._core' and qc.control.__name__ == 'qsscontrol.control'\n"
             "assert callable(qc.compare) and callable(qc.sweep) and qc.NpsAuv is qc._core.NpsAuv\n"
             "assert 'A simulation that cannot go on' in qc.SimulationError.__doc__\n"
             "try:\n    qc.no_such_name\nexcept AttributeError as e:\n    assert 'no_such_name' in str(e)\n"

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from qsscontrol import _core
-from qsscontrol.compare import run_controller, npsauv_manoeuvre, remus100_manoeuvre
+from qsscontrol.studies.comparison import run_controller, npsauv_manoeuvre, remus100_manoeuvre
 
 MANOEUVRES = {"npsauv": npsauv_manoeuvre, "remus100": remus100_manoeuvre}
 

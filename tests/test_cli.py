@@ -317,7 +317,7 @@ def test_scenarios_lists_the_shipped_ones_and_run_takes_their_names(tmp_path: Pa
     """Guards issue 8.3/8.4: `qsscontrol run box` needs the shipped files; `qsscontrol
     scenarios` lists them with their first comment line. The package's folder is stood in
     for by a temporary one (the packaging puts the real files there)."""
-    from qsscontrol import scenario as scenario_module
+    from qsscontrol.scenario import scenario as scenario_module
 
     root = tmp_path / "scenarios"
     (root / "envelope").mkdir(parents=True)

@@ -13,7 +13,7 @@ import pytest
 import qsscontrol
 from qsscontrol import _core
 from qsscontrol.cli import main
-from qsscontrol.compare import compare, npsauv_manoeuvre, remus100_manoeuvre
+from qsscontrol.studies.comparison import compare, npsauv_manoeuvre, remus100_manoeuvre
 
 
 @pytest.fixture(scope="module")

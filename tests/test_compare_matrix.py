@@ -20,8 +20,8 @@ import numpy as np
 import pytest
 
 from qsscontrol import _core
-from qsscontrol.compare import ComparisonResult, compare, run_outcome
-from qsscontrol.compare_metrics import ENVELOPE_CRITERIA, hold_outcome, wrap_angle
+from qsscontrol.studies.comparison import ComparisonResult, compare, run_outcome
+from qsscontrol.studies.comparison_metrics import ENVELOPE_CRITERIA, hold_outcome, wrap_angle
 
 ROOT = Path(__file__).resolve().parents[1]
 

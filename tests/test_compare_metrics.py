@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from qsscontrol import compare_metrics as cm
+from qsscontrol.studies import comparison_metrics as cm
 
 TAU, STEP = 2.0, 3.0
 
@@ -102,7 +102,7 @@ def test_bad_times() -> None:
 def test_run_metrics_agree_with_the_analysis_of_a_run() -> None:
     # On a RunResult the table's figures are the package's existing definitions (analysis.py).
     import qsscontrol as qc
-    from qsscontrol import analysis
+    from qsscontrol.results import analysis
 
     s = qc.paper_scenario()
     s.t_end = 30.0

@@ -8,7 +8,7 @@ from scipy.linalg import expm
 from scipy.optimize import brentq
 
 import qsscontrol as qc
-from qsscontrol.analysis import gamma_z_stern
+from qsscontrol.results.analysis import gamma_z_stern
 
 
 @pytest.fixture(scope="module")

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import qsscontrol
-from qsscontrol.schema import ScenarioError
+from qsscontrol.scenario.schema import ScenarioError
 
 # The paper's manoeuvre turns to 0.9 rad: a cross current flows at right angles to that.
 CROSS = 0.9 + math.pi / 2

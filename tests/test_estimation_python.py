@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 import qsscontrol
-from qsscontrol.estimation_config import EstimationSpec
-from qsscontrol.schema import ScenarioError
+from qsscontrol.scenario.estimation import EstimationSpec
+from qsscontrol.scenario.schema import ScenarioError
 
 ROOT = Path(__file__).resolve().parent.parent
 

@@ -24,7 +24,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from qsscontrol import ScenarioError
-from qsscontrol.scenario import loads_scenario
+from qsscontrol.scenario.scenario import loads_scenario
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 EXAMPLES = int(os.environ.get("QSSCONTROL_FUZZ_EXAMPLES", "200"))

@@ -14,8 +14,8 @@ from scipy.linalg import expm
 
 import qsscontrol as qc
 from qsscontrol import _core
-from qsscontrol.analysis import trim_point
-from qsscontrol.validation import HORIZON_LONGEST_CAP
+from qsscontrol.results.analysis import trim_point
+from qsscontrol.scenario.validation import HORIZON_LONGEST_CAP
 
 Z, Q, PSI, PHI, THETA = 8, 4, 11, 9, 10
 STERN, RUDDER, BOW_TB, BOW_S, BOW_P, N = 1, 0, 2, 3, 4, 5

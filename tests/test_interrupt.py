@@ -16,7 +16,7 @@ TESTS = str(Path(__file__).resolve().parent)
 LONG_RUNS = {
     "simulate": "qc.simulate(qc.VanDerPol(1.0), [2.0, 0.0], 1e9, dq_rel=1e-4, dq_min=1e-7, sample_times=[1e9])",
     "run": "s = qc.paper_scenario(); s.t_end = 1e7; s.sample_period = 1000.0; qc.run(s)",
-    "python_law": ("from qsscontrol.compare import npsauv_manoeuvre\n"
+    "python_law": ("from qsscontrol.studies.comparison import npsauv_manoeuvre\n"
                    "class L:\n    def step(self, t, x, u): return u\n"
                    "s = npsauv_manoeuvre(t_end=1e7); s.sample_period = 1000.0\n"
                    "qc._core.run_with_python_law(s, L(), 0.01)"),

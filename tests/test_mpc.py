@@ -11,7 +11,7 @@ import pytest
 osqp = pytest.importorskip("osqp")
 
 from qsscontrol import _core  # noqa: E402
-from qsscontrol.mpc import LtvMpc, MpcConfig, MpcConfigError, discretise  # noqa: E402
+from qsscontrol.control.mpc import LtvMpc, MpcConfig, MpcConfigError, discretise  # noqa: E402
 
 # A damped double integrator (position, velocity) with one force input, dt = 0.1 s.
 DT = 0.1

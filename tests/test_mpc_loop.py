@@ -19,8 +19,8 @@ import pytest
 
 import qsscontrol as qc
 from qsscontrol import _core
-from qsscontrol.compare import npsauv_manoeuvre, remus100_manoeuvre, run_controller
-from qsscontrol.mpc_loop import MPC_TUNING
+from qsscontrol.studies.comparison import npsauv_manoeuvre, remus100_manoeuvre, run_controller
+from qsscontrol.control.mpc_loop import MPC_TUNING
 
 MANOEUVRES = {"npsauv": npsauv_manoeuvre, "remus100": remus100_manoeuvre}
 
@@ -112,7 +112,7 @@ def test_reference_changes_and_faults_reach_the_law_as_for_the_adapters() -> Non
 def test_guided_references_reach_a_python_law_and_are_recorded() -> None:
     """The box's waypoint guidance sets the heading reference as the vehicle moves; the law gets
     each new one, and the run records the references the law followed (as for PID and SMC)."""
-    from qsscontrol.compare import core_scenario
+    from qsscontrol.studies.comparison import core_scenario
 
     s, _ = core_scenario("box")
     s.t_end = 30.0
@@ -191,7 +191,7 @@ def test_progress_is_called_per_piece() -> None:
 @pytest.mark.parametrize("vehicle", sorted(MANOEUVRES))
 def test_mpc_in_the_qss2_loop_meets_the_criteria(vehicle: str) -> None:
     pytest.importorskip("osqp")
-    from qsscontrol.mpc_loop import run_mpc
+    from qsscontrol.control.mpc_loop import run_mpc
 
     run = run_mpc(MANOEUVRES[vehicle]())
     t, z, psi = run.t, run.state("z"), run.state("psi")
@@ -222,7 +222,7 @@ def test_mpc_flies_the_papers_own_manoeuvre_from_its_file() -> None:
 
 def test_mpc_relinearises_from_the_exact_jacobian() -> None:
     pytest.importorskip("osqp")
-    from qsscontrol.mpc_loop import mpc_autopilot
+    from qsscontrol.control.mpc_loop import mpc_autopilot
 
     law = mpc_autopilot(npsauv_manoeuvre())
     assert law.plant.has_jacobian  # discretise's (A, B) are then the exact derivatives, not differences
@@ -230,7 +230,7 @@ def test_mpc_relinearises_from_the_exact_jacobian() -> None:
 
 
 def test_missing_osqp_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
-    from qsscontrol import mpc_loop
+    from qsscontrol.control import mpc_loop
 
     monkeypatch.setitem(sys.modules, "osqp", None)
     with pytest.raises(ImportError, match=r"qsscontrol\[mpc\]"):
@@ -239,7 +239,7 @@ def test_missing_osqp_names_the_extra(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def test_expm_small_agrees_with_scipy() -> None:
     scipy_linalg = pytest.importorskip("scipy.linalg")
-    from qsscontrol.mpc import expm_small
+    from qsscontrol.control.mpc import expm_small
 
     rng = np.random.default_rng(12)
     for scale in (0.01, 0.3, 2.0, 40.0):

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from qsscontrol.nmpc import Nmpc, NmpcConfig, NmpcConfigError, rk4_step
+from qsscontrol.control.nmpc import Nmpc, NmpcConfig, NmpcConfigError, rk4_step
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "scripts" / "tuning"))
 import baseline_common as common  # noqa: E402
@@ -87,8 +87,8 @@ def test_without_casadi_the_error_names_the_extra(monkeypatch: pytest.MonkeyPatc
 def _first_moves(name: str, scale: float) -> tuple[np.ndarray, np.ndarray, list[int]]:
     pytest.importorskip("casadi", reason=CASADI_MISSING)
     pytest.importorskip("osqp", reason=OSQP_MISSING)
-    from qsscontrol.mpc import MpcAutopilot, MpcConfig
-    from qsscontrol.nmpc import NmpcAutopilot
+    from qsscontrol.control.mpc import MpcAutopilot, MpcConfig
+    from qsscontrol.control.nmpc import NmpcAutopilot
 
     v = common.vehicle(name)
     x0, u0 = common.trim(v, 1.5)
@@ -134,8 +134,8 @@ def test_short_manoeuvre_in_the_sampled_loop() -> None:
     pytest.importorskip("osqp", reason=OSQP_MISSING)
     import mpc_design
 
-    from qsscontrol.mpc import MpcAutopilot, MpcConfig
-    from qsscontrol.nmpc import NmpcAutopilot
+    from qsscontrol.control.mpc import MpcAutopilot, MpcConfig
+    from qsscontrol.control.nmpc import NmpcAutopilot
 
     v = dataclasses.replace(common.vehicle("npsauv"), rudder_rate=0.4)
     x0, u0 = common.trim(v, 1.5)

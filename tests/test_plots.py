@@ -14,7 +14,7 @@ import pytest
 from matplotlib.figure import Figure
 
 import qsscontrol as qc
-from qsscontrol.analysis import gamma_z_stern
+from qsscontrol.results.analysis import gamma_z_stern
 
 BOX = Path(__file__).resolve().parent.parent / "scenarios" / "box.toml"
 FIGURES = ["fig5_speed_depth.png", "fig6_attitude.png", "fig7_planes.png", "propeller.png",
@@ -29,7 +29,7 @@ def box_short() -> qc.RunResult:
 
 
 def test_all_figures_are_written(box_short: qc.RunResult, tmp_path: Path) -> None:
-    from qsscontrol.plots import all_figures
+    from qsscontrol.plots.figures import all_figures
 
     paths = all_figures(box_short, tmp_path)
     assert sorted(p.name for p in paths) == sorted(FIGURES)
@@ -57,7 +57,7 @@ def _check_units_and_references(name: str, fig: Figure) -> None:
 
 
 def test_every_axis_has_units_and_references_are_dashed(box_short: qc.RunResult) -> None:
-    from qsscontrol.plots import build_figures, gamma_figure
+    from qsscontrol.plots.figures import build_figures, gamma_figure
 
     figures = build_figures(box_short)
     taus = np.logspace(-2, 1.5, 50)
@@ -76,7 +76,7 @@ def test_every_axis_has_units_and_references_are_dashed(box_short: qc.RunResult)
 
 
 def test_figures_of_the_literal_horizon(tmp_path: Path) -> None:
-    from qsscontrol.plots import horizon_plot
+    from qsscontrol.plots.figures import horizon_plot
 
     s = qc.paper_scenario()
     s.horizon_policy, s.t_end = "literal", 30.0
@@ -88,7 +88,7 @@ def test_plots_need_no_display(tmp_path: Path) -> None:
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY", "MPLBACKEND")}
     code = (
         "import sys, qsscontrol as qc, matplotlib\n"
-        "from qsscontrol.plots import path_plot\n"
+        "from qsscontrol.plots.figures import path_plot\n"
         "s = qc.paper_scenario(); s.t_end = 20.0\n"
         "path_plot(qc.run(s), __import__('pathlib').Path(sys.argv[1]))\n"
         "print(matplotlib.get_backend())\n"
@@ -108,7 +108,7 @@ def test_fig7_shows_every_plane_and_says_which_coincide(paper_run: qc.RunResult)
     """Guards issue 8.6: in fig. 7 delta_bs was drawn exactly under delta_bp in the same style
     and could not be seen. In the paper's run the two side bow planes move together and the
     top-bottom plane never moves: the legend says so, and every plane has its own style."""
-    from qsscontrol.plots import planes_figure
+    from qsscontrol.plots.figures import planes_figure
 
     assert np.array_equal(paper_run.input("delta_bs"), paper_run.input("delta_bp"))  # the case in point
     fig = planes_figure(paper_run)
@@ -127,7 +127,7 @@ def test_fig7_shows_every_plane_and_says_which_coincide(paper_run: qc.RunResult)
 
 def test_fig7_legend_is_off_the_data(paper_run: qc.RunResult) -> None:
     """Guards issue 8.6: fig. 7's legend covered data (inside the axes, over the lines)."""
-    from qsscontrol.plots import planes_figure
+    from qsscontrol.plots.figures import planes_figure
 
     fig = planes_figure(paper_run)
     try:
@@ -145,7 +145,7 @@ def test_fig7_legend_is_off_the_data(paper_run: qc.RunResult) -> None:
 def test_every_angle_in_the_figures_is_in_degrees(box_short: qc.RunResult) -> None:
     """Guards issue 8.6: fig. 6 showed radians, fig. 7 degrees. No axis or legend of any figure
     says rad; fig. 6 draws the states converted (the result keeps radians)."""
-    from qsscontrol.plots import build_figures, gamma_figure
+    from qsscontrol.plots.figures import build_figures, gamma_figure
 
     figures = build_figures(box_short)
     taus = np.logspace(-2, 1.5, 50)
@@ -177,7 +177,7 @@ def _exact_gamma(A: np.ndarray, B: np.ndarray, tau: float) -> np.ndarray:
 
 
 def test_gamma_exact_agrees_with_scipy() -> None:
-    from qsscontrol.analysis import gamma_exact, trim_point
+    from qsscontrol.results.analysis import gamma_exact, trim_point
 
     A, B = qc.NpsAuv().jacobian(*trim_point())
     for tau in (0.01, 1.597, 7.0, 30.0, 300.0):
@@ -189,7 +189,7 @@ def test_gamma_series_limit_is_where_the_12_term_series_leaves_1_percent() -> No
     """The valid tau range the Gamma figure marks: the 12-term series' relative error (whole
     matrix, against scipy's expm) is at most 1 % just below the limit and above it just past
     it (0.1 % either side: the bisection finds the crossing of 1 % to rounding)."""
-    from qsscontrol.analysis import gamma_series_limit, trim_point
+    from qsscontrol.results.analysis import gamma_series_limit, trim_point
 
     A, B = qc.NpsAuv().jacobian(*trim_point())
     limit = gamma_series_limit()
@@ -206,8 +206,8 @@ def test_gamma_figure_shows_the_sign_change_and_the_valid_range() -> None:
     """Guards issue 8.6: gamma_z_stern.png ran its linear y axis to 27,000, so the sign change
     at 1.6 s (values of about 1e-4 m/deg) was a flat line. Now the values at 1 s and 2 s lie
     far apart on the axis, the crossing is drawn, and the valid tau range is shaded."""
-    from qsscontrol.analysis import gamma_series_limit, gamma_z_stern_exact
-    from qsscontrol.plots import gamma_figure
+    from qsscontrol.results.analysis import gamma_series_limit, gamma_z_stern_exact
+    from qsscontrol.plots.figures import gamma_figure
 
     taus = np.logspace(-2, 1.5, 400)
     values, crossing = gamma_z_stern(taus)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import qsscontrol as qc
-from qsscontrol.analysis import (
+from qsscontrol.results.analysis import (
     actuator_usage,
     control_update_stats,
     iae_per_term,
@@ -340,7 +340,7 @@ def test_a_crash_between_the_two_renames_leaves_a_pair_load_refuses(short_run: q
     between left new arrays beside the old JSON, and `load` took them as one result (201
     samples against a JSON saying 101). The crash is simulated by an os.replace that fails on
     its second call (the .json's rename)."""
-    from qsscontrol import results
+    from qsscontrol.results import run_result as results
 
     npz, summary = short_run.save(tmp_path)
     replace, calls = results.os.replace, []
@@ -366,7 +366,7 @@ def test_a_save_killed_while_writing_leaves_the_previous_result(short_run: qc.Ru
     """Guards issue 9.3: `save` wrote result.npz in place, so a save killed mid-write left the
     previous result at 0 bytes. Now the arrays go to a temporary first: the old pair stays
     whole and loads equal to what was saved."""
-    from qsscontrol import results
+    from qsscontrol.results import run_result as results
 
     short_run.save(tmp_path)
 
@@ -480,7 +480,7 @@ def test_summarize_is_json_ready(eventful_run: qc.RunResult) -> None:
 
 
 def test_local_update_rate_counts_the_core_calculations(paper_run: qc.RunResult) -> None:
-    from qsscontrol.analysis import local_update_rate
+    from qsscontrol.results.analysis import local_update_rate
 
     r = paper_run
     per_interval = local_update_rate(r, window_s=0.0)
@@ -537,7 +537,7 @@ def test_load_of_randomly_damaged_json_raises_only_value_error(short_run: qc.Run
             assert str(error).startswith((f"{summary}", f"{npz}")), (path, str(error))
         else:
             value = parent.get(path[-1]) if isinstance(parent, dict) else parent[path[-1]]
-            from qsscontrol.results import STATS_KEYS
+            from qsscontrol.results.run_result import STATS_KEYS
 
             number = isinstance(value, (int, float)) and not isinstance(value, bool)
             note = path in (("qsscontrol",), ("arrays",)) and isinstance(value, str)

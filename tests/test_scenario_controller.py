@@ -18,8 +18,8 @@ import pytest
 
 import qsscontrol as qc
 from qsscontrol import ScenarioError, _core
-from qsscontrol.compare import npsauv_manoeuvre, run_controller
-from qsscontrol.mpc_loop import MPC_TUNING
+from qsscontrol.studies.comparison import npsauv_manoeuvre, run_controller
+from qsscontrol.control.mpc_loop import MPC_TUNING
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -163,7 +163,7 @@ def test_mpc_table_is_stored_and_checked_by_mpc_config() -> None:
     s = qc.Scenario.from_toml_string(MPC + MPC_WEIGHTS)
     assert s.controller.kind == "mpc"
     assert s.controller.mpc["horizon"] == 20 and s.controller.gains is s.controller.mpc
-    config = qc.validation.mpc_config(s)
+    config = qc.scenario.validation.mpc_config(s)
     assert config.horizon == 20 and list(config.upper) == list(s.upper)
     error = _error(MPC + MPC_WEIGHTS.replace("1, 0, 0, 2]", "1, 0, 0, -2]"))
     assert error.key == "controller.mpc.state_weights[11]", str(error)
@@ -172,8 +172,8 @@ def test_mpc_table_is_stored_and_checked_by_mpc_config() -> None:
     error = _error(MPC + MPC_WEIGHTS + "rate_limit = [0.2, 0.4, 0.4, 0.4, 0.4, inf]\n")
     assert error.key == "controller.mpc.horizon", str(error)
     assert "do not fit the rate limit of input 0" in error.problem
-    # Weights left out are the tuned design's (qsscontrol.mpc_loop.MPC_TUNING, by state name).
-    tuned = qc.validation.mpc_config(qc.Scenario.from_toml_string(MPC))
+    # Weights left out are the tuned design's (qsscontrol.control.mpc_loop.MPC_TUNING, by state name).
+    tuned = qc.scenario.validation.mpc_config(qc.Scenario.from_toml_string(MPC))
     names = list(_core.NpsAuv().state_names)
     assert tuned.state_weights[names.index("z")] == MPC_TUNING["state_weights"]["z"]
     assert tuned.horizon == 20 and tuned.step == 0.1
@@ -253,7 +253,7 @@ def test_the_core_structure_copies_its_gains() -> None:
 
 
 def test_a_sweep_varies_the_controller(tmp_path: Path) -> None:
-    from qsscontrol.sweep_spec import SweepSpec
+    from qsscontrol.studies.sweep_spec import SweepSpec
 
     spec = SweepSpec.from_toml_string('base = "paper"\n[set]\nt_end = 20.0\n[grid]\n'
                                       '"controller.kind" = ["odc", "pid", "smc"]\n"controller.pid.pitch_kp" = [3.0]\n')

@@ -15,10 +15,10 @@ SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
 
 def test_paper_toml_is_the_preset() -> None:
-    from qsscontrol.scenario_files import PAPER_TOML_HEADER, dumps_scenario
+    from qsscontrol.scenario.files import PAPER_TOML_HEADER, dumps_scenario
 
     assert qc.Scenario.from_toml(SCENARIOS / "paper.toml") == qc.paper_scenario(), (
-        "the preset changed: regenerate scenarios/paper.toml with qsscontrol.scenario_files.write_paper_toml")
+        "the preset changed: regenerate scenarios/paper.toml with qsscontrol.scenario.files.write_paper_toml")
     # Byte for byte what the writer gives, so its comments stay those of the schema.
     assert (SCENARIOS / "paper.toml").read_text() == dumps_scenario(qc.paper_scenario(), header=PAPER_TOML_HEADER)
 

@@ -14,7 +14,7 @@ import pytest
 
 import qsscontrol as qc
 from qsscontrol import _core
-from qsscontrol.schema import FLAT_ALIASES, LIST_PATHS, LISTS, SCALARS, ScenarioError
+from qsscontrol.scenario.schema import FLAT_ALIASES, LIST_PATHS, LISTS, SCALARS, ScenarioError
 
 PACKAGE = Path(qc.__file__).parent
 SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
@@ -228,38 +228,53 @@ def test_the_cores_key_paths_reach_the_file_error(text: str, key: str) -> None:
 
 # ------------------------------------------------------------------------------ imports
 
-_MODULES = sorted(p.stem for p in PACKAGE.glob("*.py") if p.stem not in ("__init__", "__main__"))
+def _module_name(path: Path) -> str:
+    """The module's name inside the package: "runner", "scenario.files", "scenario" (its __init__)."""
+    parts = path.relative_to(PACKAGE).with_suffix("").parts
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
 
 
-@pytest.mark.parametrize("module", ["schema", "validation", "scenario_files", "scenario"])
+_FILES = {_module_name(p): p for p in sorted(PACKAGE.rglob("*.py")) if p.parent != PACKAGE or p.stem not in ("__init__", "__main__")}
+_MODULES = sorted(_FILES)
+SCENARIO_MODULES = ["scenario.schema", "scenario.validation", "scenario.files", "scenario.scenario"]
+
+
+@pytest.mark.parametrize("module", SCENARIO_MODULES)
 def test_each_scenario_module_imports_alone_in_a_fresh_interpreter(module: str) -> None:
     code = f"import importlib, sys; importlib.import_module('qsscontrol.{module}')"
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
 
 
-def _package_imports(tree: ast.Module, module_level: bool) -> set[str]:
-    """The package modules a file imports, at module level (outside `if TYPE_CHECKING:`) or inside functions."""
+def _package_imports(module: str, module_level: bool) -> set[str]:
+    """The package modules a module imports (by their names inside the package), at module level
+    (outside `if TYPE_CHECKING:`) or inside functions."""
+    tree = ast.parse(_FILES[module].read_text())
+    package = module if _FILES[module].name == "__init__.py" else module.rpartition(".")[0]
     found: set[str] = set()
+
+    def resolve(node: ast.ImportFrom) -> None:
+        base = package.split(".") if package else []
+        base = base[: len(base) - (node.level - 1)] + (node.module.split(".") if node.module else [])
+        target = ".".join(base)
+        for alias in node.names:
+            sub = f"{target}.{alias.name}" if target else alias.name
+            found.add(sub if sub in _FILES or sub == "_core" else target)
 
     def visit(node: ast.AST, in_function: bool) -> None:
         for child in ast.iter_child_nodes(node):
             if isinstance(child, ast.If) and "TYPE_CHECKING" in ast.unparse(child.test):
                 continue
             inside = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.Lambda))
-            if isinstance(child, ast.ImportFrom) and child.level == 1 and inside != module_level:
-                if child.module:
-                    found.add(child.module.split(".")[0])
-                else:
-                    found.update(alias.name for alias in child.names)
+            if isinstance(child, ast.ImportFrom) and child.level >= 1 and inside != module_level:
+                resolve(child)
             visit(child, inside)
 
     visit(tree, False)
-    return found - {"_core"}
+    return found - {"_core", ""}
 
 
 def test_module_level_imports_form_a_dag() -> None:
-    graph = {m: _package_imports(ast.parse((PACKAGE / f"{m}.py").read_text()), True) & set(_MODULES)
-             for m in _MODULES}
+    graph = {m: _package_imports(m, True) & set(_MODULES) for m in _MODULES}
     state: dict[str, int] = {}
 
     def visit(m: str, path: list[str]) -> None:
@@ -274,13 +289,14 @@ def test_module_level_imports_form_a_dag() -> None:
 
     for m in _MODULES:
         visit(m, [])
-    assert graph["schema"] == set()
-    assert "scenario" not in graph["validation"] | graph["scenario_files"]
+    assert graph["scenario.schema"] == set()
+    assert "scenario.scenario" not in graph["scenario.validation"] | graph["scenario.files"]
+    assert graph["scenario.validation"] & {"control.mpc", "control.mpc_loop"}  # the found graph is not empty
 
 
-@pytest.mark.parametrize("module", ["schema", "validation", "scenario_files", "scenario", "runner"])
+@pytest.mark.parametrize("module", [*SCENARIO_MODULES, "runner"])
 def test_the_scenario_modules_import_nothing_of_the_package_inside_functions(module: str) -> None:
-    assert _package_imports(ast.parse((PACKAGE / f"{module}.py").read_text()), False) == set()
+    assert _package_imports(module, False) == set()
 
 
 def test_list_fields_of_the_core_structure_are_copies() -> None:

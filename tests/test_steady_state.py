@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 import qsscontrol as qc
-from qsscontrol import analysis
+from qsscontrol.results import analysis
 
 PLANES = ["delta_r", "delta_s", "delta_b", "delta_bs", "delta_bp"]
 

@@ -24,13 +24,13 @@ import pyarrow.parquet as pq
 import pytest
 
 import qsscontrol as qc
-from qsscontrol import analysis
+from qsscontrol.results import analysis
 from qsscontrol.cli import main
-from qsscontrol.sweep import SweepFolder, SweepProgress, load_sweep
-from qsscontrol.sweep_spec import SweepSpec, SweepSpecError, plan, run_seed
+from qsscontrol.studies import sweeps as sweep_module
+from qsscontrol.studies.sweeps import SweepFolder, SweepProgress, load_sweep
+from qsscontrol.studies.sweep_spec import SweepSpec, SweepSpecError, plan, run_seed
 
 REPO = Path(__file__).resolve().parent.parent
-sweep_module = sys.modules["qsscontrol.sweep"]  # qc.sweep is the function of the same name
 
 THETA, Q = 10, 4  # state indices
 

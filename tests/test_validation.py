@@ -9,7 +9,7 @@ import pytest
 
 import qsscontrol as qc
 from qsscontrol import _core
-from qsscontrol.validation import (
+from qsscontrol.scenario.validation import (
     HORIZON_LONGEST,
     HORIZON_LONGEST_CAP,
     LONGEST_RUN,

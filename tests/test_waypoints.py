@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import qsscontrol as qc
-from qsscontrol import analysis
+from qsscontrol.results import analysis
 
 BOX = Path(__file__).resolve().parent.parent / "scenarios" / "box.toml"
 

@@ -8,25 +8,23 @@ or a TOML file) and returns a `RunResult`. `PAPER_STATS` holds the paper's own s
 
 from __future__ import annotations
 
-import sys
-import types
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # what the lazy names below are, for type checkers and editors
     from ._core import (LinearPlant, LotkaVolterra, MemoryBudgetError, ModelDomainError, NpsAuv, Plant, PythonPlant,
                         Remus100, SimulationError, VanDerPol, __version__)
-    from .analysis import gamma
-    from .compare import ComparisonResult, compare
     from .plant_models import (EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles,
                                ReferenceRange, StateInfo, register_plant_model)
-    from .results import RunResult
+    from .results.analysis import gamma
+    from .results.run_result import RunResult
     from .runner import PAPER_STATS, run
-    from .scenario import (GuidanceSpec, HorizonSpec, InputFault, Objective, PlantSpec, Reallocation,
-                           ReferenceChange, Scenario, Waypoint, paper_scenario)
-    from .schema import ScenarioError
+    from .scenario.scenario import (GuidanceSpec, HorizonSpec, InputFault, Objective, PlantSpec, Reallocation,
+                                    ReferenceChange, Scenario, Waypoint, paper_scenario)
+    from .scenario.schema import ScenarioError
     from .simulation import SimulationResult, simulate
-    from .sweep import load_sweep, sweep
-    from .sweep_spec import Distribution, SweepSpec, SweepSpecError
+    from .studies.comparison import ComparisonResult, compare
+    from .studies.sweep_spec import Distribution, SweepSpec, SweepSpecError
+    from .studies.sweeps import load_sweep, sweep
 
 # Everything loads on first use (PEP 562), so that `import qsscontrol` costs about a millisecond
 # (the command line's --help and --version, tools that only import it): the C++ module and the
@@ -36,18 +34,19 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers and editor
 _LAZY = {
     **{name: "_core" for name in ("LinearPlant", "LotkaVolterra", "MemoryBudgetError", "ModelDomainError", "NpsAuv",
                                    "Plant", "PythonPlant", "Remus100", "SimulationError", "VanDerPol", "__version__")},
-    "gamma": "analysis",
-    "ComparisonResult": "compare", "compare": "compare",
+    "gamma": "results.analysis",
+    "ComparisonResult": "studies.comparison", "compare": "studies.comparison",
     **{name: "plant_models" for name in ("EnvelopeRule", "InputInfo", "PlantDescription", "PlantParameter",
                                           "PlantRoles", "ReferenceRange", "StateInfo", "register_plant_model")},
-    "RunResult": "results",
+    "RunResult": "results.run_result",
     "PAPER_STATS": "runner", "run": "runner",
-    **{name: "scenario" for name in ("GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec",
-                                      "Reallocation", "ReferenceChange", "Scenario", "Waypoint", "paper_scenario")},
-    "ScenarioError": "schema",
+    **{name: "scenario.scenario" for name in ("GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec",
+                                               "Reallocation", "ReferenceChange", "Scenario", "Waypoint",
+                                               "paper_scenario")},
+    "ScenarioError": "scenario.schema",
     "SimulationResult": "simulation", "simulate": "simulation",
-    "load_sweep": "sweep", "sweep": "sweep",
-    "Distribution": "sweep_spec", "SweepSpec": "sweep_spec", "SweepSpecError": "sweep_spec",
+    "load_sweep": "studies.sweeps", "sweep": "studies.sweeps",
+    "Distribution": "studies.sweep_spec", "SweepSpec": "studies.sweep_spec", "SweepSpecError": "studies.sweep_spec",
 }
 
 
@@ -56,7 +55,7 @@ def __getattr__(name: str) -> Any:
 
     module = _LAZY.get(name)
     if module is None:
-        # A submodule not imported yet (`qsscontrol._core`, `qsscontrol.mpc`): as an eager
+        # A submodule not imported yet (`qsscontrol._core`, `qsscontrol.control`): as an eager
         # package would have it once imported.
         import importlib.util
 
@@ -71,20 +70,6 @@ def __getattr__(name: str) -> Any:
 
 def __dir__() -> list[str]:
     return sorted(set(globals()) | set(_LAZY))
-
-
-class _Package(types.ModuleType):
-    """The package module: `compare` and `sweep` name both a submodule and its function. On a
-    submodule's first import the import system sets the package's attribute to the module;
-    here the function wins, as it did when __init__ imported them eagerly."""
-
-    def __setattr__(self, name: str, value: Any) -> None:
-        if name in ("compare", "sweep") and isinstance(value, types.ModuleType) and hasattr(value, name):
-            value = getattr(value, name)
-        super().__setattr__(name, value)
-
-
-sys.modules[__name__].__class__ = _Package
 
 
 __all__ = [

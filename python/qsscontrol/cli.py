@@ -18,10 +18,10 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from . import __version__
+from ._core import __version__
 from ._core import ModelDomainError, SimulationError
-from .scenario import Scenario, ScenarioSpec, resolve_scenario
-from .validation import ScenarioError
+from .scenario.scenario import Scenario, ScenarioSpec, resolve_scenario
+from .scenario.validation import ScenarioError
 
 EXIT_BAD_INPUT = 2
 EXIT_INTERNAL_ERROR = 2  # the same status: a script need not tell the two apart
@@ -42,7 +42,7 @@ def _scenario(name: str) -> ScenarioSpec:
 
 def _is_paper(scenario: Scenario) -> bool:
     """True for the paper's own scenario (equal to the preset, whatever it is called)."""
-    from .scenario import paper_scenario
+    from .scenario.scenario import paper_scenario
 
     return scenario == paper_scenario()
 
@@ -128,8 +128,8 @@ def _run_with_progress(scenario: Scenario, label: str) -> Any:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .analysis import gamma_z_stern, gamma_z_stern_exact, gamma_series_limit, summarize
-    from .plots import all_figures, gamma_plot
+    from .results.analysis import gamma_z_stern, gamma_z_stern_exact, gamma_series_limit, summarize
+    from .plots.figures import all_figures, gamma_plot
     from .runner import PAPER_STATS
 
     spec = _scenario(args.scenario)
@@ -287,10 +287,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_plot(args: argparse.Namespace) -> int:
-    from .plots import all_figures
-    from .results import RunResult, result_paths
+    from .plots.figures import all_figures
+    from .results.run_result import RunResult, result_paths
 
-    from .sweep import is_sweep_folder, plot_command
+    from .studies.sweeps import is_sweep_folder, plot_command
     if is_sweep_folder(args.result):  # a sweep's folder: its distributions and metrics against keys
         return plot_command(args)
     npz, summary = result_paths(args.result)
@@ -305,7 +305,7 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from .compare import KINDS, compare
+    from .studies.comparison import KINDS, compare
 
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
     unknown = [c for c in names if c not in KINDS]
@@ -327,14 +327,14 @@ def _cmd_show(args: argparse.Namespace) -> int:
     source = "the built-in preset" if spec.source == "built-in preset" else spec.source
     header = (f"{source}, resolved: every field, the preset's values where the file says nothing.\n"
               f"Units: m, s, rad, rpm (qsscontrol {__version__}).")
-    from .scenario_files import dumps_scenario
+    from .scenario.files import dumps_scenario
 
     sys.stdout.write(dumps_scenario(spec.scenario, header=header))
     return 0
 
 
 def _cmd_scenarios(args: argparse.Namespace) -> int:
-    from .scenario import describe_scenarios
+    from .scenario.scenario import describe_scenarios
 
     described = describe_scenarios()
     width = max(len(name) for name in described) + 2
@@ -443,7 +443,7 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out/demo", metavar="DIR", help="output directory (default: out/demo)")
     p.set_defaults(handler=_cmd_demo)
 
-    from .sweep import add_sweep_command
+    from .studies.sweeps import add_sweep_command
     add_sweep_command(commands)
     return top
 

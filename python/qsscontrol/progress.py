@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 
-from .runner import ProgressCallback
+# `run(progress=...)`: called with (t, t_end) after each piece of a run. Defined here, beside the
+# bar that is one, so that the runner and the command line share it without importing each other.
+ProgressCallback = Callable[[float, float], None]
 
 
 def interactive() -> bool:

@@ -4,19 +4,19 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from . import _core
-from .mpc_loop import mpc_autopilot
-from .estimation_results import estimation_result
-from .results import RunResult
-from .scenario import Scenario, resolve_scenario
+from .control.mpc_loop import mpc_autopilot
+from .progress import ProgressCallback
+from .results.estimation import estimation_result
+from .results.run_result import RunResult
+from .scenario.scenario import Scenario, resolve_scenario
+from .scenario.validation import core_errors, core_scenario, mpc_config, validate
 from .simulation import memory_budget_bytes
-from .validation import core_errors, core_scenario, mpc_config, validate
 
 # The paper's own statistics (section 4.2), shown next to ours.
 PAPER_STATS = {
@@ -27,9 +27,6 @@ PAPER_STATS = {
     "control": 0.52,
     "executor": 0.12,
 }
-
-ProgressCallback = Callable[[float, float], None]
-
 
 def run(
     scenario: Scenario | str | Path,
@@ -118,7 +115,7 @@ def _result(scenario: Scenario, raw: dict[str, Any]) -> RunResult:
 
 def _run_mpc(scenario: Scenario, progress: ProgressCallback | None, chunks: int,
              memory_budget: int | None) -> RunResult:
-    """controller.kind = "mpc": the MPC is Python's (qsscontrol.mpc, OSQP), a law object that a C++
+    """controller.kind = "mpc": the MPC is Python's (qsscontrol.control.mpc, OSQP), a law object that a C++
     callback controller samples in the QSS2 loop every `step` of its plan (mpc_loop). The scenario,
     its [controller.mpc] table included, is validated first, so a bad table is named by its key."""
     validate(scenario, "scenario", memory_budget)

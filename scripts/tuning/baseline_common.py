@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from qsscontrol import _core
-from qsscontrol.analysis import settling_time  # noqa: F401  (re-exported for the scripts and tests)
+from qsscontrol.results.analysis import settling_time  # noqa: F401  (re-exported for the scripts and tests)
 
 Array = NDArray[np.float64]
 

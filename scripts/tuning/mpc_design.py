@@ -23,7 +23,7 @@ travel; speed down 0.46 m over the last 100 s, 1.4 m below the surface at its sh
 Keeping the actuators' rate limits in the QP instead left OSQP at its iteration limit.
 Box: planes +-20 deg.
 Rate limits are left to the actuators (the loop's rate limiter), as for the other baselines.
-The values live in the package (qsscontrol.mpc_loop.MPC_TUNING, which the QSS2-loop MPC of
+The values live in the package (qsscontrol.control.mpc_loop.MPC_TUNING, which the QSS2-loop MPC of
 compare() uses); this script reads them from there and runs them in its RK4 loop.
 
 Usage: python scripts/tuning/mpc_design.py [npsauv|remus100 ...] prints the configuration.
@@ -39,8 +39,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from baseline_common import STATE, Array, Vehicle, trim, vehicle  # noqa: E402
 
-from qsscontrol.mpc import MpcAutopilot, MpcConfig  # noqa: E402
-from qsscontrol.mpc_loop import MPC_TUNING  # noqa: E402  (the package's copy of this design)
+from qsscontrol.control.mpc import MpcAutopilot, MpcConfig  # noqa: E402
+from qsscontrol.control.mpc_loop import MPC_TUNING  # noqa: E402  (the package's copy of this design)
 
 HORIZON, STEP = int(MPC_TUNING["horizon"]), float(MPC_TUNING["step"])
 WEIGHTS = dict(MPC_TUNING["state_weights"])

@@ -22,8 +22,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import baseline_common as common  # noqa: E402
 import mpc_design  # noqa: E402
 
-from qsscontrol.compare_metrics import tracking_metrics  # noqa: E402
-from qsscontrol.nmpc import NmpcAutopilot, NmpcConfig  # noqa: E402
+from qsscontrol.studies.comparison_metrics import tracking_metrics  # noqa: E402
+from qsscontrol.control.nmpc import NmpcAutopilot, NmpcConfig  # noqa: E402
 
 
 def fly(name: str, kind: str, t_end: float) -> dict[str, float]:

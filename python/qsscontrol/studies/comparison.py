@@ -16,13 +16,13 @@ reads around it (the baselines' own update, and ODC's update through a timing wr
 result's profile (the share of the wall time in control calculations) is reported next to
 it as a check.
 
-`run_outcome(run, criteria)` judges a run by issue 12's pass/fail rules (compare_metrics.HoldCriteria;
+`run_outcome(run, criteria)` judges a run by issue 12's pass/fail rules (comparison_metrics.HoldCriteria;
 a guided run by its waypoints); scripts/compare_matrix.py applies it to every scenario of the
 harness. A controller whose run stops with a SimulationError (the model's domain left, the
 envelope's "stop") gets a row with the error instead of a run; the others still fly.
 
-The MPC (qsscontrol.mpc, Python and OSQP) runs in the same loop as a Python law sampled by the
-C++ callback controller (mpc_loop.run_mpc); its per-update time includes the Python call.
+The MPC (qsscontrol.control.mpc, Python and OSQP) runs in the same loop as a Python law sampled by the
+C++ callback controller (qsscontrol.control.mpc_loop.run_mpc); its per-update time includes the Python call.
 """
 
 from __future__ import annotations
@@ -36,20 +36,21 @@ from typing import TYPE_CHECKING, Any, Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _core
-from .analysis import integrated_absolute_error
-from .compare_metrics import (ENVELOPE_CRITERIA, HoldCriteria, HoldOutcome, actuator_metrics, energy_proxy,
-                              hold_outcome, tracking_metrics, wrap_angle)
-from .mpc_loop import mpc_config, run_mpc
-from .scenario import Scenario, resolve_scenario
-from .validation import validate
+from .. import _core
+from ..control.mpc_loop import mpc_config, run_mpc
+from ..control.runs import ControllerRun, run_controller, run_from_raw  # noqa: F401  (the comparison's names)
+from ..results.analysis import integrated_absolute_error
+from ..scenario.scenario import Scenario, resolve_scenario
+from ..scenario.validation import validate
+from .comparison_metrics import (ENVELOPE_CRITERIA, HoldCriteria, HoldOutcome, actuator_metrics, energy_proxy,
+                                 hold_outcome, tracking_metrics, wrap_angle)
 
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
 KINDS = ("odc", "pid", "smc", "mpc")
 IN_LOOP = ("odc", "pid", "smc", "mpc")
-NOT_IN_LOOP: dict[str, str] = {}  # every kind is in the QSS2 loop now (mpc: a Python law, mpc_loop.py)
+NOT_IN_LOOP: dict[str, str] = {}  # every kind is in the QSS2 loop now (mpc: a Python law, control/mpc_loop.py)
 # Reversals are counted above this change per sample (the settled loops' sampled-data wobble
 # would count hundreds otherwise; docs/baselines.md).
 REVERSAL_DEADBAND = 1e-4
@@ -57,30 +58,6 @@ ANGLES = ("phi", "theta", "psi")
 # Settling bands: 2 % of the step, with floors for a zero step (unit: band).
 BAND_FRACTION = 0.02
 ZERO_STEP_BAND = {"m": 0.05, "rad": 0.005, "m/s": 0.01, "rad/s": 0.005}
-
-
-@dataclass
-class ControllerRun:
-    """One controller's run: the raw result arrays and its timing."""
-
-    name: str
-    t: NDArray[np.float64]
-    x: NDArray[np.float64]
-    u: NDArray[np.float64]
-    references: NDArray[np.float64]
-    reference_labels: list[str]
-    state_names: list[str]
-    input_names: list[str]
-    update_times: NDArray[np.float64]  # [s] per timed control calculation
-    stats: dict[str, Any]
-
-    def state(self, name: str) -> NDArray[np.float64]:
-        """The samples of one state, by name."""
-        return self.x[:, self.state_names.index(name)]
-
-    def input(self, name: str) -> NDArray[np.float64]:
-        """The samples of one input, by name."""
-        return self.u[:, self.input_names.index(name)]
 
 
 @dataclass
@@ -273,42 +250,6 @@ def remus100_manoeuvre(t_end: float = 300.0, sample_period: float = 0.1) -> Any:
     return s
 
 
-def run_controller(scenario: Any, kind: str, gains: Mapping[str, float] | None = None,
-                   memory_budget: int = 0) -> ControllerRun:
-    """One run of a `_core.Scenario` under controller `kind` ("odc", "pid", "smc").
-
-    Each control calculation is timed, except for ODC in a scenario with reallocations: these
-    need the scenario's own ODC (not the timing wrapper), and its cost is then the profile's
-    control share per calculation only."""
-    timed = not (kind == "odc" and len(scenario.reallocations) > 0)
-    raw = _core.run_with_controller(scenario, kind, dict(gains or {}), memory_budget, timed)
-    return run_from_raw(kind, raw, scenario, timed)
-
-
-def run_from_raw(kind: str, raw: Mapping[str, Any], scenario: Any, timed: bool) -> ControllerRun:
-    """A ControllerRun of a core run's result dict (run_with_controller's or run_with_python_law's)
-    for the `_core.Scenario` it flew."""
-    wall = float(raw["wall_time"])
-    t_end = float(scenario.t_end)
-    stats = {
-        "control_calculations": int(raw["control_calculations"]),
-        "integrator_events": int(raw["integrator_events"]),
-        "input_events": int(raw["input_events"]),
-        "wall_time_s": wall,
-        "real_time_factor": t_end / wall if wall > 0 else math.inf,
-        "control_fraction": float(raw["control_fraction"]),
-        "timed_updates": int(raw["timed_updates"]),
-        "update_time_total_s": float(raw["update_time_total"]),
-        "envelope_violations": [v["message"] for v in raw["envelope_violations"]],
-        "timed": timed,
-        "waypoints": len(scenario.guidance.waypoints),
-        "waypoint_reached_times": [float(v) for v in raw["waypoint_reached_times"]],
-    }
-    return ControllerRun(kind, np.asarray(raw["t"]), np.asarray(raw["x"]), np.asarray(raw["u"]),
-                         np.asarray(raw["references"]), list(raw["reference_labels"]), list(raw["state_names"]),
-                         list(raw["input_names"]), np.asarray(raw["update_times"]), stats)
-
-
 def _limits(scenario: Any) -> tuple[list[float], list[float]]:
     d = _core.plant_descriptor(scenario.plant.model, scenario.plant.variant, dict(scenario.plant.parameters))
     lower = [float(i["lower"]) for i in d["inputs"]]
@@ -378,7 +319,7 @@ def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[floa
 
 
 def run_outcome(run: ControllerRun, criteria: HoldCriteria = ENVELOPE_CRITERIA) -> HoldOutcome:
-    """Whether a run flew its manoeuvre by `criteria` (compare_metrics.hold_outcome on the
+    """Whether a run flew its manoeuvre by `criteria` (comparison_metrics.hold_outcome on the
     depth and heading objectives' recorded references). A guided run (waypoints) is judged on
     reaching every waypoint instead of holding depth and heading (its references move with the
     vehicle): "waypoints" fails when one was not reached. A run the safe-envelope monitor flagged

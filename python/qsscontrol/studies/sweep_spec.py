@@ -45,9 +45,9 @@ from typing import Any, NoReturn
 
 import numpy as np
 
-from .scenario import Scenario, loads_scenario, paper_scenario
-from .scenario_files import dumps_scenario
-from .validation import ScenarioError
+from ..scenario.scenario import Scenario, loads_scenario, paper_scenario
+from ..scenario.files import dumps_scenario
+from ..scenario.validation import ScenarioError
 
 PRESETS = {"paper": paper_scenario}
 SAMPLINGS = ("random", "latin_hypercube")

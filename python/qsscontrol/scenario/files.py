@@ -7,7 +7,7 @@ replaces the preset's list. The layout is in `schema.py`; the writer puts every 
 the [controller.<kind>] tables the keys the scenario sets), so reading its output gives back an
 equal scenario. The state and input names are the plant's
 (its descriptor in the core). This module works on any Scenario it is given and imports no
-module above it (scenario.py imports this one).
+module above it (scenario.py imports this one; Scenario is named for the annotations only).
 """
 
 from __future__ import annotations
@@ -22,9 +22,10 @@ from typing import TYPE_CHECKING, Any, TypeVar
 
 import numpy as np
 
-from . import __version__, _core
-from .auv import INPUT_MEANINGS, STATE_MEANINGS
-from .estimation_config import dumps_estimation, read_estimation
+from .. import _core
+from .._core import __version__
+from ..auv import INPUT_MEANINGS, STATE_MEANINGS
+from .estimation import dumps_estimation, read_estimation
 from .schema import (
     CONTROLLER_TABLES,
     FULL_P_PATH,
@@ -521,7 +522,7 @@ def controller_tables(s: Scenario, out: list[str]) -> None:
         out.extend(_aligned(rows))
     if not s.controller.tables():
         out.append("# [controller.pid] / [controller.smc]: gains over the tuned defaults (names: "
-                   "qsscontrol._core.controller_gain_names(kind)); [controller.mpc]: qsscontrol.mpc settings")
+                   "qsscontrol._core.controller_gain_names(kind)); [controller.mpc]: qsscontrol.control.mpc settings")
 
 
 PAPER_TOML_HEADER = """\

@@ -27,11 +27,11 @@ from typing import IO, TYPE_CHECKING, Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from . import __version__
-from . import estimation_results
-from .estimation_results import EstimationResult
-from .scenario import Scenario
-from .validation import plant_description
+from .._core import __version__
+from ..scenario.scenario import Scenario
+from ..scenario.validation import plant_description
+from . import estimation as estimation_results
+from .estimation import EstimationResult
 
 if TYPE_CHECKING:
     import pandas
@@ -79,7 +79,7 @@ class RunResult:
     stats: dict[str, Any]
     scenario: Scenario
     # A run with a separate truth (the estimation tables): the model, sigmas, measurements and
-    # innovations (estimation_results.py); None otherwise. x above is then the truth.
+    # innovations (estimation.py); None otherwise. x above is then the truth.
     estimation: EstimationResult | None = None
 
     def __eq__(self, other: object) -> bool:

@@ -18,7 +18,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from . import _core
+from .. import _core
+from ..control.mpc import MpcConfigError
+from ..control.mpc_loop import mpc_config as tuned_mpc_config
+from ..simulation import memory_budget_bytes
 from .schema import (
     CONTROLLER_TABLES,
     FULL_P_PATH,
@@ -34,9 +37,6 @@ from .schema import (
     suggest,
     unknown,
 )
-from .mpc import MpcConfigError
-from .mpc_loop import mpc_config as tuned_mpc_config
-from .simulation import memory_budget_bytes
 
 if TYPE_CHECKING:  # for the annotations only: scenario.py imports this module
     from .scenario import Scenario
@@ -258,8 +258,8 @@ def validate(scenario: Scenario, source: str = "scenario", memory_budget: int | 
 
 
 def mpc_config(scenario: Scenario, source: str = "scenario") -> Any:
-    """The scenario's [controller.mpc] as a checked `qsscontrol.mpc.MpcConfig`: the table's fields
-    over the tuned design (qsscontrol.mpc_loop.MPC_TUNING: its weights by state name, the planes
+    """The scenario's [controller.mpc] as a checked `qsscontrol.control.mpc.MpcConfig`: the table's fields
+    over the tuned design (qsscontrol.control.mpc_loop.MPC_TUNING: its weights by state name, the planes
     boxed at the scenario's input limits, rate limits none in the QP). MpcConfig.check's problems,
     and a plant the tuned weights do not fit, are ScenarioError naming controller.mpc[.<field>]."""
     core = core_scenario(scenario, source)

@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from .results import RunResult
+from ..results.run_result import RunResult
 
 
 def _pyplot() -> Any:

@@ -18,12 +18,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from . import _core
-from .auv import INPUT_NAMES, STATE_NAMES  # noqa: F401  (re-exported: older imports use them from here)
-from .estimation_config import EstimationSpec
-from .estimation_config import from_core as _estimation_from_core
-from .estimation_config import to_core as _estimation_to_core
-from .scenario_files import PAPER_TOML_HEADER, dumps_scenario, read_scenario
+from .. import _core
+from ..auv import INPUT_NAMES, STATE_NAMES  # noqa: F401  (re-exported: older imports use them from here)
+from .estimation import EstimationSpec
+from .estimation import from_core as _estimation_from_core
+from .estimation import to_core as _estimation_to_core
+from .files import PAPER_TOML_HEADER, dumps_scenario, read_scenario
 from .schema import (
     FLAT_ALIASES,
     LIST_PATHS,
@@ -117,7 +117,7 @@ class Scenario(OnlyFields):
     `controller` ([controller] kind and its [controller.<kind>] tables) says who flies it:
     `controller.kind` "odc" (the default), "pid" or "smc" (the C++ baselines, their gains in
     `controller.pid` / `controller.smc` over the vehicle's tuned defaults) or "mpc"
-    (qsscontrol.mpc, its settings in `controller.mpc`); `controller.gains` is the chosen kind's.
+    (qsscontrol.control.mpc, its settings in `controller.mpc`); `controller.gains` is the chosen kind's.
     """
 
     plant: PlantSpec = field(default_factory=PlantSpec)
@@ -146,7 +146,7 @@ class Scenario(OnlyFields):
     envelope_guard: bool = True
     # [controller] kind and the [controller.pid], [controller.smc], [controller.mpc] tables.
     controller: ControllerSpec = field(default_factory=ControllerSpec)
-    # [truth], [current], [sensors.<name>], [estimator] (estimation_config.py); absent: the paper's loop.
+    # [truth], [current], [sensors.<name>], [estimator] (estimation.py); absent: the paper's loop.
     estimation: EstimationSpec = field(default_factory=EstimationSpec)
 
     # Deprecated flat names (schema.FLAT_ALIASES); not fields.

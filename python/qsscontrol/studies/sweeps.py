@@ -12,8 +12,8 @@ TOML text; what comes back is one row of plain numbers and strings (`run_row`). 
 therefore does not depend on the backend, the number of workers or the order of completion
 (only the `timing.*` columns, which measure the machine, differ between two sweeps).
 
-Note: `qsscontrol.sweep` (the package attribute) is this module's `sweep` function; import the
-module's other names with `from qsscontrol.sweep import ...`.
+`qsscontrol.sweep` is this module's `sweep` function; the module's other names are imported from
+here (`from qsscontrol.studies.sweeps import load_sweep`).
 """
 
 from __future__ import annotations
@@ -60,8 +60,8 @@ def run_row(index: int, seed: int, scenario_toml: str, save_series: bool = False
     """
     row: dict[str, Any] = {"index": index, "seed": seed}
     try:
-        from .runner import run
-        from .scenario import loads_scenario
+        from ..runner import run
+        from ..scenario.scenario import loads_scenario
 
         scenario = loads_scenario(scenario_toml, f"run {index}")
         result = run(scenario)
@@ -84,8 +84,8 @@ def run_batch(tasks: Sequence[Task], save_series: bool = False) -> list[dict[str
 
 
 def run_metrics(result: Any) -> dict[str, Any]:
-    """The figures of merit of one run (qsscontrol.analysis), flat, by column name."""
-    from .analysis import actuator_usage, control_update_stats, term_response
+    """The figures of merit of one run (qsscontrol.results.analysis), flat, by column name."""
+    from ..results.analysis import actuator_usage, control_update_stats, term_response
 
     row: dict[str, Any] = {}
     for label in result.reference_labels:
@@ -312,7 +312,7 @@ def _process_pool(workers: int) -> Iterator[Any]:
     context: Any
     if "forkserver" in multiprocessing.get_all_start_methods():
         context = multiprocessing.get_context("forkserver")
-        context.set_forkserver_preload(["qsscontrol.sweep", "qsscontrol.runner", "qsscontrol.analysis"])
+        context.set_forkserver_preload(["qsscontrol.studies.sweeps", "qsscontrol.runner", "qsscontrol.results.analysis"])
     else:
         context = multiprocessing.get_context("spawn")
     pool = ProcessPoolExecutor(max_workers=workers, mp_context=context, initializer=_start_worker)
@@ -364,7 +364,8 @@ def _start_worker() -> None:
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    from . import runner, scenario_files  # noqa: F401 - imported once, before the first task
+    from .. import runner  # noqa: F401 - imported once, before the first task
+    from ..scenario import files as scenario_files  # noqa: F401
 
 
 def _dask(batches: list[list[Task]], save_series: bool, client: Any) -> Completed:
@@ -530,7 +531,7 @@ def add_sweep_command(commands: Any) -> None:
 
 
 def cmd_sweep(args: Any) -> int:
-    from .progress import interactive
+    from ..progress import interactive
 
     spec_path = Path(args.spec)
     if not spec_path.is_file():
@@ -692,7 +693,7 @@ _UNITS = {"iae.": "unit s", "overshoot.": "unit", "settling_time.": "s", "final_
 
 def _label(metric: str) -> str:
     """A metric's axis label with its unit: the state's or input's unit where it has one."""
-    from .auv import INPUT_NAMES, INPUT_UNITS, STATE_NAMES, STATE_UNITS
+    from ..auv import INPUT_NAMES, INPUT_UNITS, STATE_NAMES, STATE_UNITS
 
     fixed = {"update_rate_hz": "Hz", "max_local_update_rate_hz": "Hz", "tau_median_s": "s",
              "control_calculations": "-", "events": "-", "f_evaluations": "-",

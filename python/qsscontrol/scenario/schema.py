@@ -5,7 +5,7 @@ comments), the validator (the key it names in an error), the conversion to and f
 core's `_core.Scenario` (each entry names the core's attribute) and the README, so that none of
 them can drift apart. The classes nest like the file and the C++ structure: `plant`, `horizon`
 and `guidance` are tables of their own in both. This module imports nothing of the package: it
-is the bottom of the import graph (schema -> validation -> scenario_files -> scenario).
+is the bottom of the scenario layer (schema -> estimation, validation -> files -> scenario).
 """
 
 from __future__ import annotations
@@ -203,7 +203,7 @@ class ControllerSpec(OnlyFields):
     """Which controller flies the scenario ([controller] kind) and the tables of the baselines.
 
     `kind`: "odc" (objective directed control, the default), "pid", "smc" (the C++ baselines,
-    controllers/controller_registry.hpp) or "mpc" (qsscontrol.mpc in Python). `pid` and `smc`
+    controllers/controller_registry.hpp) or "mpc" (qsscontrol.control.mpc in Python). `pid` and `smc`
     hold the [controller.pid] / [controller.smc] gains a scenario sets (flat names such as
     "speed.kp", over the vehicle's tuned defaults); `mpc` the [controller.mpc] keys it sets
     (MPC_KEYS). Every table may be given whatever the kind: `qsscontrol.compare` flies each
@@ -353,7 +353,7 @@ class ItemKey:
     help: str
 
 
-# [controller.mpc]: qsscontrol.mpc.MpcConfig's fields (its `settings` dict is OSQP's, not a
+# [controller.mpc]: qsscontrol.control.mpc.MpcConfig's fields (its `settings` dict is OSQP's, not a
 # scenario's). lower, upper default to the scenario's [inputs] limits; rate_limit to none in the
 # QP (the actuators still keep the scenario's rates in the loop), since a propeller at 1.2 rpm/s
 # would need a horizon of minutes to cross its range.
@@ -409,5 +409,5 @@ LISTS: dict[str, dict[str, ItemKey]] = {
 
 SECTIONS = sorted({s.section for s in SCALARS if s.section is not None} | {"states", "inputs"})
 TOP_LEVEL_KEYS = [s.key for s in SCALARS if s.section is None] + SECTIONS + list(LISTS)
-# The estimation tables (estimation_config.py reads and writes them).
+# The estimation tables (estimation.py reads and writes them).
 TOP_LEVEL_KEYS += ["truth", "current", "sensors", "estimator"]

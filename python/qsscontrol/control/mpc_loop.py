@@ -1,6 +1,6 @@
-"""The LTV MPC (qsscontrol.mpc) as a sampled controller inside the C++ QSS2 closed loop.
+"""The LTV MPC (qsscontrol.control.mpc) as a sampled controller inside the C++ QSS2 closed loop.
 
-    run = run_mpc(compare.npsauv_manoeuvre())           # a compare.ControllerRun
+    run = run_mpc(comparison.npsauv_manoeuvre())        # a ControllerRun
     run = run_mpc(scenario, MpcConfig(...), period=0.2)
 
 The MPC is a Python law object (MpcAutopilot: set_references, reset, step,
@@ -27,8 +27,9 @@ from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from . import _core
+from .. import _core
 from .mpc import AutopilotRoles, MpcAutopilot, MpcConfig
+from .runs import ControllerRun, run_from_raw
 
 __all__ = ["MPC_TUNING", "mpc_config", "mpc_autopilot", "run_mpc", "require_osqp"]
 
@@ -145,13 +146,11 @@ def mpc_autopilot(scenario: Any, config: MpcConfig | None = None) -> MpcAutopilo
 
 def run_mpc(scenario: Any, config: MpcConfig | None = None, *, memory_budget: int = 0,
             progress: Callable[[float, float], None] | None = None, chunks: int = 100,
-            period: float | None = None, driven: Sequence[int] | None = None) -> Any:
-    """Flies a `_core.Scenario` under the LTV MPC in the QSS2 loop; a compare.ControllerRun named
+            period: float | None = None, driven: Sequence[int] | None = None) -> ControllerRun:
+    """Flies a `_core.Scenario` under the LTV MPC in the QSS2 loop; a ControllerRun named
     "mpc". `config`: None for the tuned one (mpc_config). `period`: the sampling period (default
     config.step). `driven`: input indices (default: delta_r, delta_s and the thrust input).
     `memory_budget` in bytes (0: the default); `progress(t, t_end)` after each of `chunks` pieces."""
-    from .compare import run_from_raw  # compare imports this module for its mpc row
-
     law = mpc_autopilot(scenario, config)
     step = law.config.step if period is None else float(period)
     if not (math.isfinite(step) and step > 0):

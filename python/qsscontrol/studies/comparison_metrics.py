@@ -2,11 +2,11 @@
 
 Everything works on sample arrays (times, a signal, its reference or its limits), so it serves a
 `RunResult`, a baseline's sampled-data run or a toolbox trajectory alike; `run_metrics` applies it
-to a `RunResult`. The tracking figures reuse analysis.py's settling time, overshoot and IAE (one
+to a `RunResult`. The tracking figures reuse qsscontrol.results.analysis's settling time, overshoot and IAE (one
 definition in the package); this module adds what a comparison needs on top: actuator travel,
 time at limits and rate reversals as standalone functions, the energy proxy and the update rate.
 
-Conventions (the same as analysis.py's):
+Conventions (the same as qsscontrol.results.analysis's):
 - integrals use the trapezoidal rule on the samples;
 - a sample at a limit counts for the interval after it (sample and hold);
 - travel and reversals are counted between samples, so they are lower bounds when the signal can
@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .analysis import _BAND_FLOOR, integrated_absolute_error, overshoot, settling_time
-from .results import RunResult
+from ..results.analysis import _BAND_FLOOR, integrated_absolute_error, overshoot, settling_time
+from ..results.run_result import RunResult
 
 __all__ = [
     "TrackingMetrics", "ActuatorMetrics", "UpdateMetrics",

@@ -5,7 +5,7 @@ Decision variables: the states X_0..X_N and the inputs U_0..U_{N-1} of N shootin
 length dt. Constraints:
     X_0 = x(t),   X_{k+1} = F(X_k, U_k)                   (the plant over one interval)
     lower <= U_k <= upper,   |U_k - U_{k-1}| <= rate_limit dt,   U_{-1} = the input held now
-Cost (the linear MPC's, qsscontrol.mpc, so that the two can be compared term by term):
+Cost (the linear MPC's, qsscontrol.control.mpc, so that the two can be compared term by term):
     sum_{k=1..N} (X_k - r)^T Q (X_k - r) + (X_N - r)^T (Q_N - Q) (X_N - r)
   + sum_{k=0..N-1} (U_k - u_r)^T R (U_k - u_r) + (U_k - U_{k-1})^T S (U_k - U_{k-1})
 
@@ -48,7 +48,7 @@ def _casadi() -> Any:
     try:
         import casadi
     except ImportError as exc:
-        raise ImportError(f"qsscontrol.nmpc needs CasADi (with IPOPT): pip install 'qsscontrol[{EXTRA}]'") from exc
+        raise ImportError(f"qsscontrol.control.nmpc needs CasADi (with IPOPT): pip install 'qsscontrol[{EXTRA}]'") from exc
     return casadi
 
 
@@ -322,7 +322,7 @@ class Nmpc:
 
 class NmpcAutopilot:
     """The NMPC as a sampled-data autopilot with the baselines' interface (set_references, reset,
-    step, period), as qsscontrol.mpc.MpcAutopilot: towards the depth, heading (shortest turn) and
+    step, period), as qsscontrol.control.mpc.MpcAutopilot: towards the depth, heading (shortest turn) and
     speed references, the other weighted states to zero; inputs with a zero-width box stay at
     their trim."""
 

@@ -19,9 +19,9 @@ from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.patches import Circle  # noqa: E402
 from numpy.typing import NDArray  # noqa: E402
 
-from . import _core  # noqa: E402
-from .analysis import local_update_rate  # noqa: E402
-from .results import RunResult  # noqa: E402
+from .. import _core  # noqa: E402
+from ..results.analysis import local_update_rate  # noqa: E402
+from ..results.run_result import RunResult  # noqa: E402
 
 REFERENCE: dict[str, Any] = {"ls": "--", "color": "k", "lw": 0.9}
 LIMIT: dict[str, Any] = {"ls": ":", "color": "0.5", "lw": 0.8}
