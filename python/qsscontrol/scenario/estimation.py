@@ -20,46 +20,12 @@ from typing import Any
 
 import numpy as np
 
-from .schema import OnlyFields, ScenarioError, unknown
+from .schema import (CHANNEL_KEYS, CURRENT_KEYS, ESTIMATION_TABLES, ESTIMATOR_KEYS, SENSOR_KEYS, TRUTH_KEYS, Field,
+                     OnlyFields, ScenarioError, unknown)
 
-TABLES = ("truth", "current", "sensors", "estimator")
-
-# key -> (kind, help); kinds: "float", "int", "str", "strs", "floats" (a number or a list), "xyz"
-# (3 numbers), "pairs", "bias" ({ input = value }), "channel" (a number or a table).
-TRUTH_KEYS: dict[str, tuple[str, str]] = {
-    "damping_scale": ("float", "the sway/heave/rate (damping) forces of the truth scaled by this, > 0"),
-    "ballast": ("float", "an extra weight [N] (an added mass) at ballast_position"),
-    "ballast_position": ("xyz", "where the ballast sits [m], body axes [x, y, z] (a CG shift)"),
-    "input_bias": ("bias", "a fixed offset per input the truth adds: { name = value }"),
-    "step": ("float", "the truth's RK4 step [s]"),
-}
-CURRENT_KEYS: dict[str, tuple[str, str]] = {
-    "mode": ("str", '"constant" or "gauss_markov" (SIMremus100.m\'s first-order process)'),
-    "discretisation": ("str", '"exact" (exp(-h/T), the toolbox\'s) or "euler"'),
-    "step": ("float", "the current's sample time h [s]"),
-    "speed": ("channel", "Vc [m/s]: a number, or { initial, mean, time_constant, noise_std, lower, upper }"),
-    "direction": ("channel", "betaVc [rad], the direction it flows towards: as speed"),
-    "vertical": ("float", "w_c [m/s], positive down"),
-    "seed": ("int", "the current's random seed"),
-}
-CHANNEL_KEYS = ("initial", "mean", "time_constant", "noise_std", "lower", "upper")
-SENSOR_KEYS: dict[str, tuple[str, str]] = {
-    "kind": ("str", 'depth, ahrs, gyro, dvl or usbl (default: the table\'s name)'),
-    "states": ("strs", "the states it measures (default: the kind's)"),
-    "rate": ("float", "samples per second [Hz], > 0"),
-    "offset": ("float", "time of the first sample [s]"),
-    "noise_std": ("floats", "white-noise std, one or per state"),
-    "bias_walk": ("floats", "bias random-walk density [unit/sqrt(s)], one or per state"),
-    "dropouts": ("pairs", "[[begin, end], ...] intervals without samples [s]"),
-}
-ESTIMATOR_KEYS: dict[str, tuple[str, str]] = {
-    "source": ("str", '"true" (the truth injected every true_period), "ekf" or "raw" (the measurements)'),
-    "P0": ("floats", "the EKF's initial covariance diagonal, one or per state"),
-    "Q": ("floats", "the EKF's process-noise density diagonal [unit^2/s], one or per state"),
-    "max_step": ("float", "the EKF's RK4 substep [s]"),
-    "true_period": ("float", 'source "true": how often the true state is injected [s]'),
-    "seed": ("int", "the sensors' random seed"),
-}
+# The tables' keys are declared with every other key of the file, in schema.py (one Field each:
+# key, type and shape, help); this module holds their checks and their conversion to the core.
+TABLES = tuple(ESTIMATION_TABLES)
 
 
 @dataclass
@@ -102,7 +68,7 @@ def _value(kind: str, value: Any, key: str, fail: Fail) -> Any:
 
     if kind == "float":
         return number(value, key)
-    if kind == "int":
+    if kind == "seed":
         if not isinstance(value, numbers.Integral) or isinstance(value, (bool, np.bool_)) \
                 or not 0 <= int(value) <= _MOST_SEED:
             fail(key, f"expected a non-negative integer below 2**64, got {value!r}")
@@ -149,14 +115,14 @@ def _value(kind: str, value: Any, key: str, fail: Fail) -> Any:
     raise AssertionError(kind)
 
 
-def _table(data: Any, keys: dict[str, tuple[str, str]], prefix: str, fail: Fail) -> dict[str, Any]:
+def _table(data: Any, keys: dict[str, Field], prefix: str, fail: Fail) -> dict[str, Any]:
     if not isinstance(data, dict):
         fail(prefix, f"expected a table with keys {', '.join(keys)}, got {data!r}")
     out = {}
     for name, value in data.items():
         if name not in keys:
             fail(f"{prefix}.{name}", unknown("key", str(name), list(keys)))
-        out[name] = _value(keys[name][0], value, f"{prefix}.{name}", fail)
+        out[name] = _value(str(keys[name].kind), value, f"{prefix}.{name}", fail)
     return out
 
 
@@ -253,7 +219,7 @@ def to_core(spec: EstimationSpec, core: Any, core_module: Any) -> None:
     core.estimation = e
 
 
-def _changed(config: Any, default: Any, keys: dict[str, tuple[str, str]], skip: tuple[str, ...] = ()) -> dict[str, Any]:
+def _changed(config: Any, default: Any, keys: dict[str, Field], skip: tuple[str, ...] = ()) -> dict[str, Any]:
     """The fields of a core config that differ from the core's default, in the reader's form."""
     out: dict[str, Any] = {}
     for name in keys:
@@ -264,7 +230,7 @@ def _changed(config: Any, default: Any, keys: dict[str, tuple[str, str]], skip: 
             value, base = dict(value), dict(base)
         elif isinstance(value, (list, tuple, np.ndarray)):
             value, base = [tuple(v) if isinstance(v, tuple) else v for v in value], list(base)
-            if keys[name][0] in ("floats", "xyz"):
+            if keys[name].kind in ("floats", "xyz"):
                 value, base = [float(v) for v in value], [float(v) for v in base]
         if value != base:
             out[name] = value
@@ -330,14 +296,14 @@ def dumps_estimation(spec: EstimationSpec) -> list[str]:
     spec = check_estimation(spec, _fail)
     out: list[str] = []
 
-    def table(name: str, values: dict[str, Any] | None, keys: dict[str, tuple[str, str]]) -> None:
+    def table(name: str, values: dict[str, Any] | None, keys: dict[str, Field]) -> None:
         if values is None:
             return
         out.extend(["", f"[{name}]"])
         for key, value in values.items():
             if key == "dropouts":
                 value = [list(p) for p in value]
-            out.append(f"{key} = {_toml(value)}  # {keys[key][1]}")
+            out.append(f"{key} = {_toml(value)}  # {keys[key].help}")
 
     table("truth", spec.truth, TRUTH_KEYS)
     table("current", spec.current, CURRENT_KEYS)

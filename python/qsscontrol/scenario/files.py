@@ -40,7 +40,7 @@ from .schema import (
     SECTIONS,
     STATE_KEYS,
     TOP_LEVEL_KEYS,
-    ItemKey,
+    Field,
     Objective,
     PlantSpec,
     ScenarioError,
@@ -260,7 +260,7 @@ class _Reader:
         s.u0, s.u_f = u0, u_f
 
     def per_name(
-        self, value: Any, section: str, names: list[str], keys: dict[str, tuple[str, str]], what: str
+        self, value: Any, section: str, names: list[str], keys: dict[str, Field], what: str
     ) -> dict[str, dict[str, float]]:
         """[states] / [inputs]: name = { key = number, ... } for known names and keys only."""
         if value is None:
@@ -302,7 +302,7 @@ class _Reader:
         for name, entry in entries.items():
             i = self.input_names.index(name)
             for key, value_ in entry.items():
-                attr = INPUT_KEYS[key][0]
+                attr = INPUT_KEYS[key].attr
                 if attr == "P":
                     P[i, i] = value_
                 else:
@@ -316,7 +316,7 @@ class _Reader:
         value = data[name]
         if not isinstance(value, list) or not all(isinstance(v, dict) for v in value):
             self.fail(name, f"expected an array of tables ([[{name}]] sections), got {_describe(value)}")
-        spec: dict[str, ItemKey] = LISTS[name]
+        spec: dict[str, Field] = LISTS[name]
         out = []
         for k, item in enumerate(value):
             prefix = f"{name}[{k}]"
@@ -522,7 +522,7 @@ def controller_tables(s: Scenario, out: list[str]) -> None:
         out.extend(_aligned(rows))
     if not s.controller.tables():
         out.append("# [controller.pid] / [controller.smc]: gains over the tuned defaults (names: "
-                   "qsscontrol._core.controller_gain_names(kind)); [controller.mpc]: qsscontrol.control.mpc settings")
+                   "qsscontrol._core.controller_gain_names(kind)); [controller.mpc]: qsscontrol.mpc settings")
 
 
 PAPER_TOML_HEADER = """\

@@ -62,7 +62,7 @@ def _empty() -> NDArray[np.float64]:
     return np.zeros(0)
 
 
-_CONVERT: dict[type, Any] = {float: float, int: int, bool: bool, str: str}
+_CONVERT: dict[type | str, Any] = {float: float, int: int, bool: bool, str: str}  # by a scalar Field's kind
 
 
 _IMMUTABLE = (str, int, float, bool, type(None), np.generic, Path)
@@ -243,7 +243,7 @@ class Scenario(OnlyFields):
                 converted = getattr(_core, core_class)()
                 for key, spec in keys.items():
                     value = getattr(item, key)
-                    setattr(converted, key, list(value) if spec.kind.endswith("_list") else value)
+                    setattr(converted, key, list(value) if spec.kind in ("str_list", "float_list") else value)
                 items.append(converted)
             set_path(core, path, items)
         # The core holds the chosen kind's gains only (the MPC's table stays in Python).

@@ -1,9 +1,10 @@
 """The layout of a scenario: its classes, and which TOML key holds which field.
 
-One table here (SCALARS, STATE_KEYS, INPUT_KEYS, LISTS) serves the reader, the writer (its
-comments), the validator (the key it names in an error), the conversion to and from the C++
-core's `_core.Scenario` (each entry names the core's attribute) and the README, so that none of
-them can drift apart. The classes nest like the file and the C++ structure: `plant`, `horizon`
+Every key of the file is one `Field` in one of the tables here (SCALARS, STATE_KEYS, INPUT_KEYS,
+MPC_KEYS, LISTS and the estimation tables), which serve the reader, the writer (its comments),
+the validator (the key it names in an error), the conversion to and from the C++ core's
+`_core.Scenario` (each entry names the core's attribute) and the README, so that none of them
+can drift apart. The classes nest like the file and the C++ structure: `plant`, `horizon`
 and `guidance` are tables of their own in both. This module imports nothing of the package: it
 is the bottom of the scenario layer (schema -> estimation, validation -> files -> scenario).
 """
@@ -243,17 +244,29 @@ ODC_ONLY_PATHS = ("controller.series_terms", "controller.boundary_layer", "contr
 
 
 @dataclass(frozen=True)
-class Scalar:
-    """A single value: `key` in `[section]` (top level when section is None) is the Scenario's
-    attribute path `attr` and the core's `_core.Scenario` attribute path `core`."""
+class Field:
+    """One key of the file, declared once for the reader, the writer (its comment), the checks
+    (the key an error names), the conversion to and from the core and the README.
+
+    `key` in `[section]` (top level when section is None; "objectives" for an item of
+    [[objectives]], "sensors.<name>" for a key of any sensor) is the Python path `attr` (on the
+    Scenario, or on the item of an array of tables; "" for a key of a table that Python keeps
+    as a dict: [controller.mpc], the estimation tables) and the core's `_core.Scenario` path
+    `core` (when it differs from attr). `kind` is its type and shape: float, int, str, bool, or
+    "float_list", "str_list"; the estimation tables' "floats" (one number or one per state),
+    "strs", "xyz" (3 numbers), "pairs" ([[begin, end], ...]), "bias" ({ input = value }),
+    "channel" (a number or a table of CHANNEL_KEYS) and "seed" (an integer in [0, 2**64)).
+    `help` says what it means and its value rule (the core checks the values); `required`: an
+    item of an array of tables must give it."""
 
     section: str | None
     key: str
     attr: str
-    kind: type
+    kind: type | str
     unit: str
     help: str
     core: str = ""
+    required: bool = False
 
     @property
     def core_path(self) -> str:
@@ -264,7 +277,17 @@ class Scalar:
         return self.key if self.section is None else f"{self.section}.{self.key}"
 
 
-SCALARS: list[Scalar] = [
+# The fields of single values (the scalars of the top level and of [plant], [quantum], ...): the
+# same class, under the name the list of them has.
+Scalar = Field
+
+
+def keyed(*fields: Field) -> dict[str, Field]:
+    """The fields of one table by their key, in the file's order."""
+    return {f.key: f for f in fields}
+
+
+SCALARS: list[Field] = [
     Scalar(None, "t_end", "t_end", float, "s", "length of the run"),
     Scalar(None, "sample_period", "sample_period", float, "s", "the results are sampled this often (exact QSS2 polynomials)"),
     Scalar(None, "profile", "profile", bool, "", "time the QSS2 / control / executor split (costs a little)"),
@@ -317,20 +340,20 @@ FLAT_ALIASES: dict[str, str] = {
 # current_speed = 0.5); the core's registry lists them (validation.plant_models(), from _core.plant_models()).
 PLANT_PARAMETERS_ATTR = "plant.parameters"
 
-# Per state, in [states]: name = { initial = ..., dq_min = ... }.
-STATE_KEYS: dict[str, tuple[str, str]] = {
-    "initial": ("x0", "initial value x0"),
-    "dq_min": ("dq_min", "minimum quantum, > 0"),
-}
-# Per input, in [inputs]: name = { initial = ..., lower = ..., ... }.
-INPUT_KEYS: dict[str, tuple[str, str]] = {
-    "initial": ("u0", "initial value u0"),
-    "lower": ("lower", "lower limit the controller keeps"),
-    "upper": ("upper", "upper limit"),
-    "rate_limit": ("rate_limit", "|du/dt| <= rate_limit, > 0, per second"),
-    "u_f": ("u_f", "preset level u_f the penalty pulls towards"),
-    "P": ("P", "diagonal entry of the penalty matrix P"),
-}
+# Per state, in [states]: name = { initial = ..., dq_min = ... }; attr is the Scenario's array.
+STATE_KEYS: dict[str, Field] = keyed(
+    Field("states", "initial", "x0", float, "", "initial value x0"),
+    Field("states", "dq_min", "dq_min", float, "", "minimum quantum, > 0"),
+)
+# Per input, in [inputs]: name = { initial = ..., lower = ..., ... }; "P" is the diagonal of s.P.
+INPUT_KEYS: dict[str, Field] = keyed(
+    Field("inputs", "initial", "u0", float, "", "initial value u0"),
+    Field("inputs", "lower", "lower", float, "", "lower limit the controller keeps"),
+    Field("inputs", "upper", "upper", float, "", "upper limit"),
+    Field("inputs", "rate_limit", "rate_limit", float, "", "|du/dt| <= rate_limit, > 0, per second"),
+    Field("inputs", "u_f", "u_f", float, "", "preset level u_f the penalty pulls towards"),
+    Field("inputs", "P", "P", float, "", "diagonal entry of the penalty matrix P"),
+)
 
 # [controller] P = [[...]] holds a full P; it is written only when P is not diagonal.
 FULL_P_PATH = "controller.P"
@@ -346,68 +369,108 @@ LIST_PATHS: dict[str, tuple[str, type, str]] = {
 }
 
 
-@dataclass(frozen=True)
-class ItemKey:
-    kind: str  # "float", "int", "str", "str_list", "float_list"
-    required: bool
-    help: str
-
-
 # [controller.mpc]: qsscontrol.control.mpc.MpcConfig's fields (its `settings` dict is OSQP's, not a
 # scenario's). lower, upper default to the scenario's [inputs] limits; rate_limit to none in the
 # QP (the actuators still keep the scenario's rates in the loop), since a propeller at 1.2 rpm/s
 # would need a horizon of minutes to cross its range.
-MPC_KEYS: dict[str, ItemKey] = {
-    "horizon": ItemKey("int", False, "N steps of the plan, >= 1"),
-    "step": ItemKey("float", False, "dt of a step [s], > 0; the update period"),
-    "state_weights": ItemKey("float_list", False, "diag Q, one per state, >= 0 (default: the tuned design's)"),
-    "input_weights": ItemKey("float_list", False, "diag R, one per input, >= 0 (default: the tuned design's)"),
-    "rate_weights": ItemKey("float_list", False, "diag S on input steps, one per input (default 0)"),
-    "terminal_weights": ItemKey("float_list", False, "diag Q_N, one per state (default Q)"),
-    "lower": ItemKey("float_list", False, "input box of the QP (default: the [inputs] lower limits)"),
-    "upper": ItemKey("float_list", False, "(default: the [inputs] upper limits)"),
-    "rate_limit": ItemKey("float_list", False,
-                          "per second, one per input, inf: none (default: none in the QP); the plan "
-                          "must be long enough to cross each box at its rate"),
-    "eps": ItemKey("float", False, "OSQP eps_abs = eps_rel, > 0"),
-    "max_iter": ItemKey("int", False, "OSQP iterations per update"),
+MPC_KEYS: dict[str, Field] = keyed(
+    Field("controller.mpc", "horizon", "", "int", "", "N steps of the plan, >= 1"),
+    Field("controller.mpc", "step", "", "float", "", "dt of a step [s], > 0; the update period"),
+    Field("controller.mpc", "state_weights", "", "float_list", "", "diag Q, one per state, >= 0 (default: the tuned design's)"),
+    Field("controller.mpc", "input_weights", "", "float_list", "", "diag R, one per input, >= 0 (default: the tuned design's)"),
+    Field("controller.mpc", "rate_weights", "", "float_list", "", "diag S on input steps, one per input (default 0)"),
+    Field("controller.mpc", "terminal_weights", "", "float_list", "", "diag Q_N, one per state (default Q)"),
+    Field("controller.mpc", "lower", "", "float_list", "", "input box of the QP (default: the [inputs] lower limits)"),
+    Field("controller.mpc", "upper", "", "float_list", "", "(default: the [inputs] upper limits)"),
+    Field("controller.mpc", "rate_limit", "", "float_list", "",
+          "per second, one per input, inf: none (default: none in the QP); the plan "
+          "must be long enough to cross each box at its rate"),
+    Field("controller.mpc", "eps", "", "float", "", "OSQP eps_abs = eps_rel, > 0"),
+    Field("controller.mpc", "max_iter", "", "int", "", "OSQP iterations per update"),
+)
+
+
+# Arrays of tables ([[objectives]], ...). A file that has one replaces the preset's list. attr
+# is the item's field (Objective.name, ...), which is also the core's.
+LISTS: dict[str, dict[str, Field]] = {
+    "objectives": keyed(
+        Field("objectives", "name", "name", "str", "", "unique name", required=True),
+        Field("objectives", "states", "states", "str_list", "", "the states of the terms w (x - r)^2", required=True),
+        Field("objectives", "weights", "weights", "float_list", "", "w per term, > 0 (default 1)"),
+        Field("objectives", "references", "references", "float_list", "", "r per term (default: the state's initial value)"),
+        Field("objectives", "actuators", "actuators", "str_list", "",
+              "the inputs that serve this objective; sets are disjoint", required=True),
+    ),
+    "reference_changes": keyed(
+        Field("reference_changes", "time", "time", "float", "", "when [s]", required=True),
+        Field("reference_changes", "objective", "objective", "str", "", "whose term", required=True),
+        Field("reference_changes", "state", "state", "str", "", "which term", required=True),
+        Field("reference_changes", "value", "value", "float", "", "the new reference", required=True),
+    ),
+    "faults": keyed(
+        Field("faults", "time", "time", "float", "", "when [s]", required=True),
+        Field("faults", "input", "input", "str", "", "the input that sticks", required=True),
+        Field("faults", "value", "value", "float", "", "where it sticks (default 0)"),
+    ),
+    "reallocations": keyed(
+        Field("reallocations", "time", "time", "float", "", "when [s]", required=True),
+        Field("reallocations", "objective", "objective", "str", "", "which objective", required=True),
+        Field("reallocations", "actuators", "actuators", "str_list", "", "its new actuator set", required=True),
+    ),
+    "waypoints": keyed(
+        Field("waypoints", "x", "x", "float", "", "north [m]", required=True),
+        Field("waypoints", "y", "y", "float", "", "east [m]", required=True),
+        Field("waypoints", "z", "z", "float", "", "depth [m], >= 0", required=True),
+        Field("waypoints", "speed", "speed", "float", "",
+              "u_r on the leg towards it [m/s] (default: the u reference of the objectives)"),
+    ),
 }
 
 
-# Arrays of tables ([[objectives]], ...). A file that has one replaces the preset's list.
-LISTS: dict[str, dict[str, ItemKey]] = {
-    "objectives": {
-        "name": ItemKey("str", True, "unique name"),
-        "states": ItemKey("str_list", True, "the states of the terms w (x - r)^2"),
-        "weights": ItemKey("float_list", False, "w per term, > 0 (default 1)"),
-        "references": ItemKey("float_list", False, "r per term (default: the state's initial value)"),
-        "actuators": ItemKey("str_list", True, "the inputs that serve this objective; sets are disjoint"),
-    },
-    "reference_changes": {
-        "time": ItemKey("float", True, "when [s]"),
-        "objective": ItemKey("str", True, "whose term"),
-        "state": ItemKey("str", True, "which term"),
-        "value": ItemKey("float", True, "the new reference"),
-    },
-    "faults": {
-        "time": ItemKey("float", True, "when [s]"),
-        "input": ItemKey("str", True, "the input that sticks"),
-        "value": ItemKey("float", False, "where it sticks (default 0)"),
-    },
-    "reallocations": {
-        "time": ItemKey("float", True, "when [s]"),
-        "objective": ItemKey("str", True, "which objective"),
-        "actuators": ItemKey("str_list", True, "its new actuator set"),
-    },
-    "waypoints": {
-        "x": ItemKey("float", True, "north [m]"),
-        "y": ItemKey("float", True, "east [m]"),
-        "z": ItemKey("float", True, "depth [m], >= 0"),
-        "speed": ItemKey("float", False, "u_r on the leg towards it [m/s] (default: the u reference of the objectives)"),
-    },
+# The estimation tables (docs/estimation.md): how the truth differs from the controller's model,
+# the ocean current, the sensors and the estimator. Python keeps each as a dict (attr ""); the
+# core's config of the table has an attribute of the key's name (estimation.py fills them).
+TRUTH_KEYS: dict[str, Field] = keyed(
+    Field("truth", "damping_scale", "", "float", "", "the sway/heave/rate (damping) forces of the truth scaled by this, > 0"),
+    Field("truth", "ballast", "", "float", "", "an extra weight [N] (an added mass) at ballast_position"),
+    Field("truth", "ballast_position", "", "xyz", "", "where the ballast sits [m], body axes [x, y, z] (a CG shift)"),
+    Field("truth", "input_bias", "", "bias", "", "a fixed offset per input the truth adds: { name = value }"),
+    Field("truth", "step", "", "float", "", "the truth's RK4 step [s]"),
+)
+CURRENT_KEYS: dict[str, Field] = keyed(
+    Field("current", "mode", "", "str", "", '"constant" or "gauss_markov" (SIMremus100.m\'s first-order process)'),
+    Field("current", "discretisation", "", "str", "", '"exact" (exp(-h/T), the toolbox\'s) or "euler"'),
+    Field("current", "step", "", "float", "", "the current's sample time h [s]"),
+    Field("current", "speed", "", "channel", "",
+          "Vc [m/s]: a number, or { initial, mean, time_constant, noise_std, lower, upper }"),
+    Field("current", "direction", "", "channel", "", "betaVc [rad], the direction it flows towards: as speed"),
+    Field("current", "vertical", "", "float", "", "w_c [m/s], positive down"),
+    Field("current", "seed", "", "seed", "", "the current's random seed"),
+)
+# The keys of a current channel given as a table (a Gauss-Markov process).
+CHANNEL_KEYS = ("initial", "mean", "time_constant", "noise_std", "lower", "upper")
+SENSOR_KEYS: dict[str, Field] = keyed(
+    Field("sensors.<name>", "kind", "", "str", "", 'depth, ahrs, gyro, dvl or usbl (default: the table\'s name)'),
+    Field("sensors.<name>", "states", "", "strs", "", "the states it measures (default: the kind's)"),
+    Field("sensors.<name>", "rate", "", "float", "", "samples per second [Hz], > 0"),
+    Field("sensors.<name>", "offset", "", "float", "", "time of the first sample [s]"),
+    Field("sensors.<name>", "noise_std", "", "floats", "", "white-noise std, one or per state"),
+    Field("sensors.<name>", "bias_walk", "", "floats", "", "bias random-walk density [unit/sqrt(s)], one or per state"),
+    Field("sensors.<name>", "dropouts", "", "pairs", "", "[[begin, end], ...] intervals without samples [s]"),
+)
+ESTIMATOR_KEYS: dict[str, Field] = keyed(
+    Field("estimator", "source", "", "str", "",
+          '"true" (the truth injected every true_period), "ekf" or "raw" (the measurements)'),
+    Field("estimator", "P0", "", "floats", "", "the EKF's initial covariance diagonal, one or per state"),
+    Field("estimator", "Q", "", "floats", "", "the EKF's process-noise density diagonal [unit^2/s], one or per state"),
+    Field("estimator", "max_step", "", "float", "", "the EKF's RK4 substep [s]"),
+    Field("estimator", "true_period", "", "float", "", 'source "true": how often the true state is injected [s]'),
+    Field("estimator", "seed", "", "seed", "", "the sensors' random seed"),
+)
+# The estimation tables in the file's order; [sensors.<name>] holds one SENSOR_KEYS table per sensor.
+ESTIMATION_TABLES: dict[str, dict[str, Field]] = {
+    "truth": TRUTH_KEYS, "current": CURRENT_KEYS, "sensors": SENSOR_KEYS, "estimator": ESTIMATOR_KEYS,
 }
 
 SECTIONS = sorted({s.section for s in SCALARS if s.section is not None} | {"states", "inputs"})
-TOP_LEVEL_KEYS = [s.key for s in SCALARS if s.section is None] + SECTIONS + list(LISTS)
-# The estimation tables (estimation.py reads and writes them).
-TOP_LEVEL_KEYS += ["truth", "current", "sensors", "estimator"]
+TOP_LEVEL_KEYS = [s.key for s in SCALARS if s.section is None] + SECTIONS + list(LISTS) + list(ESTIMATION_TABLES)
