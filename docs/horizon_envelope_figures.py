@@ -27,11 +27,11 @@ def horizon_figure(scenario: qc.Scenario, title: str, path: Path) -> None:
     r = _core.run_scenario(scenario.to_core())
     t, tau, x = r["t"], r["objective_horizons"], r["x"]
     at_least = scenario.copy()
-    at_least.horizon_policy = "at_least"
+    at_least.horizon.policy = "at_least"
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     for k, name in enumerate(OBJECTIVES):
         top.step(t[1:], tau[1:, k], where="post", lw=1.0, label=f"{name} (longest over its actuators)")
-    top.axhline(scenario.horizon_length, ls="--", color="k", lw=0.9, label=f"T = {scenario.horizon_length:g} s")
+    top.axhline(scenario.horizon.length, ls="--", color="k", lw=0.9, label=f"T = {scenario.horizon.length:g} s")
     top.set_ylabel("horizon tau [s]")
     top.set_ylim(0, max(5.0, 1.1 * float(np.percentile(tau[1:, 2], 99.5))))
     top.legend(fontsize=8)

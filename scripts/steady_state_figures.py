@@ -36,8 +36,8 @@ T_END, SETTLED = 3600.0, 600.0
 def run(boundary_layer: float, gradient: str, scale: float = 1.0) -> qc.RunResult:
     s = qc.paper_scenario()
     s.t_end = T_END
-    s.boundary_layer, s.gradient = boundary_layer, gradient
-    s.dq_rel *= scale
+    s.controller.boundary_layer, s.controller.gradient = boundary_layer, gradient
+    s.quantum.dq_rel *= scale
     s.dq_min = s.dq_min * scale
     s.profile = False
     return qc.run(s)

@@ -118,10 +118,10 @@ def test_an_unknown_attribute_is_refused_with_a_did_you_mean(make, typo: str, fi
 
 def test_fields_stay_settable_and_scenarios_copy_and_pickle() -> None:
     s = qc.paper_scenario()
-    s.horizon_length = 2.0
+    s.horizon.length = 2.0
     s.objectives[0].weights = [3.0]
-    s.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
-    assert s.horizon_length == 2.0 and s.objectives[0].weights == [3.0]
+    s.guidance.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
+    assert s.horizon.length == 2.0 and s.objectives[0].weights == [3.0]
     for twin in (s.copy(), copy.deepcopy(s), pickle.loads(pickle.dumps(s))):
         assert twin == s and twin is not s
     with pytest.raises(AttributeError, match="no field 'nonsense'; expected one of: plant, x0, u0"):
@@ -132,7 +132,7 @@ def test_a_copy_shares_nothing_mutable_with_its_original() -> None:
     # Scenario.copy is a hand-written deep copy (run copies every scenario): every array, list,
     # dict and nested dataclass of the copy must be its own.
     s = qc.paper_scenario()
-    s.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
+    s.guidance.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
     s.controller.pid = {"depth.kp": 1.0}
     before = pickle.loads(pickle.dumps(s))  # not the copy under test
     for twin in (s.copy(), copy.deepcopy(s)):
@@ -143,7 +143,7 @@ def test_a_copy_shares_nothing_mutable_with_its_original() -> None:
         twin.objectives[1].name = "other"
         twin.plant.parameters["extra"] = 1.0
         twin.horizon.length = 9.0
-        twin.waypoints[0].x = -5.0
+        twin.guidance.waypoints[0].x = -5.0
         twin.controller.pid["depth.kp"] = 2.0
         assert s == before and twin != s
 

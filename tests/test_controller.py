@@ -74,7 +74,7 @@ def test_statistics_are_reported_with_the_papers_definitions(paper_run: qc.RunRe
 
 def test_literal_horizon_climbs_instead_of_diving() -> None:
     s = qc.paper_scenario()
-    s.horizon_policy = "literal"
+    s.horizon.policy = "literal"
     r = qc.run(s)
     z0 = s.x0[8]
     # The vehicle rises (z decreases) although the reference is 20 m deeper.
@@ -111,8 +111,8 @@ def test_gamma_z_stern_changes_sign_at_the_exact_crossing() -> None:
 
 def test_horizon_at_least_shorter_than_the_crossing_fails_to_hold_depth() -> None:
     s = qc.paper_scenario()
-    s.horizon_policy = "at_least"
-    s.horizon_length = 1.0
+    s.horizon.policy = "at_least"
+    s.horizon.length = 1.0
     r = qc.run(s)
     assert np.abs(r.state("z")[r.t >= 150] - s.objective("depth").reference("z")).max() > 1.0
 
@@ -176,7 +176,7 @@ def test_a_waypoint_speed_moves_the_propellers_preset_level() -> None:
     954.93 rpm. Left at the preset's 1193.7 rpm (1.5 m/s) the vehicle would reach 1.47 m/s.
     """
     s = qc.paper_scenario()
-    s.waypoints = [qc.Waypoint(x=2000.0, y=0.0, z=10.0, speed=1.2)]  # straight ahead, not reached in 300 s
+    s.guidance.waypoints = [qc.Waypoint(x=2000.0, y=0.0, z=10.0, speed=1.2)]  # straight ahead, not reached in 300 s
     r = qc.run(s)
     assert r.waypoint_index[-1] == 0
     # The ramp from 875 rpm at the 1.2 rpm/s rate limit takes 67 s; after 300 s n is within
@@ -197,9 +197,9 @@ def test_a_waypoint_speed_moves_the_propellers_preset_level() -> None:
         (lambda s: s.P.__setitem__((2, 2), -0.1), "positive definite"),
         (lambda s: s.rate_limit.__setitem__(0, 0.0), "rate limit"),
         (lambda s: s.u0.__setitem__(1, 0.5), "outside its limits"),
-        (lambda s: setattr(s, "horizon_length", 0.0), "horizon"),
-        (lambda s: setattr(s, "horizon_policy", "forever"), "horizon policy"),
-        (lambda s: setattr(s, "plant_variant", "nps"), "variant"),
+        (lambda s: setattr(s.horizon, "length", 0.0), "horizon"),
+        (lambda s: setattr(s.horizon, "policy", "forever"), "horizon policy"),
+        (lambda s: setattr(s.plant, "variant", "nps"), "variant"),
     ],
 )
 def test_bad_configuration_raises_value_error(change, message: str) -> None:

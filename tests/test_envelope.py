@@ -87,12 +87,12 @@ def test_every_case_uses_the_default_controller_settings() -> None:
     preset = qc.paper_scenario()
     for case in CASES:
         s = qc.Scenario.from_toml(ENVELOPE / f"{case}.toml")
-        assert (s.horizon_policy, s.horizon_length, s.horizon_max_length, s.series_terms) == (
-            preset.horizon_policy, preset.horizon_length, preset.horizon_max_length, preset.series_terms), case
-        assert (s.boundary_layer, s.gradient, s.envelope_guard) == (
-            preset.boundary_layer, preset.gradient, preset.envelope_guard) == (0.5, "predicted", True), case
+        assert (s.horizon.policy, s.horizon.length, s.horizon.max_length, s.controller.series_terms) == (
+            preset.horizon.policy, preset.horizon.length, preset.horizon.max_length, preset.controller.series_terms), case
+        assert (s.controller.boundary_layer, s.controller.gradient, s.controller.envelope_guard) == (
+            preset.controller.boundary_layer, preset.controller.gradient, preset.controller.envelope_guard) == (0.5, "predicted", True), case
         assert np.array_equal(s.P, preset.P) and np.array_equal(s.rate_limit, preset.rate_limit), case
-        assert np.array_equal(s.dq_min, preset.dq_min) and s.dq_rel == preset.dq_rel, case
+        assert np.array_equal(s.dq_min, preset.dq_min) and s.quantum.dq_rel == preset.quantum.dq_rel, case
         assert [(o.name, o.states, o.weights, o.actuators) for o in s.objectives] == [
             (o.name, o.states, o.weights, o.actuators) for o in preset.objectives], case
 
@@ -127,7 +127,7 @@ def test_without_the_envelope_guard_the_fast_dives_pitch_past_40_deg() -> None:
     failed = {}
     for case in ("speed_1.5", "speed_1.8"):
         s = qc.Scenario.from_toml(ENVELOPE / f"{case}.toml")
-        s.envelope_guard = False
+        s.controller.envelope_guard = False
         r = qc.run(s)
         failed[case] = (np.abs(r.state("theta")).max() > MAX_PITCH, np.abs(r.state("phi")).max() > MAX_ROLL)
         assert len(r.stats["envelope_violations"]) >= 1, case
@@ -153,5 +153,5 @@ def test_a_bad_envelope_guard_names_the_key(text: str, message: str) -> None:
 
 def test_envelope_guard_reads_and_round_trips() -> None:
     s = qc.Scenario.from_toml_string("[controller]\nenvelope_guard = false\n")
-    assert s.envelope_guard is False
+    assert s.controller.envelope_guard is False
     assert qc.Scenario.from_toml_string(s.to_toml_string()) == s

@@ -152,7 +152,7 @@ def test_the_paper_run_records_its_horizons_per_objective() -> None:
 
 def test_an_adaptive_grid_too_wide_is_refused_by_name() -> None:
     s = qc.paper_scenario()
-    s.horizon_length = 1e-12
+    s.horizon.length = 1e-12
     with pytest.raises(qc.ScenarioError, match="horizon.length: the adaptive horizon's grid"):
         s.validate()
     d = s.to_core()
@@ -163,10 +163,10 @@ def test_an_adaptive_grid_too_wide_is_refused_by_name() -> None:
 
 def test_adaptive_needs_the_exact_gamma() -> None:
     s = qc.paper_scenario()
-    s.series_terms = 12
+    s.controller.series_terms = 12
     with pytest.raises(qc.ScenarioError, match="controller.series_terms"):
         s.validate()
-    s.horizon_policy = "at_least"
+    s.horizon.policy = "at_least"
     s.validate()
 
 
@@ -174,7 +174,7 @@ def test_the_old_horizon_policies_remain() -> None:
     s = qc.paper_scenario()
     s.t_end = 30.0
     for policy in ("literal", "fixed", "at_least"):
-        s.horizon_policy = policy
+        s.horizon.policy = policy
         r = qc.run(s)
         tau = r.horizon[r.horizon > 0]
         if policy == "fixed":

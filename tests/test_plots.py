@@ -79,7 +79,7 @@ def test_figures_of_the_literal_horizon(tmp_path: Path) -> None:
     from qsscontrol.plots.figures import horizon_plot
 
     s = qc.paper_scenario()
-    s.horizon_policy, s.t_end = "literal", 30.0
+    s.horizon.policy, s.t_end = "literal", 30.0
     path = horizon_plot(qc.run(s), tmp_path / "horizon.png")
     assert path.stat().st_size > 10_000
 

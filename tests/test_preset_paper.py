@@ -79,5 +79,5 @@ def test_the_manoeuvre_and_its_start_are_the_papers(source: str, s: qc.Scenario)
     assert s.u_f[5] == pytest.approx(2500 * U_REF / np.pi, rel=1e-15)
     # "approximated using the first n terms, where n is the number of states" (section 3.1):
     # 0 stands for n.
-    assert s.series_terms == 0
-    assert not s.reference_changes and not s.faults and not s.reallocations and not s.waypoints
+    assert s.controller.series_terms == 0
+    assert not s.reference_changes and not s.faults and not s.reallocations and not s.guidance.waypoints

@@ -20,9 +20,9 @@ LITERAL = 'horizon = { policy = "literal" }\n'
 
 def _literal(action: str | None = None) -> qc.Scenario:
     s = qc.paper_scenario()
-    s.horizon_policy = "literal"
+    s.horizon.policy = "literal"
     if action is not None:
-        s.envelope_on_violation = action
+        s.envelope.on_violation = action
     return s
 
 
@@ -107,9 +107,9 @@ def test_ignore_records_nothing() -> None:
 
 def test_scenario_file_key_and_its_errors() -> None:
     s = qc.Scenario.from_toml_string('[envelope]\non_violation = "stop"\n')
-    assert s.envelope_on_violation == "stop"
+    assert s.envelope.on_violation == "stop"
     assert qc.Scenario.from_toml_string(s.to_toml_string()) == s
-    assert qc.paper_scenario().envelope_on_violation == "warn"
+    assert qc.paper_scenario().envelope.on_violation == "warn"
     with pytest.raises(qc.ScenarioError, match=r"envelope.on_violation: unknown envelope action 'stp' \(did you mean 'stop'\?\)"):
         qc.Scenario.from_toml_string('[envelope]\non_violation = "stp"\n')
     with pytest.raises(qc.ScenarioError, match="envelope.on_violation: expected a string"):

@@ -199,7 +199,7 @@ def test_odc_settings_with_another_kind_warn() -> None:
     with pytest.warns(UserWarning, match=r"controller.boundary_layer, horizon.length: settings of objective "
                                           r"directed control, without effect when controller.kind = 'pid'"):
         s = qc.Scenario.from_toml_string('[controller]\nkind = "pid"\nboundary_layer = 0.2\n[horizon]\nlength = 2.5\n')
-    assert s.boundary_layer == 0.2  # kept, for compare's ODC run
+    assert s.controller.boundary_layer == 0.2  # kept, for compare's ODC run
     # The writer puts every key out: the preset's values read back without a warning.
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -35,7 +35,7 @@ def test_paper_toml_and_the_preset_give_identical_results() -> None:
 def _everything_changed() -> qc.Scenario:
     """A scenario in which every field differs from the preset, with every kind of event."""
     s = qc.paper_scenario()
-    s.plant_variant = "corrected_crossflow"
+    s.plant.variant = "corrected_crossflow"
     s.x0 = s.x0 + np.linspace(0.01, 0.12, 12)
     s.u0 = np.array([0.01, -0.02, 0.0, 0.03, -0.04, 900.0])
     s.objectives = [
@@ -49,21 +49,21 @@ def _everything_changed() -> qc.Scenario:
     s.u_f = np.array([0.0, 0.01, 0.0, 0.0, 0.0, 1100.0])
     s.P = np.diag([0.3, 0.2, 0.1, 0.2, 0.2, 0.002])
     s.P[3, 4] = s.P[4, 3] = 0.05  # not diagonal: written as the full matrix
-    s.dq_rel = 2.5e-3
+    s.quantum.dq_rel = 2.5e-3
     s.dq_min = s.dq_min * 1.7
-    s.horizon_policy = "fixed"
-    s.horizon_length = 2.2
-    s.horizon_max_length = 30.0
-    s.series_terms = 9
+    s.horizon.policy = "fixed"
+    s.horizon.length = 2.2
+    s.horizon.max_length = 30.0
+    s.controller.series_terms = 9
     s.t_end = 250.0
     s.sample_period = 0.25
     s.reference_changes = [qc.ReferenceChange(100.0, "depth \"deep\"", "z", 28.0), qc.ReferenceChange(120.0, "speed", "u", 1.1)]
     s.faults = [qc.InputFault(150.0, "delta_s", 0.05)]
     s.reallocations = [qc.Reallocation(150.0, "depth \"deep\"", ["delta_bs", "delta_bp"])]
-    s.waypoints = [qc.Waypoint(100.0, 0.0, 20.0, 1.4), qc.Waypoint(100.0, 80.0, 22.5, 1.2)]
-    s.acceptance_radius = 6.5
-    s.lookahead = 15.0
-    s.guidance_period = 0.25
+    s.guidance.waypoints = [qc.Waypoint(100.0, 0.0, 20.0, 1.4), qc.Waypoint(100.0, 80.0, 22.5, 1.2)]
+    s.guidance.acceptance_radius = 6.5
+    s.guidance.lookahead = 15.0
+    s.guidance.period = 0.25
     s.profile = False
     return s
 
@@ -83,7 +83,7 @@ def test_round_trip_keeps_floats_exactly() -> None:
     s = qc.paper_scenario()
     s.x0[8] = 0.1 + 0.2  # 0.30000000000000004
     s.dq_min[0] = 1e-300
-    s.horizon_length = 1.0 / 3.0
+    s.horizon.length = 1.0 / 3.0
     assert qc.Scenario.from_toml_string(s.to_toml_string()) == s
 
 
@@ -96,7 +96,7 @@ def test_a_file_states_only_what_differs() -> None:
     )
     expected = qc.paper_scenario()
     expected.t_end = 120.0
-    expected.horizon_length = 2.0
+    expected.horizon.length = 2.0
     expected.rate_limit[5] = 2.0
     expected.x0[8] = 15.0
     assert s == expected
@@ -112,7 +112,7 @@ def test_objective_defaults_weights_one_and_references_the_initial_state() -> No
 
 def test_waypoint_speed_defaults_to_the_speed_reference() -> None:
     s = qc.Scenario.from_toml_string("[[waypoints]]\nx = 50.0\ny = 0.0\nz = 20.0\n")
-    assert s.waypoints == [qc.Waypoint(50.0, 0.0, 20.0, 1.5)]
+    assert s.guidance.waypoints == [qc.Waypoint(50.0, 0.0, 20.0, 1.5)]
 
 
 def test_show_output_is_valid_toml_of_the_same_scenario() -> None:

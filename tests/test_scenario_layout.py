@@ -7,6 +7,7 @@ import ast
 import re
 import subprocess
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -132,16 +133,47 @@ def test_a_file_of_the_old_layout_loads_unchanged() -> None:
 def test_the_scenario_nests_like_the_file_and_the_flat_names_still_work() -> None:
     s = qc.paper_scenario()
     assert (s.plant.model, s.plant.variant, s.horizon.length, s.guidance.waypoints) == ("npsauv", "toolbox", 1.8, [])
+    assert (s.quantum.dq_rel, s.controller.boundary_layer, s.envelope.on_violation) == (1e-3, 0.5, "warn")
     for flat, path in FLAT_ALIASES.items():
         section, name = path.split(".")
-        assert getattr(s, flat) is getattr(getattr(s, section), name), flat
-    s.horizon_length = 2.5
-    s.guidance_period = 0.2
+        with pytest.warns(DeprecationWarning, match=rf"Scenario\.{flat} is deprecated: use Scenario\.{path}\b"):
+            assert getattr(s, flat) is getattr(getattr(s, section), name), flat
+    with pytest.warns(DeprecationWarning):
+        s.horizon_length = 2.5
+    with pytest.warns(DeprecationWarning):
+        s.guidance_period = 0.2
     assert s.horizon.length == 2.5 and s.guidance.period == 0.2
     with pytest.raises(AttributeError, match=r"HorizonSpec has no field 'lenght' \(did you mean 'length'\?\)"):
         s.horizon.lenght = 2.0  # type: ignore[attr-defined]
     with pytest.raises(AttributeError, match="Scenario has no field 'horizon_lenght'"):
         s.horizon_lenght = 2.0  # type: ignore[attr-defined]
+
+
+def test_an_old_flat_name_warns_and_reads_and_writes_the_nested_field() -> None:
+    # [controller] boundary_layer is s.controller.boundary_layer, as in the file; the flat name
+    # of before still works, pointing at the new place.
+    s = qc.paper_scenario()
+    with pytest.warns(DeprecationWarning, match=r"Scenario\.boundary_layer is deprecated: use "
+                                                r"Scenario\.controller\.boundary_layer") as caught:
+        s.boundary_layer = 0.25
+    assert caught[0].filename == __file__  # the warning names the caller's line (stacklevel)
+    assert s.controller.boundary_layer == 0.25
+    with pytest.warns(DeprecationWarning, match="use Scenario.controller.boundary_layer"):
+        assert s.boundary_layer == 0.25
+    assert qc.Scenario.from_toml_string(s.to_toml_string()).controller.boundary_layer == 0.25
+    # The old flat dict form maps to the nested fields too (without a warning: no attribute was used).
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert qc.Scenario.from_core({"boundary_layer": 0.3, "dq_rel": 2e-3}).controller.boundary_layer == 0.3
+
+
+def test_the_quick_starts_flat_horizon_length_fails_under_w_error() -> None:
+    code = "import qsscontrol as qc\ns = qc.paper_scenario()\ns.horizon_length = 2.0\n"
+    done = subprocess.run([sys.executable, "-W", "error", "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode != 0 and "DeprecationWarning: Scenario.horizon_length is deprecated" in done.stderr, done.stderr
+    nested = code.replace("s.horizon_length", "s.horizon.length")
+    done = subprocess.run([sys.executable, "-W", "error", "-c", nested], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
 
 
 def test_the_table_covers_every_field_of_the_core_structure() -> None:

@@ -20,7 +20,7 @@ def _paper(t_end: float, rule: str = "default") -> qc.Scenario:
     s = qc.paper_scenario()
     s.t_end = t_end
     if rule == "bang_bang":  # the paper's eqs. (15)-(17) as written
-        s.boundary_layer, s.gradient = 0.0, "current"
+        s.controller.boundary_layer, s.controller.gradient = 0.0, "current"
     return s
 
 
@@ -45,7 +45,7 @@ def paper_run() -> qc.RunResult:
 
 def test_the_default_is_the_boundary_layer_with_the_predicted_gradient() -> None:
     s = qc.paper_scenario()
-    assert s.boundary_layer == 0.5 and s.gradient == "predicted"
+    assert s.controller.boundary_layer == 0.5 and s.controller.gradient == "predicted"
 
 
 def test_depth_and_heading_hold_after_600_s(long_run: qc.RunResult) -> None:
@@ -101,7 +101,7 @@ def test_the_old_horizon_keeps_the_roll_below_2_1_deg() -> None:
     # predicted effect on depth has the wrong sign below about 0.95 m/s, so it eases off in the
     # dive (5-8 deg instead of 20), the vehicle pitches to 15 deg and rolls 2.0 deg in the turn.
     s = _paper(300.0)
-    s.horizon_policy = "at_least"
+    s.horizon.policy = "at_least"
     assert np.abs(qc.run(s).state("phi")).max() < np.radians(2.1)
 
 
@@ -142,5 +142,5 @@ def test_bad_slope_rule_keys_name_the_key(text: str, key: str, message: str) -> 
 
 def test_slope_rule_keys_read_and_round_trip() -> None:
     s = qc.Scenario.from_toml_string("[controller]\nboundary_layer = 0\ngradient = \"current\"\n")
-    assert s.boundary_layer == 0.0 and s.gradient == "current"
+    assert s.controller.boundary_layer == 0.0 and s.controller.gradient == "current"
     assert qc.Scenario.from_toml_string(s.to_toml_string()) == s

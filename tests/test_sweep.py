@@ -155,8 +155,8 @@ def test_the_key_paths_set_the_scenario_fields_they_name() -> None:
     expected.objective("heading").references[0] = 0.4
     expected.x0[0] = 1.3
     expected.rate_limit[1] = 0.3
-    expected.horizon_policy = "fixed"
-    expected.series_terms = 8
+    expected.horizon.policy = "fixed"
+    expected.controller.series_terms = 8
     assert scenario == expected
 
 
@@ -247,10 +247,10 @@ def hand_built(index: int) -> qc.Scenario:
     rng = np.random.default_rng(np.random.SeedSequence([11, index]))
     s = qc.paper_scenario()
     s.t_end = 40.0
-    s.horizon_length = horizon
+    s.horizon.length = horizon
     s.x0[8] = z
     s.P[5, 5] = p
-    s.dq_rel = math.exp(rng.uniform(math.log(5e-4), math.log(3e-3)))
+    s.quantum.dq_rel = math.exp(rng.uniform(math.log(5e-4), math.log(3e-3)))
     return s
 
 
@@ -281,7 +281,7 @@ def test_rows_are_the_runs_they_name(serial_table: object) -> None:
         row = frame.iloc[index]  # type: ignore[attr-defined]
         result = qc.run(hand_built(index))
         assert row["seed"] == run_seed(11, index)
-        assert row["quantum.dq_rel"] == hand_built(index).dq_rel
+        assert row["quantum.dq_rel"] == hand_built(index).quantum.dq_rel
         for label in result.reference_labels:
             term = analysis.term_response(result, label)
             assert row[f"iae.{label}"] == term.iae
@@ -388,7 +388,7 @@ def test_an_envelope_violation_in_the_stats_marks_the_run(tmp_path: Path, monkey
 
     def with_violation(scenario: qc.Scenario, *args: Any, **kwargs: Any) -> qc.RunResult:
         result = original(scenario, *args, **kwargs)
-        if scenario.horizon_length == 2.0:
+        if scenario.horizon.length == 2.0:
             stats: dict[str, Any] = result.stats
             stats["envelope_violation"] = "z > 35 m at t = 12 s"  # what a later feature's run reports
         return result
@@ -414,9 +414,9 @@ def test_time_series_are_kept_on_request(tmp_path: Path) -> None:
     qc.sweep(spec, out=tmp_path / "s", save_series=True)
     stored = qc.RunResult.load(tmp_path / "s" / "series" / "run-00000003")
     expected = hand_built(0)  # runs = 1: run 3 is point 3 with the draw of index 3
-    expected.horizon_length, expected.x0[8], expected.P[5, 5] = 2.2, 14.0, 0.002
+    expected.horizon.length, expected.x0[8], expected.P[5, 5] = 2.2, 14.0, 0.002
     rng = np.random.default_rng(np.random.SeedSequence([11, 3]))
-    expected.dq_rel = math.exp(rng.uniform(math.log(5e-4), math.log(3e-3)))
+    expected.quantum.dq_rel = math.exp(rng.uniform(math.log(5e-4), math.log(3e-3)))
     direct = qc.run(expected)
     assert stored.scenario == expected
     assert np.array_equal(stored.x, direct.x) and np.array_equal(stored.u, direct.u)

@@ -9,6 +9,7 @@ import pytest
 
 import qsscontrol as qc
 from qsscontrol import _core
+from qsscontrol.scenario.schema import set_path
 from qsscontrol.scenario.validation import (
     HORIZON_LONGEST,
     HORIZON_LONGEST_CAP,
@@ -20,8 +21,8 @@ from qsscontrol.scenario.validation import (
 )
 
 
-def _set(attr: str, value: object) -> Callable[[qc.Scenario], None]:
-    return lambda s: setattr(s, attr, value)
+def _set(path: str, value: object) -> Callable[[qc.Scenario], None]:
+    return lambda s: set_path(s, path, value)
 
 
 def _set_objective(k: int, attr: str, value: object) -> Callable[[qc.Scenario], None]:
@@ -31,15 +32,15 @@ def _set_objective(k: int, attr: str, value: object) -> Callable[[qc.Scenario], 
 # Each case: the change, the key the error must name, and what it must say. Without the type
 # checks each of these raised TypeError (or ValueError without a key) from inside the checks.
 WRONG_TYPES: dict[str, tuple[Callable[[qc.Scenario], None], str, str]] = {
-    "variant_none": (_set("plant_variant", None), "plant.variant", "expected a string, got None"),
+    "variant_none": (_set("plant.variant", None), "plant.variant", "expected a string, got None"),
     "t_end_string": (_set("t_end", "300"), "t_end", 'expected a number, got the string "300"'),
     "t_end_bool": (_set("t_end", True), "t_end", "expected a number, got the boolean True"),
     "sample_period_none": (_set("sample_period", None), "sample_period", "expected a number, got None"),
-    "policy_number": (_set("horizon_policy", 1), "horizon.policy", "expected a string, got the number 1"),
-    "horizon_string": (_set("horizon_length", "1.8"), "horizon.length", "expected a number"),
-    "series_terms_float": (_set("series_terms", 12.5), "controller.series_terms", "expected an integer, got the number 12.5"),
+    "policy_number": (_set("horizon.policy", 1), "horizon.policy", "expected a string, got the number 1"),
+    "horizon_string": (_set("horizon.length", "1.8"), "horizon.length", "expected a number"),
+    "series_terms_float": (_set("controller.series_terms", 12.5), "controller.series_terms", "expected an integer, got the number 12.5"),
     "profile_string": (_set("profile", "yes"), "profile", "expected True or False"),
-    "lookahead_string": (_set("lookahead", "20"), "guidance.lookahead", "expected a number"),
+    "lookahead_string": (_set("guidance.lookahead", "20"), "guidance.lookahead", "expected a number"),
     "x0_none": (_set("x0", None), "x0", "expected 12 numbers (one per state), got None"),
     "u0_strings": (_set("u0", ["0"] * 6), "u0", "expected 6 numbers (one per input)"),
     "dq_min_ragged": (_set("dq_min", [[1e-7], 1e-7]), "dq_min", "expected 12 numbers"),
@@ -61,13 +62,13 @@ WRONG_TYPES: dict[str, tuple[Callable[[qc.Scenario], None], str, str]] = {
     "objective_as_dict": (_set("objectives", [{"name": "speed"}]), "objectives[0]",
                           "expected a qsscontrol.Objective, got a dict"),
     "objectives_none": (_set("objectives", None), "objectives", "expected a list of Objective, got None"),
-    "waypoint_x_string": (_set("waypoints", [qc.Waypoint("10", 0.0, 20.0, 1.5)]), "waypoints[0].x",  # type: ignore[arg-type]
+    "waypoint_x_string": (_set("guidance.waypoints", [qc.Waypoint("10", 0.0, 20.0, 1.5)]), "waypoints[0].x",  # type: ignore[arg-type]
                           'expected a number, got the string "10"'),
-    "waypoint_z_none": (_set("waypoints", [qc.Waypoint(10.0, 0.0, None, 1.5)]), "waypoints[0].z",  # type: ignore[arg-type]
+    "waypoint_z_none": (_set("guidance.waypoints", [qc.Waypoint(10.0, 0.0, None, 1.5)]), "waypoints[0].z",  # type: ignore[arg-type]
                         "expected a number, got None"),
-    "waypoint_speed_string": (_set("waypoints", [qc.Waypoint(10.0, 0.0, 20.0, "fast")]),  # type: ignore[arg-type]
+    "waypoint_speed_string": (_set("guidance.waypoints", [qc.Waypoint(10.0, 0.0, 20.0, "fast")]),  # type: ignore[arg-type]
                               "waypoints[0].speed", "expected a number"),
-    "waypoints_tuple_items": (_set("waypoints", [(10.0, 0.0, 20.0, 1.5)]), "waypoints[0]",
+    "waypoints_tuple_items": (_set("guidance.waypoints", [(10.0, 0.0, 20.0, 1.5)]), "waypoints[0]",
                               "expected a qsscontrol.Waypoint, got a tuple of 4 items"),
     "reference_change_time": (_set("reference_changes", [qc.ReferenceChange("100", "depth", "z", 25.0)]),  # type: ignore[arg-type]
                               "reference_changes[0].time", "expected a number"),
@@ -96,7 +97,7 @@ def test_types_are_checked_before_values() -> None:
     # A bad value (t_end < 0) earlier in the file and a bad type later: the type is reported.
     s = qc.paper_scenario()
     s.t_end = -1.0
-    s.waypoints = [qc.Waypoint(10.0, 0.0, "deep", 1.5)]  # type: ignore[arg-type]
+    s.guidance.waypoints = [qc.Waypoint(10.0, 0.0, "deep", 1.5)]  # type: ignore[arg-type]
     with pytest.raises(ScenarioError, match=r"waypoints\[0\]\.z: expected a number"):
         s.validate()
 
@@ -105,9 +106,9 @@ def test_numpy_numbers_ints_and_arrays_are_fine() -> None:
     s = qc.paper_scenario()
     s.t_end = 20  # an int
     s.sample_period = np.float64(0.5)
-    s.horizon_policy = "at_least"  # the series is for the fixed-length policies
-    s.series_terms = np.int64(12)
-    s.horizon_length = np.float32(2.0)
+    s.horizon.policy = "at_least"  # the series is for the fixed-length policies
+    s.controller.series_terms = np.int64(12)
+    s.horizon.length = np.float32(2.0)
     s.objectives[0].weights = np.array([1.0])
     s.objectives[2].references = (30.0, 0.0)
     s.x0 = list(s.x0)
@@ -119,12 +120,12 @@ def test_numpy_numbers_ints_and_arrays_are_fine() -> None:
 # ------------------------------------------------------------------------------ ranges
 
 OUT_OF_RANGE: dict[str, tuple[dict[str, float], str, str]] = {
-    "horizon_zero": ({"horizon_length": 0.0}, "horizon.length", "the horizon length must lie in (0, 600] s"),
-    "horizon_too_long": ({"horizon_length": 600.5, "horizon_max_length": 700.0}, "horizon.length",
+    "horizon_zero": ({"horizon.length": 0.0}, "horizon.length", "the horizon length must lie in (0, 600] s"),
+    "horizon_too_long": ({"horizon.length": 600.5, "horizon.max_length": 700.0}, "horizon.length",
                          "must lie in (0, 600] s (far beyond the vehicle's time constants), got 600.5"),
-    "cap_below_length": ({"horizon_length": 5.0, "horizon_max_length": 2.0}, "horizon.max_length",
+    "cap_below_length": ({"horizon.length": 5.0, "horizon.max_length": 2.0}, "horizon.max_length",
                          "must be >= horizon.length = 5 s"),
-    "cap_too_long": ({"horizon_max_length": 3601.0}, "horizon.max_length",
+    "cap_too_long": ({"horizon.max_length": 3601.0}, "horizon.max_length",
                      "the horizon cap must lie in [horizon.length, 3600] s"),
     "run_too_long": ({"t_end": 2e7, "sample_period": 100.0}, "t_end", "t_end = 2e7 s; at most 1e7 s"),
     "too_many_samples": ({"t_end": 1e7, "sample_period": 1e-6}, "sample_period",
@@ -137,8 +138,8 @@ OUT_OF_RANGE: dict[str, tuple[dict[str, float], str, str]] = {
 def test_out_of_range_settings_name_the_key(case: str) -> None:
     changes, key, expected = OUT_OF_RANGE[case]
     s = qc.paper_scenario()
-    for attr, value in changes.items():
-        setattr(s, attr, value)
+    for path, value in changes.items():
+        set_path(s, path, value)
     with pytest.raises(ScenarioError) as error:
         s.validate()
     assert error.value.key == key, str(error.value)
@@ -157,9 +158,9 @@ def _core_accepts(s: qc.Scenario) -> bool:
 @pytest.mark.parametrize(
     ("changes", "accepted"),
     [
-        ({"horizon_length": HORIZON_LONGEST, "horizon_max_length": HORIZON_LONGEST_CAP}, True),
-        ({"horizon_length": np.nextafter(HORIZON_LONGEST, np.inf), "horizon_max_length": HORIZON_LONGEST_CAP}, False),
-        ({"horizon_max_length": np.nextafter(HORIZON_LONGEST_CAP, np.inf)}, False),
+        ({"horizon.length": HORIZON_LONGEST, "horizon.max_length": HORIZON_LONGEST_CAP}, True),
+        ({"horizon.length": np.nextafter(HORIZON_LONGEST, np.inf), "horizon.max_length": HORIZON_LONGEST_CAP}, False),
+        ({"horizon.max_length": np.nextafter(HORIZON_LONGEST_CAP, np.inf)}, False),
         ({"t_end": LONGEST_RUN, "sample_period": 1e6}, True),
         ({"t_end": np.nextafter(LONGEST_RUN, np.inf), "sample_period": 1e6}, False),
         # Exactly MOST_SAMPLES is not constructed here: the core reserves memory for every sample.
@@ -168,8 +169,8 @@ def _core_accepts(s: qc.Scenario) -> bool:
 )
 def test_python_and_the_core_draw_the_same_bounds(changes: dict[str, float], accepted: bool) -> None:
     s = qc.paper_scenario()
-    for attr, value in changes.items():
-        setattr(s, attr, float(value))
+    for path, value in changes.items():
+        set_path(s, path, float(value))
     assert _core_accepts(s) == accepted
     if accepted:
         s.validate()
@@ -210,8 +211,8 @@ def test_run_takes_any_integer_count_of_chunks() -> None:
 def _with_waypoints(period: float) -> qc.Scenario:
     s = qc.paper_scenario()
     s.t_end = 10.0
-    s.waypoints = [qc.Waypoint(100.0, 0.0, 20.0, 1.5)]
-    s.guidance_period = period
+    s.guidance.waypoints = [qc.Waypoint(100.0, 0.0, 20.0, 1.5)]
+    s.guidance.period = period
     return s
 
 
@@ -232,7 +233,7 @@ def test_guidance_period_has_a_floor() -> None:
     below = _with_waypoints(float(np.nextafter(SHORTEST_GUIDANCE_PERIOD, 0.0)))
     assert not _core_accepts(below)
     # Without waypoints there is no guidance, and its period is not read.
-    s.waypoints = []
+    s.guidance.waypoints = []
     s.validate()
 
 

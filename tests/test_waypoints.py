@@ -21,26 +21,26 @@ def box() -> qc.RunResult:
 
 def test_box_is_four_waypoints_at_20_to_30_m(box: qc.RunResult) -> None:
     s = box.scenario
-    assert len(s.waypoints) == 4
-    assert all(20.0 <= w.z <= 30.0 for w in s.waypoints)
-    corners = {(w.x, w.y) for w in s.waypoints}
+    assert len(s.guidance.waypoints) == 4
+    assert all(20.0 <= w.z <= 30.0 for w in s.guidance.waypoints)
+    corners = {(w.x, w.y) for w in s.guidance.waypoints}
     assert len(corners) == 4
 
 
 def test_box_visits_every_waypoint_within_its_acceptance_radius_in_order(box: qc.RunResult) -> None:
     s = box.scenario
     times, distances = box.waypoint_reached_times, box.waypoint_reached_distances
-    assert len(times) == len(s.waypoints) == len(distances)
+    assert len(times) == len(s.guidance.waypoints) == len(distances)
     assert all(a < b for a, b in zip(times, times[1:]))  # one after the other
-    assert all(d <= s.acceptance_radius for d in distances)
+    assert all(d <= s.guidance.acceptance_radius for d in distances)
     # The active waypoint only ever steps forward, through each index, to "all reached".
     index = box.waypoint_index
-    assert index[0] == 0 and index[-1] == len(s.waypoints)
+    assert index[0] == 0 and index[-1] == len(s.guidance.waypoints)
     assert np.all(np.diff(index) >= 0)
-    assert set(np.unique(index)) == set(range(len(s.waypoints) + 1))
+    assert set(np.unique(index)) == set(range(len(s.guidance.waypoints) + 1))
     # Checked again from the sampled trajectory: at each reached time the vehicle is there.
     position = box.x[:, [6, 7, 8]]
-    for k, (w, time) in enumerate(zip(s.waypoints, times)):
+    for k, (w, time) in enumerate(zip(s.guidance.waypoints, times)):
         sample = int(np.argmin(np.abs(box.t - time)))
         assert box.t[sample] == pytest.approx(time, abs=1e-9)
         distance = np.linalg.norm(position[sample] - [w.x, w.y, w.z])
@@ -52,7 +52,7 @@ def test_box_visits_every_waypoint_within_its_acceptance_radius_in_order(box: qc
 def test_guidance_sets_the_references_leg_by_leg(box: qc.RunResult) -> None:
     s = box.scenario
     z_ref = box.reference("depth.z")
-    for k, w in enumerate(s.waypoints):
+    for k, w in enumerate(s.guidance.waypoints):
         on_leg = box.waypoint_index == k
         assert np.all(z_ref[on_leg] == w.z)
         assert np.all(box.reference("speed.u")[on_leg] == w.speed)
@@ -70,14 +70,14 @@ def _distance_to_legs(plan: np.ndarray, corners: np.ndarray) -> np.ndarray:
 
 def test_box_path_stays_within_5_m_of_its_legs_after_the_first_corner(box: qc.RunResult) -> None:
     s = box.scenario
-    corners = np.array([[0.0, 0.0]] + [[w.x, w.y] for w in s.waypoints])
+    corners = np.array([[0.0, 0.0]] + [[w.x, w.y] for w in s.guidance.waypoints])
     assert np.array_equal(box.x[0, [6, 7]], corners[0])  # the first leg starts where the vehicle does
     times = box.waypoint_reached_times
     after = (box.t >= times[0]) & (box.t <= times[-1])
     distance = _distance_to_legs(box.x[after][:, [6, 7]], corners)
     assert distance.max() < 5.0
     # The turns start in time: the vehicle neither swings out past a corner nor cuts it by 5 m.
-    for k, w in enumerate(s.waypoints[:-1]):
+    for k, w in enumerate(s.guidance.waypoints[:-1]):
         turn = (box.t >= times[k]) & (box.t <= times[k + 1])
         corner_distance = np.hypot(box.state("x")[turn] - w.x, box.state("y")[turn] - w.y).min()
         assert corner_distance < 5.0 / np.sin(np.pi / 4)  # the bisector's point 5 m from both legs

@@ -159,7 +159,7 @@ def propeller_figure(result: RunResult) -> Figure:
     u_ref = _reference_of(result, "u")
     fig, ax = plt.subplots(figsize=(7, 3.5))
     ax.plot(t, result.input("n"), label="n")
-    if s.waypoints and u_ref is not None and s.plant.model == "npsauv":
+    if s.guidance.waypoints and u_ref is not None and s.plant.model == "npsauv":
         # The guidance presets n to the trim rpm of each leg's speed.
         ax.plot(t, _core.NpsAuv.TRIM_RPM_PER_SPEED * u_ref, **REFERENCE, label="u_f (trim rpm for u_r)")
     else:
@@ -183,11 +183,11 @@ def path_figure(result: RunResult) -> Figure:
     north, east, depth = result.state("x"), result.state("y"), result.state("z")
     fig, (plan, side) = plt.subplots(1, 2, figsize=(10, 4.5), gridspec_kw={"width_ratios": [1, 1.2]})
     plan.plot(east, north, label="path")
-    if s.waypoints:  # the legs the guidance follows, from the start position
-        plan.plot([east[0]] + [w.y for w in s.waypoints], [north[0]] + [w.x for w in s.waypoints],
+    if s.guidance.waypoints:  # the legs the guidance follows, from the start position
+        plan.plot([east[0]] + [w.y for w in s.guidance.waypoints], [north[0]] + [w.x for w in s.guidance.waypoints],
                   ":", color="0.4", lw=1, label="legs")
-    for k, w in enumerate(s.waypoints):
-        plan.add_patch(Circle((w.y, w.x), s.acceptance_radius, fill=False, **REFERENCE))
+    for k, w in enumerate(s.guidance.waypoints):
+        plan.add_patch(Circle((w.y, w.x), s.guidance.acceptance_radius, fill=False, **REFERENCE))
         plan.plot(w.y, w.x, "s", color="C3", ms=5, label="waypoint" if k == 0 else None)
         plan.annotate(f"{k + 1}", (w.y, w.x), textcoords="offset points", xytext=(6, 6))
     reached = np.searchsorted(result.t, result.waypoint_reached_times)
@@ -198,7 +198,7 @@ def path_figure(result: RunResult) -> Figure:
     plan.set_aspect("equal", adjustable="datalim")
     plan.set_xlabel("east y [m]")
     plan.set_ylabel("north x [m]")
-    title = f"switching circles {s.acceptance_radius:g} m (dashed)" if s.waypoints else "no waypoints"
+    title = f"switching circles {s.guidance.acceptance_radius:g} m (dashed)" if s.guidance.waypoints else "no waypoints"
     plan.set_title(f"Plan view, {title}")
     plan.legend(fontsize="small")
 
@@ -233,8 +233,8 @@ def horizon_figure(result: RunResult) -> Figure:
     s = result.scenario
     fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
     top.step(result.t, result.horizon, where="post", label="tau")
-    if s.horizon_policy in ("fixed", "at_least", "adaptive"):
-        top.axhline(s.horizon_length, **REFERENCE, label=f"T = {s.horizon_length:g} s ({s.horizon_policy})")
+    if s.horizon.policy in ("fixed", "at_least", "adaptive"):
+        top.axhline(s.horizon.length, **REFERENCE, label=f"T = {s.horizon.length:g} s ({s.horizon.policy})")
     tau = result.horizon[result.horizon > 0]
     if len(tau) and tau.max() > 20 * tau.min():  # literal horizons span decades
         top.set_yscale("log")
@@ -242,7 +242,7 @@ def horizon_figure(result: RunResult) -> Figure:
         top.set_ylim(0, 1.25 * (tau.max() if len(tau) else 1.0))
     top.set_ylabel("horizon tau [s]")
     top.legend()
-    top.set_title(f"Horizon ({s.horizon_policy}) and control updates")
+    top.set_title(f"Horizon ({s.horizon.policy}) and control updates")
     bottom.plot(result.t[1:], local_update_rate(result, window_s=2.0), lw=0.8, label="over the last 2 s")
     mean = result.stats["mean_update_rate_hz"]
     bottom.axhline(mean, color="C1", label=f"mean {mean:.1f} Hz ({result.stats['control_calculations']} calculations)")

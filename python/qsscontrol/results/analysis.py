@@ -270,7 +270,7 @@ def control_update_stats(result: RunResult) -> dict[str, Any]:
         "tau_median_s": float(np.median(tau)) if len(tau) else None,
         "tau_max_s": float(tau.max()) if len(tau) else None,
         # With "at_least", how often the floor T (not the time to the next event) set tau.
-        "tau_at_floor_fraction": float(np.mean(tau == s.horizon_length)) if len(tau) else None,
+        "tau_at_floor_fraction": float(np.mean(tau == s.horizon.length)) if len(tau) else None,
     }
     out["max_local_update_rate_hz"] = float(np.max(local_update_rate(result)))
     return out
@@ -292,7 +292,7 @@ def waypoint_report(result: RunResult) -> list[dict[str, Any]]:
     """Per waypoint: where it is, when it was reached and how close the vehicle came."""
     s = result.scenario
     rows = []
-    for k, w in enumerate(s.waypoints):
+    for k, w in enumerate(s.guidance.waypoints):
         reached = k < len(result.waypoint_reached_times)
         rows.append({
             "index": k, "x": w.x, "y": w.y, "z": w.z, "speed": w.speed,
@@ -321,11 +321,11 @@ def cross_track_report(result: RunResult) -> list[dict[str, Any]]:
     distance to the leg's segment; max and RMS over the samples up to the last waypoint.
     """
     s = result.scenario
-    if not s.waypoints:
+    if not s.guidance.waypoints:
         return []
     plan = result.x[:, [6, 7]]
-    corners = np.array([plan[0]] + [[w.x, w.y] for w in s.waypoints], dtype=float)
-    count = len(s.waypoints)
+    corners = np.array([plan[0]] + [[w.x, w.y] for w in s.guidance.waypoints], dtype=float)
+    count = len(s.guidance.waypoints)
     active = np.asarray(result.waypoint_index)
     leg_of = np.full(len(result.t), -1)
     for k in range(count):

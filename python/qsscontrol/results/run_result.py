@@ -560,9 +560,9 @@ def _check_against_scenario(summary: Path, meta: dict[str, Any], scenario: Scena
     if objectives != [len(scenario.objectives)]:
         raise ValueError(f"{summary}: 'objective_values' has shape {tuple(meta['array_shapes']['objective_values'])}, "
                          f"expected one column per objective of the scenario ({len(scenario.objectives)})")
-    if len(meta["waypoint_reached_times"]) > len(scenario.waypoints):
+    if len(meta["waypoint_reached_times"]) > len(scenario.guidance.waypoints):
         raise ValueError(f"{summary}: {len(meta['waypoint_reached_times'])} waypoints reached, but the scenario "
-                         f"has {len(scenario.waypoints)}")
+                         f"has {len(scenario.guidance.waypoints)}")
 
 
 def result_paths(path: str | Path) -> tuple[Path, Path]:

@@ -7,7 +7,7 @@ replaces the preset's list. The layout is in `schema.py`; the writer puts every 
 the [controller.<kind>] tables the keys the scenario sets), so reading its output gives back an
 equal scenario. The state and input names are the plant's
 (its descriptor in the core). This module works on any Scenario it is given and imports no
-module above it (scenario.py imports this one; Scenario is named for the annotations only).
+module above it (scenario.py imports this one): it takes a ScenarioFields, which the Scenario class is.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import math
 import tomllib
 import warnings
 from collections.abc import Callable, Iterable
-from typing import TYPE_CHECKING, Any, TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
@@ -44,16 +44,14 @@ from .schema import (
     Objective,
     PlantSpec,
     ScenarioError,
+    ScenarioFields,
     get_path,
     set_path,
     unknown,
 )
 from .validation import plant_description, plant_models, core_errors
 
-if TYPE_CHECKING:  # for the annotations only
-    from .scenario import Scenario
-
-S = TypeVar("S", bound="Scenario")
+S = TypeVar("S", bound=ScenarioFields)
 
 # ---------------------------------------------------------------------------------- reading
 
@@ -193,7 +191,7 @@ class _Reader:
         s.estimation = read_estimation(data, self.fail)
         return s
 
-    def controller_tables(self, table: dict[str, Any], s: Scenario) -> None:
+    def controller_tables(self, table: dict[str, Any], s: ScenarioFields) -> None:
         """[controller.pid] / [controller.smc] (gains, flattened: a [controller.pid.speed]
         sub-table or a quoted "speed.kp" are the gain speed.kp) and [controller.mpc]."""
         for kind in GAIN_TABLES:
@@ -237,7 +235,7 @@ class _Reader:
                 self.fail(f"{prefix}{full}", "given twice (as a quoted name and in a sub-table)")
             out[full] = self.number(value, f"{prefix}{full}")
 
-    def trim_inputs(self, s: Scenario) -> None:
+    def trim_inputs(self, s: ScenarioFields) -> None:
         """An input whose `initial` (or `u_f`) the file leaves out starts at the plant's trim for
         the initial state (its preset: the trim at the references), for any plant: the core's
         complete_scenario fills them. A file the core cannot complete yet (a wrong shape, an
@@ -275,7 +273,7 @@ class _Reader:
             out[name] = {k: self.number(v, f"{section}.{name}.{k}") for k, v in entry.items()}
         return out
 
-    def states(self, value: Any, s: Scenario) -> None:
+    def states(self, value: Any, s: ScenarioFields) -> None:
         x0, dq_min = np.array(s.x0, dtype=float), np.array(s.dq_min, dtype=float)
         for name, entry in self.per_name(value, "states", self.state_names, STATE_KEYS, "state").items():
             i = self.state_names.index(name)
@@ -283,7 +281,7 @@ class _Reader:
             dq_min[i] = entry.get("dq_min", dq_min[i])
         s.x0, s.dq_min = x0, dq_min
 
-    def inputs(self, value: Any, full_P: Any, s: Scenario) -> None:
+    def inputs(self, value: Any, full_P: Any, s: ScenarioFields) -> None:
         vectors = {attr: np.array(getattr(s, attr), dtype=float) for attr in ("u0", "lower", "upper", "rate_limit", "u_f")}
         P = np.array(s.P, dtype=float)
         entries = self.per_name(value, "inputs", self.input_names, INPUT_KEYS, "input")
@@ -327,7 +325,7 @@ class _Reader:
             out.append({key: self.typed(v, spec[key].kind, f"{prefix}.{key}") for key, v in item.items()})
         return out
 
-    def lists(self, data: dict[str, Any], s: Scenario) -> None:
+    def lists(self, data: dict[str, Any], s: ScenarioFields) -> None:
         if "objectives" in data:
             s.objectives = []
             for item in self.items(data, "objectives"):
@@ -355,7 +353,7 @@ def _data_table(data: dict[str, Any], section: str) -> dict[str, Any]:
     return value if isinstance(value, dict) else {}
 
 
-def _speed_reference(s: Scenario, state_names: list[str]) -> float:
+def _speed_reference(s: ScenarioFields, state_names: list[str]) -> float:
     """The default speed of a waypoint: the u reference of the objectives, else u's initial value.
 
     An objective whose references are fewer than its states has no u reference to give; the
@@ -419,7 +417,7 @@ def _unit(unit: str) -> str:
     return f" [{unit}]" if unit and unit != "-" else ""
 
 
-def dumps_scenario(s: Scenario, header: str | None = None) -> str:
+def dumps_scenario(s: ScenarioFields, header: str | None = None) -> str:
     out: list[str] = []
     if header is None:
         header = (f"qsscontrol {__version__} scenario. Units: m, s, rad, rpm. Every field is written;\n"
@@ -507,7 +505,7 @@ def _key(name: str) -> str:
     return name if name.replace("_", "").isalnum() else json.dumps(name)
 
 
-def controller_tables(s: Scenario, out: list[str]) -> None:
+def controller_tables(s: ScenarioFields, out: list[str]) -> None:
     """[controller.pid], [controller.smc], [controller.mpc]: only the keys the scenario sets."""
     for kind in CONTROLLER_TABLES:
         table = getattr(s.controller, kind)

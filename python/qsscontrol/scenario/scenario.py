@@ -32,12 +32,14 @@ from .schema import (
     GAIN_TABLES,
     Alias,
     ControllerSpec,
+    EnvelopeSpec,
     GuidanceSpec,
     HorizonSpec,
     InputFault,
     Objective,
     OnlyFields,
     PlantSpec,
+    QuantumSpec,
     Reallocation,
     ReferenceChange,
     ScenarioError,
@@ -48,8 +50,8 @@ from .schema import (
 )
 from .validation import validate, plant_description, plant_models
 
-__all__ = ["ControllerSpec", "GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec", "Reallocation", "ReferenceChange",
-           "Scenario", "ScenarioSpec", "Waypoint", "load_scenario", "loads_scenario", "paper_scenario",
+__all__ = ["ControllerSpec", "EnvelopeSpec", "GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec",
+           "QuantumSpec", "Reallocation", "ReferenceChange", "Scenario", "ScenarioSpec", "Waypoint", "load_scenario", "loads_scenario", "paper_scenario",
            "plant_scenario", "resolve_scenario", "scenario_names", "shipped_scenarios", "suggest"]
 
 HORIZON_POLICIES = ("adaptive", "literal", "fixed", "at_least")  # re-exported for older imports
@@ -98,19 +100,23 @@ def _deep_copy(value: Any) -> Any:
 class Scenario(OnlyFields):
     """Everything that defines a run; every field may be changed before `run`.
 
-    It nests like the scenario file and the C++ structure: `plant` ([plant]: model, variant,
-    parameters), `horizon` ([horizon]: policy, length, max_length) and `guidance` ([guidance]
-    and [[waypoints]]: waypoints, acceptance_radius, lookahead, period, crab_gain); the other
-    fields are the core's own. The flat names of before (plant_variant, horizon_policy,
-    horizon_length, horizon_max_length, waypoints, acceptance_radius, lookahead,
-    guidance_period, crab_gain) still read and write the nested fields; they are deprecated.
+    It nests like the scenario file: `plant` ([plant]: model, variant, parameters), `quantum`
+    ([quantum]: dq_rel), `horizon` ([horizon]: policy, length, max_length), `controller`
+    ([controller]: kind, series_terms, boundary_layer, gradient, envelope_guard and the
+    [controller.<kind>] tables), `guidance` ([guidance] and [[waypoints]]: waypoints,
+    acceptance_radius, lookahead, period, crab_gain) and `envelope` ([envelope]: on_violation).
+    The per-state and per-input arrays (x0, dq_min from [states]; u0, lower, upper, rate_limit,
+    u_f, P from [inputs]) and the arrays of tables are its own fields. The flat names of before
+    (schema.FLAT_ALIASES: horizon_length, waypoints, dq_rel, boundary_layer,
+    envelope_on_violation, ...) still read and write the nested fields, with a
+    DeprecationWarning.
 
     For the NPS AUV II the inputs are in the paper's order (eq. 22): delta_r, delta_s,
     delta_b, delta_bs, delta_bp (rad) and n (rpm). The horizon policy is "adaptive" (the
     default: per actuator, from the local linear model, at least horizon.length), "literal"
     (time to the next integrator event), "fixed" (horizon.length) or "at_least" (the larger of
     the two). Angles (phi, theta, psi) and their references may lie outside (-pi, pi]: the run
-    normalises them. envelope_on_violation says what a run does when it leaves the plant's
+    normalises them. envelope.on_violation says what a run does when it leaves the plant's
     safe envelope: "warn" (record it in stats["envelope_violations"]), "stop" (raise
     SimulationError there) or "ignore".
 
@@ -129,22 +135,19 @@ class Scenario(OnlyFields):
     upper: NDArray[np.float64] = field(default_factory=_empty)
     u_f: NDArray[np.float64] = field(default_factory=_empty)
     P: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
-    dq_rel: float = 1e-3
+    quantum: QuantumSpec = field(default_factory=QuantumSpec)
     dq_min: NDArray[np.float64] = field(default_factory=_empty)
     horizon: HorizonSpec = field(default_factory=HorizonSpec)
-    series_terms: int = 0
     t_end: float = 300.0
     sample_period: float = 0.1
     reference_changes: list[ReferenceChange] = field(default_factory=list)
     faults: list[InputFault] = field(default_factory=list)
     reallocations: list[Reallocation] = field(default_factory=list)
     guidance: GuidanceSpec = field(default_factory=GuidanceSpec)
-    envelope_on_violation: str = "warn"
+    envelope: EnvelopeSpec = field(default_factory=EnvelopeSpec)
     profile: bool = True
-    boundary_layer: float = 0.5
-    gradient: str = "predicted"
-    envelope_guard: bool = True
-    # [controller] kind and the [controller.pid], [controller.smc], [controller.mpc] tables.
+    # [controller]: kind, the ODC settings and the [controller.pid], [controller.smc],
+    # [controller.mpc] tables.
     controller: ControllerSpec = field(default_factory=ControllerSpec)
     # [truth], [current], [sensors.<name>], [estimator] (estimation.py); absent: the paper's loop.
     estimation: EstimationSpec = field(default_factory=EstimationSpec)
@@ -159,6 +162,12 @@ class Scenario(OnlyFields):
     lookahead = Alias(FLAT_ALIASES["lookahead"])
     guidance_period = Alias(FLAT_ALIASES["guidance_period"])
     crab_gain = Alias(FLAT_ALIASES["crab_gain"])
+    dq_rel = Alias(FLAT_ALIASES["dq_rel"])
+    series_terms = Alias(FLAT_ALIASES["series_terms"])
+    boundary_layer = Alias(FLAT_ALIASES["boundary_layer"])
+    gradient = Alias(FLAT_ALIASES["gradient"])
+    envelope_guard = Alias(FLAT_ALIASES["envelope_guard"])
+    envelope_on_violation = Alias(FLAT_ALIASES["envelope_on_violation"])
 
     def objective(self, name: str) -> Objective:
         """The objective called `name` (KeyError listing the names if there is none)."""
@@ -288,7 +297,9 @@ class Scenario(OnlyFields):
                 value = [items[key](**item) for item in value]
             elif isinstance(value, np.ndarray) or key in _VECTORS:
                 value = np.array(value, dtype=float)
-            setattr(s, key, value)  # an unknown key raises AttributeError naming the fields
+            # The dict's flat names are the fields' of before: straight to the nested field, without
+            # the deprecation warning (the caller did not use a flat attribute).
+            set_path(s, FLAT_ALIASES.get(key, key), value)  # an unknown key raises AttributeError
         return s
 
 
@@ -319,7 +330,7 @@ def plant_scenario(plant: PlantSpec) -> Scenario:
     states, inputs = described["states"], described["inputs"]
     s.x0 = np.zeros(len(states))
     # Rounded, so that the file shows 0.003 and not 0.0029999999999999996.
-    s.dq_min = np.array([float(f"{0.3 * s.dq_rel * x['scale']:.12g}") for x in states])
+    s.dq_min = np.array([float(f"{0.3 * s.quantum.dq_rel * x['scale']:.12g}") for x in states])
     s.u0 = np.zeros(len(inputs))
     s.u_f = np.zeros(len(inputs))
     s.lower = np.array([u["lower"] for u in inputs], dtype=float)

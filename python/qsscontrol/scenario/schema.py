@@ -4,9 +4,11 @@ Every key of the file is one `Field` in one of the tables here (SCALARS, STATE_K
 MPC_KEYS, LISTS and the estimation tables), which serve the reader, the writer (its comments),
 the validator (the key it names in an error), the conversion to and from the C++ core's
 `_core.Scenario` (each entry names the core's attribute) and the README, so that none of them
-can drift apart. The classes nest like the file and the C++ structure: `plant`, `horizon`
-and `guidance` are tables of their own in both. This module imports nothing of the package: it
-is the bottom of the scenario layer (schema -> estimation, validation -> files -> scenario).
+can drift apart. The classes nest like the file: `plant`, `quantum`, `horizon`, `controller`,
+`guidance` and `envelope` are its tables (the C++ structure keeps the ODC settings, dq_rel and
+on_violation at its top level, which each field's core path says). This module imports nothing
+of the package: it is the bottom of the scenario layer (schema -> estimation, validation ->
+files -> scenario).
 """
 
 from __future__ import annotations
@@ -14,9 +16,10 @@ from __future__ import annotations
 import difflib
 import functools
 import operator
+import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import Any, Protocol
 
 
 class ScenarioError(ValueError):
@@ -68,24 +71,41 @@ class OnlyFields:
             error = AttributeError(f"{type(self).__name__} has no field {name!r}{suggest(name, known)}")
             error.name, error.obj = name, self
             raise error
+        alias = getattr(type(self), name, None)
+        if isinstance(alias, Alias):
+            warnings.warn(alias.deprecation(self), DeprecationWarning, stacklevel=2)  # at the caller's line
+            set_path(self, alias.path, value)
+            return
         object.__setattr__(self, name, value)
 
 
 class Alias:
     """A deprecated flat name for a nested field (`s.horizon_length` for `s.horizon.length`).
 
-    Kept readable and writable because scripts and tests written before the nesting use them.
+    Kept readable and writable, with a DeprecationWarning naming the new place, because scripts
+    written before the nesting use them.
     """
 
     def __init__(self, path: str) -> None:
         self.path = path
+        self.name = path
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def deprecation(self, obj: Any) -> str:
+        cls = type(obj).__name__
+        return f"{cls}.{self.name} is deprecated: use {cls}.{self.path}, nested as in the scenario file"
 
     def __get__(self, obj: Any, owner: type | None = None) -> Any:
         if obj is None:
             return self
+        warnings.warn(self.deprecation(obj), DeprecationWarning, stacklevel=2)
         return get_path(obj, self.path)
 
     def __set__(self, obj: Any, value: Any) -> None:
+        # Reached by object.__setattr__ only: OnlyFields.__setattr__ sets an alias itself.
+        warnings.warn(self.deprecation(obj), DeprecationWarning, stacklevel=2)
         set_path(obj, self.path, value)
 
 
@@ -180,6 +200,13 @@ class PlantSpec(OnlyFields):
 
 
 @dataclass
+class QuantumSpec(OnlyFields):
+    """The [quantum] table: the relative quantum (the minimum quantum per state is in [states])."""
+
+    dq_rel: float = 1e-3
+
+
+@dataclass
 class HorizonSpec(OnlyFields):
     """The [horizon] table: the policy and its lengths (see Scenario)."""
 
@@ -201,7 +228,8 @@ class GuidanceSpec(OnlyFields):
 
 @dataclass
 class ControllerSpec(OnlyFields):
-    """Which controller flies the scenario ([controller] kind) and the tables of the baselines.
+    """Which controller flies the scenario ([controller] kind), the tables of the baselines and
+    the settings of objective directed control.
 
     `kind`: "odc" (objective directed control, the default), "pid", "smc" (the C++ baselines,
     controllers/controller_registry.hpp) or "mpc" (qsscontrol.control.mpc in Python). `pid` and `smc`
@@ -215,6 +243,12 @@ class ControllerSpec(OnlyFields):
     pid: dict[str, float] = field(default_factory=dict)
     smc: dict[str, float] = field(default_factory=dict)
     mpc: dict[str, Any] = field(default_factory=dict)
+    # Objective directed control's settings, in [controller] beside kind (see SCALARS); after
+    # the tables, so that ControllerSpec(kind, pid, smc, mpc) keeps its meaning.
+    series_terms: int = 0
+    boundary_layer: float = 0.5
+    gradient: str = "predicted"
+    envelope_guard: bool = True
 
     @property
     def gains(self) -> dict[str, Any]:
@@ -225,6 +259,48 @@ class ControllerSpec(OnlyFields):
     def tables(self) -> dict[str, dict[str, Any]]:
         """The non-empty tables by kind."""
         return {kind: dict(getattr(self, kind)) for kind in CONTROLLER_TABLES if getattr(self, kind)}
+
+
+@dataclass
+class EnvelopeSpec(OnlyFields):
+    """The [envelope] table: what a run does when it leaves the plant's safe envelope."""
+
+    on_violation: str = "warn"
+
+
+class ScenarioFields(Protocol):
+    """What the reader, the writer and the checks (files.py, validation.py) use of a scenario:
+    the fields of the Scenario class (scenario.py) and its two conversions to the core. Named
+    here, below those modules, so that they type their argument without importing scenario.py,
+    which imports them. Arrays and the estimation tables are Any here; Scenario's own
+    annotations say what they hold."""
+
+    plant: PlantSpec
+    x0: Any
+    u0: Any
+    objectives: list[Objective]
+    rate_limit: Any
+    lower: Any
+    upper: Any
+    u_f: Any
+    P: Any
+    quantum: QuantumSpec
+    dq_min: Any
+    horizon: HorizonSpec
+    t_end: float
+    sample_period: float
+    reference_changes: list[ReferenceChange]
+    faults: list[InputFault]
+    reallocations: list[Reallocation]
+    guidance: GuidanceSpec
+    envelope: EnvelopeSpec
+    profile: bool
+    controller: ControllerSpec
+    estimation: Any
+
+    def plant_config(self) -> Any: ...
+
+    def to_core(self) -> Any: ...
 
 
 # The sub-tables of [controller]: the baselines' gains (names from _core.controller_gain_names)
@@ -294,7 +370,8 @@ SCALARS: list[Field] = [
     Scalar("plant", "model", "plant.model", str, "", 'the plant: "npsauv" (NPS AUV II) or "remus100" (REMUS 100)'),
     Scalar("plant", "variant", "plant.variant", str, "",
            'npsauv: "toolbox" (npsauv.m as it is) or "corrected_crossflow"; "" for a model without variants'),
-    Scalar("quantum", "dq_rel", "dq_rel", float, "-", "relative quantum: dQ_i = max(dq_min_i, dq_rel |x_i|); >= 0"),
+    Scalar("quantum", "dq_rel", "quantum.dq_rel", float, "-", "relative quantum: dQ_i = max(dq_min_i, dq_rel |x_i|); >= 0",
+           "dq_rel"),
     Scalar("horizon", "policy", "horizon.policy", str, "",
            '"adaptive" (per actuator, from the local model), "literal" (time to the next event), '
            '"fixed" (length) or "at_least" (the larger)'),
@@ -303,20 +380,22 @@ SCALARS: list[Field] = [
     Scalar("controller", "kind", "controller.kind", str, "",
            '"odc" (objective directed control), "pid", "smc" (C++ baselines) or "mpc" (qsscontrol.mpc); '
            "gains in [controller.<kind>]"),
-    Scalar("controller", "series_terms", "series_terms", int, "-",
-           "0: Gamma exact; N: the paper's series truncated at N terms (for comparison; not with adaptive)"),
-    Scalar("controller", "boundary_layer", "boundary_layer", float, "-",
-           "slope u_dot_i = -c_i / (b tau_i^2 P_ii) within its bounds; 0: the paper's bang-bang (eq. 17)"),
-    Scalar("controller", "gradient", "gradient", str, "",
-           '"predicted" (E where the free response is after tau) or "current" (at x_bar, eq. 10)'),
-    Scalar("controller", "envelope_guard", "envelope_guard", bool, "",
-           "an input turns back toward the plant's safe envelope when the prediction leaves it"),
+    Scalar("controller", "series_terms", "controller.series_terms", int, "-",
+           "0: Gamma exact; N: the paper's series truncated at N terms (for comparison; not with adaptive)",
+           "series_terms"),
+    Scalar("controller", "boundary_layer", "controller.boundary_layer", float, "-",
+           "slope u_dot_i = -c_i / (b tau_i^2 P_ii) within its bounds; 0: the paper's bang-bang (eq. 17)",
+           "boundary_layer"),
+    Scalar("controller", "gradient", "controller.gradient", str, "",
+           '"predicted" (E where the free response is after tau) or "current" (at x_bar, eq. 10)', "gradient"),
+    Scalar("controller", "envelope_guard", "controller.envelope_guard", bool, "",
+           "an input turns back toward the plant's safe envelope when the prediction leaves it", "envelope_guard"),
     Scalar("guidance", "acceptance_radius", "guidance.acceptance_radius", float, "m", "switching circle (3-D): the next leg begins inside it, or once past the waypoint"),
     Scalar("guidance", "lookahead", "guidance.lookahead", float, "m", "ALOS look-ahead distance Delta along the leg"),
     Scalar("guidance", "period", "guidance.period", float, "s", "the references are updated this often"),
     Scalar("guidance", "crab_gain", "guidance.crab_gain", float, "1/(m s)",
            "ALOS adaptation gain of the crab-angle estimate; 0 is plain line of sight"),
-    Scalar("envelope", "on_violation", "envelope_on_violation", str, "",
+    Scalar("envelope", "on_violation", "envelope.on_violation", str, "",
            '"warn" (record; the command line warns), "stop" (error at the first violation) or "ignore"',
            "on_violation"),
 ]
@@ -334,6 +413,12 @@ FLAT_ALIASES: dict[str, str] = {
     "lookahead": "guidance.lookahead",
     "guidance_period": "guidance.period",
     "crab_gain": "guidance.crab_gain",
+    "dq_rel": "quantum.dq_rel",
+    "series_terms": "controller.series_terms",
+    "boundary_layer": "controller.boundary_layer",
+    "gradient": "controller.gradient",
+    "envelope_guard": "controller.envelope_guard",
+    "envelope_on_violation": "envelope.on_violation",
 }
 
 # [plant] holds model and variant, and the model's named parameters beside them (REMUS 100:

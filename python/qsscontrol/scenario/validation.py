@@ -14,7 +14,7 @@ import json
 import numbers
 from collections.abc import Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
@@ -33,13 +33,11 @@ from .schema import (
     SCALARS,
     ControllerSpec,
     ScenarioError,
+    ScenarioFields,
     get_path,
     suggest,
     unknown,
 )
-
-if TYPE_CHECKING:  # for the annotations only: scenario.py imports this module
-    from .scenario import Scenario
 
 __all__ = ["ScenarioError", "core_errors", "core_scenario", "describe", "is_integer", "is_number", "mpc_config",
            "suggest", "unknown", "validate"]
@@ -121,7 +119,7 @@ def core_errors(source: str) -> Iterator[None]:
 class _Types:
     """The type and shape checks, all of them before the core sees a value."""
 
-    def __init__(self, scenario: Scenario, source: str) -> None:
+    def __init__(self, scenario: ScenarioFields, source: str) -> None:
         self.s = scenario
         self.source = source
 
@@ -224,7 +222,7 @@ class _Types:
                     self.typed(f"controller.mpc.{name}", value, MPC_KEYS[name].kind)
 
 
-def core_scenario(scenario: Scenario, source: str = "scenario") -> Any:
+def core_scenario(scenario: ScenarioFields, source: str = "scenario") -> Any:
     """The scenario as the core's `_core.Scenario`, after the type and shape checks.
 
     A name the core does not know (horizon.policy = "forever") is refused on the way, with
@@ -237,7 +235,7 @@ def core_scenario(scenario: Scenario, source: str = "scenario") -> Any:
         raise ScenarioError(source, error.key, error.problem) from None
 
 
-def validate(scenario: Scenario, source: str = "scenario", memory_budget: int | None = None) -> None:
+def validate(scenario: ScenarioFields, source: str = "scenario", memory_budget: int | None = None) -> None:
     """Raises ScenarioError for the first problem found, naming `source` and the key.
 
     `memory_budget` (bytes) bounds the run's samples; None: QSSCONTROL_MEMORY_BUDGET, else a
@@ -257,7 +255,7 @@ def validate(scenario: Scenario, source: str = "scenario", memory_budget: int | 
         mpc_config(scenario, source)
 
 
-def mpc_config(scenario: Scenario, source: str = "scenario") -> Any:
+def mpc_config(scenario: ScenarioFields, source: str = "scenario") -> Any:
     """The scenario's [controller.mpc] as a checked `qsscontrol.control.mpc.MpcConfig`: the table's fields
     over the tuned design (qsscontrol.control.mpc_loop.MPC_TUNING: its weights by state name, the planes
     boxed at the scenario's input limits, rate limits none in the QP). MpcConfig.check's problems,
