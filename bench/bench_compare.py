@@ -7,9 +7,9 @@ npsauv_manoeuvre / remus100_manoeuvre: 1.5 m/s, 10 m -> 30 m, heading 0.9 rad, 3
 once by each of odc, pid, smc and mpc in the same QSS2 loop, after one warm-up run each. CPU
 time per update is measured in process around each control calculation (ODC through a timing
 wrapper: two clock reads per update, about 40 ns, are part of its figure). The MPC (Python,
-OSQP; qsscontrol.mpc_loop) is a Python law sampled every 0.2 s by the C++ callback controller:
-its figure includes taking the GIL and the Python call. Without osqp (or with --no-mpc) its row
-is left out.
+OSQP; qsscontrol.control.mpc_loop) is a Python law sampled every 0.2 s by the C++ callback
+controller: its figure includes taking the GIL and the Python call. Without osqp (or with
+--no-mpc) its row is left out.
 
 One run on a shared machine: figures move by some 10-20 % between runs.
 """

@@ -2,9 +2,10 @@
 
 Everything works on sample arrays (times, a signal, its reference or its limits), so it serves a
 `RunResult`, a baseline's sampled-data run or a toolbox trajectory alike; `run_metrics` applies it
-to a `RunResult`. The tracking figures reuse qsscontrol.results.analysis's settling time, overshoot and IAE (one
-definition in the package); this module adds what a comparison needs on top: actuator travel,
-time at limits and rate reversals as standalone functions, the energy proxy and the update rate.
+to a `RunResult`. The tracking figures reuse the settling time, overshoot and IAE of
+qsscontrol.results.analysis (one definition in the package); this module adds what a comparison
+needs on top: actuator travel, time at limits and rate reversals as standalone functions, the
+energy proxy and the update rate.
 
 Conventions (the same as qsscontrol.results.analysis's):
 - integrals use the trapezoidal rule on the samples;
