@@ -137,16 +137,18 @@ def bench_scenario(label: str, name: str, runs: int) -> dict[str, Any]:
 CONFIGURATIONS: list[tuple[str, dict[str, Any]]] = [
     ("default: exact Gamma, adaptive horizon, boundary layer", {}),
     ("exact Gamma, fixed 2.4 s horizon", {"horizon.policy": "fixed", "horizon.length": 2.4}),
-    ("exact Gamma, fixed 2.4 s, bang-bang", {"horizon.policy": "fixed", "horizon.length": 2.4, "boundary_layer": 0.0}),
+    ("exact Gamma, fixed 2.4 s, bang-bang",
+     {"horizon.policy": "fixed", "horizon.length": 2.4, "controller.boundary_layer": 0.0}),
     ("series of 4 terms, fixed 2.4 s, bang-bang",
-     {"horizon.policy": "fixed", "horizon.length": 2.4, "boundary_layer": 0.0, "series_terms": 4}),
+     {"horizon.policy": "fixed", "horizon.length": 2.4, "controller.boundary_layer": 0.0,
+      "controller.series_terms": 4}),
     ("series of 4 terms, literal horizon, bang-bang",
-     {"horizon.policy": "literal", "boundary_layer": 0.0, "series_terms": 4}),
+     {"horizon.policy": "literal", "controller.boundary_layer": 0.0, "controller.series_terms": 4}),
     # The controller of 8a71d99, on which issue 15 measured 24 f per integrator event (the
     # same 17,355 events): the series of 12 terms at a fixed 1.8 s, bang-bang, E at x_bar.
     ("issue 15's: series 12, fixed 1.8 s, bang-bang, E at x_bar",
-     {"horizon.policy": "fixed", "horizon.length": 1.8, "boundary_layer": 0.0, "series_terms": 12,
-      "gradient": "current", "envelope_guard": False}),
+     {"horizon.policy": "fixed", "horizon.length": 1.8, "controller.boundary_layer": 0.0,
+      "controller.series_terms": 12, "controller.gradient": "current", "controller.envelope_guard": False}),
 ]
 
 
