@@ -21,21 +21,19 @@ import qsscontrol as qc
 # The variants of the paper's controller that the paper-results page compares.
 PAPER_RULES: dict[str, Callable[[Any], None]] = {
     "default: adaptive, boundary layer, predicted E": lambda s: None,
-    "`at_least` 1.8 s, boundary layer, predicted E": lambda s: setattr(s, "horizon_policy", "at_least"),
-    "paper's rule, adaptive": lambda s: (setattr(s, "boundary_layer", 0.0), setattr(s, "gradient", "current")),
+    "`at_least` 1.8 s, boundary layer, predicted E": lambda s: setattr(s.horizon, "policy", "at_least"),
+    "paper's rule, adaptive": lambda s: (setattr(s.controller, "boundary_layer", 0.0),
+                                         setattr(s.controller, "gradient", "current")),
     "paper's rule, `at_least` 1.8 s": lambda s: (
-        setattr(s, "boundary_layer", 0.0), setattr(s, "gradient", "current"), setattr(s, "horizon_policy", "at_least")),
+        setattr(s.controller, "boundary_layer", 0.0), setattr(s.controller, "gradient", "current"),
+        setattr(s.horizon, "policy", "at_least")),
 }
 
 
 @functools.cache
 def paper_run(rule: str) -> Any:
-    import warnings
-
     s = qc.paper_scenario()
-    with warnings.catch_warnings():  # the flat names are the short way to say it here
-        warnings.simplefilter("ignore", DeprecationWarning)
-        PAPER_RULES[rule](s)
+    PAPER_RULES[rule](s)
     return qc.run(s)
 
 
@@ -106,7 +104,7 @@ def remus100_table() -> str:
 
 def box_waypoints() -> str:
     """When the box reaches each waypoint and how near it passes (scenarios/box.toml)."""
-    from qsscontrol import analysis
+    from qsscontrol.results import analysis
 
     waypoints = analysis.summarize(shipped_run("box"))["waypoints"]
     times = ", ".join(f"{w['time_s']:g}" for w in waypoints if w["reached"])
@@ -116,7 +114,7 @@ def box_waypoints() -> str:
 
 
 def box_cross_track_table() -> str:
-    from qsscontrol import analysis
+    from qsscontrol.results import analysis
 
     legs = analysis.summarize(shipped_run("box"))["cross_track"]
     return "\n".join([

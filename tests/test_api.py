@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 import qsscontrol as qc
-from qsscontrol import scenario as scenario_module
+from qsscontrol.scenario import scenario as scenario_module
 
 SCENARIOS = Path(__file__).resolve().parent.parent / "scenarios"
 
@@ -118,10 +118,10 @@ def test_an_unknown_attribute_is_refused_with_a_did_you_mean(make, typo: str, fi
 
 def test_fields_stay_settable_and_scenarios_copy_and_pickle() -> None:
     s = qc.paper_scenario()
-    s.horizon_length = 2.0
+    s.horizon.length = 2.0
     s.objectives[0].weights = [3.0]
-    s.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
-    assert s.horizon_length == 2.0 and s.objectives[0].weights == [3.0]
+    s.guidance.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
+    assert s.horizon.length == 2.0 and s.objectives[0].weights == [3.0]
     for twin in (s.copy(), copy.deepcopy(s), pickle.loads(pickle.dumps(s))):
         assert twin == s and twin is not s
     with pytest.raises(AttributeError, match="no field 'nonsense'; expected one of: plant, x0, u0"):
@@ -132,7 +132,7 @@ def test_a_copy_shares_nothing_mutable_with_its_original() -> None:
     # Scenario.copy is a hand-written deep copy (run copies every scenario): every array, list,
     # dict and nested dataclass of the copy must be its own.
     s = qc.paper_scenario()
-    s.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
+    s.guidance.waypoints = [qc.Waypoint(10.0, 0.0, 12.0, 1.2)]
     s.controller.pid = {"depth.kp": 1.0}
     before = pickle.loads(pickle.dumps(s))  # not the copy under test
     for twin in (s.copy(), copy.deepcopy(s)):
@@ -143,7 +143,7 @@ def test_a_copy_shares_nothing_mutable_with_its_original() -> None:
         twin.objectives[1].name = "other"
         twin.plant.parameters["extra"] = 1.0
         twin.horizon.length = 9.0
-        twin.waypoints[0].x = -5.0
+        twin.guidance.waypoints[0].x = -5.0
         twin.controller.pid["depth.kp"] = 2.0
         assert s == before and twin != s
 
@@ -246,7 +246,8 @@ def test_every_public_name_has_a_docstring() -> None:
 
 
 def test_plot_and_analysis_functions_have_docstrings() -> None:
-    from qsscontrol import analysis, plots
+    from qsscontrol.plots import figures as plots
+    from qsscontrol.results import analysis
 
     for module in (plots, analysis):
         missing = [name for name, value in vars(module).items()
@@ -303,7 +304,7 @@ def test_import_loads_nothing_until_a_name_is_used() -> None:
 
     code = ("import sys, qsscontrol as qc\n"
             "assert 'numpy' not in sys.modules and 'qsscontrol._core' not in sys.modules, sorted(sys.modules)\n"
-            "assert qc._core.__name__ == 'qsscontrol._core' and qc.mpc.__name__ == 'qsscontrol.mpc'\n"
+            "assert qc._core.__name__ == 'qsscontrol._core' and qc.control.__name__ == 'qsscontrol.control'\n"
             "assert callable(qc.compare) and callable(qc.sweep) and qc.NpsAuv is qc._core.NpsAuv\n"
             "assert 'A simulation that cannot go on' in qc.SimulationError.__doc__\n"
             "try:\n    qc.no_such_name\nexcept AttributeError as e:\n    assert 'no_such_name' in str(e)\n"

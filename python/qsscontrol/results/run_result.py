@@ -27,11 +27,11 @@ from typing import IO, TYPE_CHECKING, Any, cast
 import numpy as np
 from numpy.typing import NDArray
 
-from . import __version__
-from . import estimation_results
-from .estimation_results import EstimationResult
-from .scenario import Scenario
-from .validation import plant_description
+from .._core import __version__
+from ..scenario.scenario import Scenario
+from ..scenario.validation import plant_description
+from . import estimation as estimation_results
+from .estimation import EstimationResult
 
 if TYPE_CHECKING:
     import pandas
@@ -79,7 +79,7 @@ class RunResult:
     stats: dict[str, Any]
     scenario: Scenario
     # A run with a separate truth (the estimation tables): the model, sigmas, measurements and
-    # innovations (estimation_results.py); None otherwise. x above is then the truth.
+    # innovations (estimation.py); None otherwise. x above is then the truth.
     estimation: EstimationResult | None = None
 
     def __eq__(self, other: object) -> bool:
@@ -560,9 +560,9 @@ def _check_against_scenario(summary: Path, meta: dict[str, Any], scenario: Scena
     if objectives != [len(scenario.objectives)]:
         raise ValueError(f"{summary}: 'objective_values' has shape {tuple(meta['array_shapes']['objective_values'])}, "
                          f"expected one column per objective of the scenario ({len(scenario.objectives)})")
-    if len(meta["waypoint_reached_times"]) > len(scenario.waypoints):
+    if len(meta["waypoint_reached_times"]) > len(scenario.guidance.waypoints):
         raise ValueError(f"{summary}: {len(meta['waypoint_reached_times'])} waypoints reached, but the scenario "
-                         f"has {len(scenario.waypoints)}")
+                         f"has {len(scenario.guidance.waypoints)}")
 
 
 def result_paths(path: str | Path) -> tuple[Path, Path]:
