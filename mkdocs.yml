@@ -26,6 +26,7 @@ nav:
       - The comparison matrix: compare_matrix.md
       - Performance: performance.md
   - Reference:
+      - Scenario keys: keys.md
       - Python API: api.md
   - Architecture: architecture.md
   - Development: development.md

@@ -191,6 +191,67 @@ def monte_carlo_summary() -> str:
     ])
 
 
+def _cell(text: str) -> str:
+    return str(text).replace("|", "\\|").replace("\n", " ")
+
+
+def _preset_value(scenario: Any, attr: str) -> str:
+    value: Any = scenario
+    for part in attr.split("."):
+        value = getattr(value, part, None)
+    if value is None:
+        return ""
+    if isinstance(value, float):
+        return f"{value:g}"
+    return f"`{value!r}`" if isinstance(value, str) else f"{value}"
+
+
+def _key_table(fields: Any, scenario: Any = None) -> str:
+    head = "| key | type | unit | preset | meaning |" if scenario is not None else "| key | type | meaning |"
+    lines = [head, "| --- | --- | --- | --- | --- |" if scenario is not None else "| --- | --- | --- |"]
+    for f in fields:
+        kind = f.kind.__name__ if isinstance(f.kind, type) else f.kind
+        required = " (required)" if f.required else ""
+        if scenario is not None:
+            lines.append(f"| `{f.key}` | {kind} | {_cell(f.unit)} | {_preset_value(scenario, f.attr)} | "
+                         f"{_cell(f.help)}{required} |")
+        else:
+            lines.append(f"| `{f.key}` | {kind} | {_cell(f.help)}{required} |")
+    return "\n".join(lines)
+
+
+def scenario_key_reference() -> str:
+    """Every key of a scenario file, from the one table that the reader, writer and checks use."""
+    from qsscontrol import _core
+    from qsscontrol.scenario import schema
+
+    preset = qc.paper_scenario()
+    out: list[str] = []
+    sections: dict[str | None, list[Any]] = {}
+    for f in schema.SCALARS:
+        sections.setdefault(f.section, []).append(f)
+    for section, fields in sections.items():
+        out += [f"## {'Top level' if section is None else f'[{section}]'}", "", _key_table(fields, preset), ""]
+    out += ["## [states] and [inputs]", "",
+            "One inline table per state, `name = { initial = ..., dq_min = ... }`, and per input:", "",
+            _key_table(schema.STATE_KEYS.values()), "", _key_table(schema.INPUT_KEYS.values()), ""]
+    for name, fields in schema.LISTS.items():
+        out += [f"## [[{name}]]", "", "An array of tables; a file that has one replaces the preset's list.", "",
+                _key_table(fields.values()), ""]
+    out += ["## [controller.mpc]", "", _key_table(schema.MPC_KEYS.values()), ""]
+    for kind in schema.GAIN_TABLES:
+        names = _core.controller_gain_names(kind)
+        tuned = {model: _core.controller_default_gains(kind, model) for model in ("npsauv", "remus100")}
+        out += [f"## [controller.{kind}]", "", f"The {kind.upper()} gains; any left out take the plant's tuned value.", "",
+                "| gain | npsauv | remus100 |", "| --- | --- | --- |"]
+        out += [f"| `{g}` | {tuned['npsauv'].get(g, '')} | {tuned['remus100'].get(g, '')} |" for g in names]
+        out.append("")
+    for table, fields in schema.ESTIMATION_TABLES.items():
+        title = "[sensors.<name>]" if table == "sensors" else f"[{table}]"
+        out += [f"## {title}", "", _key_table(fields.values()), ""]
+    return "\n".join(out)
+
+
 def define_env(env: Any) -> None:
     """The mkdocs-macros entry point."""
     env.macro(paper_rule_table)
@@ -200,3 +261,4 @@ def define_env(env: Any) -> None:
     env.macro(envelope_map_table)
     env.macro(box_waypoints)
     env.macro(box_cross_track_table)
+    env.macro(scenario_key_reference)
