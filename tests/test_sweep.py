@@ -438,6 +438,9 @@ def test_command_line_sweep_and_plot(tmp_path: Path, capsys: pytest.CaptureFixtu
     names = sorted(p.name for p in (tmp_path / "figures").iterdir())
     assert names == ["distributions.png", "vs_horizon.policy.png", "vs_quantum.dq_rel.png"]
     assert all((tmp_path / "figures" / n).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for n in names)
+    # Without --out the figures go beside the table, where the sweep's own message says.
+    assert main(["plot", str(out)]) == 0
+    assert sorted(p.name for p in (out / "figures").iterdir()) == names
 
 
 def test_ctrl_c_on_the_command_line_keeps_whole_batches_and_the_rerun_finishes(

@@ -597,9 +597,10 @@ def _progress_bar(enabled: bool) -> Iterator[ProgressCallback | None]:
 
 
 def plot_command(args: Any) -> int:
-    """`qsscontrol plot DIR` on a sweep folder."""
-    paths = plot_sweep(args.result, args.out)
-    print(f"{len(paths)} figures written to {args.out}: {', '.join(p.name for p in paths)}")
+    """`qsscontrol plot DIR` on a sweep folder: the figures go to --out, else to DIR/figures."""
+    out = Path(args.out) if args.out else Path(args.result) / "figures"
+    paths = plot_sweep(args.result, out)
+    print(f"{len(paths)} figures written to {out}: {', '.join(p.name for p in paths)}")
     return 0
 
 
