@@ -43,7 +43,7 @@ add_library(qsscontrol_core STATIC
   cpp/plant.cpp
   cpp/qss2.cpp
   cpp/simulation.cpp
-  cpp/controller.cpp
+  cpp/controllers/odc/odc_controller.cpp
   cpp/scenario.cpp
   cpp/scenario_validation.cpp
   cpp/guidance.cpp

@@ -20,7 +20,7 @@
 
 #include "actuators.hpp"
 #include "control.hpp"
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 #include "guidance.hpp"
 #include "plant_descriptor.hpp"
 #include "qss2.hpp"

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 #include "estimation/estimation_config.hpp"
 #include "guidance.hpp"
 #include "plant_descriptor.hpp"

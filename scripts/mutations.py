@@ -17,7 +17,7 @@ file restored. A mutation that no test catches is reported as SURVIVED.
 By default a mutation's run stops at the first test that fails (`--all` runs everything and
 lists every failing test). Not part of `make test` or CI: a run takes about 15 minutes on
 two shared cores, most of it the first build and the baseline. Use it when the
-controller (cpp/controller.cpp, cpp/scenario.cpp, cpp/guidance.cpp) changes, and add a
+controller (cpp/controllers/odc/, cpp/scenario.cpp, cpp/guidance.cpp) changes, and add a
 mutation here for any new way of being wrong that the tests should notice.
 """
 
@@ -56,14 +56,14 @@ MUTATIONS = [
     Mutation(
         "at_least_is_fixed",
         "`at_least` horizon replaced by `fixed`",
-        "cpp/controller.cpp",
+        "cpp/controllers/odc/odc_controller.cpp",
         "  if (h.policy == Horizon::Policy::Fixed) return h.length;\n",
         "  if (h.policy == Horizon::Policy::Fixed || h.policy == Horizon::Policy::AtLeast) return h.length;\n",
     ),
     Mutation(
         "p_off_diagonal_dropped",
         "off-diagonal entries of P dropped from the law",
-        "cpp/controller.cpp",
+        "cpp/controllers/odc/odc_controller.cpp",
         "      for (int b : set) penalty += (values_[b] - config_.u_f[b]) * config_.P(b, i);\n",
         "      penalty = (values_[i] - config_.u_f[i]) * config_.P(i, i);\n",
     ),
@@ -77,21 +77,21 @@ MUTATIONS = [
     Mutation(
         "factorial_wrong_from_third_term",
         "a wrong factorial from the third series term on",
-        "cpp/controller.cpp",
+        "cpp/controllers/odc/odc_controller.cpp",
         "    const double scale = tau / (j + 1);\n",
         "    const double scale = j >= 2 ? tau / j : tau / (j + 1);\n",
     ),
     Mutation(
         "three_taylor_terms",
         "the exact Gamma's Taylor series cut at 3 terms",
-        "cpp/controller.cpp",
+        "cpp/controllers/odc/odc_controller.cpp",
         "  while (left_out > 1e-17 && terms < 29) {\n",
         "  while (left_out > 1e-17 && terms < 3) {\n",
     ),
     Mutation(
         "weights_ignored",
         "the objective weights ignored",
-        "cpp/controller.cpp",
+        "cpp/controllers/odc/odc_controller.cpp",
         "  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * weights_[i] * error(i, x);\n",
         "  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * error(i, x);\n",
     ),

@@ -18,7 +18,7 @@
 
 #include "actuators.hpp"
 #include "control.hpp"
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 #include "controllers/pid_autopilot.hpp"
 #include "controllers/smc_autopilot.hpp"
 #include "plant_descriptor.hpp"

@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <utility>
 
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 
 namespace qsscontrol::baselines {
 

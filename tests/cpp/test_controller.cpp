@@ -7,7 +7,7 @@
 #include <cstring>
 #include <memory>
 
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 #include "plants/basic.hpp"
 
 using namespace qsscontrol;

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 #include "plants/npsauv.hpp"
 
 using namespace qsscontrol;

@@ -5,7 +5,7 @@
 #include <limits>
 #include <memory>
 
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 #include "plants/basic.hpp"
 
 using namespace qsscontrol;

@@ -61,7 +61,7 @@ struct Horizon {
   enum class Policy { Literal, Fixed, AtLeast, Adaptive };
   Policy policy = Policy::Adaptive;
   // Fixed: tau = length. AtLeast: tau = max(time to next integrator event, length).
-  // Adaptive: per actuator, from the local linear model (adaptive_multiples in controller.cpp):
+  // Adaptive: per actuator, from the local linear model (adaptive_multiples in odc_controller.cpp):
   // at least `length`, long enough that the actuator's predicted effect on each persistent term
   // of its objective has its long-run sign, at most the largest length 2^j <= max_length.
   double length = 1.8;

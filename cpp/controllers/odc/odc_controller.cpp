@@ -1,4 +1,4 @@
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 
 #include "simd.hpp"
 
