@@ -43,7 +43,12 @@ add_library(qsscontrol_core STATIC
   cpp/plant.cpp
   cpp/qss2.cpp
   cpp/simulation.cpp
+  cpp/controllers/odc/objective.cpp
+  cpp/controllers/odc/gamma_ladder.cpp
+  cpp/controllers/odc/series.cpp
+  cpp/controllers/odc/horizon.cpp
   cpp/controllers/odc/odc_controller.cpp
+  cpp/controllers/odc/odc_solve.cpp
   cpp/scenario.cpp
   cpp/scenario_validation.cpp
   cpp/guidance.cpp

@@ -13,6 +13,7 @@
 #include "arrays.hpp"
 
 #include "closed_loop.hpp"
+#include "controllers/odc/series.hpp"
 #include "scenario.hpp"
 #include "scenario_validation.hpp"
 #include "simulation.hpp"
@@ -336,7 +337,7 @@ void bind_controller(py::module_& m) {
         "Runs a closed-loop scenario; memory_budget in bytes, 0 for the default.");
   m.def("gamma_exact",
         [](const Matrix& A, const Matrix& B, double tau, const std::optional<Matrix>& E) {
-          return Controller::gamma_exact(A, B, tau, E ? &*E : nullptr);
+          return gamma_exact(A, B, tau, E ? &*E : nullptr);
         },
         py::arg("A"), py::arg("B"), py::arg("tau"), py::arg("E") = py::none(),
         "Gamma(tau) = int_0^tau e^{A s} ds B (or E Gamma) by the controller's scaling and squaring.");
@@ -347,10 +348,10 @@ void bind_controller(py::module_& m) {
           h.policy = Horizon::Policy::Adaptive;
           h.length = length;
           h.max_length = max_length;
-          return Controller::adaptive_horizons(A, B, term_states, actuator_sets, h);
+          return adaptive_horizons(A, B, term_states, actuator_sets, h);
         },
         py::arg("A"), py::arg("B"), py::arg("term_states"), py::arg("actuator_sets"), py::arg("length"),
         py::arg("max_length"), "The adaptive policy's tau per objective for the linear model (A, B).");
-  m.def("gamma", &Controller::gamma, py::arg("A"), py::arg("B"), py::arg("tau"), py::arg("terms"),
+  m.def("gamma", &gamma_series, py::arg("A"), py::arg("B"), py::arg("tau"), py::arg("terms"),
         "Gamma(tau) = sum_{k<terms} A^k tau^(k+1)/(k+1)! B.");
 }

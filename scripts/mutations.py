@@ -63,7 +63,7 @@ MUTATIONS = [
     Mutation(
         "p_off_diagonal_dropped",
         "off-diagonal entries of P dropped from the law",
-        "cpp/controllers/odc/odc_controller.cpp",
+        "cpp/controllers/odc/odc_solve.cpp",
         "      for (int b : set) penalty += (values_[b] - config_.u_f[b]) * config_.P(b, i);\n",
         "      penalty = (values_[i] - config_.u_f[i]) * config_.P(i, i);\n",
     ),
@@ -77,21 +77,21 @@ MUTATIONS = [
     Mutation(
         "factorial_wrong_from_third_term",
         "a wrong factorial from the third series term on",
-        "cpp/controllers/odc/odc_controller.cpp",
+        "cpp/controllers/odc/series.cpp",
         "    const double scale = tau / (j + 1);\n",
         "    const double scale = j >= 2 ? tau / j : tau / (j + 1);\n",
     ),
     Mutation(
         "three_taylor_terms",
         "the exact Gamma's Taylor series cut at 3 terms",
-        "cpp/controllers/odc/odc_controller.cpp",
+        "cpp/controllers/odc/gamma_ladder.cpp",
         "  while (left_out > 1e-17 && terms < 29) {\n",
         "  while (left_out > 1e-17 && terms < 3) {\n",
     ),
     Mutation(
         "weights_ignored",
         "the objective weights ignored",
-        "cpp/controllers/odc/odc_controller.cpp",
+        "cpp/controllers/odc/objective.cpp",
         "  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * weights_[i] * error(i, x);\n",
         "  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * error(i, x);\n",
     ),

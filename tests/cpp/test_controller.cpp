@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "controllers/odc/odc_controller.hpp"
+#include "controllers/odc/series.hpp"
 #include "plants/basic.hpp"
 
 using namespace qsscontrol;
@@ -17,7 +18,7 @@ namespace {
 struct DoubleIntegrator {
   Executor executor;
   std::unique_ptr<Qss2> qss;
-  std::unique_ptr<Controller> controller;
+  std::unique_ptr<OdcController> controller;
   DoubleIntegrator(double u0, double lower, double upper, double horizon, double p = 0.5, double x2 = 0.0) {
     Matrix A(2, 2), B(2, 1);
     A << 0, 1, 0, 0;
@@ -36,7 +37,7 @@ struct DoubleIntegrator {
     config.u_f = Vector::Zero(1);
     config.horizon.policy = Horizon::Policy::Fixed;
     config.horizon.length = horizon;
-    controller = std::make_unique<Controller>(*qss, config);
+    controller = std::make_unique<OdcController>(*qss, config);
   }
   using Vector2d = Eigen::Vector2d;
 };
@@ -75,14 +76,14 @@ TEST(Controller, BoundsNearSaturationStopTheRampExactlyAtTheLimit) {
 }
 
 TEST(Controller, GammaRejectsShapesThatDoNotFit) {
-  EXPECT_THROW(Controller::gamma(Matrix::Identity(3, 3), Matrix::Ones(2, 1), 1.0, 3), std::invalid_argument);
-  EXPECT_THROW(Controller::gamma(Matrix::Ones(2, 3), Matrix::Ones(2, 1), 1.0, 3), std::invalid_argument);
-  EXPECT_THROW(Controller::gamma(Matrix::Identity(2, 2), Matrix::Ones(2, 1), std::nan(""), 3), std::invalid_argument);
-  EXPECT_THROW(Controller::gamma(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 1.0, 0), std::invalid_argument);
+  EXPECT_THROW(gamma_series(Matrix::Identity(3, 3), Matrix::Ones(2, 1), 1.0, 3), std::invalid_argument);
+  EXPECT_THROW(gamma_series(Matrix::Ones(2, 3), Matrix::Ones(2, 1), 1.0, 3), std::invalid_argument);
+  EXPECT_THROW(gamma_series(Matrix::Identity(2, 2), Matrix::Ones(2, 1), std::nan(""), 3), std::invalid_argument);
+  EXPECT_THROW(gamma_series(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 1.0, 0), std::invalid_argument);
 }
 
 TEST(Controller, GammaSeriesMatchesTheExactIntegralForLargeN) {
-  // Controller::gamma (used for plots and analysis) with 60 terms against the exact integral.
+  // gamma_series (used for plots and analysis) with 60 terms against the exact integral.
   // The 12-term kernel that the law runs is checked by LawRunsTwelveTermsOnATwelveStatePlant.
   Matrix A(3, 3), B(3, 2);
   A << -0.5, 1.0, 0.0, -1.0, -0.3, 0.2, 0.1, 0.0, -0.8;
@@ -93,7 +94,7 @@ TEST(Controller, GammaSeriesMatchesTheExactIntegralForLargeN) {
     augmented.topLeftCorner(3, 3) = A;
     augmented.topRightCorner(3, 2) = B;
     const Matrix exact = (augmented * tau).exp().topRightCorner(3, 2);
-    EXPECT_LT((Controller::gamma(A, B, tau, 60) - exact).norm(), 1e-12 * std::max(1.0, exact.norm())) << tau;
+    EXPECT_LT((gamma_series(A, B, tau, 60) - exact).norm(), 1e-12 * std::max(1.0, exact.norm())) << tau;
   }
 }
 
@@ -102,13 +103,13 @@ namespace {
 struct LinearLoop {
   Executor executor;
   std::unique_ptr<Qss2> qss;
-  std::unique_ptr<Controller> controller;
+  std::unique_ptr<OdcController> controller;
   LinearLoop(const Matrix& A, const Matrix& B, const Vector& x0, const Vector& u0, ControllerConfig config) {
     Qss2Options options;
     options.dq_rel = Vector::Zero(A.rows());
     options.dq_min = Vector::Constant(A.rows(), 1e-3);
     qss = std::make_unique<Qss2>(std::make_shared<LinearPlant>(A, B), executor, x0, u0, options);
-    controller = std::make_unique<Controller>(*qss, std::move(config));
+    controller = std::make_unique<OdcController>(*qss, std::move(config));
   }
 };
 
@@ -187,7 +188,7 @@ TEST(Controller, LawWithTwoObjectivesAMultiInputSetAndANonDiagonalPByHand) {
 
 TEST(Controller, LawRunsTwelveTermsOnATwelveStatePlant) {
   // The kernel the law runs for n = 12 (series_row_12, the one the AUV uses), through
-  // Controller::solve, against references computed here without it. Catches a wrong
+  // OdcController::solve, against references computed here without it. Catches a wrong
   // factorial from the third term on, 3 terms instead of 12, ignored weights and dropped
   // off-diagonal entries of P.
   const int n = 12, m = 3;
@@ -325,7 +326,7 @@ TEST(Controller, AtLeastHorizonIsTheTimeToTheNextEventWhenThatIsLonger) {
     config.u_f = Vector::Zero(1);
     config.horizon.policy = policy;
     config.horizon.length = length;
-    Controller controller(qss, config);
+    OdcController controller(qss, config);
     controller.solve(0.0);
     return controller.last_horizon();
   };
@@ -357,7 +358,7 @@ TEST(Controller, BadConfigurationIsRejectedWithAClearMessage) {
     config.u_f = Vector::Zero(2);
     configure(config);
     try {
-      Controller controller(qss, config);
+      OdcController controller(qss, config);
       ADD_FAILURE() << "no error for " << needle;
     } catch (const std::invalid_argument& error) {
       EXPECT_NE(std::string(error.what()).find(needle), std::string::npos) << error.what();
@@ -385,7 +386,7 @@ struct PaperParts {
   std::shared_ptr<NpsAuv> plant = std::make_shared<NpsAuv>();
   Executor executor;
   Qss2 qss;
-  Controller controller;
+  OdcController controller;
   static Qss2Options options_of(const Scenario& s) {
     Qss2Options options;
     options.dq_rel = Vector::Constant(12, s.dq_rel);
@@ -429,10 +430,10 @@ namespace {
 // After each event that made a calculation: whether A is, bit for bit, the A of the calculation
 // before (registered after the controller's driver, so it sees the A the controller saw).
 struct ModelWatch final : IntegratorObserver {
-  const Controller& controller;
+  const OdcController& controller;
   std::int64_t seen = 0, unchanged = 0;
   Matrix last;
-  explicit ModelWatch(const Controller& c) : controller(c) {}
+  explicit ModelWatch(const OdcController& c) : controller(c) {}
   void after_event(Integrator& integrator, EventKind, int, double) override {
     if (controller.calculations() == seen) return;
     seen = controller.calculations();

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "controllers/odc/odc_controller.hpp"
+#include "controllers/odc/series.hpp"
 #include "plants/npsauv.hpp"
 
 using namespace qsscontrol;
@@ -58,11 +59,11 @@ TEST(Gamma, ExactAgainstTheAugmentedExponentialFromOneMillisecondToTheCap) {
     const Matrix A = J.leftCols(12), B = J.rightCols(6);
     for (double tau = 1e-3; tau <= Horizon::kLongestCap * 1.0001; tau *= 1.7) {
       const Matrix reference = augmented_gamma(A, B, tau);
-      const Matrix ours = Controller::gamma_exact(A, B, tau);
+      const Matrix ours = gamma_exact(A, B, tau);
       EXPECT_LE((ours - reference).norm(), 1e-10 * reference.norm()) << "u = " << point.x[0] << ", tau = " << tau;
     }
     const Matrix at_cap = augmented_gamma(A, B, Horizon::kLongestCap);
-    EXPECT_LE((Controller::gamma_exact(A, B, Horizon::kLongestCap) - at_cap).norm(), 1e-10 * at_cap.norm());
+    EXPECT_LE((gamma_exact(A, B, Horizon::kLongestCap) - at_cap).norm(), 1e-10 * at_cap.norm());
   }
 }
 
@@ -78,7 +79,7 @@ TEST(Gamma, ObjectiveRowsAreTheRowsOfEGamma) {
   E(2, NpsAuv::kQ) = 0.2;
   for (double tau : {1e-3, 0.37, 1.8, 20.0, 60.0}) {
     const Matrix reference = E * augmented_gamma(A, B, tau);
-    const Matrix ours = Controller::gamma_exact(A, B, tau, &E);
+    const Matrix ours = gamma_exact(A, B, tau, &E);
     for (Eigen::Index r = 0; r < 3; ++r)
       EXPECT_LE((ours.row(r) - reference.row(r)).norm(), 1e-10 * reference.row(r).norm()) << tau << " row " << r;
   }
@@ -91,8 +92,8 @@ TEST(Gamma, TheSeriesIsFarOffAtLongHorizonsAndTheLadderIsNot) {
   const Matrix J = plant.jacobian(point.x, point.u);
   const Matrix A = J.leftCols(12), B = J.rightCols(6);
   const double reference = augmented_gamma(A, B, 20.0)(NpsAuv::kZ, NpsAuv::kSternPlanes);
-  EXPECT_GT(std::abs(Controller::gamma(A, B, 20.0, 12)(NpsAuv::kZ, NpsAuv::kSternPlanes) - reference), std::abs(reference));
-  EXPECT_NEAR(Controller::gamma_exact(A, B, 20.0)(NpsAuv::kZ, NpsAuv::kSternPlanes), reference, 1e-10 * std::abs(reference));
+  EXPECT_GT(std::abs(gamma_series(A, B, 20.0, 12)(NpsAuv::kZ, NpsAuv::kSternPlanes) - reference), std::abs(reference));
+  EXPECT_NEAR(gamma_exact(A, B, 20.0)(NpsAuv::kZ, NpsAuv::kSternPlanes), reference, 1e-10 * std::abs(reference));
 }
 
 TEST(Gamma, RowsAtAnyMultipleOfTheStepMatchTheExponential) {
@@ -101,8 +102,8 @@ TEST(Gamma, RowsAtAnyMultipleOfTheStepMatchTheExponential) {
   const auto point = operating_points()[1];
   const Matrix J = plant.jacobian(point.x, point.u);
   const Matrix A = J.leftCols(12);
-  const Controller::RowMajorMatrix a_rows = A;
-  Controller::RowMajorMatrix rows = Controller::RowMajorMatrix::Zero(2, 12);
+  const RowMajorMatrix a_rows = A;
+  RowMajorMatrix rows = RowMajorMatrix::Zero(2, 12);
   rows(0, NpsAuv::kZ) = 1.0;
   rows(1, NpsAuv::kPsi) = 1.0;
   GammaLadder ladder(12, 2);
@@ -120,11 +121,11 @@ TEST(Gamma, RowsAtAnyMultipleOfTheStepMatchTheExponential) {
 }
 
 TEST(Gamma, BadInputIsRefused) {
-  EXPECT_THROW(Controller::gamma_exact(Matrix::Identity(3, 3), Matrix::Ones(2, 1), 1.0), std::invalid_argument);
-  EXPECT_THROW(Controller::gamma_exact(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 0.0), std::invalid_argument);
-  EXPECT_THROW(Controller::gamma_exact(Matrix::Identity(2, 2), Matrix::Ones(2, 1), std::nan("")), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(Matrix::Identity(3, 3), Matrix::Ones(2, 1), 1.0), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 0.0), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(Matrix::Identity(2, 2), Matrix::Ones(2, 1), std::nan("")), std::invalid_argument);
   const Matrix wrong_e = Matrix::Ones(1, 3);
-  EXPECT_THROW(Controller::gamma_exact(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 1.0, &wrong_e), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(Matrix::Identity(2, 2), Matrix::Ones(2, 1), 1.0, &wrong_e), std::invalid_argument);
 }
 
 TEST(Gamma, ARebuildFromTheSameInputsIsTheLadderItHolds) {
@@ -132,9 +133,9 @@ TEST(Gamma, ARebuildFromTheSameInputsIsTheLadderItHolds) {
   // any other is built anew and equals a fresh ladder's, bit for bit (nothing of the last kept).
   const NpsAuv plant;
   const auto points = operating_points();
-  const Controller::RowMajorMatrix a1 = plant.jacobian(points[5].x, points[5].u).leftCols(12);
-  const Controller::RowMajorMatrix a2 = plant.jacobian(points[6].x, points[6].u).leftCols(12);
-  Controller::RowMajorMatrix E = Controller::RowMajorMatrix::Zero(2, 12);
+  const RowMajorMatrix a1 = plant.jacobian(points[5].x, points[5].u).leftCols(12);
+  const RowMajorMatrix a2 = plant.jacobian(points[6].x, points[6].u).leftCols(12);
+  RowMajorMatrix E = RowMajorMatrix::Zero(2, 12);
   E(0, NpsAuv::kZ) = 1.0;
   E(1, NpsAuv::kPsi) = 1.0;
   auto expect_same = [](const GammaLadder& ours, const GammaLadder& fresh) {
@@ -151,7 +152,7 @@ TEST(Gamma, ARebuildFromTheSameInputsIsTheLadderItHolds) {
         for (int c = 0; c < 12; ++c) ASSERT_EQ(a[c], b[c]) << "k = " << k;
       }
   };
-  auto fresh = [](const Controller::RowMajorMatrix& a, const Controller::RowMajorMatrix& e, double h, int levels) {
+  auto fresh = [](const RowMajorMatrix& a, const RowMajorMatrix& e, double h, int levels) {
     GammaLadder ladder(12, 2);
     ladder.build(a.data(), e.data(), h, levels);
     return ladder;
@@ -166,7 +167,7 @@ TEST(Gamma, ARebuildFromTheSameInputsIsTheLadderItHolds) {
   ladder.build(a2.data(), E.data(), h, 12);  // another A
   EXPECT_EQ(ladder.reuses(), 1);
   expect_same(ladder, fresh(a2, E, h, 12));
-  Controller::RowMajorMatrix other = E;  // other rows
+  RowMajorMatrix other = E;  // other rows
   other(1, NpsAuv::kU) = 0.5;
   ladder.build(a2.data(), other.data(), h, 12);
   EXPECT_EQ(ladder.reuses(), 1);
@@ -178,7 +179,7 @@ TEST(Gamma, ARebuildFromTheSameInputsIsTheLadderItHolds) {
   EXPECT_EQ(ladder.reuses(), 1);
   expect_same(ladder, fresh(a2, other, 2.0 * h, 11));
   // A differing in one entry by one unit in the last place is another A.
-  Controller::RowMajorMatrix nudged = a2;
+  RowMajorMatrix nudged = a2;
   nudged(3, 4) = std::nextafter(nudged(3, 4), 1e300);
   ladder.build(nudged.data(), other.data(), 2.0 * h, 11);
   EXPECT_EQ(ladder.reuses(), 1);

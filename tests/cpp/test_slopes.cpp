@@ -44,7 +44,7 @@ namespace {
 struct TwoInputs {
   Executor executor;
   std::unique_ptr<Qss2> qss;
-  std::unique_ptr<Controller> controller;
+  std::unique_ptr<OdcController> controller;
   TwoInputs(const Matrix& P, Eigen::Vector2d u0, double boundary_layer, ControllerConfig::Gradient gradient,
             double x2 = 0.0) {
     Matrix A(2, 2), B(2, 2);
@@ -67,7 +67,7 @@ struct TwoInputs {
     config.horizon.length = 0.5;
     config.boundary_layer = boundary_layer;
     config.gradient = gradient;
-    controller = std::make_unique<Controller>(*qss, config);
+    controller = std::make_unique<OdcController>(*qss, config);
   }
 };
 }  // namespace
@@ -144,7 +144,7 @@ TEST(FreeResponse, DecayMatchesTheClosedForm) {
     A.diagonal() << -2.5, -0.1, 0.3;
     Vector v(3);
     v << 1.0, -2.0, 0.5;
-    const Vector d = Controller::gamma_exact(A, v, T);
+    const Vector d = gamma_exact(A, v, T);
     for (int i = 0; i < 3; ++i) {
       const double a = A(i, i);
       const double exact = std::expm1(a * T) / a * v[i];
@@ -162,7 +162,7 @@ TEST(FreeResponse, RotationMatchesTheClosedForm) {
   Vector v(2);
   v << 0.7, -0.3;
   for (double T : {0.1, 1.8, 30.0}) {
-    const Vector d = Controller::gamma_exact(A, v, T);
+    const Vector d = gamma_exact(A, v, T);
     const double s = std::sin(w * T) / w, c = (1.0 - std::cos(w * T)) / w;
     EXPECT_NEAR(d[0], s * v[0] + c * v[1], 1e-12) << T;
     EXPECT_NEAR(d[1], -c * v[0] + s * v[1], 1e-12) << T;
@@ -172,7 +172,7 @@ TEST(FreeResponse, RotationMatchesTheClosedForm) {
 TEST(FreeResponse, ZeroMatrixMovesAtTheInitialRate) {
   Vector v(2);
   v << 0.25, -4.0;
-  const Vector d = Controller::gamma_exact(Matrix::Zero(2, 2), v, 3.0);
+  const Vector d = gamma_exact(Matrix::Zero(2, 2), v, 3.0);
   EXPECT_DOUBLE_EQ(d[0], 0.75);
   EXPECT_DOUBLE_EQ(d[1], -12.0);
 }
@@ -190,13 +190,13 @@ TEST(SlopeRule, BadSettingsAreRejected) {
 
 TEST(FreeResponse, BadInputIsRejected) {
   const Vector v = Vector::Ones(2);
-  EXPECT_THROW(Controller::gamma_exact(Matrix::Zero(2, 2), v, -1.0), std::invalid_argument);
-  EXPECT_THROW(Controller::gamma_exact(Matrix::Zero(2, 2), v, 0.0), std::invalid_argument);
-  EXPECT_THROW(Controller::gamma_exact(Matrix::Zero(2, 2), v, std::nan("")), std::invalid_argument);
-  EXPECT_THROW(Controller::gamma_exact(Matrix::Zero(3, 3), v, 1.0), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(Matrix::Zero(2, 2), v, -1.0), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(Matrix::Zero(2, 2), v, 0.0), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(Matrix::Zero(2, 2), v, std::nan("")), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(Matrix::Zero(3, 3), v, 1.0), std::invalid_argument);
   Matrix A = Matrix::Zero(2, 2);
   A(0, 1) = std::nan("");
-  EXPECT_THROW(Controller::gamma_exact(A, v, 1.0), std::invalid_argument);
+  EXPECT_THROW(gamma_exact(A, v, 1.0), std::invalid_argument);
 }
 
 namespace {
@@ -223,7 +223,7 @@ class GuardedDoubleIntegrator final : public Plant {
 struct GuardedLoop {
   Executor executor;
   std::unique_ptr<Qss2> qss;
-  std::unique_ptr<Controller> controller;
+  std::unique_ptr<OdcController> controller;
   GuardedLoop(double x2, bool guard) {
     Qss2Options options;
     options.dq_rel = Vector::Zero(2);
@@ -242,7 +242,7 @@ struct GuardedLoop {
     config.horizon.policy = Horizon::Policy::Fixed;
     config.horizon.length = 0.5;
     config.envelope_guard = guard;
-    controller = std::make_unique<Controller>(*qss, config);
+    controller = std::make_unique<OdcController>(*qss, config);
   }
 };
 }  // namespace

@@ -3,6 +3,11 @@
 // and each input slope minimises c u_dot within its bounds: bang-bang as in the paper (eq. 17),
 // or, by default, in proportion to c inside a boundary layer (see objective_directed_slope),
 // with E taken where the state is predicted to be after the horizon.
+//
+// Its parts live beside this file: the objectives (objective.hpp), the horizon and its
+// policies (horizon.hpp), Gamma's ladder (gamma_ladder.hpp) and the paper's series
+// (series.hpp). The controller itself: its life cycle and checks in odc_controller.cpp, its
+// control calculation in odc_solve.cpp.
 #pragma once
 
 #include <cstdint>
@@ -12,113 +17,15 @@
 
 #include "actuators.hpp"
 #include "control.hpp"
+#include "controllers/odc/gamma_ladder.hpp"
+#include "controllers/odc/horizon.hpp"
+#include "controllers/odc/objective.hpp"
 #include "executor.hpp"
 #include "integrator.hpp"
 #include "qss2.hpp"  // the integrator most users build the controller on
 #include "state_source.hpp"
 
 namespace qsscontrol {
-
-// A convex scalar function of the state and its gradient E = dv/dx.
-class Objective {
- public:
-  virtual ~Objective() = default;
-  virtual std::string name() const = 0;
-  virtual double value(const double* x) const = 0;
-  virtual void gradient(const double* x, double* E) const = 0;
-  // The states of its terms, for the adaptive horizon (empty: the gradient as a whole). An
-  // objective that declares them reads only those states in value() and gradient(), and its
-  // gradient is zero elsewhere: the controller predicts only those states.
-  virtual std::vector<int> term_states() const { return {}; }
-};
-
-// v(x) = sum_i w_i e_i^2 over chosen states s_i, e_i = x_{s_i} - r_i. For an angle state
-// (angles[i]) e_i is the wrapped error in (-pi, pi], the shortest turn, in the value and the
-// gradient alike; its reference is normalised to (-pi, pi].
-class QuadraticObjective final : public Objective {
- public:
-  QuadraticObjective(std::string name, std::vector<int> states, std::vector<double> weights,
-                     std::vector<double> references, std::vector<bool> angles = {});
-  std::string name() const override { return name_; }
-  double value(const double* x) const override;
-  void gradient(const double* x, double* E) const override;
-  const std::vector<int>& states() const { return states_; }
-  const std::vector<double>& references() const { return references_; }
-  const std::vector<bool>& angles() const { return angles_; }
-  void set_reference(int state, double reference);  // state: index into x
-  std::vector<int> term_states() const override { return states_; }
-
- private:
-  double error(std::size_t term, const double* x) const;
-  std::string name_;
-  std::vector<int> states_;
-  std::vector<double> weights_, references_;
-  std::vector<bool> angles_;
-};
-
-
-struct Horizon {
-  enum class Policy { Literal, Fixed, AtLeast, Adaptive };
-  Policy policy = Policy::Adaptive;
-  // Fixed: tau = length. AtLeast: tau = max(time to next integrator event, length).
-  // Adaptive: per actuator, from the local linear model (adaptive_multiples in odc_controller.cpp):
-  // at least `length`, long enough that the actuator's predicted effect on each persistent term
-  // of its objective has its long-run sign, at most the largest length 2^j <= max_length.
-  double length = 1.8;
-  // Caps the literal and at-least horizons when no integrator event is scheduled (or one is
-  // very far), since Gamma grows without bound with tau.
-  double max_length = 60.0;
-  static constexpr double kLongest = 600.0;      // [s], bound on length
-  static constexpr double kLongestCap = 3600.0;  // [s], bound on max_length
-  // Adaptive: tau = max(length, kSettleMargin x the latest settling time of a sign): the
-  // response has then recovered its initial wrong-way excursion (1.13 x at trim, 0.5-1.8 m/s).
-  static constexpr double kSettleMargin = 1.125;
-  static constexpr double kWidestGrid = 1099511627776.0;  // 2^40: bound on max_length / length (adaptive)
-};
-Horizon::Policy horizon_policy(const std::string& name);
-const char* horizon_policy_name(Horizon::Policy policy);
-
-// Phi(h 2^j) and rows e W(h 2^j), W(tau) = int_0^tau e^{A s} ds, j = 0..levels, for a set of
-// row vectors e: the Taylor series at h with ||A h||_1 <= 1/8, then doubling,
-// Phi(2t) = Phi(t)^2 and e W(2t) = e W(t) (I + Phi(t)). e W(k h) for any 1 <= k <= 2^levels
-// follows from the binary digits of k, W(a + b) = W(a) + W(b) Phi(a), with row products
-// only. Gamma = W B. All storage is sized at construction; build() allocates nothing.
-// A build with the same A, rows, step and levels as the last one (bit for bit) returns at
-// once: the ladder it would make is the one it holds. In the closed loop A is unchanged after
-// an event of a state that nothing reads (the AUVs' x, y, z): 187 of the paper run's 1842
-// calculations.
-class GammaLadder {
- public:
-  static constexpr int kMaxLevels = 62;
-  GammaLadder() = default;
-  GammaLadder(int n, int rows);
-  // The number of halvings of tau that brings ||A tau||_1 down to the Taylor range.
-  static int halvings(const double* a_rows, int n, double tau);
-  // A row-major n x n, e_rows row-major rows x n.
-  void build(const double* a_rows, const double* e_rows, double h, int levels);
-  double step() const { return h_; }
-  int levels() const { return levels_; }
-  std::int64_t builds() const { return builds_; }  // calls of build(), reused or not
-  std::int64_t reuses() const { return reuses_; }
-  const double* row(int level, int r) const { return &rows_[(static_cast<std::size_t>(level) * rows_n_ + r) * n_]; }
-  // e_r W(k h) into out (n values); 1 <= k <= 2^levels.
-  void row_at(int r, std::uint64_t k, double* out) const;
-
- private:
-  int n_ = 0, rows_n_ = 0, levels_ = 0;
-  double h_ = 0.0;
-  std::vector<double> phi_, rows_, scratch_;  // phi_: kMaxLevels n x n, rows_: (kMaxLevels + 1) rows x n
-  mutable std::vector<double> held_;
-  // The inputs of the last build, for reuse.
-  bool built_ = false;
-  std::vector<double> last_a_, last_e_;
-  std::int64_t builds_ = 0, reuses_ = 0;
-};
-
-// E W(tau) by the paper's series truncated at `terms` (eq. 13 without B), rows x n into out:
-// the kernel of the series_terms > 0 path, for the benchmark.
-void series_gamma_rows(const double* a_rows, int n, const double* e_rows, int rows, double tau, int terms,
-                       double* out);
 
 struct ControllerConfig {
   std::vector<std::shared_ptr<Objective>> objectives;
@@ -153,19 +60,12 @@ struct ControllerConfig {
 ControllerConfig::Gradient gradient_point(const std::string& name);
 const char* gradient_point_name(ControllerConfig::Gradient point);
 
-// The slope of one input: the minimiser of c u_dot + (curvature / 2) u_dot^2 over
-// down <= u_dot <= up, that is -c / curvature clipped to the bounds; with curvature = 0 it is
-// eq. (17): down when c > 0, up when c < 0 (0 when c = 0). The result always lies in
-// [down, up] (given down <= up): the bounds of eq. (16) hold as in the paper.
-double objective_directed_slope(double c, double down, double up, double curvature);
-
 // Objective directed control as a ClosedLoopController: event-driven (period 0), it computes
 // after every integrator event. It reads the state through a StateSource and the linear model
 // (the held Jacobian) from the integrator, and applies its slopes through the Actuators, whose
 // limits it respects in its bounds.
 class OdcController final : public ClosedLoopController {
  public:
-  using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   // A component of a closed loop assembled elsewhere (closed_loop.hpp): the caller owns the
   // actuators and the state source and runs the controller with a ControllerDriver. The
   // config's rate_limit, lower and upper are not used (the actuators' are).
@@ -206,16 +106,6 @@ class OdcController final : public ClosedLoopController {
   const ControllerConfig& config() const { return config_; }
   std::int64_t control_calculations() const { return calculations_; }
   double last_horizon() const { return last_horizon_; }
-  // Gamma(tau) = sum_{k<N} A^k tau^(k+1)/(k+1)! B, formed explicitly (for tests and plots).
-  static Matrix gamma(const Matrix& A, const Matrix& B, double tau, int terms);
-  // Gamma(tau) = int_0^tau e^{A s} ds B by the controller's own ladder (E = I), or E Gamma.
-  static Matrix gamma_exact(const Matrix& A, const Matrix& B, double tau, const Matrix* E = nullptr);
-  // The adaptive policy's tau per objective for the linear model (A, B), objectives given by
-  // their term states and actuator sets (the controller's rule, for tests and plots).
-  static std::vector<double> adaptive_horizons(const Matrix& A, const Matrix& B,
-                                               const std::vector<std::vector<int>>& term_states,
-                                               const std::vector<std::vector<int>>& actuator_sets,
-                                               const Horizon& horizon);
   // The ladder of the last calculation (and how often a calculation reused it).
   const GammaLadder& ladder() const { return ladder_; }
   // tau of each objective at the last calculation.
@@ -231,12 +121,32 @@ class OdcController final : public ClosedLoopController {
                          const std::vector<std::vector<int>>& sets, const Actuators* actuators);
   QuadraticObjective* term_objective(int state) const;
 
+  // The stages of solve() (odc_solve.cpp), in this order; each reads what the ones before wrote.
+  // x_bar and the inputs' values at `time`.
+  void read_operating_point(double time);
+  // The ladder of rows e_t W(tau) for this calculation, on the adaptive grid (and each input's
+  // multiple of its step from the adaptive rule) or ending at the common tau; returns the step.
+  double build_ladder(double common_tau);
+  // Per objective and input: tau_i, the gradient E (at x_bar, or at the free response after
+  // tau_i) and the input's effect e_k Gamma(tau_i) b_i; the objectives' horizons.
+  void compute_input_effects(double time, double common_tau, double step);
+  // Per input, the slope the safe envelope demands (guard_direction_), from the free response
+  // of each guarded state after the input's tau.
+  void compute_envelope_directions();
+  // c (eq. 15) and the slope (eq. 17, or inside the boundary layer) of every allocated input.
+  void choose_slopes(double time);
+  // Hands the slopes that changed to the actuators.
+  void apply_changed_slopes(double time);
+
   std::unique_ptr<Owned> owned_;
   Integrator& qss_;
   Actuators& actuators_;
   const StateSource& source_;
   ControllerConfig config_;
   int n_ = 0, m_ = 0;
+  // From the config, fixed for the controller's life: the adaptive horizon, the exact Gamma,
+  // the predicted gradient.
+  bool adaptive_ = false, exact_ = false, predicted_ = false;
   std::int64_t calculations_ = 0;
   double last_horizon_ = 0.0;
   std::vector<double> last_horizons_;
