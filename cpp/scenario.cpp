@@ -60,7 +60,7 @@ Scenario paper_scenario() {
   // Written out, not computed, so that scenario files show round numbers.
   s.dq_min = (Vector(12) << 3e-4, 3e-4, 3e-4, 3e-5, 3e-5, 3e-5, 3e-3, 3e-3, 3e-3, 3e-4, 3e-4, 3e-4).finished();
   s.horizon.policy = Horizon::Policy::Adaptive;
-  s.horizon.length = 1.8;
+  s.horizon.length = Horizon::kDefaultLength;
   s.t_end = 300.0;
   s.sample_period = 0.1;
   return s;

@@ -99,7 +99,8 @@ struct Scenario {
   estimation::EstimationSettings estimation;
 };
 
-// The paper's section 4 manoeuvre, with our default quantum and horizon (adaptive, T = 1.8 s).
+// The paper's section 4 manoeuvre, with our default quantum and horizon (adaptive,
+// T = Horizon::kDefaultLength).
 Scenario paper_scenario();
 
 // The controller a scenario describes (quadratic objectives by name, limits, P, horizon).

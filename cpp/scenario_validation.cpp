@@ -138,27 +138,12 @@ class Checker {
     finite("quantum.dq_rel", s_.dq_rel);
     if (s_.dq_rel < 0) fail("quantum.dq_rel", "the relative quantum must be >= 0, got " + fmt(s_.dq_rel));
     const Horizon& h = s_.horizon;
-    const std::string why = "far beyond the vehicle's time constants";
-    finite("horizon.length", h.length);
-    if (!(h.length > 0 && h.length <= Horizon::kLongest))
-      fail("horizon.length", "the horizon length must lie in (0, " + fmt(Horizon::kLongest) + "] s (" + why +
-                                 "), got " + fmt(h.length));
-    finite("horizon.max_length", h.max_length);
-    if (!(h.max_length >= h.length))
-      fail("horizon.max_length", "the horizon cap " + fmt(h.max_length) + " s must be >= horizon.length = " +
-                                     fmt(h.length) + " s");
-    if (h.max_length > Horizon::kLongestCap)
-      fail("horizon.max_length", "the horizon cap must lie in [horizon.length, " + fmt(Horizon::kLongestCap) +
-                                     "] s (" + why + "), got " + fmt(h.max_length));
+    // [horizon] before [controller], as in the file.
+    if (const auto problem = horizon_problem(h)) fail(problem->key, problem->problem);
     if (!(s_.series_terms == 0 || (s_.series_terms >= 1 && s_.series_terms <= ScenarioLimits::kMostSeriesTerms)))
       fail("controller.series_terms", "expected 0 (the exact Gamma) or 1..200 terms of the paper's series, got " +
                                           std::to_string(s_.series_terms));
-    const bool adaptive = h.policy == Horizon::Policy::Adaptive;
-    if (adaptive && h.max_length > Horizon::kWidestGrid * h.length)
-      fail("horizon.length",
-           "the adaptive horizon's grid doubles from length to max_length at most 40 times: length must be >= "
-           "max_length / 2^40 = " + fmt(h.max_length / Horizon::kWidestGrid) + " s, got " + fmt(h.length));
-    if (s_.series_terms > 0 && adaptive)
+    if (s_.series_terms > 0 && h.policy == Horizon::Policy::Adaptive)
       fail("controller.series_terms",
            "the adaptive horizon needs the exact Gamma: set series_terms = 0 or choose another horizon.policy");
     finite("controller.boundary_layer", s_.boundary_layer);

@@ -374,6 +374,11 @@ TEST(Controller, BadConfigurationIsRejectedWithAClearMessage) {
   expect_error([](ControllerConfig& c) { c.horizon.max_length = 0.1; }, "max_length");
   expect_error([](ControllerConfig& c) { c.horizon.length = c.horizon.max_length = 1e200; }, "horizon length");
   expect_error([](ControllerConfig& c) { c.horizon.max_length = 1e5; }, "max_length");
+  // The horizon's one validator (horizon.hpp) speaks for the controller as for a scenario.
+  expect_error([](ControllerConfig& c) { c.horizon.length = 0.0; },
+               "controller: horizon.length: the horizon length must lie in (0, 600] s");
+  expect_error([](ControllerConfig& c) { c.horizon.max_length = 0.1; },
+               "controller: horizon.max_length: the horizon cap 0.1 s must be >= horizon.length = 1.8 s");
 }
 
 #include "plants/npsauv.hpp"

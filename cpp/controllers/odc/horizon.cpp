@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 #include "controllers/odc/gamma_ladder.hpp"
@@ -24,6 +25,38 @@ const char* horizon_policy_name(Horizon::Policy policy) {
     case Horizon::Policy::Adaptive: return "adaptive";
   }
   return "unknown";
+}
+
+namespace {
+// %.6g, as the scenario's messages write numbers (scenario_validation.cpp).
+std::string number(double value) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", value);
+  return buffer;
+}
+}  // namespace
+
+std::optional<HorizonProblem> horizon_problem(const Horizon& h) {
+  const std::string why = "far beyond the vehicle's time constants";
+  if (!std::isfinite(h.length)) return HorizonProblem{"horizon.length", "expected a finite number, got " + number(h.length)};
+  if (!(h.length > 0 && h.length <= Horizon::kLongest))
+    return HorizonProblem{"horizon.length", "the horizon length must lie in (0, " + number(Horizon::kLongest) + "] s (" +
+                                                why + "), got " + number(h.length)};
+  if (!std::isfinite(h.max_length))
+    return HorizonProblem{"horizon.max_length", "expected a finite number, got " + number(h.max_length)};
+  if (!(h.max_length >= h.length))
+    return HorizonProblem{"horizon.max_length", "the horizon cap " + number(h.max_length) +
+                                                    " s must be >= horizon.length = " + number(h.length) + " s"};
+  if (h.max_length > Horizon::kLongestCap)
+    return HorizonProblem{"horizon.max_length", "the horizon cap must lie in [horizon.length, " +
+                                                    number(Horizon::kLongestCap) + "] s (" + why + "), got " +
+                                                    number(h.max_length)};
+  if (h.policy == Horizon::Policy::Adaptive && h.max_length > Horizon::kWidestGrid * h.length)
+    return HorizonProblem{"horizon.length",
+                          "the adaptive horizon's grid doubles from length to max_length at most 40 times: length must "
+                          "be >= max_length / 2^40 = " + number(h.max_length / Horizon::kWidestGrid) + " s, got " +
+                              number(h.length)};
+  return std::nullopt;
 }
 
 double event_horizon(const Horizon& h, double to_next_event) {
@@ -114,8 +147,8 @@ std::vector<double> adaptive_horizons(const Matrix& A, const Matrix& B, const st
   const int n = static_cast<int>(A.rows());
   if (term_states.size() != actuator_sets.size())
     throw std::invalid_argument("adaptive_horizons: one actuator set per objective needed");
-  if (!(horizon.length > 0.0 && horizon.max_length >= horizon.length && std::isfinite(horizon.max_length)))
-    throw std::invalid_argument("adaptive_horizons: need 0 < length <= max_length");
+  if (const auto problem = horizon_problem(horizon))
+    throw std::invalid_argument("adaptive_horizons: " + problem->key + ": " + problem->problem);
   std::vector<int> states;
   std::vector<std::vector<int>> term_rows(term_states.size());
   for (std::size_t k = 0; k < term_states.size(); ++k) {

@@ -1,9 +1,10 @@
-// The horizon tau over which objective directed control looks ahead: its settings, the
-// policies that choose tau at each calculation, and the adaptive policy's rule on the ladder
-// of Gamma (gamma_ladder.hpp).
+// The horizon tau over which objective directed control looks ahead: its settings and their
+// one validator, the policies that choose tau at each calculation, and the adaptive policy's
+// rule on the ladder of Gamma (gamma_ladder.hpp).
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -15,12 +16,16 @@ class GammaLadder;
 
 struct Horizon {
   enum class Policy { Literal, Fixed, AtLeast, Adaptive };
+  // [s], T when a horizon sets none, and the paper preset's (scenario.cpp). The example sweep
+  // quantum_horizon.toml (README) holds the paper run's depth within 0.19 m at 300 s for
+  // T = 1.7 and 1.8 s up to dQrel = 3e-3, and finds T >= 2.0 s oscillating.
+  static constexpr double kDefaultLength = 1.8;
   Policy policy = Policy::Adaptive;
   // Fixed: tau = length. AtLeast: tau = max(time to next integrator event, length).
   // Adaptive: per actuator, from the local linear model (adaptive_multiples below): at least
   // `length`, long enough that the actuator's predicted effect on each persistent term of its
   // objective has its long-run sign, at most the largest length 2^j <= max_length.
-  double length = 1.8;
+  double length = kDefaultLength;
   // Caps the literal and at-least horizons when no integrator event is scheduled (or one is
   // very far), since Gamma grows without bound with tau.
   double max_length = 60.0;
@@ -33,6 +38,17 @@ struct Horizon {
 };
 Horizon::Policy horizon_policy(const std::string& name);
 const char* horizon_policy_name(Horizon::Policy policy);
+
+// What is wrong with a horizon setting: the key as a scenario file spells it ("horizon.length",
+// "horizon.max_length") and the problem, with the value.
+struct HorizonProblem {
+  std::string key;
+  std::string problem;
+};
+// The one validator of horizon settings, which the scenario's validation and the controller
+// both ask: the first problem (length, then max_length, then the adaptive grid between them),
+// or none. Gamma is exact for any horizon; the bounds only catch settings that cannot be meant.
+std::optional<HorizonProblem> horizon_problem(const Horizon& horizon);
 
 // tau of the literal and at-least policies, from the time to the next integrator event.
 double event_horizon(const Horizon& horizon, double to_next_event);

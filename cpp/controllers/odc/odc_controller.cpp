@@ -181,14 +181,7 @@ void OdcController::validate(const Integrator& integrator, const ControllerConfi
   if (!(config.boundary_layer >= 0.0 && config.boundary_layer <= ControllerConfig::kWidestBoundaryLayer))
     fail("boundary_layer must lie in [0, " + std::to_string(static_cast<int>(ControllerConfig::kWidestBoundaryLayer)) +
          "]");
-  // Gamma is exact for any horizon; these bounds only catch settings that cannot be meant.
-  const Horizon& h = config.horizon;
-  if (!(h.length > 0.0 && h.length <= Horizon::kLongest))
-    fail("horizon length must lie in (0, " + std::to_string(static_cast<int>(Horizon::kLongest)) + "] s");
-  if (!(h.max_length >= h.length && h.max_length <= Horizon::kLongestCap))
-    fail("horizon max_length must lie in [length, " + std::to_string(static_cast<int>(Horizon::kLongestCap)) + "] s");
-  if (h.policy == Horizon::Policy::Adaptive && h.max_length > Horizon::kWidestGrid * h.length)
-    fail("the adaptive horizon's grid from length to max_length doubles at most 40 times (max_length <= 2^40 length)");
+  if (const auto problem = horizon_problem(config.horizon)) fail(problem->key + ": " + problem->problem);
 }
 
 void OdcController::set_actuator_sets(std::vector<std::vector<int>> sets) {
