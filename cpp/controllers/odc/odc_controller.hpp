@@ -104,7 +104,6 @@ class OdcController final : public ClosedLoopController {
   // c_k for objective k at the current operating point, over its actuator set (in order).
   const std::vector<Vector>& last_c() const { return last_c_; }
   const ControllerConfig& config() const { return config_; }
-  std::int64_t control_calculations() const { return calculations_; }
   double last_horizon() const { return last_horizon_; }
   // The ladder of the last calculation (and how often a calculation reused it).
   const GammaLadder& ladder() const { return ladder_; }
@@ -180,8 +179,5 @@ class OdcController final : public ClosedLoopController {
   std::vector<int> changed_;
   std::vector<double> changed_values_, changed_slopes_;
 };
-
-// The name the code before the controller interface used.
-using Controller = OdcController;
 
 }  // namespace qsscontrol
