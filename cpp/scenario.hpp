@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "controller.hpp"
+#include "controllers/odc/odc_controller.hpp"
 #include "estimation/estimation_config.hpp"
 #include "guidance.hpp"
 #include "plant_descriptor.hpp"
@@ -99,7 +99,8 @@ struct Scenario {
   estimation::EstimationSettings estimation;
 };
 
-// The paper's section 4 manoeuvre, with our default quantum and horizon (adaptive, T = 1.8 s).
+// The paper's section 4 manoeuvre, with our default quantum and horizon (adaptive,
+// T = Horizon::kDefaultLength).
 Scenario paper_scenario();
 
 // The controller a scenario describes (quadratic objectives by name, limits, P, horizon).
