@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 namespace qsscontrol::baselines {
@@ -14,19 +15,9 @@ void require_finite(double value, const std::string& where) {
   if (!std::isfinite(value)) throw std::invalid_argument(where + " must be finite");
 }
 
-void require_nonnegative(double value, const std::string& where) {
-  require_finite(value, where);
-  if (value < 0.0) throw std::invalid_argument(where + " must be >= 0, got " + std::to_string(value));
-}
-
 void require_positive(double value, const std::string& where) {
   require_finite(value, where);
   if (value <= 0.0) throw std::invalid_argument(where + " must be > 0, got " + std::to_string(value));
-}
-
-void require_sign(double value, const std::string& where) {
-  if (value != 1.0 && value != -1.0)
-    throw std::invalid_argument(where + " must be 1 or -1, got " + std::to_string(value));
 }
 
 double sign(double value) { return value > 0.0 ? 1.0 : (value < 0.0 ? -1.0 : 0.0); }
@@ -88,36 +79,53 @@ void AutopilotIndices::check(const std::string& where) const {
 
 void PidAutopilotConfig::check() const {
   indices.check("indices");
-  require_positive(period, "period");
-  require_positive(heading_ref_omega, "heading_ref_omega");
-  require_positive(heading_ref_zeta, "heading_ref_zeta");
-  require_positive(heading_ref_rate_limit, "heading_ref_rate_limit");
-  require_nonnegative(heading_lambda, "heading_lambda");
-  require_nonnegative(heading_kd, "heading_kd");
-  require_positive(nomoto_gain, "nomoto_gain");
-  require_positive(nomoto_time, "nomoto_time");
+  check_gains(pid_gain_table(), *this);
   require_positive(rudder_limit, "rudder_limit");
-  require_sign(rudder_sign, "rudder_sign");
-  require_positive(depth_filter_omega, "depth_filter_omega");  // 0 would freeze z_d at 0
-  require_nonnegative(depth_kp, "depth_kp");
-  // +inf turns the depth integral off (1 / T_z = 0).
-  if (!(depth_integral_time > 0.0))
-    throw std::invalid_argument("depth_integral_time must be > 0 (inf: no integral), got " +
-                                std::to_string(depth_integral_time));
-  require_nonnegative(depth_gradient_gain, "depth_gradient_gain");
-  require_nonnegative(steep_ratio, "steep_ratio");
-  require_positive(pitch_command_limit, "pitch_command_limit");
-  require_nonnegative(pitch_kp, "pitch_kp");
-  require_nonnegative(pitch_kd, "pitch_kd");
-  require_nonnegative(pitch_ki, "pitch_ki");
   require_positive(stern_limit, "stern_limit");
-  require_sign(stern_sign, "stern_sign");
   require_finite(speed.initial, "speed.initial");
   require_finite(speed.feedforward, "speed.feedforward");
-  require_nonnegative(speed.kp, "speed.kp");
-  require_nonnegative(speed.ki, "speed.ki");
   require_positive(speed.rate_per_step, "speed.rate_per_step");
   require_positive(speed.limit, "speed.limit");
+}
+
+const GainTable<PidAutopilotConfig>& pid_gain_table() {
+  using C = PidAutopilotConfig;
+  using R = GainRule;
+  static const GainTable<C> table = {
+      gain("period", &C::period, R::Positive, 0.05, "sampling period T (s)"),
+      gain("heading_ref_omega", &C::heading_ref_omega, R::Positive, 0.15,
+           "natural frequency of the heading reference model (rad/s)"),
+      gain("heading_ref_zeta", &C::heading_ref_zeta, R::Positive, 1.0, "damping of the heading reference model"),
+      gain("heading_ref_rate_limit", &C::heading_ref_rate_limit, R::Positive, 0.087266462599716474,
+           "yaw-rate clamp of the heading reference model (rad/s)"),
+      gain("heading_lambda", &C::heading_lambda, R::NonNegative, 0.15, "heading error dynamics (s + lambda)^2 (1/s)"),
+      gain("heading_kd", &C::heading_kd, R::NonNegative, kNoDefault,
+           "sliding variable decay (1 + kd) / T of the heading law"),
+      gain("nomoto_gain", &C::nomoto_gain, R::Positive, kNoDefault, "Nomoto gain K (1/s)"),
+      gain("nomoto_time", &C::nomoto_time, R::Positive, kNoDefault, "Nomoto time constant T (s)"),
+      gain("rudder_sign", &C::rudder_sign, R::Sign, kNoDefault, "plant rudder input = rudder_sign * delta"),
+      gain("depth_filter_omega", &C::depth_filter_omega, R::Positive, 0.1,
+           "low pass of the depth command (rad/s; 0 would freeze it)"),
+      gain("depth_kp", &C::depth_kp, R::NonNegative, kNoDefault, "depth gain of the gradient law (1/s)"),
+      gain("depth_integral_time", &C::depth_integral_time, R::PositiveOrInf, std::numeric_limits<double>::infinity(),
+           "depth integral time T_z (s; inf: no depth integral)"),
+      gain("depth_gradient_gain", &C::depth_gradient_gain, R::NonNegative, kNoDefault,
+           "gain of the gradient law for the pitch command"),
+      gain("steep_ratio", &C::steep_ratio, R::NonNegative, 0.176, "|w/u| above which the exact gradient is used"),
+      gain("pitch_command_limit", &C::pitch_command_limit, R::Positive, 0.52359877559829882,
+           "clamp of the pitch command (rad)"),
+      gain("pitch_kp", &C::pitch_kp, R::NonNegative, kNoDefault, "pitch PID proportional gain"),
+      gain("pitch_kd", &C::pitch_kd, R::NonNegative, kNoDefault, "pitch PID derivative gain (on q)"),
+      gain("pitch_ki", &C::pitch_ki, R::NonNegative, kNoDefault, "pitch PID integral gain"),
+      gain("stern_sign", &C::stern_sign, R::Sign, kNoDefault, "plant stern input = stern_sign * c"),
+      gain("speed.kp", &C::speed, &SpeedLoopConfig::kp, R::NonNegative, 0.0,
+           "surge PI proportional gain (rpm per m/s; 0 with ki = 0: open-loop ramp)"),
+      gain("speed.ki", &C::speed, &SpeedLoopConfig::ki, R::NonNegative, 0.0, "surge PI integral gain (rpm per m)"),
+      gain("speed.toolbox_dither", &C::speed, &SpeedLoopConfig::toolbox_dither, R::Switch, 0.0,
+           "1: the toolbox's propeller ramp that dithers about its target"),
+      gain("anti_windup", &C::anti_windup, R::Switch, 1.0, "1: conditional integration of the integrators"),
+  };
+  return table;
 }
 
 PidAutopilotConfig PidAutopilotConfig::simremus100() {

@@ -12,6 +12,8 @@
 
 #include <string>
 
+#include "controllers/gain_table.hpp"
+
 namespace qsscontrol::baselines {
 
 // The smallest signed angle: a wrapped to [-pi, pi), the toolbox's ssa (mod(a + pi, 2 pi) - pi
@@ -87,13 +89,19 @@ struct PidAutopilotConfig {
   // error would drive it further in. The toolbox has none (false in simremus100()).
   bool anti_windup = true;
 
-  // Throws std::invalid_argument naming the field for a non-finite value, period <= 0, a
-  // negative gain or a limit <= 0.
+  // Throws std::invalid_argument naming the field for a gain outside its rule (pid_gain_table()),
+  // a non-finite value, or a limit <= 0.
   void check() const;
 
   // SIMremus100.m's values (method 1), anti-windup off, propeller dithering as the toolbox.
   static PidAutopilotConfig simremus100();
 };
+
+// The law's gains (the keys of [controller.pid]): name, field, rule, default and doc. The
+// defaults are the settings shared by every tuned vehicle; the vehicle's own values (the Nomoto
+// model, the pitch PID, the plane signs, ...) come from its descriptor's baseline_gains. The
+// limits and indices are the plant's, not gains.
+const GainTable<PidAutopilotConfig>& pid_gain_table();
 
 class PidAutopilot {
  public:

@@ -12,7 +12,57 @@ void require_finite(double value, const std::string& where) {
   if (!std::isfinite(value)) throw std::invalid_argument(where + " must be finite");
 }
 
+// A slot of one of a channel's vectors.
+GainField<SmcAutopilotConfig> slot(const std::string& name, SlidingModeChannelConfig SmcAutopilotConfig::*channel,
+                                   std::vector<double> SlidingModeChannelConfig::*values, std::size_t i, GainRule rule,
+                                   const std::string& doc) {
+  return {{name, rule, false, kNoDefault, doc},
+          [=](const SmcAutopilotConfig& c) { return ((c.*channel).*values).at(i); },
+          [=](SmcAutopilotConfig& c, double v) { ((c.*channel).*values).at(i) = v; }};
+}
+
+GainField<SmcAutopilotConfig> scalar(const std::string& name, SlidingModeChannelConfig SmcAutopilotConfig::*channel,
+                                     double SlidingModeChannelConfig::*member, GainRule rule, const std::string& doc) {
+  return {{name, rule, false, kNoDefault, doc}, [=](const SmcAutopilotConfig& c) { return (c.*channel).*member; },
+          [=](SmcAutopilotConfig& c, double v) { (c.*channel).*member = v; }};
+}
+
 }  // namespace
+
+const GainTable<SmcAutopilotConfig>& smc_gain_table() {
+  using C = SmcAutopilotConfig;
+  using Ch = SlidingModeChannelConfig;
+  using R = GainRule;
+  static const GainTable<C> table = [] {
+    GainTable<C> t = {gain("period", &C::period, R::Positive, 0.05, "sampling period (s)")};
+    const struct {
+      const char* title;
+      Ch C::*channel;
+      int size;
+      const char* slots;
+    } channels[] = {{"steering", &C::steering, kSmcSteeringSlots, "v, r, psi"},
+                    {"diving", &C::diving, kSmcDivingSlots, "w, q, theta, z"}};
+    for (const auto& ch : channels) {
+      const std::string title = ch.title, of = " (slots " + std::string(ch.slots) + ")";
+      for (int i = 0; i < ch.size; ++i)
+        t.push_back(slot(title + ".k" + std::to_string(i), ch.channel, &Ch::k, i, R::Any, "state feedback k" + of));
+      for (int i = 0; i < ch.size; ++i)
+        t.push_back(slot(title + ".s" + std::to_string(i), ch.channel, &Ch::s, i, R::Any, "sliding surface s" + of));
+      t.push_back(scalar(title + ".s_dot_b", ch.channel, &Ch::s_dot_b, R::Any, "s^T b of the linear model (nonzero)"));
+      t.push_back(scalar(title + ".eta", ch.channel, &Ch::eta, R::NonNegative, "switching gain (sigma per second)"));
+      t.push_back(scalar(title + ".phi", ch.channel, &Ch::phi, R::Positive, "boundary layer thickness"));
+      for (int i = 0; i < ch.size; ++i)
+        t.push_back(slot(title + ".error_limit" + std::to_string(i), ch.channel, &Ch::error_limit, i, R::NonNegative,
+                         "clamp of |x_tilde| (0: none)" + of));
+    }
+    t.push_back(gain("speed.kp", &C::speed, &SpeedLoopConfig::kp, R::NonNegative, 0.0,
+                     "surge PI proportional gain (rpm per m/s)"));
+    t.push_back(gain("speed.ki", &C::speed, &SpeedLoopConfig::ki, R::NonNegative, 0.0,
+                     "surge PI integral gain (rpm per m)"));
+    return t;
+  }();
+  return table;
+}
 
 void SlidingModeChannelConfig::check(const std::string& where, int n_states, int n_inputs) const {
   if (input < -1 || input >= n_inputs)

@@ -54,6 +54,15 @@ struct SmcAutopilotConfig {
   void check() const;
 };
 
+// The law's gains (the keys of [controller.smc]): "period", per channel (steering: slots v, r,
+// psi; diving: w, q, theta, z) "<channel>.k<i>", ".s<i>", ".s_dot_b", ".eta", ".phi",
+// ".error_limit<i>", and the speed PI's "speed.kp", "speed.ki". The channel entries address the
+// slots of the channel vectors, so a config they write has them sized (smc_config does). Only
+// the period and the speed PI have law-level defaults; the rest is the vehicle's
+// (PlantDescriptor::baseline_gains), from scripts/tuning/smc_design.py.
+inline constexpr int kSmcSteeringSlots = 3, kSmcDivingSlots = 4;
+const GainTable<SmcAutopilotConfig>& smc_gain_table();
+
 class SmcAutopilot {
  public:
   explicit SmcAutopilot(const SmcAutopilotConfig& config);
