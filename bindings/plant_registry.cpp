@@ -206,6 +206,61 @@ PlantDescriptor descriptor_from_dict(const py::dict& d, const std::string& model
     const std::string thrust = text(roles, "thrust", here, false);
     if (!thrust.empty()) out.roles.thrust = index_in(input_names, thrust, here + ".thrust", "input");
   }
+  // The tuned gains per controller kind: {"pid": {"pitch_kp": 0.3, ...}, ...} (checked against
+  // the kind's table when a scenario resolves them, with the controller.<kind> key).
+  const py::object gains_value = item(d, "baseline_gains", path, false);
+  if (!gains_value.is_none()) {
+    if (!py::isinstance<py::dict>(gains_value))
+      throw std::invalid_argument(path + ".baseline_gains must be a dict, got a " + type_name(gains_value));
+    for (const auto& [kind, table] : gains_value.cast<py::dict>()) {
+      const std::string here = path + ".baseline_gains." + py::str(kind).cast<std::string>();
+      if (!py::isinstance<py::str>(kind)) throw std::invalid_argument(path + ".baseline_gains: a kind must be a str");
+      if (!py::isinstance<py::dict>(table))
+        throw std::invalid_argument(here + " must be a dict of gains, got a " + type_name(table));
+      const py::dict gains = py::reinterpret_borrow<py::dict>(table);
+      auto& into = out.baseline_gains[kind.cast<std::string>()];
+      for (const auto& [name, value] : gains) {
+        (void)value;
+        const std::string key = py::str(name);
+        into[key] = number(gains, key.c_str(), here, true, 0.0);
+      }
+    }
+  }
+  // A 6-DOF vehicle's rigid-body data: {"six_dof_states": [12 state names, u v w p q r x y z
+  // phi theta psi], "inverse_mass_matrix": 6 rows of 6 numbers (optional)}.
+  const py::object body_value = item(d, "rigid_body", path, false);
+  if (!body_value.is_none()) {
+    const std::string here = path + ".rigid_body";
+    if (!py::isinstance<py::dict>(body_value))
+      throw std::invalid_argument(here + " must be a dict, got a " + type_name(body_value));
+    const py::dict body = body_value.cast<py::dict>();
+    const py::object layout = item(body, "six_dof_states", here, true);
+    const auto names = layout.cast<std::vector<std::string>>();
+    if (static_cast<int>(names.size()) != RigidBodyInfo::kSixDofStates)
+      throw std::invalid_argument(here + ".six_dof_states needs the 12 states u v w p q r x y z phi theta psi, got " +
+                                  std::to_string(names.size()));
+    for (std::size_t i = 0; i < names.size(); ++i)
+      out.rigid_body.six_dof_states.push_back(
+          index_in(state_names, names[i], here + ".six_dof_states[" + std::to_string(i) + "]", "state"));
+    const py::object minv = item(body, "inverse_mass_matrix", here, false);
+    if (!minv.is_none()) {
+      const auto rows = minv.cast<std::vector<std::vector<double>>>();
+      if (rows.size() != 6)
+        throw std::invalid_argument(here + ".inverse_mass_matrix needs 6 rows, got " + std::to_string(rows.size()));
+      out.rigid_body.inverse_mass.resize(6, 6);
+      for (int i = 0; i < 6; ++i) {
+        if (rows[static_cast<std::size_t>(i)].size() != 6)
+          throw std::invalid_argument(here + ".inverse_mass_matrix[" + std::to_string(i) + "] needs 6 values");
+        for (int j = 0; j < 6; ++j) {
+          const double v = rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+          if (!std::isfinite(v))
+            throw std::invalid_argument(here + ".inverse_mass_matrix[" + std::to_string(i) + "][" +
+                                        std::to_string(j) + "] must be finite");
+          out.rigid_body.inverse_mass(i, j) = v;
+        }
+      }
+    }
+  }
   return out;
 }
 

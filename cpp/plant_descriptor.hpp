@@ -2,6 +2,8 @@
 // reference ranges, safe envelope and the roles of its states. The scenario, guidance,
 // validation, bindings and Python layers read this instead of knowing the vehicle, so adding a
 // plant is its model file, its descriptor and one line in the registry (plants/registry.cpp).
+// What the controllers and the estimation's truth model need of a vehicle (its tuned baseline
+// gains, its rigid-body data) is here too, written in the vehicle's own files.
 #pragma once
 
 #include <functional>
@@ -52,6 +54,19 @@ struct PlantRoles {
 // |theta| = pi/2.
 std::vector<ReferenceRange> depth_and_pitch_ranges(int depth, int pitch);
 
+// A 6-DOF vehicle's rigid-body data, for a truth model that adds a force (ballast) or scales
+// the damping (estimation/estimated_loop.hpp).
+struct RigidBodyInfo {
+  // The state indices of u v w p q r x y z phi theta psi (body velocities, NED position, Euler
+  // angles) in that order; empty: the plant is not a 6-DOF vehicle.
+  std::vector<int> six_dof_states;
+  // The inverse of the mass matrix (rigid body plus added mass, 6x6 in the order of the body
+  // velocities); empty: not known.
+  Eigen::MatrixXd inverse_mass;
+  static constexpr int kSixDofStates = 12;
+  bool six_dof() const { return static_cast<int>(six_dof_states.size()) == kSixDofStates; }
+};
+
 struct PlantDescriptor {
   std::string model;  // registry name, e.g. "npsauv"
   std::vector<StateInfo> states;
@@ -63,6 +78,13 @@ struct PlantDescriptor {
   // propeller's trim speed for x's surge speed, planes at 0). A scenario that leaves the inputs
   // out starts them at trim(x0) and takes u_f = trim(x0 with each reference put in its state).
   std::function<Vector(const Vector& x)> trim;
+  // The states whose rates trim(x) holds at zero (straight and level at a speed within the surge
+  // reference range); empty: every state but the positions (north, east, depth).
+  std::vector<int> trimmed_states;
+  // The vehicle's tuned gains per controller kind (kind -> gain name -> value), over the law's
+  // own defaults (controllers/controller_registry.hpp); a kind without an entry has no tuned set.
+  std::map<std::string, std::map<std::string, double>> baseline_gains;
+  RigidBodyInfo rigid_body;
 
   int n_states() const { return static_cast<int>(states.size()); }
   int n_inputs() const { return static_cast<int>(inputs.size()); }

@@ -8,14 +8,11 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "plants/npsauv.hpp"
-#include "plants/remus100.hpp"
-
 namespace qsscontrol::estimation {
 
 namespace {
 
-// Both AUVs: [u v w p q r x y z phi theta psi].
+// Slots of RigidBodyInfo::six_dof_states: [u v w p q r x y z phi theta psi].
 constexpr int kV = 1, kW = 2, kP = 3, kQ = 4, kR = 5, kPhi = 9, kTheta = 10, kPsi = 11;
 
 bool takes_current(const PlantModel& model) {
@@ -51,20 +48,15 @@ PerturbedPlant::PerturbedPlant(const PlantConfig& config, const TruthConfig& tru
   check_positive(truth_.damping_scale, key + ".damping_scale", "");
   if (!std::isfinite(truth_.ballast)) throw std::invalid_argument(key + ".ballast must be finite");
   if (!truth_.ballast_position.allFinite()) throw std::invalid_argument(key + ".ballast_position must be finite");
-  const auto states = base_->state_names();
-  const bool auv_layout = n_ == 12 && states[kV] == "v" && states[kW] == "w" && states[kR] == "r" &&
-                          states[kPsi] == "psi";
-  if ((truth_.damping_scale != 1.0 || truth_.ballast != 0.0) && !auv_layout)
+  const RigidBodyInfo body = describe_plant(config_).rigid_body;
+  if ((truth_.damping_scale != 1.0 || truth_.ballast != 0.0) && !body.six_dof())
     throw std::invalid_argument(key + ": damping_scale and ballast need a 6-DOF vehicle's states "
                                 "[u v w p q r x y z phi theta psi]; the plant " + config_.model + " has others");
+  if (body.six_dof()) std::copy(body.six_dof_states.begin(), body.six_dof_states.end(), layout_);
   if (truth_.ballast != 0.0) {
-    if (config_.model == "npsauv") {
-      minv_ = NpsAuv::inverse_mass_matrix();
-    } else if (config_.model == "remus100") {
-      minv_ = Remus100::mass_matrix().inverse();
-    } else {
+    if (body.inverse_mass.rows() != 6 || body.inverse_mass.cols() != 6)
       throw std::invalid_argument(key + ".ballast: the mass matrix of the plant " + config_.model + " is not known");
-    }
+    minv_ = body.inverse_mass;
     has_minv_ = true;
   }
   bias_ = Eigen::VectorXd::Zero(m_);
@@ -104,25 +96,29 @@ void PerturbedPlant::derivatives(const double* x, const double* u, double* xdot)
   for (int k = 0; k < m_; ++k) u_[k] = u[k] + bias_[k];
   base_->derivatives(x, u_.data(), xdot);
   if (truth_.damping_scale == 1.0 && truth_.ballast == 0.0) return;
-  const double sf = std::sin(x[kPhi]), cf = std::cos(x[kPhi]), st = std::sin(x[kTheta]), ct = std::cos(x[kTheta]);
+  const double phi = x[layout_[kPhi]], theta = x[layout_[kTheta]];
+  const double sf = std::sin(phi), cf = std::cos(phi), st = std::sin(theta), ct = std::cos(theta);
   if (truth_.damping_scale != 1.0) {
     // The same state with the relative sway and heave velocity and the rates at zero: what the
     // model gives then is the part that is not damping (surge, propulsion, planes, restoring).
-    const double sp = std::sin(x[kPsi]), cp = std::cos(x[kPsi]);
+    const double sp = std::sin(x[layout_[kPsi]]), cp = std::cos(x[layout_[kPsi]]);
     const double* c = current_ned_;
     const double uc = cp * ct * c[0] + sp * ct * c[1] - st * c[2];
     const double vc = (cp * st * sf - sp * cf) * c[0] + (cf * cp + sf * st * sp) * c[1] + ct * sf * c[2];
     const double wc = (sp * sf + cp * cf * st) * c[0] + (cf * st * sp - cp * sf) * c[1] + cf * ct * c[2];
     for (int i = 0; i < n_; ++i) x0_[i] = x[i];
-    x0_[kV] = vc;
-    x0_[kW] = wc;
-    x0_[kP] = x0_[kQ] = x0_[kR] = 0.0;
+    x0_[layout_[kV]] = vc;
+    x0_[layout_[kW]] = wc;
+    x0_[layout_[kP]] = x0_[layout_[kQ]] = x0_[layout_[kR]] = 0.0;
     base_->derivatives(x0_.data(), u_.data(), f0_.data());
     // The rotating frame's nu_c x omega is kinematics, not a force: left out of the scaled part.
-    const double p = x[kP], q = x[kQ], r = x[kR];
+    const double p = x[layout_[kP]], q = x[layout_[kQ]], r = x[layout_[kR]];
     const double kinematic[3] = {vc * r - wc * q, wc * p - uc * r, uc * q - vc * p};
     const double s = truth_.damping_scale - 1.0;
-    for (int i = 0; i < 6; ++i) xdot[i] += s * (xdot[i] - f0_[i] - (i < 3 ? kinematic[i] : 0.0));
+    for (int i = 0; i < 6; ++i) {
+      const int k = layout_[i];
+      xdot[k] += s * (xdot[k] - f0_[k] - (i < 3 ? kinematic[i] : 0.0));
+    }
   }
   if (truth_.ballast != 0.0) {
     // The extra weight, down in NED, in body axes; its moment about the origin.
@@ -130,7 +126,7 @@ void PerturbedPlant::derivatives(const double* x, const double* u, double* xdot)
     tau.head<3>() = truth_.ballast * Eigen::Vector3d(-st, ct * sf, ct * cf);
     tau.tail<3>() = truth_.ballast_position.cross(Eigen::Vector3d(tau.head<3>()));
     const Eigen::Matrix<double, 6, 1> a = minv_ * tau;
-    for (int i = 0; i < 6; ++i) xdot[i] += a[i];
+    for (int i = 0; i < 6; ++i) xdot[layout_[i]] += a[i];
   }
 }
 

@@ -46,6 +46,8 @@ class PerturbedPlant {
   Eigen::VectorXd bias_;
   Eigen::Matrix<double, 6, 6> minv_;  // the rigid-body + added mass inverse (ballast only)
   bool has_minv_ = false;
+  // The state indices of [u v w p q r x y z phi theta psi] (the descriptor's rigid_body).
+  int layout_[RigidBodyInfo::kSixDofStates] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11};
   double current_ned_[3] = {0.0, 0.0, 0.0};
   mutable Eigen::VectorXd u_, x0_, f0_;
 };

@@ -745,6 +745,62 @@ NpsAuv::CrossFlowVector NpsAuv::crossflow_forces(const double* x) const {
   return out;
 }
 
+namespace {
+
+// The tuned baseline gains of this vehicle, over the laws' own defaults (pid_gain_table(),
+// smc_gain_table()): pole placement on the exact linearisation at 1.5 m/s straight and level.
+std::map<std::string, std::map<std::string, double>> npsauv_baseline_gains() {
+  return {
+      // scripts/tuning/pid_design.py npsauv (pole placement at 1.5 m/s; docs/baselines.md)
+      {"pid",
+       {
+           {"heading_kd", 1.8798763369738087},
+           {"nomoto_gain", 0.3347573401392156},
+           {"nomoto_time", 4.799793894956348},
+           {"rudder_sign", -1.0},
+           {"depth_kp", 0.0625},
+           {"depth_gradient_gain", 0.24},
+           {"pitch_kp", 4.994997973486357},
+           {"pitch_kd", 4.0883214988092975},
+           {"pitch_ki", 0.37851205929499765},
+           {"stern_sign", -1.0},
+       }},
+      // scripts/tuning/smc_design.py npsauv (Healey-Lienard design at 1.5 m/s; docs/baselines.md)
+      {"smc",
+       {
+           {"steering.k0", 0.9136294623064295},
+           {"steering.k1", -1.2864942261787489},
+           {"steering.k2", 0.0},
+           {"steering.s0", 0.13585837278704277},
+           {"steering.s1", 0.822244571598546},
+           {"steering.s2", 0.5526810717044511},
+           {"steering.s_dot_b", -0.07345894176993611},
+           {"steering.eta", 0.03},
+           {"steering.phi", 0.1},
+           {"steering.error_limit0", 0.0},
+           {"steering.error_limit1", 0.0},
+           {"steering.error_limit2", 0.3},
+           {"diving.k0", -1.8549659829843137},
+           {"diving.k1", 0.4483586698281221},
+           {"diving.k2", -0.488218278546355},
+           {"diving.k3", 0.0},
+           {"diving.s0", -0.16173086047611973},
+           {"diving.s1", 0.8034267612953486},
+           {"diving.s2", 0.5690202534942058},
+           {"diving.s3", -0.0675612249556704},
+           {"diving.s_dot_b", -0.09519533124186318},
+           {"diving.eta", 0.03},
+           {"diving.phi", 0.1},
+           {"diving.error_limit0", 0.0},
+           {"diving.error_limit1", 0.0},
+           {"diving.error_limit2", 0.0},
+           {"diving.error_limit3", 3.0},
+       }},
+  };
+}
+
+}  // namespace
+
 PlantDescriptor NpsAuv::descriptor() const {
   PlantDescriptor d;
   d.model = "npsauv";
@@ -771,6 +827,8 @@ PlantDescriptor NpsAuv::descriptor() const {
     u[kShaftSpeed] = trim_rpm(x[kU]);
     return u;
   };
+  d.baseline_gains = npsauv_baseline_gains();
+  d.rigid_body = {{kU, kV, kW, kP, kQ, kR, kX, kY, kZ, kPhi, kTheta, kPsi}, inverse_mass_matrix()};
   return d;
 }
 

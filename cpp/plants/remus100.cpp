@@ -2,6 +2,7 @@
 #include "simd.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -758,6 +759,62 @@ double Remus100::top_speed() const {
   return lo;
 }
 
+namespace {
+
+// The tuned baseline gains of this vehicle, over the laws' own defaults (pid_gain_table(),
+// smc_gain_table()): pole placement on the exact linearisation at 1.5 m/s straight and level.
+std::map<std::string, std::map<std::string, double>> remus100_baseline_gains() {
+  return {
+      // scripts/tuning/pid_design.py remus100 (pole placement at 1.5 m/s; docs/baselines.md)
+      {"pid",
+       {
+           {"heading_kd", 0.5},
+           {"nomoto_gain", 0.793331580879207},
+           {"nomoto_time", 1.0000000000000107},
+           {"rudder_sign", 1.0},
+           {"depth_kp", 0.0625},
+           {"depth_gradient_gain", 0.24},
+           {"pitch_kp", 0.3224782764274054},
+           {"pitch_kd", 0.23961832855866333},
+           {"pitch_ki", 0.09004008709159005},
+           {"stern_sign", -1.0},
+       }},
+      // scripts/tuning/smc_design.py remus100 (Healey-Lienard design at 1.5 m/s; docs/baselines.md)
+      {"smc",
+       {
+           {"steering.k0", -0.5786044170387585},
+           {"steering.k1", 0.34486013323400494},
+           {"steering.k2", 0.0},
+           {"steering.s0", 0.6789510874861886},
+           {"steering.s1", 0.18697726793234465},
+           {"steering.s2", 0.7099752968081905},
+           {"steering.s_dot_b", 0.061088870196565295},
+           {"steering.eta", 0.03},
+           {"steering.phi", 0.1},
+           {"steering.error_limit0", 0.0},
+           {"steering.error_limit1", 0.0},
+           {"steering.error_limit2", 0.3},
+           {"diving.k0", -0.021177015068225974},
+           {"diving.k1", 0.48446040583203137},
+           {"diving.k2", 0.5329446238337591},
+           {"diving.k3", 0.0},
+           {"diving.s0", -0.1311709853971763},
+           {"diving.s1", 0.6761880498679754},
+           {"diving.s2", 0.717646898214581},
+           {"diving.s3", -0.1026977277677995},
+           {"diving.s_dot_b", -0.7283214816059018},
+           {"diving.eta", 0.03},
+           {"diving.phi", 0.1},
+           {"diving.error_limit0", 0.0},
+           {"diving.error_limit1", 0.0},
+           {"diving.error_limit2", 0.0},
+           {"diving.error_limit3", 3.0},
+       }},
+  };
+}
+
+}  // namespace
+
 PlantDescriptor Remus100::descriptor() const {
   PlantDescriptor d;
   d.model = "remus100";
@@ -785,6 +842,11 @@ PlantDescriptor Remus100::descriptor() const {
     u[kShaftSpeed] = plant.trim_rpm(x[kU], x[kPsi]);
     return u;
   };
+  // The propeller's torque rolls the vehicle (and sways it through the mass matrix): the trim
+  // holds surge, heave, pitch and yaw, not roll.
+  d.trimmed_states = {kU, kW, kQ, kR, kPhi, kTheta, kPsi};
+  d.baseline_gains = remus100_baseline_gains();
+  d.rigid_body = {{kU, kV, kW, kP, kQ, kR, kX, kY, kZ, kPhi, kTheta, kPsi}, mass_matrix().inverse()};
   return d;
 }
 
