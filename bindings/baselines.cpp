@@ -61,7 +61,7 @@ py::dict run_with_controller(const qsscontrol::Scenario& scenario, const std::st
   auto times = std::make_shared<UpdateTimes>();
   // Untimed ODC is the scenario's own controller (reallocations need it).
   const qsscontrol::ControllerFactory factory =
-      make_controller_factory(kind, gains, scenario.plant, timed ? times : nullptr);
+      make_controller_factory(kind, gains, scenario.plant, timed ? times : nullptr, &scenario);
   // The kind asked for, whatever the scenario's own [controller] says (untimed ODC has an empty
   // factory, which would otherwise fly the scenario's kind).
   qsscontrol::Scenario chosen = scenario;
@@ -80,7 +80,43 @@ py::dict run_with_controller(const qsscontrol::Scenario& scenario, const std::st
 }
 
 void bind_registry(py::module_& m) {
-  m.def("controller_kinds", &controller_kinds, "The controller kinds a scenario can choose: odc, pid, smc.");
+  m.def("controller_kinds", &controller_kinds,
+        "The controller kinds a scenario can choose, in registration order: odc, pid, smc, mpc and any "
+        "registered since.");
+  m.def(
+      "controller_gain_table",
+      [](const std::string& kind) {
+        py::list rows;
+        for (const GainRow& g : controller_kind(kind).gains) {
+          py::dict row;
+          row["name"] = g.name;
+          row["default"] = g.has_default ? py::object(py::float_(g.default_value)) : py::object(py::none());
+          row["rule"] = gain_rule_name(g.rule);
+          row["rule_text"] = gain_rule_text(g.rule);
+          row["doc"] = g.doc;
+          rows.append(row);
+        }
+        return rows;
+      },
+      py::arg("kind"),
+      "The gain table of a controller kind: one dict per gain (name, default (None: the vehicle's tuned value or "
+      "the scenario's), rule, rule_text as the messages say it, doc), in the table's order. ValueError for an "
+      "unknown kind.");
+  m.def(
+      "controller_kind_info",
+      [](const std::string& kind) {
+        const ControllerKind k = controller_kind(kind);
+        py::dict out;
+        out["name"] = k.name;
+        out["description"] = k.description;
+        out["sampled"] = k.sampled;
+        out["needs_python"] = k.needs_python;
+        out["has_factory"] = static_cast<bool>(k.make);
+        return out;
+      },
+      py::arg("kind"),
+      "A controller kind's flags: name, description, sampled (a sampled-data law; False: the loop's own ODC), "
+      "needs_python (its law is Python's, its settings Python's table), has_factory (it can run now).");
   m.def("controller_gain_names", &gain_names, py::arg("kind"), "The gain names of a controller kind.");
   m.def("controller_default_gains", &default_gains, py::arg("kind"), py::arg("plant_model"),
         "The tuned gains of a kind for a plant model (docs/baselines.md); ValueError without defaults.");

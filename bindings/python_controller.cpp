@@ -24,6 +24,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "arrays.hpp"
@@ -144,14 +145,16 @@ py::object optional_method(const py::object& law, const char* name) {
   return py::hasattr(law, name) ? law.attr(name) : py::object();
 }
 
-py::dict run_with_python_law(const qsscontrol::Scenario& scenario, const py::object& law, double period,
-                             std::vector<int> driven, std::size_t memory_budget, bool timed,
-                             const std::string& name, const py::object& progress, int chunks) {
-  if (chunks < 1) throw std::invalid_argument("chunks must be a positive integer, got " + std::to_string(chunks));
+// The law's state for a run and the callbacks that call it. The state is released with the GIL
+// held, wherever its last reference goes.
+std::pair<std::shared_ptr<PythonLaw>, qsscontrol::baselines::CallbackLawMaker> python_law(
+    const py::object& law, const std::string& name, const qsscontrol::PlantDescriptor& d, std::vector<int>& driven) {
   if (!py::hasattr(law, "step")) throw py::type_error("the control law has no step(t, x, u) method");
-  const qsscontrol::PlantDescriptor d = qsscontrol::describe_plant(scenario.plant);
   if (driven.empty()) driven = qsscontrol::baselines::default_driven_inputs(d);
-  auto state = std::make_shared<PythonLaw>();
+  std::shared_ptr<PythonLaw> state(new PythonLaw, [](PythonLaw* p) {
+    py::gil_scoped_acquire gil;
+    delete p;
+  });
   state->name = name;
   state->input_names = d.input_names();
   state->driven = driven;
@@ -159,12 +162,11 @@ py::dict run_with_python_law(const qsscontrol::Scenario& scenario, const py::obj
   state->references = optional_method(law, "set_references");
   state->reset = optional_method(law, "reset");
   state->feedforward = optional_method(law, "set_speed_feedforward");
-  auto times = std::make_shared<UpdateTimes>();
   const auto maker = [state](int n, int m) {
     state->n = n;
     state->m = m;
     CallbackLaw::Callbacks c;
-    const PythonLaw* s = state.get();  // `state` outlives the run (declared before it)
+    const PythonLaw* s = state.get();  // `state` outlives the run (held by this maker)
     c.step = [s](double t, const double* x, const double* u_held, double* u_cmd) { s->call_step(t, x, u_held, u_cmd); };
     if (s->references)
       c.references = [s](double depth, double heading, double speed) { s->call_references(depth, heading, speed); };
@@ -172,6 +174,16 @@ py::dict run_with_python_law(const qsscontrol::Scenario& scenario, const py::obj
     if (s->feedforward) c.speed_feedforward = [s](double rpm) { s->call_feedforward(rpm); };
     return c;
   };
+  return {state, maker};
+}
+
+py::dict run_with_python_law(const qsscontrol::Scenario& scenario, const py::object& law, double period,
+                             std::vector<int> driven, std::size_t memory_budget, bool timed,
+                             const std::string& name, const py::object& progress, int chunks) {
+  if (chunks < 1) throw std::invalid_argument("chunks must be a positive integer, got " + std::to_string(chunks));
+  const qsscontrol::PlantDescriptor d = qsscontrol::describe_plant(scenario.plant);
+  const auto [state, maker] = python_law(law, name, d, driven);
+  auto times = std::make_shared<UpdateTimes>();
   const qsscontrol::ControllerFactory factory = qsscontrol::baselines::make_callback_factory(
       name, period, maker, scenario.plant, std::move(driven), timed ? times : nullptr);
   qsscontrol::ScenarioRun runner(scenario, memory_budget, factory);
@@ -194,9 +206,87 @@ py::dict run_with_python_law(const qsscontrol::Scenario& scenario, const py::obj
   return out;
 }
 
+// A Python object kept for the life of the process: the kind registry is a static that outlives
+// the interpreter, and a reference dropped after Py_Finalize would crash at exit.
+py::handle forever(const py::object& object) { return object.inc_ref(); }
+
+// A controller kind's factory from Python: make_law(scenario, gains) returns (law, period) or
+// (law, period, driven), the law as run_with_python_law takes it. `scenario` is the run's
+// `_core.Scenario` (None when the factory is built without one, e.g. run_with_controller has
+// one, a bare make_controller_factory has not).
+qsscontrol::baselines::ControllerKindFactory python_kind_factory(const py::function& make_law) {
+  const py::handle held = forever(make_law);
+  return [held](const qsscontrol::baselines::ControllerRequest& r) -> qsscontrol::ControllerFactory {
+    py::gil_scoped_acquire gil;
+    const py::object scenario = r.scenario ? py::cast(*r.scenario) : py::object(py::none());
+    const py::object made = held(scenario, r.gains);
+    if (!py::isinstance<py::tuple>(made) || (py::len(made) != 2 && py::len(made) != 3))
+      throw py::type_error("controller kind '" + r.kind +
+                           "': the factory must return (law, period) or (law, period, driven)");
+    const py::tuple t = made.cast<py::tuple>();
+    const double period = t[1].cast<double>();
+    std::vector<int> driven = py::len(t) == 3 ? t[2].cast<std::vector<int>>() : std::vector<int>{};
+    const qsscontrol::PlantDescriptor d = qsscontrol::describe_plant(r.plant);
+    auto [state, maker] = python_law(t[0], r.kind, d, driven);
+    (void)state;  // held by the maker
+    return qsscontrol::baselines::make_callback_factory(r.kind, period, maker, r.plant, std::move(driven), r.times);
+  };
+}
+
+qsscontrol::baselines::GainRule rule_named(const std::string& name) {
+  using qsscontrol::baselines::GainRule;
+  for (GainRule r : {GainRule::Any, GainRule::NonNegative, GainRule::Positive, GainRule::Sign, GainRule::Switch,
+                     GainRule::PositiveOrInf})
+    if (name == qsscontrol::baselines::gain_rule_name(r)) return r;
+  throw std::invalid_argument("unknown gain rule '" + name +
+                              "'; known: any, nonnegative, positive, sign, switch, positive_or_inf");
+}
+
+// register_controller_kind from Python: rows are dicts {name, rule, default (optional), doc}.
+void register_python_kind(const std::string& name, const py::function& make_law, const std::string& description,
+                          const std::vector<py::dict>& gains, bool needs_python) {
+  qsscontrol::baselines::ControllerKind kind;
+  kind.name = name;
+  kind.description = description;
+  kind.needs_python = needs_python;
+  kind.no_gains = "the kind '" + name + "' takes no gains";
+  for (std::size_t i = 0; i < gains.size(); ++i) {
+    const py::dict& row = gains[i];
+    const std::string here = "gains[" + std::to_string(i) + "]";
+    if (!row.contains("name")) throw std::invalid_argument(here + ": missing key 'name'");
+    qsscontrol::baselines::GainRow g;
+    g.name = row["name"].cast<std::string>();
+    g.rule = row.contains("rule") ? rule_named(row["rule"].cast<std::string>()) : qsscontrol::baselines::GainRule::Any;
+    if (row.contains("default") && !row["default"].is_none()) {
+      g.has_default = true;
+      g.default_value = row["default"].cast<double>();
+    }
+    if (row.contains("doc")) g.doc = row["doc"].cast<std::string>();
+    kind.gains.push_back(g);
+  }
+  kind.make = python_kind_factory(make_law);
+  qsscontrol::baselines::register_controller_kind(std::move(kind));
+}
+
 }  // namespace
 
 void bind_python_controller(py::module_& m) {
+  m.def("register_controller_kind", &register_python_kind, py::arg("name"), py::arg("make_law"),
+        py::arg("description"), py::arg("gains") = std::vector<py::dict>{}, py::arg("needs_python") = true, R"doc(
+Registers (or replaces) a controller kind whose law is Python's: make_law(scenario, gains) returns
+(law, period) or (law, period, driven), the law as run_with_python_law takes it (step(t, x, u),
+optionally set_references, reset, set_speed_feedforward), flown by the C++ callback controller.
+`scenario`: the run's _core.Scenario (None without one); `gains`: the resolved [controller.<kind>]
+gains. `gains` rows: dicts {name, rule (any, nonnegative, positive, sign, switch, positive_or_inf),
+default (optional), doc}. A scenario may then choose kind = name.)doc");
+  m.def(
+      "set_controller_kind_factory",
+      [](const std::string& name, const py::function& make_law) {
+        qsscontrol::baselines::set_controller_kind_factory(name, python_kind_factory(make_law));
+      },
+      py::arg("name"), py::arg("make_law"), R"doc(
+Supplies the factory of a registered kind (the core's "mpc", whose law is qsscontrol.mpc):
+make_law(scenario, gains) -> (law, period) or (law, period, driven), as register_controller_kind.)doc");
   // The registered type lives as long as the module (pybind11 keeps it); a borrowed handle.
   control_law_error_type = py::register_exception<ControlLawError>(m, "ControlLawError", m.attr("SimulationError"));
   m.def("run_with_python_law", &run_with_python_law, py::arg("scenario"), py::arg("law"), py::arg("period"),

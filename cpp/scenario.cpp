@@ -155,14 +155,15 @@ namespace {
 // factory is built when the closed loop calls it, after validate_scenario, so that a bad gain
 // is reported as a ScenarioValueError with its key path rather than by the registry itself.
 ControllerFactory chosen_factory(const Scenario& s, const ControllerFactory& given) {
-  if (given || s.controller.kind == "odc") return given;
-  if (s.controller.kind == "mpc")
-    throw ScenarioValueError("controller.kind",
-                             "'mpc' runs in Python (qsscontrol.mpc, OSQP) through a Python controller; the C++ core "
-                             "cannot run it on its own: use qsscontrol.run");
-  return [choice = s.controller, plant = s.plant](Integrator& integrator, Actuators& actuators,
-                                                  const StateSource& source, const ControllerConfig& config) {
-    return baselines::make_controller_factory(choice.kind, choice.gains, plant)(integrator, actuators, source, config);
+  if (given) return given;
+  // An unknown kind is left to validate_scenario, which names it by its key.
+  const auto kind = baselines::find_controller_kind(s.controller.kind);
+  if (kind && !kind->sampled) return given;  // the loop's own objective directed control
+  if (kind && !kind->make) throw ScenarioValueError("controller.kind", kind->unavailable);
+  return [choice = s.controller, scenario = std::make_shared<const Scenario>(s)](
+             Integrator& integrator, Actuators& actuators, const StateSource& source, const ControllerConfig& config) {
+    return baselines::make_controller_factory(choice.kind, choice.gains, scenario->plant, nullptr, scenario.get())(
+        integrator, actuators, source, config);
   };
 }
 

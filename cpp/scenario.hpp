@@ -159,8 +159,9 @@ using ControllerFactory = std::function<std::unique_ptr<ClosedLoopController>(
 class ScenarioRun {
  public:
   // make_controller given: it builds the controller (whatever scenario.controller says); empty:
-  // the scenario's controller.kind ("odc": OdcController; "pid", "smc": the registry's factory
-  // with controller.gains; "mpc": ScenarioValueError, it needs a factory from Python).
+  // the scenario's controller.kind from the controller registry ("odc": OdcController; a
+  // sampled kind: its factory with controller.gains; a kind whose factory Python supplies, such
+  // as "mpc", without it: ScenarioValueError).
   // memory_budget in bytes, 0: default_memory_budget() (simulation.hpp). A run whose samples
   // would take more is refused here with MemoryBudgetError, before anything runs.
   explicit ScenarioRun(const Scenario& scenario, std::size_t memory_budget = 0,

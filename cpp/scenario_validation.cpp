@@ -305,22 +305,22 @@ class Checker {
   }
 
   // [controller] kind and its [controller.<kind>] gains. The gain rules are the registry's
-  // (resolve_gains, and the laws' own checks through pid_config / smc_config); their messages
+  // (resolve_gains, and the kind's own check of the law's configuration); their messages
   // start with the key ("controller.pid.pitch_kp must be >= 0 ..."), which becomes the key path.
   void controller() const {
     const ControllerChoice& c = s_.controller;
-    std::vector<std::string> kinds = baselines::controller_kinds();
-    kinds.emplace_back("mpc");
+    const std::vector<std::string> kinds = baselines::controller_kinds();
     if (!contains(kinds, c.kind)) fail("controller.kind", unknown("controller", c.kind, kinds));
-    if (c.kind == "mpc") {
-      // The MPC's table is Python's (qsscontrol.mpc.MpcConfig, checked there).
-      if (!c.gains.empty()) fail("controller.mpc", "the MPC's settings are not gains: the core takes none");
+    const baselines::ControllerKind kind = baselines::controller_kind(c.kind);
+    if (kind.needs_python) {
+      // Its table is Python's (e.g. qsscontrol.mpc.MpcConfig, checked there).
+      if (!c.gains.empty()) fail("controller." + c.kind, kind.no_gains);
       return;
     }
     try {
       const baselines::Gains resolved = baselines::resolve_gains(c.kind, c.gains, s_.plant);
-      if (c.kind == "odc") return;
-      // The laws' configuration as the run builds it, for the plant's structure and the laws'
+      if (!kind.check) return;
+      // The law's configuration as the run builds it, for the plant's structure and the law's
       // own rules; the propeller's start and preset as the scenario gives them.
       const int thrust = d_.roles.thrust;
       const bool sized = s_.u0.size() == d_.n_inputs() && s_.u_f.size() == d_.n_inputs() &&
@@ -328,8 +328,7 @@ class Checker {
       if (!sized) return;  // completed later (complete_scenario), sizes named by input_values()
       const double initial = thrust >= 0 ? s_.u0[thrust] : 0.0;
       const double preset = thrust >= 0 ? s_.u_f[thrust] : initial;
-      if (c.kind == "pid") baselines::pid_config(resolved, d_, s_.rate_limit, initial, preset);
-      else baselines::smc_config(resolved, d_, s_.rate_limit, initial, preset);
+      kind.check(resolved, d_, s_.rate_limit, initial, preset);
     } catch (const ScenarioValueError&) {
       throw;
     } catch (const std::invalid_argument& error) {

@@ -2,7 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
+#include <deque>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <utility>
@@ -13,234 +14,49 @@ namespace qsscontrol::baselines {
 
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
-// What a gain may be: any finite value, >= 0, > 0, +-1, 0 or 1 (a switch), > 0 or +inf.
-enum class Rule { Any, NonNegative, Positive, Sign, Switch, PositiveOrInf };
-
-struct GainSpec {
-  const char* name;
-  Rule rule;
+// The kinds in registration order (the order controller_kinds() lists them and errors name them).
+// A deque, so that a reference handed out stays valid when a kind is added; the mutex guards
+// registration against a lookup on another thread (a Python import while a run starts).
+struct Registry {
+  std::mutex mutex;
+  std::deque<ControllerKind> kinds;
+  ControllerKind* find(const std::string& name) {
+    for (auto& k : kinds)
+      if (k.name == name) return &k;
+    return nullptr;
+  }
 };
 
-const std::vector<GainSpec>& pid_specs() {
-  static const std::vector<GainSpec> specs = {
-      {"period", Rule::Positive},
-      {"heading_ref_omega", Rule::Positive},
-      {"heading_ref_zeta", Rule::Positive},
-      {"heading_ref_rate_limit", Rule::Positive},
-      {"heading_lambda", Rule::NonNegative},
-      {"heading_kd", Rule::NonNegative},
-      {"nomoto_gain", Rule::Positive},
-      {"nomoto_time", Rule::Positive},
-      {"rudder_sign", Rule::Sign},
-      {"depth_filter_omega", Rule::Positive},
-      {"depth_kp", Rule::NonNegative},
-      {"depth_integral_time", Rule::PositiveOrInf},
-      {"depth_gradient_gain", Rule::NonNegative},
-      {"steep_ratio", Rule::NonNegative},
-      {"pitch_command_limit", Rule::Positive},
-      {"pitch_kp", Rule::NonNegative},
-      {"pitch_kd", Rule::NonNegative},
-      {"pitch_ki", Rule::NonNegative},
-      {"stern_sign", Rule::Sign},
-      {"speed.kp", Rule::NonNegative},
-      {"speed.ki", Rule::NonNegative},
-      {"speed.toolbox_dither", Rule::Switch},
-      {"anti_windup", Rule::Switch},
-  };
-  return specs;
-}
+std::vector<ControllerKind> builtin_controller_kinds();
 
-constexpr int kSteering = 3, kDiving = 4;  // (v, r, psi), (w, q, theta, z)
-
-const std::vector<GainSpec>& smc_specs() {
-  static const std::vector<GainSpec> specs = [] {
-    // Names outlive the vector: kept in a static list of strings.
-    static std::vector<std::string> names;
-    std::vector<std::pair<std::string, Rule>> list = {{"period", Rule::Positive}};
-    for (const auto& [channel, size] : {std::pair<std::string, int>{"steering", kSteering}, {"diving", kDiving}}) {
-      for (int i = 0; i < size; ++i) list.emplace_back(channel + ".k" + std::to_string(i), Rule::Any);
-      for (int i = 0; i < size; ++i) list.emplace_back(channel + ".s" + std::to_string(i), Rule::Any);
-      list.emplace_back(channel + ".s_dot_b", Rule::Any);
-      list.emplace_back(channel + ".eta", Rule::NonNegative);
-      list.emplace_back(channel + ".phi", Rule::Positive);
-      for (int i = 0; i < size; ++i) list.emplace_back(channel + ".error_limit" + std::to_string(i), Rule::NonNegative);
-    }
-    list.emplace_back("speed.kp", Rule::NonNegative);
-    list.emplace_back("speed.ki", Rule::NonNegative);
-    names.reserve(list.size());
-    std::vector<GainSpec> out;
-    for (const auto& [name, rule] : list) {
-      names.push_back(name);
-      out.push_back({nullptr, rule});
-    }
-    for (std::size_t i = 0; i < out.size(); ++i) out[i].name = names[i].c_str();
+Registry& registry() {
+  static Registry* r = [] {
+    auto* out = new Registry;  // never destroyed: a kind may be looked up during shutdown
+    for (auto& k : builtin_controller_kinds()) out->kinds.push_back(std::move(k));
     return out;
   }();
-  return specs;
+  return *r;
 }
 
-const std::vector<GainSpec>& specs_of(const std::string& kind) {
-  static const std::vector<GainSpec> none;
-  if (kind == "pid") return pid_specs();
-  if (kind == "smc") return smc_specs();
-  if (kind == "odc") return none;
-  std::ostringstream msg;
-  msg << "controller.kind: unknown controller '" << kind << "'; known: odc, pid, smc";
-  throw std::invalid_argument(msg.str());
+std::string known_kinds(const Registry& r) {
+  std::string all;
+  for (const auto& k : r.kinds) all += (all.empty() ? "" : ", ") + k.name;
+  return all;
 }
 
-// The tuned gains, printed by scripts/tuning/pid_design.py and smc_design.py (pole placement
-// on the exact linearisation at 1.5 m/s straight and level; docs/baselines.md).
-Gains pid_defaults(const std::string& model) {
-  Gains g = {
-      {"period", 0.05},
-      {"heading_ref_omega", 0.15},
-      {"heading_ref_zeta", 1.0},
-      {"heading_ref_rate_limit", 0.087266462599716474},
-      {"heading_lambda", 0.15},
-      {"depth_filter_omega", 0.1},
-      {"depth_integral_time", kInf},
-      {"steep_ratio", 0.176},
-      {"pitch_command_limit", 0.52359877559829882},
-      {"speed.kp", 0.0},
-      {"speed.ki", 0.0},
-      {"speed.toolbox_dither", 0.0},
-      {"anti_windup", 1.0},
-  };
-  if (model == "npsauv") {
-    // scripts/tuning/pid_design.py npsauv (pole placement at 1.5 m/s; docs/baselines.md)
-    g.insert({
-        {"heading_kd", 1.8798763369738087},
-        {"nomoto_gain", 0.3347573401392156},
-        {"nomoto_time", 4.799793894956348},
-        {"rudder_sign", -1.0},
-        {"depth_kp", 0.0625},
-        {"depth_gradient_gain", 0.24},
-        {"pitch_kp", 4.994997973486357},
-        {"pitch_kd", 4.0883214988092975},
-        {"pitch_ki", 0.37851205929499765},
-        {"stern_sign", -1.0},
-    });
-  } else if (model == "remus100") {
-    // scripts/tuning/pid_design.py remus100 (pole placement at 1.5 m/s; docs/baselines.md)
-    g.insert({
-        {"heading_kd", 0.5},
-        {"nomoto_gain", 0.793331580879207},
-        {"nomoto_time", 1.0000000000000107},
-        {"rudder_sign", 1.0},
-        {"depth_kp", 0.0625},
-        {"depth_gradient_gain", 0.24},
-        {"pitch_kp", 0.3224782764274054},
-        {"pitch_kd", 0.23961832855866333},
-        {"pitch_ki", 0.09004008709159005},
-        {"stern_sign", -1.0},
-    });
-  } else {
-    return {};
-  }
+// The vehicle's tuned set for the kind: the law's defaults completed by the descriptor's values.
+// A law whose table defaults every gain needs nothing of the vehicle; otherwise a vehicle
+// without a set for the kind gets none (then every gain is given: a set is tuned as a whole).
+Gains tuned_gains(const ControllerKind& kind, const PlantDescriptor& d) {
+  const auto it = d.baseline_gains.find(kind.name);
+  const bool complete = std::all_of(kind.gains.begin(), kind.gains.end(), [](const GainRow& g) { return g.has_default; });
+  if (it == d.baseline_gains.end() && !complete) return {};
+  Gains g;
+  for (const auto& row : kind.gains)
+    if (row.has_default) g[row.name] = row.default_value;
+  if (it != d.baseline_gains.end())
+    for (const auto& [name, value] : it->second) g[name] = value;
   return g;
-}
-
-Gains smc_defaults(const std::string& model) {
-  Gains g = {{"period", 0.05}, {"speed.kp", 0.0}, {"speed.ki", 0.0}};
-  if (model == "npsauv") {
-    // scripts/tuning/smc_design.py npsauv (Healey-Lienard design at 1.5 m/s; docs/baselines.md)
-    g.insert({
-        {"steering.k0", 0.9136294623064295},
-        {"steering.k1", -1.2864942261787489},
-        {"steering.k2", 0.0},
-        {"steering.s0", 0.13585837278704277},
-        {"steering.s1", 0.822244571598546},
-        {"steering.s2", 0.5526810717044511},
-        {"steering.s_dot_b", -0.07345894176993611},
-        {"steering.eta", 0.03},
-        {"steering.phi", 0.1},
-        {"steering.error_limit0", 0.0},
-        {"steering.error_limit1", 0.0},
-        {"steering.error_limit2", 0.3},
-        {"diving.k0", -1.8549659829843137},
-        {"diving.k1", 0.4483586698281221},
-        {"diving.k2", -0.488218278546355},
-        {"diving.k3", 0.0},
-        {"diving.s0", -0.16173086047611973},
-        {"diving.s1", 0.8034267612953486},
-        {"diving.s2", 0.5690202534942058},
-        {"diving.s3", -0.0675612249556704},
-        {"diving.s_dot_b", -0.09519533124186318},
-        {"diving.eta", 0.03},
-        {"diving.phi", 0.1},
-        {"diving.error_limit0", 0.0},
-        {"diving.error_limit1", 0.0},
-        {"diving.error_limit2", 0.0},
-        {"diving.error_limit3", 3.0},
-    });
-  } else if (model == "remus100") {
-    // scripts/tuning/smc_design.py remus100 (Healey-Lienard design at 1.5 m/s; docs/baselines.md)
-    g.insert({
-        {"steering.k0", -0.5786044170387585},
-        {"steering.k1", 0.34486013323400494},
-        {"steering.k2", 0.0},
-        {"steering.s0", 0.6789510874861886},
-        {"steering.s1", 0.18697726793234465},
-        {"steering.s2", 0.7099752968081905},
-        {"steering.s_dot_b", 0.061088870196565295},
-        {"steering.eta", 0.03},
-        {"steering.phi", 0.1},
-        {"steering.error_limit0", 0.0},
-        {"steering.error_limit1", 0.0},
-        {"steering.error_limit2", 0.3},
-        {"diving.k0", -0.021177015068225974},
-        {"diving.k1", 0.48446040583203137},
-        {"diving.k2", 0.5329446238337591},
-        {"diving.k3", 0.0},
-        {"diving.s0", -0.1311709853971763},
-        {"diving.s1", 0.6761880498679754},
-        {"diving.s2", 0.717646898214581},
-        {"diving.s3", -0.1026977277677995},
-        {"diving.s_dot_b", -0.7283214816059018},
-        {"diving.eta", 0.03},
-        {"diving.phi", 0.1},
-        {"diving.error_limit0", 0.0},
-        {"diving.error_limit1", 0.0},
-        {"diving.error_limit2", 0.0},
-        {"diving.error_limit3", 3.0},
-    });
-  } else {
-    return {};
-  }
-  return g;
-}
-
-void check_value(const std::string& kind, const GainSpec& spec, double v) {
-  const std::string key = "controller." + kind + "." + spec.name;
-  auto fail = [&](const char* what) {
-    std::ostringstream msg;
-    msg << key << " must be " << what << ", got " << v;
-    throw std::invalid_argument(msg.str());
-  };
-  if (std::isnan(v)) fail("a number");
-  switch (spec.rule) {
-    case Rule::Any:
-      if (!std::isfinite(v)) fail("finite");
-      break;
-    case Rule::NonNegative:
-      if (!std::isfinite(v) || v < 0.0) fail(">= 0 and finite");
-      break;
-    case Rule::Positive:
-      if (!std::isfinite(v) || v <= 0.0) fail("> 0 and finite");
-      break;
-    case Rule::Sign:
-      if (v != 1.0 && v != -1.0) fail("1 or -1");
-      break;
-    case Rule::Switch:
-      if (v != 0.0 && v != 1.0) fail("0 or 1");
-      break;
-    case Rule::PositiveOrInf:
-      if (!(v > 0.0)) fail("> 0 (inf: off)");
-      break;
-  }
 }
 
 int state_named(const PlantDescriptor& d, const std::string& kind, const char* name) {
@@ -276,78 +92,112 @@ void check_config(const Config& c, const std::string& kind) {
 
 }  // namespace
 
-std::vector<std::string> controller_kinds() { return {"odc", "pid", "smc"}; }
+void register_controller_kind(ControllerKind kind) {
+  if (kind.name.empty()) throw std::invalid_argument("register_controller_kind: the kind needs a name");
+  if (kind.description.empty())
+    throw std::invalid_argument("register_controller_kind: kind '" + kind.name + "' needs a description");
+  for (std::size_t i = 0; i < kind.gains.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (kind.gains[i].name == kind.gains[j].name)
+        throw std::invalid_argument("register_controller_kind: kind '" + kind.name + "' lists gain '" +
+                                    kind.gains[i].name + "' twice");
+  for (const auto& row : kind.gains)
+    if (row.has_default) check_gain(row.rule, row.default_value, "controller." + kind.name + "." + row.name);
+  if (!kind.sampled && kind.needs_python)
+    throw std::invalid_argument("register_controller_kind: kind '" + kind.name +
+                                "': only a sampled law can run in Python");
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  if (ControllerKind* old = r.find(kind.name)) *old = std::move(kind);
+  else r.kinds.push_back(std::move(kind));
+}
+
+void set_controller_kind_factory(const std::string& name, ControllerKindFactory make) {
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  ControllerKind* kind = r.find(name);
+  if (!kind)
+    throw std::invalid_argument("set_controller_kind_factory: unknown controller '" + name + "'; known: " +
+                                known_kinds(r));
+  kind->make = std::move(make);
+}
+
+std::optional<ControllerKind> find_controller_kind(const std::string& name) {
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  const ControllerKind* kind = r.find(name);
+  if (!kind) return std::nullopt;
+  return *kind;
+}
+
+ControllerKind controller_kind(const std::string& name) {
+  if (auto kind = find_controller_kind(name)) return *std::move(kind);
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  throw std::invalid_argument("controller.kind: unknown controller '" + name + "'; known: " + known_kinds(r));
+}
+
+std::vector<std::string> controller_kinds() {
+  Registry& r = registry();
+  const std::lock_guard<std::mutex> lock(r.mutex);
+  std::vector<std::string> out;
+  for (const auto& k : r.kinds) out.push_back(k.name);
+  return out;
+}
 
 std::vector<std::string> gain_names(const std::string& kind) {
   std::vector<std::string> out;
-  for (const auto& spec : specs_of(kind)) out.emplace_back(spec.name);
+  for (const auto& row : controller_kind(kind).gains) out.push_back(row.name);
   return out;
 }
 
 Gains default_gains(const std::string& kind, const std::string& plant_model) {
-  specs_of(kind);  // unknown kind
-  if (kind == "odc") return {};
-  Gains g = kind == "pid" ? pid_defaults(plant_model) : smc_defaults(plant_model);
-  if (g.empty())
-    throw std::invalid_argument("controller." + kind + ": no tuned gains for plant '" + plant_model +
-                                "' (tuned: npsauv, remus100); give every gain");
+  const ControllerKind k = controller_kind(kind);
+  if (k.gains.empty()) return {};
+  PlantConfig plant;
+  plant.model = plant_model;
+  Gains g = tuned_gains(k, describe_plant(plant));
+  if (g.empty()) {
+    std::string tuned;
+    for (const auto& name : plant_model_names()) {
+      PlantConfig other;
+      other.model = name;
+      if (describe_plant(other).baseline_gains.count(kind)) tuned += (tuned.empty() ? "" : ", ") + name;
+    }
+    throw std::invalid_argument("controller." + kind + ": no tuned gains for plant '" + plant_model + "' (tuned: " +
+                                tuned + "); give every gain");
+  }
   return g;
 }
 
-Gains simremus100_pid_gains() {
-  const PidAutopilotConfig c = PidAutopilotConfig::simremus100();
-  return {
-      {"period", c.period},
-      {"heading_ref_omega", c.heading_ref_omega},
-      {"heading_ref_zeta", c.heading_ref_zeta},
-      {"heading_ref_rate_limit", c.heading_ref_rate_limit},
-      {"heading_lambda", c.heading_lambda},
-      {"heading_kd", c.heading_kd},
-      {"nomoto_gain", c.nomoto_gain},
-      {"nomoto_time", c.nomoto_time},
-      {"rudder_sign", c.rudder_sign},
-      {"depth_filter_omega", c.depth_filter_omega},
-      {"depth_kp", c.depth_kp},
-      {"depth_integral_time", c.depth_integral_time},
-      {"depth_gradient_gain", c.depth_gradient_gain},
-      {"steep_ratio", c.steep_ratio},
-      {"pitch_command_limit", c.pitch_command_limit},
-      {"pitch_kp", c.pitch_kp},
-      {"pitch_kd", c.pitch_kd},
-      {"pitch_ki", c.pitch_ki},
-      {"stern_sign", c.stern_sign},
-      {"speed.kp", c.speed.kp},
-      {"speed.ki", c.speed.ki},
-      {"speed.toolbox_dither", c.speed.toolbox_dither ? 1.0 : 0.0},
-      {"anti_windup", c.anti_windup ? 1.0 : 0.0},
-  };
-}
+Gains simremus100_pid_gains() { return read_gains(pid_gain_table(), PidAutopilotConfig::simremus100()); }
 
 Gains resolve_gains(const std::string& kind, const Gains& gains, const PlantConfig& plant) {
-  const auto& specs = specs_of(kind);
+  const ControllerKind k = controller_kind(kind);
+  const auto& rows = k.gains;
   for (const auto& [name, value] : gains) {
     (void)value;
-    const bool known = std::any_of(specs.begin(), specs.end(), [&](const GainSpec& s) { return name == s.name; });
+    const bool known = std::any_of(rows.begin(), rows.end(), [&](const GainRow& row) { return name == row.name; });
     if (!known) {
       std::ostringstream msg;
       msg << "controller." << kind << "." << name << ": unknown gain";
-      if (kind == "odc") msg << " (objective directed control takes its settings from the scenario)";
+      if (rows.empty() && !k.no_gains.empty()) msg << " (" << k.no_gains << ")";
       else msg << "; known: " << [&] {
           std::string all;
-          for (const auto& s : specs) all += (all.empty() ? "" : ", ") + std::string(s.name);
+          for (const auto& row : rows) all += (all.empty() ? "" : ", ") + row.name;
           return all;
         }();
       throw std::invalid_argument(msg.str());
     }
   }
-  Gains resolved = kind == "pid" ? pid_defaults(plant.model) : kind == "smc" ? smc_defaults(plant.model) : Gains{};
+  Gains resolved = rows.empty() ? Gains{} : tuned_gains(k, describe_plant(plant));
   for (const auto& [name, value] : gains) resolved[name] = value;
-  for (const auto& spec : specs) {
-    const auto it = resolved.find(spec.name);
+  for (const auto& row : rows) {
+    const auto it = resolved.find(row.name);
     if (it == resolved.end())
-      throw std::invalid_argument("controller." + kind + "." + spec.name + ": missing gain (no tuned default for plant '" +
+      throw std::invalid_argument("controller." + kind + "." + row.name + ": missing gain (no tuned default for plant '" +
                                   plant.model + "')");
-    check_value(kind, spec, it->second);
+    check_gain(row.rule, it->second, "controller." + kind + "." + row.name);
   }
   return resolved;
 }
@@ -369,37 +219,14 @@ PidAutopilotConfig pid_config(const Gains& g, const PlantDescriptor& d, const Ve
   ix.rudder = input_named(d, kind, "delta_r");
   ix.stern = input_named(d, kind, "delta_s");
   ix.propeller = d.roles.thrust;
-  const auto at = [&](const char* name) { return g.at(name); };
-  c.period = at("period");
-  c.heading_ref_omega = at("heading_ref_omega");
-  c.heading_ref_zeta = at("heading_ref_zeta");
-  c.heading_ref_rate_limit = at("heading_ref_rate_limit");
-  c.heading_lambda = at("heading_lambda");
-  c.heading_kd = at("heading_kd");
-  c.nomoto_gain = at("nomoto_gain");
-  c.nomoto_time = at("nomoto_time");
-  c.rudder_sign = at("rudder_sign");
+  apply_gains(pid_gain_table(), g, c);
   c.rudder_limit = plane_limit(d, ix.rudder);
-  c.depth_filter_omega = at("depth_filter_omega");
-  c.depth_kp = at("depth_kp");
-  c.depth_integral_time = at("depth_integral_time");
-  c.depth_gradient_gain = at("depth_gradient_gain");
-  c.steep_ratio = at("steep_ratio");
-  c.pitch_command_limit = at("pitch_command_limit");
-  c.pitch_kp = at("pitch_kp");
-  c.pitch_kd = at("pitch_kd");
-  c.pitch_ki = at("pitch_ki");
-  c.stern_sign = at("stern_sign");
   c.stern_limit = plane_limit(d, ix.stern);
-  c.anti_windup = at("anti_windup") != 0.0;
   if (ix.propeller >= 0) {
     c.speed.initial = initial_rpm;
     c.speed.feedforward = feedforward_rpm;
-    c.speed.kp = at("speed.kp");
-    c.speed.ki = at("speed.ki");
     c.speed.rate_per_step = rate_limit[ix.propeller] * c.period;
     c.speed.limit = d.inputs[static_cast<std::size_t>(ix.propeller)].upper;
-    c.speed.toolbox_dither = at("speed.toolbox_dither") != 0.0;
   }
   check_config(c, kind);
   return c;
@@ -413,35 +240,31 @@ SmcAutopilotConfig smc_config(const Gains& g, const PlantDescriptor& d, const Ve
   c.n_inputs = d.n_inputs();
   c.surge = state_named(d, kind, "u");
   c.propeller = d.roles.thrust;
-  c.period = g.at("period");
-  const auto channel = [&](const std::string& title, const char* input, std::vector<const char*> states,
-                           const char* reference) {
+  // The channels' structure; their gains come from smc_gain_table() below (slots as the table's).
+  const auto channel = [&](const char* input, std::vector<const char*> states, const char* reference) {
     SlidingModeChannelConfig ch;
     ch.input = input_named(d, kind, input);
     for (std::size_t i = 0; i < states.size(); ++i) {
       const int s = state_named(d, kind, states[i]);
       ch.states.push_back(s);
       ch.trim.push_back(0.0);  // straight and level: every slot's trim is 0 (depth tracked as an error)
-      ch.k.push_back(g.at(title + ".k" + std::to_string(i)));
-      ch.s.push_back(g.at(title + ".s" + std::to_string(i)));
       ch.wrap.push_back(d.states[static_cast<std::size_t>(s)].angle);
-      ch.error_limit.push_back(g.at(title + ".error_limit" + std::to_string(i)));
       if (std::string(states[i]) == reference) ch.reference_slot = static_cast<int>(i);
     }
-    ch.s_dot_b = g.at(title + ".s_dot_b");
-    ch.eta = g.at(title + ".eta");
-    ch.phi = g.at(title + ".phi");
+    // The gains' slots, written from the table below.
+    ch.k.assign(states.size(), 0.0);
+    ch.s.assign(states.size(), 0.0);
+    ch.error_limit.assign(states.size(), 0.0);
     ch.input_trim = 0.0;
     ch.limit = plane_limit(d, ch.input);
     return ch;
   };
-  c.steering = channel("steering", "delta_r", {"v", "r", "psi"}, "psi");
-  c.diving = channel("diving", "delta_s", {"w", "q", "theta", "z"}, "z");
+  c.steering = channel("delta_r", {"v", "r", "psi"}, "psi");
+  c.diving = channel("delta_s", {"w", "q", "theta", "z"}, "z");
+  apply_gains(smc_gain_table(), g, c);
   if (c.propeller >= 0) {
     c.speed.initial = initial_rpm;
     c.speed.feedforward = feedforward_rpm;
-    c.speed.kp = g.at("speed.kp");
-    c.speed.ki = g.at("speed.ki");
     c.speed.rate_per_step = rate_limit[c.propeller] * c.period;
     c.speed.limit = d.inputs[static_cast<std::size_t>(c.propeller)].upper;
   }
@@ -469,42 +292,117 @@ void initial_references(const ControllerConfig& config, const PlantRoles& roles,
 }
 
 ControllerFactory make_controller_factory(const std::string& kind, const Gains& gains, const PlantConfig& plant,
-                                          std::shared_ptr<UpdateTimes> times) {
-  const Gains resolved = resolve_gains(kind, gains, plant);
-  if (kind == "odc") {
-    if (!times) return {};
-    return [times](Integrator& integrator, Actuators& actuators, const StateSource& source,
-                   const ControllerConfig& config) -> std::unique_ptr<ClosedLoopController> {
+                                          std::shared_ptr<UpdateTimes> times, const Scenario* scenario) {
+  const ControllerKind k = controller_kind(kind);
+  Gains resolved = resolve_gains(kind, gains, plant);
+  if (!k.make)
+    throw std::invalid_argument(k.unavailable.empty() ? "controller." + kind + ": the kind has no factory"
+                                                      : k.unavailable);
+  return k.make({kind, std::move(resolved), plant, scenario, std::move(times)});
+}
+
+namespace {
+
+// The starting values a sampled baseline needs from the loop at its construction.
+struct SampledStart {
+  double depth = 0.0, heading = 0.0, speed = 0.0, initial_rpm = 0.0, feedforward = 0.0;
+};
+
+SampledStart sampled_start(const PlantDescriptor& d, Integrator& integrator, const ControllerConfig& config) {
+  SampledStart s;
+  initial_references(config, d.roles, integrator, s.depth, s.heading, s.speed);
+  const int thrust = d.roles.thrust;
+  const double now = integrator.executor().now();
+  s.initial_rpm = thrust >= 0 ? integrator.input(thrust, now) : 0.0;
+  s.feedforward = thrust >= 0 && config.u_f.size() > thrust ? config.u_f[thrust] : s.initial_rpm;
+  return s;
+}
+
+ControllerKind odc_kind() {
+  ControllerKind k;
+  k.name = "odc";
+  k.description = "objective directed control (the scenario's objectives, P and horizon)";
+  k.sampled = false;
+  k.no_gains = "objective directed control takes its settings from the scenario";
+  k.make = [](const ControllerRequest& r) -> ControllerFactory {
+    if (!r.times) return {};
+    return [times = r.times](Integrator& integrator, Actuators& actuators, const StateSource& source,
+                             const ControllerConfig& config) -> std::unique_ptr<ClosedLoopController> {
       return std::make_unique<TimedController>(
           std::make_unique<OdcController>(integrator, actuators, source, config), times, &integrator);
     };
-  }
-  const PlantDescriptor d = describe_plant(plant);
-  return [kind, resolved, d, times](Integrator& integrator, Actuators& actuators, const StateSource& source,
-                                    const ControllerConfig& config) -> std::unique_ptr<ClosedLoopController> {
-    double depth = 0.0, heading = 0.0, speed = 0.0;
-    initial_references(config, d.roles, integrator, depth, heading, speed);
-    const int thrust = d.roles.thrust;
-    const double now = integrator.executor().now();
-    const double initial_rpm = thrust >= 0 ? integrator.input(thrust, now) : 0.0;
-    const double feedforward = thrust >= 0 && config.u_f.size() > thrust ? config.u_f[thrust] : initial_rpm;
-    if (kind == "pid") {
-      const PidAutopilotConfig c = pid_config(resolved, d, config.rate_limit, initial_rpm, feedforward);
+  };
+  return k;
+}
+
+ControllerKind pid_kind() {
+  ControllerKind k;
+  k.name = "pid";
+  k.description = "PID autopilots in the structure of SIMremus100.m (heading, depth, speed)";
+  k.gains = gain_rows(pid_gain_table());
+  k.make = [](const ControllerRequest& r) -> ControllerFactory {
+    const PlantDescriptor d = describe_plant(r.plant);
+    return [resolved = r.gains, d, times = r.times](Integrator& integrator, Actuators& actuators,
+                                                   const StateSource& source, const ControllerConfig& config)
+               -> std::unique_ptr<ClosedLoopController> {
+      const SampledStart s = sampled_start(d, integrator, config);
+      const PidAutopilotConfig c = pid_config(resolved, d, config.rate_limit, s.initial_rpm, s.feedforward);
       std::vector<int> driven = {c.indices.rudder, c.indices.stern};
       if (c.indices.propeller >= 0) driven.push_back(c.indices.propeller);
       auto pid = std::make_unique<PidController>("pid", PidAutopilot(c), integrator, actuators, source, d.roles,
-                                                 std::move(driven), depth, heading, speed, times);
+                                                 std::move(driven), s.depth, s.heading, s.speed, times);
       pid->mirror_references(config.objectives);
       return pid;
-    }
-    const SmcAutopilotConfig c = smc_config(resolved, d, config.rate_limit, initial_rpm, feedforward);
-    std::vector<int> driven = {c.steering.input, c.diving.input};
-    if (c.propeller >= 0) driven.push_back(c.propeller);
-    auto smc = std::make_unique<SmcController>("smc", SmcAutopilot(c), integrator, actuators, source, d.roles,
-                                               std::move(driven), depth, heading, speed, times);
-    smc->mirror_references(config.objectives);
-    return smc;
+    };
   };
+  k.check = [](const Gains& g, const PlantDescriptor& d, const Vector& rate_limit, double initial, double preset) {
+    pid_config(g, d, rate_limit, initial, preset);
+  };
+  return k;
 }
+
+ControllerKind smc_kind() {
+  ControllerKind k;
+  k.name = "smc";
+  k.description = "sliding-mode autopilots after Healey and Lienard (1993), steering and diving";
+  k.gains = gain_rows(smc_gain_table());
+  k.make = [](const ControllerRequest& r) -> ControllerFactory {
+    const PlantDescriptor d = describe_plant(r.plant);
+    return [resolved = r.gains, d, times = r.times](Integrator& integrator, Actuators& actuators,
+                                                   const StateSource& source, const ControllerConfig& config)
+               -> std::unique_ptr<ClosedLoopController> {
+      const SampledStart s = sampled_start(d, integrator, config);
+      const SmcAutopilotConfig c = smc_config(resolved, d, config.rate_limit, s.initial_rpm, s.feedforward);
+      std::vector<int> driven = {c.steering.input, c.diving.input};
+      if (c.propeller >= 0) driven.push_back(c.propeller);
+      auto smc = std::make_unique<SmcController>("smc", SmcAutopilot(c), integrator, actuators, source, d.roles,
+                                                 std::move(driven), s.depth, s.heading, s.speed, times);
+      smc->mirror_references(config.objectives);
+      return smc;
+    };
+  };
+  k.check = [](const Gains& g, const PlantDescriptor& d, const Vector& rate_limit, double initial, double preset) {
+    smc_config(g, d, rate_limit, initial, preset);
+  };
+  return k;
+}
+
+// Python's MPC: known to the core (a scenario may choose it, validation knows it), flown through
+// the callback controller once Python supplies the factory at import.
+ControllerKind mpc_kind() {
+  ControllerKind k;
+  k.name = "mpc";
+  k.description = "linear time-varying MPC in Python (qsscontrol.mpc, OSQP) through the callback controller";
+  k.needs_python = true;
+  k.unavailable =
+      "'mpc' runs in Python (qsscontrol.mpc, OSQP) through a Python controller; the C++ core cannot run it on its "
+      "own: use qsscontrol.run";
+  k.no_gains = "the MPC's settings are not gains: the core takes none";
+  return k;
+}
+
+std::vector<ControllerKind> builtin_controller_kinds() { return {odc_kind(), pid_kind(), smc_kind(), mpc_kind()}; }
+
+}  // namespace
 
 }  // namespace qsscontrol::baselines

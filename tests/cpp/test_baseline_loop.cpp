@@ -55,6 +55,7 @@ TEST(ControllerRegistry, ErrorsNameTheKey) {
     m.describe = [describe](const PlantConfig& c) {
       PlantDescriptor d = describe(c);
       d.model = "npsauv_copy";
+      d.baseline_gains.clear();  // the vehicle's tuned sets are its own, not its copy's
       return d;
     };
     return m;
