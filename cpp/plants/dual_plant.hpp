@@ -2,6 +2,7 @@
 // `count` directional derivatives in as few, wide passes as possible, one Jacobian column, one
 // directional derivative. A model gives its evaluation (double and Duals<K>) and its names for
 // the errors; the widths are a model's choice (what its tests and timings were made with).
+// DualPlant (below) is the Plant overrides built on them, written once for every such vehicle.
 #pragma once
 
 #include <algorithm>
@@ -10,6 +11,8 @@
 #include <string>
 
 #include "dual.hpp"
+#include "plant.hpp"
+#include "simd.hpp"
 
 namespace qsscontrol::dual_plant {
 
@@ -152,4 +155,101 @@ void jacobian_column(const Model& model, const double* x, const double* u, int k
   }
 }
 
+// The pass the QSS2 integrator event makes at width 8, with every call inlined into one body
+// compiled twice, for AVX2 and for the baseline (simd.hpp): the tangent arithmetic is loops over
+// eight doubles, two AVX2 registers instead of four SSE2 ones. Without FMA both copies round
+// every operation as the double code path does: the value part stays bit for bit f. Instantiated
+// in the vehicle's own file, where Model::evaluate is visible to be inlined.
+template <class Model>
+QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void simd_tangent_pass_8(const void* model, const double* x,
+                                                                          const double* u, int count,
+                                                                          const double* seeds, double* xdot,
+                                                                          double* tangents) {
+  tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
+}
+
+// input_columns_pass with every call inlined, compiled twice like simd_tangent_pass_8: per lane
+// the arithmetic of the wide pass with the seeds [s_0, s_1, e_u0 .. e_u(m-1)], so bit for bit its
+// results, with the state's quantities in three lanes instead of eight.
+template <class Model>
+QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void simd_input_columns_pass(const Model& model, const double* x,
+                                                                              const double* u, int count,
+                                                                              const double* seeds, double* xdot,
+                                                                              double* tangents,
+                                                                              double* input_columns) {
+  input_columns_pass(model, x, u, count, seeds, xdot, tangents, input_columns);
+}
+
 }  // namespace qsscontrol::dual_plant
+
+namespace qsscontrol {
+
+// The Plant overrides of a vehicle whose model is a template over its scalar type: the exact
+// Jacobian column, the directional derivative, the tangent passes and the integrator event's
+// input-column pass, all through dual_plant's passes. The vehicle declares
+//   struct DualModel;                      // the Model of dual_plant above, defined in its .cpp
+//   DualModel dual_model() const;          // its parameters for one evaluation
+//   static constexpr bool kPassOfSix;      // a pass of width 6 between 4 and 8 (its timing's choice)
+// and its .cpp, where DualModel is complete, instantiates `template class DualPlant<Vehicle>;`
+// (its header says `extern template`), so that the passes are compiled, cloned and inlined with
+// the model's own code and nowhere else.
+template <class Vehicle>
+class DualPlant : public Plant {
+ public:
+  bool has_jacobian() const override { return true; }
+  // Exact: one forward-mode dual evaluation seeded with dz_k = 1.
+  void jacobian_column(const double* x, const double* u, int k, double* column) const override;
+  // df/dx dx + df/du du in one dual evaluation seeded with (dx, du).
+  void directional_derivative(const double* x, const double* u, const double* dx, const double* du,
+                              double* out) const override;
+  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
+                                double* tangents) const override;
+
+  // The integrator event's pass: the tangents along up to two seeds (the changed state's column
+  // and zdot) and every input column, bit for bit those of derivatives_and_tangents with the seeds
+  // followed by the input unit vectors (one wide pass), but computing what depends on x alone
+  // with three lanes instead of eight.
+  static constexpr int kInputColumnsPassSeeds = 2;
+  int input_columns_pass_seeds() const override { return kInputColumnsPassSeeds; }
+  void derivatives_tangents_and_input_columns(const double* x, const double* u, int count, const double* seeds,
+                                              double* xdot, double* tangents,
+                                              double* input_columns) const override;
+
+ private:
+  const Vehicle& vehicle() const { return static_cast<const Vehicle&>(*this); }
+};
+
+template <class Vehicle>
+void DualPlant<Vehicle>::jacobian_column(const double* x, const double* u, int k, double* column) const {
+  dual_plant::jacobian_column(vehicle().dual_model(), x, u, k, column);
+}
+
+template <class Vehicle>
+void DualPlant<Vehicle>::directional_derivative(const double* x, const double* u, const double* dx, const double* du,
+                                                double* out) const {
+  dual_plant::directional_derivative(vehicle().dual_model(), x, u, dx, du, out);
+}
+
+template <class Vehicle>
+void DualPlant<Vehicle>::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
+                                                  double* xdot, double* tangents) const {
+  if (count <= 0) {
+    vehicle().derivatives(x, u, xdot);
+    return;
+  }
+  using Model = typename Vehicle::DualModel;
+  dual_plant::derivatives_and_tangents<Vehicle::kPassOfSix>(vehicle().dual_model(), x, u, count, seeds, xdot,
+                                                           tangents, &dual_plant::simd_tangent_pass_8<Model>);
+}
+
+template <class Vehicle>
+void DualPlant<Vehicle>::derivatives_tangents_and_input_columns(const double* x, const double* u, int count,
+                                                                const double* seeds, double* xdot, double* tangents,
+                                                                double* input_columns) const {
+  if (count < 0 || count > kInputColumnsPassSeeds)
+    throw std::out_of_range(vehicle().name() + "::derivatives_tangents_and_input_columns: count = " +
+                            std::to_string(count) + " outside [0, " + std::to_string(kInputColumnsPassSeeds) + "]");
+  dual_plant::simd_input_columns_pass(vehicle().dual_model(), x, u, count, seeds, xdot, tangents, input_columns);
+}
+
+}  // namespace qsscontrol

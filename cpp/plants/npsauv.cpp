@@ -613,10 +613,9 @@ void NpsAuv::derivatives(const double* x, const double* u, double* xdot) const {
     if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
 }
 
-namespace {
-
-// The model as dual_plant.hpp's passes need it.
-struct Model {
+// The model as dual_plant.hpp's passes need it: DualPlant's overrides evaluate it (its passes
+// of width 8 and the input columns compiled for AVX2 too, simd.hpp).
+struct NpsAuv::DualModel {
   static constexpr int kStates = NpsAuv::kStates, kInputs = NpsAuv::kInputs;
   Variant variant;
   Current current;
@@ -632,58 +631,9 @@ struct Model {
   const char* name() const { return "NpsAuv"; }
 };
 
-// The pass the QSS2 integrator event makes (one state column, the six input columns and the
-// second derivative: eight tangents) with every call inlined into one body compiled twice,
-// for AVX2 and for the baseline (simd.hpp): the tangent arithmetic is loops over eight doubles,
-// two AVX2 registers instead of four SSE2 ones. Without FMA both copies round every operation
-// as the double code path does: the value part stays bit for bit f.
-QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* model, const double* x,
-                                                                     const double* u, int count,
-                                                                     const double* seeds, double* xdot,
-                                                                     double* tangents) {
-  dual_plant::tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
-}
+NpsAuv::DualModel NpsAuv::dual_model() const { return DualModel{variant_, water(current_ned_)}; }
 
-// f, the tangents along count <= 2 seeds and the six input columns df/du in one pass, in the
-// lane-compressed form (dual.hpp): per lane the same arithmetic as tangent_pass_8 with the seeds
-// [s_0, s_1, e_u0 .. e_u5], so bit for bit its results, with about half its tangent work.
-// Compiled twice, like tangent_pass_8.
-QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void input_columns_pass(const Model& model, const double* x,
-                                                                         const double* u, int count,
-                                                                         const double* seeds, double* xdot,
-                                                                         double* tangents, double* input_columns) {
-  dual_plant::input_columns_pass(model, x, u, count, seeds, xdot, tangents, input_columns);
-}
-
-}  // namespace
-
-void NpsAuv::derivatives_tangents_and_input_columns(const double* x, const double* u, int count,
-                                                     const double* seeds, double* xdot, double* tangents,
-                                                     double* input_columns) const {
-  if (count < 0 || count > kInputColumnsPassSeeds)
-    throw std::out_of_range("NpsAuv::derivatives_tangents_and_input_columns: count = " + std::to_string(count) +
-                            " outside [0, " + std::to_string(kInputColumnsPassSeeds) + "]");
-  input_columns_pass(Model{variant_, water(current_ned_)}, x, u, count, seeds, xdot, tangents, input_columns);
-}
-
-void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
-                                    const double* du, double* out) const {
-  dual_plant::directional_derivative(Model{variant_, water(current_ned_)}, x, u, dx, du, out);
-}
-
-void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
-                                      double* xdot, double* tangents) const {
-  if (count <= 0) {
-    derivatives(x, u, xdot);
-    return;
-  }
-  dual_plant::derivatives_and_tangents<true>(Model{variant_, water(current_ned_)}, x, u, count, seeds, xdot, tangents,
-                                             &tangent_pass_8);
-}
-
-void NpsAuv::jacobian_column(const double* x, const double* u, int k, double* column) const {
-  dual_plant::jacobian_column(Model{variant_, water(current_ned_)}, x, u, k, column);
-}
+template class DualPlant<NpsAuv>;
 
 DependencyPattern NpsAuv::dependency_pattern() const {
   constexpr int z = kStates;  // offset of the inputs in z = [x; u]

@@ -9,10 +9,11 @@
 
 #include "plant.hpp"
 #include "plant_descriptor.hpp"
+#include "plants/dual_plant.hpp"
 
 namespace qsscontrol {
 
-class NpsAuv : public Plant {
+class NpsAuv : public DualPlant<NpsAuv> {
  public:
   // Toolbox: npsauv.m as it is. CorrectedCrossFlow: heave and pitch cross-flow drag oppose the
   // local flow like the sway and yaw terms do; everything else identical.
@@ -104,24 +105,11 @@ class NpsAuv : public Plant {
 
   void derivatives(const double* x, const double* u, double* xdot) const override;
 
-  bool has_jacobian() const override { return true; }
-  // Exact: one forward-mode dual evaluation seeded with dz_k = 1.
-  void jacobian_column(const double* x, const double* u, int k, double* column) const override;
-  // df/dx dx + df/du du in one dual evaluation seeded with (dx, du).
-  void directional_derivative(const double* x, const double* u, const double* dx,
-                              const double* du, double* out) const override;
-  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds, double* xdot,
-                                double* tangents) const override;
-
-  // The integrator event's pass: the tangents along up to two seeds (the changed state's
-  // column and zdot) and all six input columns, bit for bit those of derivatives_and_tangents
-  // with the seeds followed by the six input unit vectors (one eight-lane pass), but computing
-  // what depends on x alone with three lanes instead of eight.
-  static constexpr int kInputColumnsPassSeeds = 2;
-  int input_columns_pass_seeds() const override { return kInputColumnsPassSeeds; }
-  void derivatives_tangents_and_input_columns(const double* x, const double* u, int count, const double* seeds,
-                                              double* xdot, double* tangents,
-                                              double* input_columns) const override;
+  // The exact Jacobian, the tangent passes and the integrator event's pass with all six input
+  // columns come from DualPlant (plants/dual_plant.hpp) on this model.
+  struct DualModel;
+  DualModel dual_model() const;
+  static constexpr bool kPassOfSix = true;  // widths 1, 2, 4, 6, 8
 
   DependencyPattern dependency_pattern() const override;
 
@@ -151,5 +139,7 @@ class NpsAuv : public Plant {
   // v_c in NED, computed once (no trigonometry per evaluation); all zero without current.
   double current_ned_[3] = {0.0, 0.0, 0.0};
 };
+
+extern template class DualPlant<NpsAuv>;
 
 }  // namespace qsscontrol

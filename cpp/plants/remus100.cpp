@@ -589,10 +589,9 @@ void Remus100::derivatives(const double* x, const double* u, double* xdot) const
     if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
 }
 
-namespace {
-
-// The model as dual_plant.hpp's passes need it.
-struct Model {
+// The model as dual_plant.hpp's passes need it: DualPlant's overrides evaluate it (its passes
+// of width 8 and the input columns compiled for AVX2 too, simd.hpp).
+struct Remus100::DualModel {
   static constexpr int kStates = Remus100::kStates, kInputs = Remus100::kInputs;
   Current current;
   template <class TX, class TU>
@@ -607,63 +606,11 @@ struct Model {
   const char* name() const { return "Remus100"; }
 };
 
-// The pass of a QSS2 integrator event (one state column, the three input columns and the second
-// derivative: five tangents, run at width 8) inlined into one body with an AVX2 clone, as the
-// NPS AUV II's (simd.hpp; no FMA, so both copies give the same values as the width-8 template).
-QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* model, const double* x,
-                                                                     const double* u, int count,
-                                                                     const double* seeds, double* xdot,
-                                                                     double* tangents) {
-  dual_plant::tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
+Remus100::DualModel Remus100::dual_model() const {
+  return DualModel{{current_speed_, current_direction_, current_vertical_}};
 }
 
-// f, the tangents along count <= 2 seeds and the three input columns df/du in one pass, in the
-// lane-compressed form (dual.hpp): per lane the same arithmetic as the wide pass with the seeds
-// [s_0, s_1, e_rudder, e_stern, e_shaft] (tangent_pass_8 for QSS2's integrator event,
-// tangent_pass<4> for its input event), so bit for bit its results. The mass solve's Eigen
-// triangular solves treat each right-hand column alone, whatever their number (the 6 x 6 factor
-// is one panel), so its five columns round as the wide pass's. Compiled twice, like
-// tangent_pass_8.
-QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void input_columns_pass(const Model& model, const double* x,
-                                                                         const double* u, int count,
-                                                                         const double* seeds, double* xdot,
-                                                                         double* tangents, double* input_columns) {
-  dual_plant::input_columns_pass(model, x, u, count, seeds, xdot, tangents, input_columns);
-}
-
-}  // namespace
-
-void Remus100::derivatives_tangents_and_input_columns(const double* x, const double* u, int count,
-                                                       const double* seeds, double* xdot, double* tangents,
-                                                       double* input_columns) const {
-  if (count < 0 || count > kInputColumnsPassSeeds)
-    throw std::out_of_range("Remus100::derivatives_tangents_and_input_columns: count = " + std::to_string(count) +
-                            " outside [0, " + std::to_string(kInputColumnsPassSeeds) + "]");
-  input_columns_pass(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, count, seeds, xdot,
-                     tangents, input_columns);
-}
-
-void Remus100::directional_derivative(const double* x, const double* u, const double* dx,
-                                      const double* du, double* out) const {
-  dual_plant::directional_derivative(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, dx, du,
-                                     out);
-}
-
-void Remus100::derivatives_and_tangents(const double* x, const double* u, int count,
-                                        const double* seeds, double* xdot,
-                                        double* tangents) const {
-  if (count <= 0) {
-    derivatives(x, u, xdot);
-    return;
-  }
-  // Widths 1, 2, 4, 8 (no 6: REMUS's passes were timed that way).
-  dual_plant::derivatives_and_tangents<false>(Model{{current_speed_, current_direction_, current_vertical_}}, x, u,
-                                              count, seeds, xdot, tangents, &tangent_pass_8);
-}
-
-void Remus100::jacobian_column(const double* x, const double* u, int k, double* column) const {
-  dual_plant::jacobian_column(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, k, column);
-}
+template class DualPlant<Remus100>;
 
 DependencyPattern Remus100::dependency_pattern() const {
   constexpr int z = kStates;  // offset of the inputs in z = [x; u]

@@ -8,10 +8,11 @@
 
 #include "plant.hpp"
 #include "plant_descriptor.hpp"
+#include "plants/dual_plant.hpp"
 
 namespace qsscontrol {
 
-class Remus100 : public Plant {
+class Remus100 : public DualPlant<Remus100> {
  public:
   static constexpr int kStates = 12;
   static constexpr int kInputs = 3;
@@ -81,23 +82,11 @@ class Remus100 : public Plant {
 
   void derivatives(const double* x, const double* u, double* xdot) const override;
 
-  bool has_jacobian() const override { return true; }
-  // Exact: one forward-mode dual evaluation seeded with dz_k = 1.
-  void jacobian_column(const double* x, const double* u, int k, double* column) const override;
-  void directional_derivative(const double* x, const double* u, const double* dx,
-                              const double* du, double* out) const override;
-  void derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
-                                double* xdot, double* tangents) const override;
-
-  // The integrator event's pass: the tangents along up to two seeds (the changed state's
-  // column and zdot) and the three input columns, bit for bit those of derivatives_and_tangents
-  // with the seeds followed by the input unit vectors (one wide pass), but computing what
-  // depends on x alone with three lanes instead of eight.
-  static constexpr int kInputColumnsPassSeeds = 2;
-  int input_columns_pass_seeds() const override { return kInputColumnsPassSeeds; }
-  void derivatives_tangents_and_input_columns(const double* x, const double* u, int count, const double* seeds,
-                                              double* xdot, double* tangents,
-                                              double* input_columns) const override;
+  // The exact Jacobian, the tangent passes and the integrator event's pass with the three input
+  // columns come from DualPlant (plants/dual_plant.hpp) on this model.
+  struct DualModel;
+  DualModel dual_model() const;
+  static constexpr bool kPassOfSix = false;  // widths 1, 2, 4, 8 (REMUS's passes were timed that way)
 
   // psi enters the dynamics only through the current, so the pattern depends on Vc != 0.
   DependencyPattern dependency_pattern() const override;
@@ -111,5 +100,7 @@ class Remus100 : public Plant {
   double current_direction_;
   double current_vertical_;
 };
+
+extern template class DualPlant<Remus100>;
 
 }  // namespace qsscontrol
