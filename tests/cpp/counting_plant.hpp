@@ -7,7 +7,9 @@
 
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -85,6 +87,55 @@ inline void expect_same_pass_run(const PassRun& before, const PassRun& after) {
   EXPECT_EQ(std::memcmp(after.times.data(), before.times.data(), sizeof(double) * before.times.size()), 0);
   for (std::size_t i = 0; i < before.values.size(); ++i)
     ASSERT_TRUE(same_bits(after.values[i], before.values[i])) << "sample value " << i;
+}
+
+// The vehicle's part of prefetching_run: its start, its quanta and how its inputs move.
+struct PrefetchingSetup {
+  Vector x0, u0, dq_min;
+  int change_every = 3;      // input c changes at the events e with (e + c) % change_every == 0
+  int shaft = -1;            // the propeller input
+  double plane_limit = 0.0;  // the planes are set within +-1.3 plane_limit (some past the clip)
+  // The propeller's value at event e; draw() gives the next uniform number in [-1, 1).
+  std::function<double(int e, const std::function<double()>& draw)> shaft_value;
+};
+
+// 60 s of a turning, diving run with the input columns prefetched, as the controller does:
+// input events every 0.25 s set values and ramps on a few inputs (some past the planes' limits,
+// the propeller as the setup moves it), a few of them at the same instant.
+template <class P>
+PassRun prefetching_run(bool offer, const P& vehicle, const PrefetchingSetup& setup) {
+  auto plant = std::make_shared<CountingPlant<P>>(offer, vehicle);
+  const int n = plant->n_states(), m = plant->n_inputs();
+  SimulationOptions options;
+  options.t_end = 60.0;
+  options.qss.dq_rel = Vector::Constant(n, 1e-3);
+  options.qss.dq_min = setup.dq_min;
+  for (int s = 1; s <= 120; ++s) options.sample_times.push_back(0.5 * s);
+  Simulation sim(plant, setup.x0, setup.u0, options);
+  sim.qss().prefetch_input_columns(true);
+  std::mt19937_64 rng(15);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  const std::function<double()> draw = [&] { return unit(rng); };
+  for (int e = 1; e < 240; ++e) {
+    std::vector<int> inputs;
+    std::vector<double> values, slopes;
+    for (int c = 0; c < m; ++c) {
+      if ((e + c) % setup.change_every != 0) continue;
+      inputs.push_back(c);
+      if (c == setup.shaft) {
+        values.push_back(setup.shaft_value(e, draw));
+        slopes.push_back(50.0 * unit(rng));
+      } else {
+        values.push_back(1.3 * setup.plane_limit * unit(rng));
+        slopes.push_back(0.3 * unit(rng));
+      }
+    }
+    sim.time_events().add(0.25 * e, [&sim, inputs, values, slopes](double t) {
+      sim.qss().set_inputs(t, inputs, values.data(), slopes.data());
+    });
+  }
+  sim.run();
+  return collect(sim, *plant);
 }
 
 }  // namespace qsscontrol::testing

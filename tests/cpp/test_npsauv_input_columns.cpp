@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -182,54 +183,28 @@ TEST(NpsAuvInputColumns, CountOutsideTheOfferedSeedsIsRejected) {
 
 namespace {
 
-using qsscontrol::Simulation;
-using qsscontrol::SimulationOptions;
 using qsscontrol::Vector;
-
-using CountingNpsAuv = qsscontrol::testing::CountingPlant<NpsAuv>;
 
 using qsscontrol::testing::PassRun;
 
-// 60 s of a turning, diving run with the input columns prefetched, as the controller does:
-// input events every 0.25 s set values and ramps on a few inputs (some past the planes'
-// limits, the shaft reversed for a while), a few of them at the same instant.
+// The NPS AUV's prefetching run (counting_plant.hpp): the shaft reversed for a while.
 PassRun prefetching_run(bool offer, const NpsAuv& auv) {
-  auto plant = std::make_shared<CountingNpsAuv>(offer, auv);
-  SimulationOptions options;
-  options.t_end = 60.0;
-  options.qss.dq_rel = Vector::Constant(kN, 1e-3);
-  options.qss.dq_min = NpsAuv::default_dq_min(1e-3);
-  for (int s = 1; s <= 120; ++s) options.sample_times.push_back(0.5 * s);
-  Vector x0 = Vector::Zero(kN), u0 = Vector::Zero(kM);
-  x0[NpsAuv::kU] = 1.5;
-  x0[NpsAuv::kV] = 0.02;
-  x0[NpsAuv::kW] = -0.03;
-  x0[NpsAuv::kZ] = 20.0;
-  u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(1.5);
-  Simulation sim(plant, x0, u0, options);
-  sim.qss().prefetch_input_columns(true);
-  std::mt19937_64 rng(15);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (int e = 1; e < 240; ++e) {
-    std::vector<int> inputs;
-    std::vector<double> values, slopes;
-    for (int c = 0; c < kM; ++c) {
-      if ((e + c) % 3 != 0) continue;
-      inputs.push_back(c);
-      if (c == NpsAuv::kShaftSpeed) {
-        values.push_back(e > 100 && e < 120 ? -300.0 : 600.0 + 600.0 * unit(rng));
-        slopes.push_back(50.0 * unit(rng));
-      } else {
-        values.push_back(1.3 * NpsAuv::kPlaneLimit * unit(rng));
-        slopes.push_back(0.3 * unit(rng));
-      }
-    }
-    sim.time_events().add(0.25 * e, [&sim, inputs, values, slopes](double t) {
-      sim.qss().set_inputs(t, inputs, values.data(), slopes.data());
-    });
-  }
-  sim.run();
-  return qsscontrol::testing::collect(sim, *plant);
+  qsscontrol::testing::PrefetchingSetup setup;
+  setup.x0 = Vector::Zero(kN);
+  setup.u0 = Vector::Zero(kM);
+  setup.x0[NpsAuv::kU] = 1.5;
+  setup.x0[NpsAuv::kV] = 0.02;
+  setup.x0[NpsAuv::kW] = -0.03;
+  setup.x0[NpsAuv::kZ] = 20.0;
+  setup.u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(1.5);
+  setup.dq_min = NpsAuv::default_dq_min(1e-3);
+  setup.change_every = 3;
+  setup.shaft = NpsAuv::kShaftSpeed;
+  setup.plane_limit = NpsAuv::kPlaneLimit;
+  setup.shaft_value = [](int e, const std::function<double()>& draw) {
+    return e > 100 && e < 120 ? -300.0 : 600.0 + 600.0 * draw();
+  };
+  return qsscontrol::testing::prefetching_run(offer, auv, setup);
 }
 
 void expect_same_run(const NpsAuv& auv) {

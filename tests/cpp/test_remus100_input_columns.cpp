@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <memory>
 #include <random>
 #include <string>
@@ -180,56 +181,31 @@ TEST(Remus100InputColumns, CountOutsideTheOfferedSeedsIsRejected) {
 
 namespace {
 
-using qsscontrol::Simulation;
-using qsscontrol::SimulationOptions;
 using qsscontrol::Vector;
-
-using CountingRemus = qsscontrol::testing::CountingPlant<Remus100>;
 
 using qsscontrol::testing::PassRun;
 
-// 60 s of a turning, diving run with the input columns prefetched, as the controller does:
-// input events every 0.25 s set values and ramps on a few inputs (some past the fins' limits,
-// the propeller stopped and reversed for a while), a few of them at the same instant.
+// REMUS 100's prefetching run (counting_plant.hpp): the propeller stopped and reversed for a
+// while, every other input changing at each event.
 PassRun prefetching_run(bool offer, const Remus100& auv) {
-  auto plant = std::make_shared<CountingRemus>(offer, auv);
-  SimulationOptions options;
-  options.t_end = 60.0;
+  qsscontrol::testing::PrefetchingSetup setup;
   Vector scales(kN);
   scales << 1, 1, 1, 0.1, 0.1, 0.1, 10, 10, 10, 1, 1, 1;
-  options.qss.dq_rel = Vector::Constant(kN, 1e-3);
-  options.qss.dq_min = 1e-6 * scales;
-  for (int s = 1; s <= 120; ++s) options.sample_times.push_back(0.5 * s);
-  Vector x0 = Vector::Zero(kN), u0 = Vector::Zero(kM);
-  x0[Remus100::kU] = 1.5;
-  x0[Remus100::kV] = 0.02;
-  x0[Remus100::kW] = -0.03;
-  x0[Remus100::kZ] = 20.0;
-  u0[Remus100::kShaftSpeed] = auv.trim_rpm(1.5);
-  Simulation sim(plant, x0, u0, options);
-  sim.qss().prefetch_input_columns(true);
-  std::mt19937_64 rng(15);
-  std::uniform_real_distribution<double> unit(-1.0, 1.0);
-  for (int e = 1; e < 240; ++e) {
-    std::vector<int> inputs;
-    std::vector<double> values, slopes;
-    for (int c = 0; c < kM; ++c) {
-      if ((e + c) % 2 != 0) continue;
-      inputs.push_back(c);
-      if (c == Remus100::kShaftSpeed) {
-        values.push_back(e > 100 && e < 110 ? -300.0 : (e >= 110 && e < 114 ? 0.0 : 900.0 + 500.0 * unit(rng)));
-        slopes.push_back(50.0 * unit(rng));
-      } else {
-        values.push_back(1.3 * Remus100::kPlaneLimit * unit(rng));
-        slopes.push_back(0.3 * unit(rng));
-      }
-    }
-    sim.time_events().add(0.25 * e, [&sim, inputs, values, slopes](double t) {
-      sim.qss().set_inputs(t, inputs, values.data(), slopes.data());
-    });
-  }
-  sim.run();
-  return qsscontrol::testing::collect(sim, *plant);
+  setup.x0 = Vector::Zero(kN);
+  setup.u0 = Vector::Zero(kM);
+  setup.x0[Remus100::kU] = 1.5;
+  setup.x0[Remus100::kV] = 0.02;
+  setup.x0[Remus100::kW] = -0.03;
+  setup.x0[Remus100::kZ] = 20.0;
+  setup.u0[Remus100::kShaftSpeed] = auv.trim_rpm(1.5);
+  setup.dq_min = 1e-6 * scales;
+  setup.change_every = 2;
+  setup.shaft = Remus100::kShaftSpeed;
+  setup.plane_limit = Remus100::kPlaneLimit;
+  setup.shaft_value = [](int e, const std::function<double()>& draw) {
+    return e > 100 && e < 110 ? -300.0 : (e >= 110 && e < 114 ? 0.0 : 900.0 + 500.0 * draw());
+  };
+  return qsscontrol::testing::prefetching_run(offer, auv, setup);
 }
 
 void expect_same_run(const Remus100& auv) {
