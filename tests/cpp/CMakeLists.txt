@@ -25,6 +25,9 @@ add_executable(qsscontrol_tests
   test_callback_controller.cpp
   test_scenario_controller.cpp
   test_estimated_loop.cpp
+  test_vehicle.cpp
+  test_registered_plants.cpp
+  test_controller_kinds.cpp
 )
 target_link_libraries(qsscontrol_tests PRIVATE qsscontrol_core GTest::gtest GTest::gtest_main)
 qsscontrol_warnings(qsscontrol_tests)
