@@ -22,6 +22,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -166,7 +167,9 @@ std::pair<std::shared_ptr<PythonLaw>, qsscontrol::baselines::CallbackLawMaker> p
     state->n = n;
     state->m = m;
     CallbackLaw::Callbacks c;
-    const PythonLaw* s = state.get();  // `state` outlives the run (held by this maker)
+    // The callbacks share the state: a registered kind's factory (and this maker with it) is gone
+    // once the controller is built, the controller's callbacks are not.
+    const std::shared_ptr<PythonLaw> s = state;
     c.step = [s](double t, const double* x, const double* u_held, double* u_cmd) { s->call_step(t, x, u_held, u_cmd); };
     if (s->references)
       c.references = [s](double depth, double heading, double speed) { s->call_references(depth, heading, speed); };
@@ -281,12 +284,14 @@ gains. `gains` rows: dicts {name, rule (any, nonnegative, positive, sign, switch
 default (optional), doc}. A scenario may then choose kind = name.)doc");
   m.def(
       "set_controller_kind_factory",
-      [](const std::string& name, const py::function& make_law) {
-        qsscontrol::baselines::set_controller_kind_factory(name, python_kind_factory(make_law));
+      [](const std::string& name, const std::optional<py::function>& make_law) {
+        qsscontrol::baselines::set_controller_kind_factory(
+            name, make_law ? python_kind_factory(*make_law) : qsscontrol::baselines::ControllerKindFactory{});
       },
       py::arg("name"), py::arg("make_law"), R"doc(
 Supplies the factory of a registered kind (the core's "mpc", whose law is qsscontrol.mpc):
-make_law(scenario, gains) -> (law, period) or (law, period, driven), as register_controller_kind.)doc");
+make_law(scenario, gains) -> (law, period) or (law, period, driven), as register_controller_kind.
+None takes it away again (the kind is then refused at run time, as before).)doc");
   // The registered type lives as long as the module (pybind11 keeps it); a borrowed handle.
   control_law_error_type = py::register_exception<ControlLawError>(m, "ControlLawError", m.attr("SimulationError"));
   m.def("run_with_python_law", &run_with_python_law, py::arg("scenario"), py::arg("law"), py::arg("period"),

@@ -312,7 +312,7 @@ class Checker {
     const std::vector<std::string> kinds = baselines::controller_kinds();
     if (!contains(kinds, c.kind)) fail("controller.kind", unknown("controller", c.kind, kinds));
     const baselines::ControllerKind kind = baselines::controller_kind(c.kind);
-    if (kind.needs_python) {
+    if (kind.needs_python && kind.gains.empty()) {
       // Its table is Python's (e.g. qsscontrol.mpc.MpcConfig, checked there).
       if (!c.gains.empty()) fail("controller." + c.kind, kind.no_gains);
       return;

@@ -15,8 +15,8 @@ namespace qsscontrol::baselines {
 namespace {
 
 // The kinds in registration order (the order controller_kinds() lists them and errors name them).
-// A deque, so that a reference handed out stays valid when a kind is added; the mutex guards
-// registration against a lookup on another thread (a Python import while a run starts).
+// Lookups hand out copies, since a registration may replace a kind; the mutex guards it against a
+// lookup on another thread (a Python import while a run starts).
 struct Registry {
   std::mutex mutex;
   std::deque<ControllerKind> kinds;
@@ -49,7 +49,8 @@ std::string known_kinds(const Registry& r) {
 // without a set for the kind gets none (then every gain is given: a set is tuned as a whole).
 Gains tuned_gains(const ControllerKind& kind, const PlantDescriptor& d) {
   const auto it = d.baseline_gains.find(kind.name);
-  const bool complete = std::all_of(kind.gains.begin(), kind.gains.end(), [](const GainRow& g) { return g.has_default; });
+  const bool complete =
+      std::all_of(kind.gains.begin(), kind.gains.end(), [](const GainRow& g) { return g.has_default; });
   if (it == d.baseline_gains.end() && !complete) return {};
   Gains g;
   for (const auto& row : kind.gains)
@@ -195,8 +196,8 @@ Gains resolve_gains(const std::string& kind, const Gains& gains, const PlantConf
   for (const auto& row : rows) {
     const auto it = resolved.find(row.name);
     if (it == resolved.end())
-      throw std::invalid_argument("controller." + kind + "." + row.name + ": missing gain (no tuned default for plant '" +
-                                  plant.model + "')");
+      throw std::invalid_argument("controller." + kind + "." + row.name +
+                                  ": missing gain (no tuned default for plant '" + plant.model + "')");
     check_gain(row.rule, it->second, "controller." + kind + "." + row.name);
   }
   return resolved;

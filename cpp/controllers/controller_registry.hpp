@@ -55,8 +55,8 @@ struct ControllerKind {
   // A sampled-data law held between samples. false: the closed loop's own event-driven ODC, which
   // a run takes without a factory.
   bool sampled = true;
-  // Its law runs in Python: the factory is supplied from Python at import, and its settings are
-  // Python's table ([controller.<kind>] is not a gain table for the core).
+  // Its law runs in Python: the factory is supplied from Python at import. Without gain rows its
+  // settings are Python's table ([controller.<kind>] is not a gain table for the core, as mpc's).
   bool needs_python = false;
   ControllerKindFactory make;  // may be empty until supplied (needs_python)
   ControllerKindCheck check;   // optional

@@ -55,7 +55,9 @@ CallbackLaw::Callbacks pd_law(const PdConfig& c, const PlantDescriptor& d) {
   };
   auto s = std::make_shared<State>();
   const auto names = d.state_names();
-  const auto at = [&](const char* name) { return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin()); };
+  const auto at = [&](const char* name) {
+    return static_cast<int>(std::find(names.begin(), names.end(), name) - names.begin());
+  };
   const int z = at("z"), theta = at("theta"), q = at("q"), psi = at("psi"), r = at("r");
   CallbackLaw::Callbacks cb;
   cb.references = [s](double depth, double heading, double) {
@@ -214,7 +216,8 @@ TEST(TestVehicleFlies, TheEkfLoop) {
   e.truth.ballast_position = Eigen::Vector3d(0.1, 0.0, 0.05);
   e.truth.damping_scale = 1.1;
   e.estimator.source = "ekf";
-  for (const char* kind : {"depth", "ahrs", "gyro", "dvl"}) e.sensors.sensors.push_back(estimation::default_sensor(kind));
+  for (const char* kind : {"depth", "ahrs", "gyro", "dvl"})
+    e.sensors.sensors.push_back(estimation::default_sensor(kind));
   e.sensors.seed = 7;
   const ScenarioResult r = run_scenario(s);
   EXPECT_EQ(r.estimation.source, "ekf");

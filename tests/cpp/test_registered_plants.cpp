@@ -123,8 +123,8 @@ TEST_P(RegisteredPlant, JacobianIsTheCentralDifferenceOfF) {
       for (int k = 0; k < n + m; ++k) row = std::max(row, std::abs(J(i, k)) * scale[k]);
       for (int k = 0; k < n + m; ++k) {
         const double tolerance = 1e-6 * (std::abs(J(i, k)) + (1.0 + row) / scale[k]);
-        EXPECT_NEAR(J(i, k), D(i, k), tolerance) << GetParam() << " d" << descriptor_.states[i].name << "/d"
-                                                 << (k < n ? descriptor_.states[k].name : descriptor_.inputs[k - n].name);
+        const std::string& by = k < n ? descriptor_.states[k].name : descriptor_.inputs[k - n].name;
+        EXPECT_NEAR(J(i, k), D(i, k), tolerance) << GetParam() << " d" << descriptor_.states[i].name << "/d" << by;
       }
     }
   }
