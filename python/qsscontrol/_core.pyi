@@ -1735,10 +1735,11 @@ def scenario_limits() -> dict:
     """
 def sensor_kinds() -> list[str]:
     ...
-def set_controller_kind_factory(name: str, make_law: collections.abc.Callable) -> None:
+def set_controller_kind_factory(name: str, make_law: collections.abc.Callable | None) -> None:
     """
     Supplies the factory of a registered kind (the core's "mpc", whose law is qsscontrol.mpc):
     make_law(scenario, gains) -> (law, period) or (law, period, driven), as register_controller_kind.
+    None takes it away again (the kind is then refused at run time, as before).
     """
 def simremus100_pid_gains() -> dict[str, float]:
     """
