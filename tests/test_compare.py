@@ -98,7 +98,7 @@ def test_cli_compare(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
 
 
 def test_kinds_and_gain_names() -> None:
-    assert _core.controller_kinds() == ["odc", "pid", "smc", "mpc"]
+    assert _core.controller_kinds()[:4] == ["odc", "pid", "smc", "mpc"]  # the built-ins, then any registered since
     gains = _core.controller_default_gains("pid", "remus100")
     assert set(gains) == set(_core.controller_gain_names("pid"))
     assert math.isinf(gains["depth_integral_time"])
