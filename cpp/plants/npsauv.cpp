@@ -613,10 +613,9 @@ void NpsAuv::derivatives(const double* x, const double* u, double* xdot) const {
     if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
 }
 
-namespace {
-
-// The model as dual_plant.hpp's passes need it.
-struct Model {
+// The model as dual_plant.hpp's passes need it: DualPlant's overrides evaluate it (its passes
+// of width 8 and the input columns compiled for AVX2 too, simd.hpp).
+struct NpsAuv::DualModel {
   static constexpr int kStates = NpsAuv::kStates, kInputs = NpsAuv::kInputs;
   Variant variant;
   Current current;
@@ -632,58 +631,9 @@ struct Model {
   const char* name() const { return "NpsAuv"; }
 };
 
-// The pass the QSS2 integrator event makes (one state column, the six input columns and the
-// second derivative: eight tangents) with every call inlined into one body compiled twice,
-// for AVX2 and for the baseline (simd.hpp): the tangent arithmetic is loops over eight doubles,
-// two AVX2 registers instead of four SSE2 ones. Without FMA both copies round every operation
-// as the double code path does: the value part stays bit for bit f.
-QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* model, const double* x,
-                                                                     const double* u, int count,
-                                                                     const double* seeds, double* xdot,
-                                                                     double* tangents) {
-  dual_plant::tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
-}
+NpsAuv::DualModel NpsAuv::dual_model() const { return DualModel{variant_, water(current_ned_)}; }
 
-// f, the tangents along count <= 2 seeds and the six input columns df/du in one pass, in the
-// lane-compressed form (dual.hpp): per lane the same arithmetic as tangent_pass_8 with the seeds
-// [s_0, s_1, e_u0 .. e_u5], so bit for bit its results, with about half its tangent work.
-// Compiled twice, like tangent_pass_8.
-QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void input_columns_pass(const Model& model, const double* x,
-                                                                         const double* u, int count,
-                                                                         const double* seeds, double* xdot,
-                                                                         double* tangents, double* input_columns) {
-  dual_plant::input_columns_pass(model, x, u, count, seeds, xdot, tangents, input_columns);
-}
-
-}  // namespace
-
-void NpsAuv::derivatives_tangents_and_input_columns(const double* x, const double* u, int count,
-                                                     const double* seeds, double* xdot, double* tangents,
-                                                     double* input_columns) const {
-  if (count < 0 || count > kInputColumnsPassSeeds)
-    throw std::out_of_range("NpsAuv::derivatives_tangents_and_input_columns: count = " + std::to_string(count) +
-                            " outside [0, " + std::to_string(kInputColumnsPassSeeds) + "]");
-  input_columns_pass(Model{variant_, water(current_ned_)}, x, u, count, seeds, xdot, tangents, input_columns);
-}
-
-void NpsAuv::directional_derivative(const double* x, const double* u, const double* dx,
-                                    const double* du, double* out) const {
-  dual_plant::directional_derivative(Model{variant_, water(current_ned_)}, x, u, dx, du, out);
-}
-
-void NpsAuv::derivatives_and_tangents(const double* x, const double* u, int count, const double* seeds,
-                                      double* xdot, double* tangents) const {
-  if (count <= 0) {
-    derivatives(x, u, xdot);
-    return;
-  }
-  dual_plant::derivatives_and_tangents<true>(Model{variant_, water(current_ned_)}, x, u, count, seeds, xdot, tangents,
-                                             &tangent_pass_8);
-}
-
-void NpsAuv::jacobian_column(const double* x, const double* u, int k, double* column) const {
-  dual_plant::jacobian_column(Model{variant_, water(current_ned_)}, x, u, k, column);
-}
+template class DualPlant<NpsAuv>;
 
 DependencyPattern NpsAuv::dependency_pattern() const {
   constexpr int z = kStates;  // offset of the inputs in z = [x; u]
@@ -745,6 +695,62 @@ NpsAuv::CrossFlowVector NpsAuv::crossflow_forces(const double* x) const {
   return out;
 }
 
+namespace {
+
+// The tuned baseline gains of this vehicle, over the laws' own defaults (pid_gain_table(),
+// smc_gain_table()): pole placement on the exact linearisation at 1.5 m/s straight and level.
+std::map<std::string, std::map<std::string, double>> npsauv_baseline_gains() {
+  return {
+      // scripts/tuning/pid_design.py npsauv (pole placement at 1.5 m/s; docs/baselines.md)
+      {"pid",
+       {
+           {"heading_kd", 1.8798763369738087},
+           {"nomoto_gain", 0.3347573401392156},
+           {"nomoto_time", 4.799793894956348},
+           {"rudder_sign", -1.0},
+           {"depth_kp", 0.0625},
+           {"depth_gradient_gain", 0.24},
+           {"pitch_kp", 4.994997973486357},
+           {"pitch_kd", 4.0883214988092975},
+           {"pitch_ki", 0.37851205929499765},
+           {"stern_sign", -1.0},
+       }},
+      // scripts/tuning/smc_design.py npsauv (Healey-Lienard design at 1.5 m/s; docs/baselines.md)
+      {"smc",
+       {
+           {"steering.k0", 0.9136294623064295},
+           {"steering.k1", -1.2864942261787489},
+           {"steering.k2", 0.0},
+           {"steering.s0", 0.13585837278704277},
+           {"steering.s1", 0.822244571598546},
+           {"steering.s2", 0.5526810717044511},
+           {"steering.s_dot_b", -0.07345894176993611},
+           {"steering.eta", 0.03},
+           {"steering.phi", 0.1},
+           {"steering.error_limit0", 0.0},
+           {"steering.error_limit1", 0.0},
+           {"steering.error_limit2", 0.3},
+           {"diving.k0", -1.8549659829843137},
+           {"diving.k1", 0.4483586698281221},
+           {"diving.k2", -0.488218278546355},
+           {"diving.k3", 0.0},
+           {"diving.s0", -0.16173086047611973},
+           {"diving.s1", 0.8034267612953486},
+           {"diving.s2", 0.5690202534942058},
+           {"diving.s3", -0.0675612249556704},
+           {"diving.s_dot_b", -0.09519533124186318},
+           {"diving.eta", 0.03},
+           {"diving.phi", 0.1},
+           {"diving.error_limit0", 0.0},
+           {"diving.error_limit1", 0.0},
+           {"diving.error_limit2", 0.0},
+           {"diving.error_limit3", 3.0},
+       }},
+  };
+}
+
+}  // namespace
+
 PlantDescriptor NpsAuv::descriptor() const {
   PlantDescriptor d;
   d.model = "npsauv";
@@ -771,6 +777,8 @@ PlantDescriptor NpsAuv::descriptor() const {
     u[kShaftSpeed] = trim_rpm(x[kU]);
     return u;
   };
+  d.baseline_gains = npsauv_baseline_gains();
+  d.rigid_body = {{kU, kV, kW, kP, kQ, kR, kX, kY, kZ, kPhi, kTheta, kPsi}, inverse_mass_matrix()};
   return d;
 }
 

@@ -2,6 +2,7 @@
 #include "simd.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -588,10 +589,9 @@ void Remus100::derivatives(const double* x, const double* u, double* xdot) const
     if (!std::isfinite(xdot[i])) throw_non_finite(x, u, rate_name(i), xdot[i]);
 }
 
-namespace {
-
-// The model as dual_plant.hpp's passes need it.
-struct Model {
+// The model as dual_plant.hpp's passes need it: DualPlant's overrides evaluate it (its passes
+// of width 8 and the input columns compiled for AVX2 too, simd.hpp).
+struct Remus100::DualModel {
   static constexpr int kStates = Remus100::kStates, kInputs = Remus100::kInputs;
   Current current;
   template <class TX, class TU>
@@ -606,63 +606,11 @@ struct Model {
   const char* name() const { return "Remus100"; }
 };
 
-// The pass of a QSS2 integrator event (one state column, the three input columns and the second
-// derivative: five tangents, run at width 8) inlined into one body with an AVX2 clone, as the
-// NPS AUV II's (simd.hpp; no FMA, so both copies give the same values as the width-8 template).
-QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void tangent_pass_8(const void* model, const double* x,
-                                                                     const double* u, int count,
-                                                                     const double* seeds, double* xdot,
-                                                                     double* tangents) {
-  dual_plant::tangent_pass<8>(*static_cast<const Model*>(model), x, u, count, seeds, xdot, tangents);
+Remus100::DualModel Remus100::dual_model() const {
+  return DualModel{{current_speed_, current_direction_, current_vertical_}};
 }
 
-// f, the tangents along count <= 2 seeds and the three input columns df/du in one pass, in the
-// lane-compressed form (dual.hpp): per lane the same arithmetic as the wide pass with the seeds
-// [s_0, s_1, e_rudder, e_stern, e_shaft] (tangent_pass_8 for QSS2's integrator event,
-// tangent_pass<4> for its input event), so bit for bit its results. The mass solve's Eigen
-// triangular solves treat each right-hand column alone, whatever their number (the 6 x 6 factor
-// is one panel), so its five columns round as the wide pass's. Compiled twice, like
-// tangent_pass_8.
-QSSCONTROL_SIMD_CLONES __attribute__((flatten)) void input_columns_pass(const Model& model, const double* x,
-                                                                         const double* u, int count,
-                                                                         const double* seeds, double* xdot,
-                                                                         double* tangents, double* input_columns) {
-  dual_plant::input_columns_pass(model, x, u, count, seeds, xdot, tangents, input_columns);
-}
-
-}  // namespace
-
-void Remus100::derivatives_tangents_and_input_columns(const double* x, const double* u, int count,
-                                                       const double* seeds, double* xdot, double* tangents,
-                                                       double* input_columns) const {
-  if (count < 0 || count > kInputColumnsPassSeeds)
-    throw std::out_of_range("Remus100::derivatives_tangents_and_input_columns: count = " + std::to_string(count) +
-                            " outside [0, " + std::to_string(kInputColumnsPassSeeds) + "]");
-  input_columns_pass(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, count, seeds, xdot,
-                     tangents, input_columns);
-}
-
-void Remus100::directional_derivative(const double* x, const double* u, const double* dx,
-                                      const double* du, double* out) const {
-  dual_plant::directional_derivative(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, dx, du,
-                                     out);
-}
-
-void Remus100::derivatives_and_tangents(const double* x, const double* u, int count,
-                                        const double* seeds, double* xdot,
-                                        double* tangents) const {
-  if (count <= 0) {
-    derivatives(x, u, xdot);
-    return;
-  }
-  // Widths 1, 2, 4, 8 (no 6: REMUS's passes were timed that way).
-  dual_plant::derivatives_and_tangents<false>(Model{{current_speed_, current_direction_, current_vertical_}}, x, u,
-                                              count, seeds, xdot, tangents, &tangent_pass_8);
-}
-
-void Remus100::jacobian_column(const double* x, const double* u, int k, double* column) const {
-  dual_plant::jacobian_column(Model{{current_speed_, current_direction_, current_vertical_}}, x, u, k, column);
-}
+template class DualPlant<Remus100>;
 
 DependencyPattern Remus100::dependency_pattern() const {
   constexpr int z = kStates;  // offset of the inputs in z = [x; u]
@@ -758,6 +706,62 @@ double Remus100::top_speed() const {
   return lo;
 }
 
+namespace {
+
+// The tuned baseline gains of this vehicle, over the laws' own defaults (pid_gain_table(),
+// smc_gain_table()): pole placement on the exact linearisation at 1.5 m/s straight and level.
+std::map<std::string, std::map<std::string, double>> remus100_baseline_gains() {
+  return {
+      // scripts/tuning/pid_design.py remus100 (pole placement at 1.5 m/s; docs/baselines.md)
+      {"pid",
+       {
+           {"heading_kd", 0.5},
+           {"nomoto_gain", 0.793331580879207},
+           {"nomoto_time", 1.0000000000000107},
+           {"rudder_sign", 1.0},
+           {"depth_kp", 0.0625},
+           {"depth_gradient_gain", 0.24},
+           {"pitch_kp", 0.3224782764274054},
+           {"pitch_kd", 0.23961832855866333},
+           {"pitch_ki", 0.09004008709159005},
+           {"stern_sign", -1.0},
+       }},
+      // scripts/tuning/smc_design.py remus100 (Healey-Lienard design at 1.5 m/s; docs/baselines.md)
+      {"smc",
+       {
+           {"steering.k0", -0.5786044170387585},
+           {"steering.k1", 0.34486013323400494},
+           {"steering.k2", 0.0},
+           {"steering.s0", 0.6789510874861886},
+           {"steering.s1", 0.18697726793234465},
+           {"steering.s2", 0.7099752968081905},
+           {"steering.s_dot_b", 0.061088870196565295},
+           {"steering.eta", 0.03},
+           {"steering.phi", 0.1},
+           {"steering.error_limit0", 0.0},
+           {"steering.error_limit1", 0.0},
+           {"steering.error_limit2", 0.3},
+           {"diving.k0", -0.021177015068225974},
+           {"diving.k1", 0.48446040583203137},
+           {"diving.k2", 0.5329446238337591},
+           {"diving.k3", 0.0},
+           {"diving.s0", -0.1311709853971763},
+           {"diving.s1", 0.6761880498679754},
+           {"diving.s2", 0.717646898214581},
+           {"diving.s3", -0.1026977277677995},
+           {"diving.s_dot_b", -0.7283214816059018},
+           {"diving.eta", 0.03},
+           {"diving.phi", 0.1},
+           {"diving.error_limit0", 0.0},
+           {"diving.error_limit1", 0.0},
+           {"diving.error_limit2", 0.0},
+           {"diving.error_limit3", 3.0},
+       }},
+  };
+}
+
+}  // namespace
+
 PlantDescriptor Remus100::descriptor() const {
   PlantDescriptor d;
   d.model = "remus100";
@@ -785,6 +789,11 @@ PlantDescriptor Remus100::descriptor() const {
     u[kShaftSpeed] = plant.trim_rpm(x[kU], x[kPsi]);
     return u;
   };
+  // The propeller's torque rolls the vehicle (and sways it through the mass matrix): the trim
+  // holds surge, heave, pitch and yaw, not roll.
+  d.trimmed_states = {kU, kW, kQ, kR, kPhi, kTheta, kPsi};
+  d.baseline_gains = remus100_baseline_gains();
+  d.rigid_body = {{kU, kV, kW, kP, kQ, kR, kX, kY, kZ, kPhi, kTheta, kPsi}, mass_matrix().inverse()};
   return d;
 }
 
