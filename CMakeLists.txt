@@ -41,7 +41,11 @@ endfunction()
 add_library(qsscontrol_core STATIC
   cpp/executor.cpp
   cpp/plant.cpp
-  cpp/qss2.cpp
+  cpp/record_budget.cpp
+  cpp/qss/core.cpp
+  cpp/qss/qss2.cpp
+  cpp/qss/qss1.cpp
+  cpp/qss/methods.cpp
   cpp/simulation.cpp
   cpp/controller.cpp
   cpp/scenario.cpp

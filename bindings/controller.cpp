@@ -257,6 +257,7 @@ void bind_scenario(py::module_& m) {
       .def_readwrite("P", &Scenario::P)
       .def_readwrite("dq_rel", &Scenario::dq_rel)
       .def_readwrite("dq_min", &Scenario::dq_min)
+      .def_readwrite("method", &Scenario::method)
       .def_readwrite("horizon", &Scenario::horizon)
       .def_readwrite("series_terms", &Scenario::series_terms)
       .def_readwrite("boundary_layer", &Scenario::boundary_layer)

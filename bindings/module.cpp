@@ -2,7 +2,7 @@
 #include <pybind11/pybind11.h>
 
 #include "plant.hpp"
-#include "qss2.hpp"
+#include "record_budget.hpp"
 
 namespace py = pybind11;
 

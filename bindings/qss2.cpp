@@ -1,4 +1,4 @@
-// Bindings of the executor's event kinds and of one QSS2 run.
+// Bindings of the executor's event kinds and of one QSS run (QSS2 unless told otherwise).
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
@@ -39,9 +39,10 @@ py::dict counters_dict(const Executor::Counters& counters) {
 py::dict simulate(std::shared_ptr<Plant> plant, const Vector& x0, double t_end, const Vector& dq_rel,
                   const Vector& dq_min, const Vector& u0, const std::vector<double>& sample_times,
                   const std::string& jacobian, const std::string& second_derivative, bool log_events,
-                  std::size_t memory_budget) {
+                  std::size_t memory_budget, const std::string& method) {
   SimulationOptions options;
   options.t_end = t_end;
+  options.method = method;
   options.qss.dq_rel = dq_rel;
   options.qss.dq_min = dq_min;
   options.qss.jacobian = jacobian_mode(jacobian);
@@ -56,7 +57,7 @@ py::dict simulate(std::shared_ptr<Plant> plant, const Vector& x0, double t_end, 
     if (!std::dynamic_pointer_cast<PythonPlant>(plant)) release.emplace();
     simulation.run(qsscontrol::bindings::check_python_signals);
   }
-  Qss2& qss = simulation.qss();
+  Integrator& qss = simulation.qss();
   const int n = qss.n_states();
   py::dict result;
   // The samples move into numpy: the only copy of them is the one the run recorded.
@@ -100,10 +101,11 @@ void bind_qss2(py::module_& m) {
   m.def("simulate", &simulate, py::arg("plant"), py::arg("x0"), py::arg("t_end"), py::arg("dq_rel"),
         py::arg("dq_min"), py::arg("u0"), py::arg("sample_times"), py::arg("jacobian") = "plant",
         py::arg("second_derivative") = "directional", py::arg("log_events") = false,
-        py::arg("memory_budget") = 0,
-        "Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. "
-        "memory_budget: bytes for the samples and the event log, 0 for the default. "
-        "Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.");
+        py::arg("memory_budget") = 0, py::arg("method") = "qss2",
+        "Runs the QSS method `method` (qss_methods()) on plant from x0 to t_end; dq_rel and dq_min "
+        "hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the "
+        "default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.");
+  m.def("qss_methods", &qss_method_names, "The registered QSS methods' names (qsscontrol.simulate's method).");
   m.def("default_memory_budget", &default_memory_budget,
         "The memory budget of a run when none is given, in bytes: QSSCONTROL_MEMORY_BUDGET, "
         "else a quarter of the physical memory.");

@@ -225,14 +225,15 @@ ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget, const Contr
   validate_scenario(scenario, descriptor, memory_budget);
   const int n = plant->n_states();
 
-  // The integrator. Initial angles in (-pi, pi]: 6.0 rad and 6.0 - 2 pi are the same heading.
-  Qss2Options qss_options;
+  // The integrator of the scenario's method (validated above: a closed-loop one). Initial
+  // angles in (-pi, pi]: 6.0 rad and 6.0 - 2 pi are the same heading.
+  QssOptions qss_options;
   qss_options.dq_rel = Vector::Constant(n, scenario.dq_rel);
   qss_options.dq_min = scenario.dq_min;
   Vector x0 = scenario.x0;
   for (int i = 0; i < n; ++i)
     if (plant->is_angle(i) && std::isfinite(x0[i])) x0[i] = wrap_angle(x0[i]);
-  qss = std::make_unique<Qss2>(plant, executor, x0, scenario.u0, qss_options);
+  qss = make_integrator(scenario.method, plant, executor, x0, scenario.u0, qss_options);
   if (scenario.profile) qss->set_profile(&profile);
 
   // The actuators, the state source and the controller, run by its driver.
@@ -247,6 +248,9 @@ ClosedLoop::ClosedLoop(const Scenario& s, std::size_t memory_budget, const Contr
     controller = make_controller(*qss, *actuators, *source, config);
     if (!controller) throw std::invalid_argument("scenario: the controller factory returned no controller");
   } else {
+    // Validated for the scenario's controller.kind; this is ODC whatever the kind says.
+    if (const std::string problem = odc_method_problem(scenario.method); !problem.empty())
+      throw ScenarioValueError("quantum.method", problem);
     auto objective_directed = std::make_unique<OdcController>(*qss, *actuators, *source, config);
     odc = objective_directed.get();
     controller = std::move(objective_directed);

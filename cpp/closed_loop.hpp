@@ -1,6 +1,6 @@
 // The closed loop of a scenario, assembled in one place from its components:
 //
-//   plant (registry) -> Qss2 (Integrator) --events--> ControllerDriver -> OdcController
+//   plant (registry) -> Integrator ([quantum] method) --events--> ControllerDriver -> OdcController
 //        ^                   |  x, x_bar, x_dot            (ClosedLoopController)
 //        |                   v                                   |
 //        |              TrueState (StateSource) ----------------+ slopes
@@ -23,7 +23,6 @@
 #include "controller.hpp"
 #include "guidance.hpp"
 #include "plant_descriptor.hpp"
-#include "qss2.hpp"
 #include "scenario.hpp"
 #include "simulation.hpp"
 #include "state_source.hpp"
@@ -52,7 +51,7 @@ struct ClosedLoop {
   PlantDescriptor descriptor;
   std::shared_ptr<Plant> plant;
   Executor executor;
-  std::unique_ptr<Qss2> qss;
+  std::unique_ptr<Integrator> qss;  // made by make_integrator (qss/methods.hpp)
   Profile profile;
   std::unique_ptr<Actuators> actuators;
   std::unique_ptr<TrueState> source;

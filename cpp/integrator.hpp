@@ -1,7 +1,7 @@
 // What everything above the integration method needs from it: the state and input
-// trajectories, the held Jacobian, the next event time, observers and counters. QSS2 (qss2.hpp)
-// is one implementation; a QSS3 or LIQSS2 is a sibling that implements this interface, and the
-// controllers, guidance, samplers and monitors run on it unchanged.
+// trajectories, the held Jacobian, the next event time, observers and counters. The QSS methods
+// (qss/methods.hpp: QSS2, QSS1) implement it on a shared core (qss/core.hpp); the controllers,
+// guidance, samplers and monitors run on any of them unchanged.
 #pragma once
 
 #include <cstdint>
@@ -14,6 +14,13 @@
 namespace qsscontrol {
 
 class Integrator;
+
+// One entry of an integrator's event log.
+struct EventRecord {
+  double time;
+  EventKind kind;
+  int index;  // the state for integrator events, the input for input events
+};
 
 // Wall time spent in model updates and in control calculations; the executor's share is
 // what remains of a run's wall time.
@@ -35,6 +42,8 @@ class Integrator {
  public:
   virtual ~Integrator() = default;
 
+  // The registered name of the method ("qss2", "qss1"; qss/methods.hpp).
+  virtual const char* method() const = 0;
   virtual const Plant& plant() const = 0;
   virtual int n_states() const = 0;
   virtual int n_inputs() const = 0;
@@ -66,6 +75,8 @@ class Integrator {
 
   // df/dz, z = [x; u], as the integrator holds it: A = leftCols(n), B = rightCols(m).
   virtual const Matrix& jacobian() const = 0;
+  // Column k: the operating point z at which Jacobian column k was last evaluated.
+  virtual const Matrix& jacobian_points() const = 0;
   // The time of the next scheduled integrator event (for a controller's horizon).
   virtual double next_integrator_time() const = 0;
   // A hint from a controller that changes input slopes right after every integrator event
@@ -79,6 +90,8 @@ class Integrator {
   virtual const std::vector<std::int64_t>& events_per_state() const = 0;
   virtual std::int64_t input_events() const = 0;
   virtual std::int64_t f_evaluations() const = 0;
+  // Every event in order, when the integrator was asked to log them (else empty).
+  virtual const std::vector<EventRecord>& event_log() const = 0;
 };
 
 inline void Integrator::reset_states(double, const double*) {

@@ -72,6 +72,9 @@ struct Scenario {
   Matrix P;
   double dq_rel = 1e-3;
   Vector dq_min;
+  // [quantum] method: a registered QSS method (qss/methods.hpp); a closed loop needs one that
+  // follows input ramps (QSS2).
+  std::string method = "qss2";
   Horizon horizon;
   int series_terms = 0;
   // The slope rule (ControllerConfig): a boundary layer half the penalty's curvature

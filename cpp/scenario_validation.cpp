@@ -11,7 +11,7 @@
 
 #include "controllers/controller_registry.hpp"
 #include "estimation/estimated_loop.hpp"
-#include "qss2.hpp"
+#include "qss/methods.hpp"
 #include "simulation.hpp"
 
 namespace qsscontrol {
@@ -123,6 +123,16 @@ class Checker {
       fail(key, "needs " + std::to_string(n) + " values (one per " + per + "), got " + std::to_string(size));
   }
 
+  void method() const {
+    const QssMethod* method = find_qss_method(s_.method);
+    if (!method)
+      fail("quantum.method", "unknown QSS method '" + s_.method + "'; the known methods are " + qss_method_list());
+    if (s_.controller.kind == "odc") {
+      const std::string problem = odc_method_problem(s_.method);
+      if (!problem.empty()) fail("quantum.method", problem);
+    }
+  }
+
   void scalars() const {
     positive("t_end", s_.t_end, "run length");
     if (s_.t_end > ScenarioLimits::kLongestRun)
@@ -137,6 +147,7 @@ class Checker {
     memory();
     finite("quantum.dq_rel", s_.dq_rel);
     if (s_.dq_rel < 0) fail("quantum.dq_rel", "the relative quantum must be >= 0, got " + fmt(s_.dq_rel));
+    method();
     const Horizon& h = s_.horizon;
     const std::string why = "far beyond the vehicle's time constants";
     finite("horizon.length", h.length);

@@ -185,7 +185,7 @@ Simulation::Simulation(std::shared_ptr<const Plant> plant, const Vector& x0, con
          << kBudgetVariable << ")";
   budget_->set_advice(advice.str());
   options_.qss.log_budget = budget_.get();
-  qss_ = std::make_unique<Qss2>(std::move(plant), executor_, x0, u0, options_.qss);
+  qss_ = make_integrator(options_.method, std::move(plant), executor_, x0, u0, options_.qss);
   time_events_.attach(executor_);
   sampler_ = std::make_unique<Sampler>(*qss_, executor_, options_.sample_times, options_.t_end, budget_.get());
 }

@@ -1,4 +1,5 @@
-// One QSS2 run: an executor, the QSS2 model, time events and output sampling, wired together.
+// One QSS run: an executor, the integrator of the chosen method (QSS2 unless told otherwise),
+// time events and output sampling, wired together.
 #pragma once
 
 #include <functional>
@@ -8,7 +9,8 @@
 #include <vector>
 
 #include "executor.hpp"
-#include "qss2.hpp"
+#include "qss/methods.hpp"
+#include "record_budget.hpp"
 
 namespace qsscontrol {
 
@@ -26,7 +28,9 @@ std::size_t resolve_memory_budget(std::size_t budget);
 
 struct SimulationOptions {
   double t_end = 1.0;
-  Qss2Options qss;
+  // A registered method name (qss/methods.hpp).
+  std::string method = kDefaultQssMethod;
+  QssOptions qss;
   // Sample the state at these times (sorted, within [0, t_end]); when empty, sample at t = 0,
   // after every requantisation and at t_end.
   std::vector<double> sample_times;
@@ -58,8 +62,8 @@ class TimeEvents : public Component {
   std::size_t added_ = 0;
 };
 
-// Records the exact QSS2 state trajectory at the requested times.
-class Sampler : public Component, public Qss2Observer {
+// Records the integrator's exact state trajectory at the requested times.
+class Sampler : public Component, public IntegratorObserver {
  public:
   Sampler(Integrator& qss, Executor& executor, std::vector<double> times, double t_end,
           RecordBudget* budget = nullptr);
@@ -92,7 +96,7 @@ class Simulation {
   Simulation(const Simulation&) = delete;
   Simulation& operator=(const Simulation&) = delete;
 
-  Qss2& qss() { return *qss_; }
+  Integrator& qss() { return *qss_; }
   Executor& executor() { return executor_; }
   TimeEvents& time_events() { return time_events_; }
   // Runs to t_end. `poll`, when given, is called every kPollEvents events (the Python
@@ -110,7 +114,7 @@ class Simulation {
   SimulationOptions options_;
   std::unique_ptr<RecordBudget> budget_;  // before qss_ and sampler_, which hold a pointer to it
   Executor executor_;
-  std::unique_ptr<Qss2> qss_;
+  std::unique_ptr<Integrator> qss_;
   TimeEvents time_events_;
   std::unique_ptr<Sampler> sampler_;
   double wall_time_ = 0.0;

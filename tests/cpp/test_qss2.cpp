@@ -9,6 +9,7 @@
 #include <memory>
 #include <random>
 
+#include "qss/qss2.hpp"
 #include "plants/basic.hpp"
 #include "simulation.hpp"
 

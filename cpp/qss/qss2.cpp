@@ -1,9 +1,8 @@
-#include "qss2.hpp"
+#include "qss/qss2.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
-#include <sstream>
+#include <stdexcept>
 
 namespace qsscontrol {
 
@@ -69,110 +68,25 @@ constexpr double kBandTolerance = 1.0 - 1e-9;
 
 }  // namespace
 
-void RecordBudget::exceeded(double time) const {
-  std::ostringstream msg;
-  msg.precision(6);
-  msg << "the run's record outgrew its memory budget of " << format_bytes(static_cast<double>(limit_))
-      << " at t = " << time << " s (" << format_bytes(static_cast<double>(used_)) << " recorded)";
-  if (!advice_.empty()) msg << ": " << advice_;
-  throw MemoryBudgetError(msg.str());
-}
-
-std::string format_bytes(double bytes) {
-  const char* units[] = {"bytes", "kB", "MB", "GB", "TB", "PB", "EB"};
-  int unit = 0;
-  while (std::abs(bytes) >= 1000.0 && unit < 6) {
-    bytes /= 1000.0;
-    ++unit;
-  }
-  std::ostringstream out;
-  out.precision(unit == 0 ? 0 : 3);
-  out << std::fixed << bytes;
-  std::string text = out.str();
-  if (unit > 0) {  // 5.930 -> 5.93, 12.000 -> 12
-    while (text.back() == '0') text.pop_back();
-    if (text.back() == '.') text.pop_back();
-  }
-  return text + " " + units[unit];
-}
-
-double Profile::now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 double time_to_band(double a, double b, double c, double dq) {
   if (std::abs(a) >= dq * kBandTolerance) return 0.0;
   return std::min(min_positive_root(c, b, a - dq), min_positive_root(c, b, a + dq));
 }
 
 Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector& x0,
-           const Vector& u0, const Qss2Options& options)
-    : plant_(std::move(plant)), executor_(executor) {
-  if (!plant_) throw std::invalid_argument("Qss2: plant is null");
-  n_ = plant_->n_states();
-  m_ = plant_->n_inputs();
-  plant_->check_sizes(x0, u0);
-  if (options.dq_rel.size() != n_ || options.dq_min.size() != n_)
-    throw std::invalid_argument("Qss2: dq_rel and dq_min need one value per state (" +
-                                std::to_string(n_) + ")");
-  for (int i = 0; i < n_; ++i) {
-    if (!(options.dq_min[i] > 0.0) || !std::isfinite(options.dq_min[i]))
-      throw std::invalid_argument("Qss2: dq_min[" + std::to_string(i) + "] (" +
-                                  plant_->state_names()[i] + ") must be a finite value > 0");
-    if (!(options.dq_rel[i] >= 0.0) || !std::isfinite(options.dq_rel[i]))
-      throw std::invalid_argument("Qss2: dq_rel[" + std::to_string(i) + "] (" +
-                                  plant_->state_names()[i] + ") must be a finite value >= 0");
-  }
-  exact_jacobian_ = options.jacobian == JacobianMode::Plant && plant_->has_jacobian();
+           const Vector& u0, const QssOptions& options)
+    : QssCore("qss2", "Qss2", std::move(plant), executor, x0, u0, options) {
   second_derivative_ = options.second_derivative;
-  log_events_ = options.log_events;
-  log_budget_ = options.log_budget;
-  id_ = executor_.attach(*this, EventKind::Integrator, n_);
-
-  pattern_ = plant_->dependency_pattern();
-  if (pattern_.size() == 0) pattern_ = probe_dependency_pattern(*plant_, x0, u0);
-  if (pattern_.rows() != n_ || pattern_.cols() != n_ + m_)
-    throw std::invalid_argument(plant_->name() + ": dependency pattern has the wrong shape");
-  dependent_start_.assign(1, 0);
-  for (int k = 0; k < n_ + m_; ++k) {
-    for (int j = 0; j < n_; ++j)
-      if (pattern_(j, k)) dependent_index_.push_back(j);
-    dependent_start_.push_back(static_cast<int>(dependent_index_.size()));
-  }
-  dependency_start_.assign(1, 0);
-  for (int j = 0; j < n_; ++j) {
-    for (int k = 0; k < n_ + m_; ++k)
-      if (pattern_(j, k)) dependency_index_.push_back(k);
-    dependency_start_.push_back(static_cast<int>(dependency_index_.size()));
-  }
-  self_dependent_.resize(n_);
-  for (int i = 0; i < n_; ++i) self_dependent_[i] = pattern_(i, i);
-
   const double t0 = executor_.now();
   tx_.assign(n_, t0);
   tq_.assign(n_, t0);
-  tu_.assign(m_, t0);
   x0_.assign(x0.data(), x0.data() + n_);
   x1_.assign(n_, 0.0);
   x2_.assign(n_, 0.0);
   q0_ = x0_;
   q1_.assign(n_, 0.0);  // the quantised trajectories start flat, as in qss-solver
-  u0_.assign(u0.data(), u0.data() + m_);
-  u1_.assign(m_, 0.0);
-  dq_rel_.assign(options.dq_rel.data(), options.dq_rel.data() + n_);
-  dq_min_.assign(options.dq_min.data(), options.dq_min.data() + n_);
-  dq_.resize(n_);
-  angle_.resize(n_);
-  for (int i = 0; i < n_; ++i) angle_[i] = plant_->is_angle(i);
-  for (int i = 0; i < n_; ++i) dq_[i] = std::max(dq_min_[i], dq_rel_[i] * magnitude(i, x0_[i]));
-
-  jacobian_ = Matrix::Zero(n_, n_ + m_);
-  jacobian_points_ = Matrix::Zero(n_ + m_, n_ + m_);
-  z_.resize(n_ + m_);
   z_shifted_.resize(n_ + m_);
   zdot_.resize(n_ + m_);
-  f_.resize(n_);
-  f_step_.resize(n_);
   second_.resize(n_);
   seeds_.resize(n_ + m_, n_ + m_ + 1);
   pair_seeds_ = Matrix::Zero(n_ + m_, 2 * (n_ + m_));
@@ -181,21 +95,11 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   prefetched_ = Matrix::Zero(n_, m_);
   input_columns_pass_ = exact_jacobian_ && plant_->input_columns_pass_seeds() >= 2;
   tangents_.resize(n_, n_ + m_ + 1);
-  changed_.reserve(n_ + m_);
   columns_.reserve(n_ + m_);
-  affected_.reserve(n_);
-  is_affected_.assign(n_, 0);
-  events_per_state_.assign(n_, 0);
 
   // The first evaluation fills every column and sets the slope of, and schedules, every
-  // integrator. All of them count as affected, not only the dependents of some variable: a
-  // state whose f depends on nothing (an empty row of the pattern, e.g. xdot = -9.81) is
-  // reached by no change of a variable, so this is the only time it gets its slope.
-  for (int k = 0; k < n_ + m_; ++k) changed_.push_back(k);
-  for (int j = 0; j < n_; ++j) {
-    is_affected_[j] = 1;
-    affected_.push_back(j);
-  }
+  // integrator.
+  mark_everything();
   refresh(t0);
 }
 
@@ -210,15 +114,9 @@ void Qss2::reset_states(double time, const double* x) {
     tx_[i] = tq_[i] = time;
     x0_[i] = q0_[i] = x[i];
     x1_[i] = x2_[i] = q1_[i] = 0.0;
-    dq_[i] = std::max(dq_min_[i], dq_rel_[i] * magnitude(i, x0_[i]));
+    dq_[i] = quantum_at(i, x0_[i]);
   }
-  changed_.clear();
-  affected_.clear();
-  for (int k = 0; k < n_ + m_; ++k) changed_.push_back(k);
-  for (int j = 0; j < n_; ++j) {
-    is_affected_[j] = 1;
-    affected_.push_back(j);
-  }
+  mark_everything();
   refresh(time);
 }
 
@@ -246,7 +144,7 @@ void Qss2::advance_state(int i, double time) {
 void Qss2::on_event(int i, double time) {
   const double started = profile_ ? Profile::now() : 0.0;
   advance_state(i, time);
-  dq_[i] = std::max(dq_min_[i], dq_rel_[i] * magnitude(i, x0_[i]));
+  dq_[i] = quantum_at(i, x0_[i]);
   q0_[i] = x0_[i];
   q1_[i] = x1_[i];
   tq_[i] = time;
@@ -258,33 +156,17 @@ void Qss2::on_event(int i, double time) {
   for (auto* observer : observers_) observer->after_event(*this, EventKind::Integrator, i, time);
 }
 
-void Qss2::log_event(double time, EventKind kind, int index) {
-  if (log_budget_) {
-    log_budget_->charge(sizeof(EventRecord), time);
-    if (event_log_.size() == event_log_.capacity()) {
-      // Grow by doubling, but never past what the budget leaves room for.
-      const std::size_t room = event_log_.size() + (log_budget_->limit() - log_budget_->used()) / sizeof(EventRecord) + 1;
-      event_log_.reserve(std::min(std::max<std::size_t>(2 * event_log_.capacity(), 256), room));
-    }
-  }
-  event_log_.push_back({time, kind, index});
-}
-
 void Qss2::set_inputs(double time, const std::vector<int>& inputs, const double* values,
                       const double* slopes) {
   const double started = profile_ ? Profile::now() : 0.0;
   for (std::size_t r = 0; r < inputs.size(); ++r) {
     const int k = inputs[r];
-    if (k < 0 || k >= m_) throw std::out_of_range("Qss2::set_inputs: no input " + std::to_string(k));
-    if (!std::isfinite(values[r]) || !std::isfinite(slopes[r]))
-      fail("input " + plant_->input_names()[k] + " set to a non-finite value or slope", time);
+    accept_input(time, k, values[r], slopes[r]);
     if (values[r] != input(k, time)) input_value_jumped_ = true;
     slope_change_[k] += slopes[r] - u1_[k];
     u0_[k] = values[r];
     u1_[k] = slopes[r];
     tu_[k] = time;
-    changed_.push_back(n_ + k);
-    if (log_events_) log_event(time, EventKind::Input, k);
   }
   if (changed_.empty()) return;
   ++input_events_;
@@ -297,34 +179,6 @@ void Qss2::set_inputs(double time, const std::vector<int>& inputs, const double*
 void Qss2::set_input_slope(double time, int input, double slope) {
   const double value = this->input(input, time);
   set_inputs(time, {input}, &value, &slope);
-}
-
-template <class Call>
-void Qss2::call_plant(const double* z, Call&& call) {
-  try {
-    call();
-  } catch (const ModelDomainError& error) {
-    std::ostringstream msg;
-    msg << "at t = " << executor_.now() << " s: " << error.what() << "; state:";
-    for (int i = 0; i < n_; ++i) msg << ' ' << plant_->state_names()[i] << '=' << z[i];
-    throw ModelDomainError(msg.str());
-  }
-}
-
-void Qss2::evaluate_f(const double* z, double* out) {
-  ++f_evaluations_;
-  call_plant(z, [&] { plant_->derivatives(z, z + n_, out); });
-}
-
-void Qss2::update_numerical_column(int k) {
-  jacobian_points_.col(k) = z_;
-  const double saved = z_[k];
-  const double h = difference_step(saved);
-  z_[k] = saved + h;
-  const double step = z_[k] - saved;  // the step actually taken, after rounding
-  evaluate_f(z_.data(), f_step_.data());
-  z_[k] = saved;
-  for_each_dependent(k, [&](int j) { jacobian_(j, k) = (f_step_[j] - f_[j]) / step; });
 }
 
 bool Qss2::can_reuse_pass(double time) const {
@@ -493,35 +347,11 @@ void Qss2::refresh(double time) {
   fresh_time_ = time;
   input_value_jumped_ = false;
   if (m_ > 0) slope_change_.setZero();
-  // One test for all of f: f - f is 0 for a finite value and NaN otherwise, so the sum is 0
-  // exactly when every component is finite (no branch per component); the loop that names
-  // the first bad component runs only then.
-  double finite_test = 0.0;
-  for (int j = 0; j < n_; ++j) finite_test += f_[j] - f_[j];
-  if (finite_test != 0.0)
-    for (int j = 0; j < n_; ++j)
-      if (!std::isfinite(f_[j])) fail("f[" + std::to_string(j) + "] (d" + plant_->state_names()[j] + "/dt) is not finite", time);
+  check_f_finite(time);
 
-  // The states whose f changed: one changed variable's dependents as they are (the usual
-  // integrator event, a list without repeats), else their union with what the caller marked
-  // (the first evaluation and a reset mark every state, for those whose f depends on nothing).
   const int* affected_begin;
   const int* affected_end;
-  if (changed_.size() == 1 && affected_.empty()) {
-    affected_begin = dependent_index_.data() + dependent_start_[changed_.front()];
-    affected_end = dependent_index_.data() + dependent_start_[changed_.front() + 1];
-  } else {
-    for (int k : changed_) {
-      for_each_dependent(k, [&](int j) {
-        if (!is_affected_[j]) {
-          is_affected_[j] = 1;
-          affected_.push_back(j);
-        }
-      });
-    }
-    affected_begin = affected_.data();
-    affected_end = affected_begin + affected_.size();
-  }
+  affected_states(affected_begin, affected_end);
   for (const int* next_affected = affected_begin; next_affected != affected_end; ++next_affected) {
     const int j = *next_affected;
     advance_state(j, time);
@@ -545,8 +375,7 @@ void Qss2::refresh(double time) {
   // A requantised state that f does not feed back to still needs its own next event.
   for (int k : changed_)
     if (k < n_ && !self_dependent_[k]) reschedule(k, time);
-  changed_.clear();
-  affected_.clear();
+  end_refresh();
 }
 
 void Qss2::reschedule(int i, double time) {
@@ -556,14 +385,6 @@ void Qss2::reschedule(int i, double time) {
   double next = time + tau;
   if (tau > 0.0 && !(next > time)) next = std::nextafter(time, kNever);
   executor_.schedule(id_, i, next);
-}
-
-void Qss2::fail(const std::string& what, double time) const {
-  std::ostringstream msg;
-  msg.precision(10);
-  msg << plant_->name() << ": simulation stopped at t = " << time << " s: " << what << "; state:";
-  for (int i = 0; i < n_; ++i) msg << ' ' << plant_->state_names()[i] << '=' << state(i, time);
-  throw SimulationError(msg.str());
 }
 
 }  // namespace qsscontrol
