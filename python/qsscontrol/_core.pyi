@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AutopilotIndices', 'ControlLawError', 'ControllerChoice', 'Ekf', 'EkfConfig', 'EstimationSettings', 'EstimatorConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'TruthConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'make_plant', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'pid_law_config', 'plant_descriptor', 'plant_models', 'plant_trim', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'run_with_python_law', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
+__all__: list[str] = ['AutopilotIndices', 'ControlLawError', 'ControllerChoice', 'Ekf', 'EkfConfig', 'EstimationSettings', 'EstimatorConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'TruthConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'make_plant', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'pid_law_config', 'plant_descriptor', 'plant_models', 'plant_trim', 'qss_methods', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'run_with_python_law', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -496,6 +496,7 @@ class Scenario:
     gradient: str
     guidance: GuidanceConfig
     horizon: Horizon
+    method: str
     on_violation: str
     plant: PlantConfig
     profile: bool
@@ -1680,6 +1681,10 @@ def plant_trim(model: str, x: collections.abc.Sequence[typing.SupportsFloat | ty
     """
     The plant's trim inputs at the state x (the inputs a scenario without u0 starts from).
     """
+def qss_methods() -> list[str]:
+    """
+    The registered QSS methods' names (qsscontrol.simulate's method).
+    """
 def register_plant_model(name: str, make: collections.abc.Callable, descriptor: dict, trim: collections.abc.Callable | None = None, variants: collections.abc.Sequence[str] = [], parameters: collections.abc.Sequence[dict] = [], description: str = '') -> None:
     """
     Registers a plant model built by the Python callable make(variant, parameters) -> Plant, with its descriptor as a dict (the keys plant_descriptor returns) and an optional trim(x) -> u. Use qsscontrol.register_plant_model, which also takes the typed descriptor.
@@ -1722,9 +1727,9 @@ def simremus100_pid_gains() -> dict[str, float]:
     """
     SIMremus100.m's PID settings (PidAutopilotConfig.simremus100()) as pid gains.
     """
-def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0) -> dict:
+def simulate(plant: Plant, x0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], t_end: typing.SupportsFloat | typing.SupportsIndex, dq_rel: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], dq_min: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], u0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], sample_times: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex], jacobian: str = 'plant', second_derivative: str = 'directional', log_events: bool = False, memory_budget: typing.SupportsInt | typing.SupportsIndex = 0, method: str = 'qss2') -> dict:
     """
-    Runs QSS2 on plant from x0 to t_end; dq_rel and dq_min hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
+    Runs the QSS method `method` (qss_methods()) on plant from x0 to t_end; dq_rel and dq_min hold one value per state. memory_budget: bytes for the samples and the event log, 0 for the default. Returns a dict; qsscontrol.simulate wraps it in a SimulationResult.
     """
 def ssa(angle: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """

@@ -131,6 +131,7 @@ class Scenario(OnlyFields):
     P: NDArray[np.float64] = field(default_factory=lambda: np.zeros((0, 0)))
     dq_rel: float = 1e-3
     dq_min: NDArray[np.float64] = field(default_factory=_empty)
+    method: str = "qss2"
     horizon: HorizonSpec = field(default_factory=HorizonSpec)
     series_terms: int = 0
     t_end: float = 300.0

@@ -272,6 +272,7 @@ SCALARS: list[Scalar] = [
     Scalar("plant", "variant", "plant.variant", str, "",
            'npsauv: "toolbox" (npsauv.m as it is) or "corrected_crossflow"; "" for a model without variants'),
     Scalar("quantum", "dq_rel", "dq_rel", float, "-", "relative quantum: dQ_i = max(dq_min_i, dq_rel |x_i|); >= 0"),
+    Scalar("quantum", "method", "method", str, "", '"qss2" (second order) or "qss1" (first order, inputs piecewise constant: not with odc)'),
     Scalar("horizon", "policy", "horizon.policy", str, "",
            '"adaptive" (per actuator, from the local model), "literal" (time to the next event), '
            '"fixed" (length) or "at_least" (the larger)'),

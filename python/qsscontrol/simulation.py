@@ -1,4 +1,4 @@
-"""Open-loop QSS2 simulation of a plant: `simulate` and its result."""
+"""Open-loop QSS simulation of a plant (QSS2, or QSS1 on request): `simulate` and its result."""
 
 from __future__ import annotations
 
@@ -14,9 +14,9 @@ from . import _core
 
 @dataclass(frozen=True)
 class SimulationResult:
-    """What one QSS2 run produced.
+    """What one QSS run produced.
 
-    `x[k]` is the exact QSS2 state trajectory at `t[k]` (the polynomials evaluated, not
+    `x[k]` is the method's exact state trajectory at `t[k]` (the polynomials evaluated, not
     interpolated). `requantizations` counts integrator events over all states.
     `jacobian` is df/dz, z = [x; u], as the function block held it at t_end; column k of
     `jacobian_points` is the operating point z at which its column k was last evaluated.
@@ -110,8 +110,13 @@ def simulate(
     second_derivative: str = "directional",
     log_events: bool = False,
     memory_budget: int | None = None,
+    method: str = "qss2",
 ) -> SimulationResult:
-    """Simulate `plant` with QSS2 from `x0` over [0, t_end] with constant inputs `u0`.
+    """Simulate `plant` with QSS2 (or `method`) from `x0` over [0, t_end] with constant inputs `u0`.
+
+    `method` is a registered QSS method (`qsscontrol._core.qss_methods()`): "qss2" (second
+    order, the default) or "qss1" (first order: piecewise-constant quantised states, linear
+    state trajectories; `second_derivative` does not apply).
 
     The quantum of state i is max(dq_min[i], dq_rel[i] * |x_i|), taken at each of its
     requantisations. `jacobian="plant"` uses the plant's exact Jacobian when it has one;
@@ -161,6 +166,7 @@ def simulate(
         second_derivative,
         log_events,
         budget,
+        method,
     )
     events_per_state = np.asarray(raw["events_per_state"])
     return SimulationResult(
