@@ -8,6 +8,7 @@ endif()
 add_executable(qsscontrol_tests
   test_executor.cpp
   test_qss2.cpp
+  test_qss1.cpp
   test_npsauv.cpp
   test_npsauv_input_columns.cpp
   test_remus100.cpp

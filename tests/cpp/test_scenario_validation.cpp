@@ -84,6 +84,20 @@ TEST(ScenarioValidation, ScalarsNameTheirKeys) {
   EXPECT_EQ(key_of([](Scenario& s) { s.boundary_layer = -0.5; }), "controller.boundary_layer");
 }
 
+TEST(ScenarioValidation, TheMethodIsARegisteredOneThatTheControllerCanRunOn) {
+  EXPECT_EQ(key_of([](Scenario& s) { s.method = "rk4"; }), "quantum.method");
+  EXPECT_EQ(problem_of([](Scenario& s) { s.method = "rk4"; }),
+            "unknown QSS method 'rk4'; the known methods are qss1, qss2");
+  // ODC ramps its inputs: not on QSS1; a sampled controller holds them and may.
+  EXPECT_EQ(key_of([](Scenario& s) { s.method = "qss1"; }), "quantum.method");
+  EXPECT_NE(problem_of([](Scenario& s) { s.method = "qss1"; }).find("objective directed controller"), std::string::npos);
+  EXPECT_EQ(key_of([](Scenario& s) {
+              s.method = "qss1";
+              s.controller.kind = "pid";
+            }),
+            "");
+}
+
 TEST(ScenarioValidation, StatesAndInputsAreNamedFromTheDescriptor) {
   EXPECT_EQ(key_of([](Scenario& s) { s.dq_min[4] = 0.0; }), "states.z.dq_min");
   EXPECT_EQ(problem_of([](Scenario& s) { s.dq_min[4] = -0.003; }), "the quantum must be > 0, got -0.003");
