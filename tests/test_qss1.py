@@ -44,7 +44,7 @@ def test_decay_stays_within_one_quantum_of_the_exponential(jacobian: str) -> Non
                         jacobian=jacobian, method="qss1")
         error = np.abs(r.x[:, 0] - np.exp(-a * r.t)).max()
         assert error <= dq, (dq, error)
-        # First order: the error is of the quantum's size (QSS2's is far below it here).
+        # Not exact either: the error is of the quantum's size (about 0.55 dq here).
         assert error >= 0.3 * dq, (dq, error)
         # The held Jacobian is the plant's matrix whichever way it is found.
         assert r.jacobian[0, 0] == pytest.approx(-a, rel=1e-6)

@@ -9,9 +9,10 @@
 // is. What differs between methods is chosen once, at construction (methods.hpp).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 

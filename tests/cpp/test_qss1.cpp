@@ -139,7 +139,7 @@ TEST(Qss1, OscillatorFollowsCosineAndSine) {
   for (int k = 0; k <= 100; ++k) samples.push_back(period * k / 100.0);
   std::vector<double> worst;
   for (double dq : {1e-3, 5e-4}) {
-    Simulation sim(plant, Vector::UnitX(2), Vector(), qss1_options(2, period, dq, samples));
+    Simulation sim(plant, Vector::Unit(2, 0), Vector(), qss1_options(2, period, dq, samples));
     sim.run();
     const auto& t = sim.sampler().times();
     const auto& x = sim.sampler().values();

@@ -91,11 +91,12 @@ TEST(ScenarioValidation, TheMethodIsARegisteredOneThatTheControllerCanRunOn) {
   // ODC ramps its inputs: not on QSS1; a sampled controller holds them and may.
   EXPECT_EQ(key_of([](Scenario& s) { s.method = "qss1"; }), "quantum.method");
   EXPECT_NE(problem_of([](Scenario& s) { s.method = "qss1"; }).find("objective directed controller"), std::string::npos);
-  EXPECT_EQ(key_of([](Scenario& s) {
+  // (The test plant has no roles for PID's gains: some other key then, not the method.)
+  EXPECT_NE(key_of([](Scenario& s) {
               s.method = "qss1";
               s.controller.kind = "pid";
             }),
-            "");
+            "quantum.method");
 }
 
 TEST(ScenarioValidation, StatesAndInputsAreNamedFromTheDescriptor) {
