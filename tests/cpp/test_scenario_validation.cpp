@@ -84,6 +84,21 @@ TEST(ScenarioValidation, ScalarsNameTheirKeys) {
   EXPECT_EQ(key_of([](Scenario& s) { s.boundary_layer = -0.5; }), "controller.boundary_layer");
 }
 
+TEST(ScenarioValidation, TheMethodIsARegisteredOneThatTheControllerCanRunOn) {
+  EXPECT_EQ(key_of([](Scenario& s) { s.method = "rk4"; }), "quantum.method");
+  EXPECT_EQ(problem_of([](Scenario& s) { s.method = "rk4"; }),
+            "unknown QSS method 'rk4'; the known methods are qss1, qss2");
+  // ODC ramps its inputs: not on QSS1; a sampled controller holds them and may.
+  EXPECT_EQ(key_of([](Scenario& s) { s.method = "qss1"; }), "quantum.method");
+  EXPECT_NE(problem_of([](Scenario& s) { s.method = "qss1"; }).find("objective directed controller"), std::string::npos);
+  // (The test plant has no roles for PID's gains: some other key then, not the method.)
+  EXPECT_NE(key_of([](Scenario& s) {
+              s.method = "qss1";
+              s.controller.kind = "pid";
+            }),
+            "quantum.method");
+}
+
 TEST(ScenarioValidation, StatesAndInputsAreNamedFromTheDescriptor) {
   EXPECT_EQ(key_of([](Scenario& s) { s.dq_min[4] = 0.0; }), "states.z.dq_min");
   EXPECT_EQ(problem_of([](Scenario& s) { s.dq_min[4] = -0.003; }), "the quantum must be > 0, got -0.003");

@@ -201,9 +201,11 @@ class PlantSpec(OnlyFields):
 
 @dataclass
 class QuantumSpec(OnlyFields):
-    """The [quantum] table: the relative quantum (the minimum quantum per state is in [states])."""
+    """The [quantum] table: the relative quantum (the minimum quantum per state is in [states])
+    and the QSS method."""
 
     dq_rel: float = 1e-3
+    method: str = "qss2"
 
 
 @dataclass
@@ -372,6 +374,8 @@ SCALARS: list[Field] = [
            'npsauv: "toolbox" (npsauv.m as it is) or "corrected_crossflow"; "" for a model without variants'),
     Scalar("quantum", "dq_rel", "quantum.dq_rel", float, "-", "relative quantum: dQ_i = max(dq_min_i, dq_rel |x_i|); >= 0",
            "dq_rel"),
+    Scalar("quantum", "method", "quantum.method", str, "",
+           '"qss2" (second order) or "qss1" (first order, inputs piecewise constant: not with odc)', "method"),
     Scalar("horizon", "policy", "horizon.policy", str, "",
            '"adaptive" (per actuator, from the local model), "literal" (time to the next event), '
            '"fixed" (length) or "at_least" (the larger)'),
