@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['AutopilotIndices', 'ControlLawError', 'ControllerChoice', 'Ekf', 'EkfConfig', 'EstimationSettings', 'EstimatorConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'TruthConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'make_plant', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'pid_law_config', 'plant_descriptor', 'plant_models', 'plant_trim', 'qss_methods', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'run_with_python_law', 'scenario_limits', 'sensor_kinds', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
+__all__: list[str] = ['AutopilotIndices', 'ControlLawError', 'ControllerChoice', 'Ekf', 'EkfConfig', 'EstimationSettings', 'EstimatorConfig', 'EventKind', 'FilterRunConfig', 'FilterRunResult', 'GaussMarkovConfig', 'GuidanceConfig', 'Horizon', 'Innovation', 'InputFault', 'LinearPlant', 'LotkaVolterra', 'Measurement', 'MemoryBudgetError', 'ModelDomainError', 'NpsAuv', 'ObjectiveSpec', 'OceanCurrent', 'OceanCurrentConfig', 'PidAutopilot', 'PidAutopilotConfig', 'Plant', 'PlantConfig', 'PythonPlant', 'Reallocation', 'ReferenceChange', 'Remus100', 'Scenario', 'ScenarioRun', 'ScenarioValueError', 'SensorConfig', 'SensorSuite', 'SensorSuiteConfig', 'SimulationError', 'SlidingModeChannelConfig', 'SmcAutopilot', 'SmcAutopilotConfig', 'SpeedLoopConfig', 'TruthConfig', 'VanDerPol', 'Waypoint', 'adaptive_horizons', 'complete_scenario', 'controller_default_gains', 'controller_gain_names', 'controller_gain_table', 'controller_kind_info', 'controller_kinds', 'default_memory_budget', 'default_sensor', 'gamma', 'gamma_exact', 'make_plant', 'memory_budget_origin', 'npsauv_in_current', 'paper_scenario', 'physical_memory', 'pid_law_config', 'plant_descriptor', 'plant_models', 'plant_trim', 'qss_methods', 'register_controller_kind', 'register_plant_model', 'resolve_controller_gains', 'run_filter', 'run_scenario', 'run_with_controller', 'run_with_python_law', 'scenario_limits', 'sensor_kinds', 'set_controller_kind_factory', 'simremus100_pid_gains', 'simulate', 'ssa', 'validate_plant_config', 'validate_scenario']
 class ModelDomainError(ValueError):
     """
     A plant evaluated outside its model's domain (a ValueError), e.g. the NPS AUV II at u = 0; the message names the condition, and in a run the time and the state.
@@ -1625,9 +1625,17 @@ def controller_gain_names(kind: str) -> list[str]:
     """
     The gain names of a controller kind.
     """
+def controller_gain_table(kind: str) -> list:
+    """
+    The gain table of a controller kind: one dict per gain (name, default (None: the vehicle's tuned value or the scenario's), rule, rule_text as the messages say it, doc), in the table's order. ValueError for an unknown kind.
+    """
+def controller_kind_info(kind: str) -> dict:
+    """
+    A controller kind's flags: name, description, sampled (a sampled-data law; False: the loop's own ODC), needs_python (its law is Python's, its settings Python's table), has_factory (it can run now).
+    """
 def controller_kinds() -> list[str]:
     """
-    The controller kinds a scenario can choose: odc, pid, smc.
+    The controller kinds a scenario can choose, in registration order: odc, pid, smc, mpc and any registered since.
     """
 def default_memory_budget() -> int:
     """
@@ -1685,6 +1693,15 @@ def qss_methods() -> list[str]:
     """
     The registered QSS methods' names (qsscontrol.simulate's method).
     """
+def register_controller_kind(name: str, make_law: collections.abc.Callable, description: str, gains: collections.abc.Sequence[dict] = [], needs_python: bool = True) -> None:
+    """
+    Registers (or replaces) a controller kind whose law is Python's: make_law(scenario, gains) returns
+    (law, period) or (law, period, driven), the law as run_with_python_law takes it (step(t, x, u),
+    optionally set_references, reset, set_speed_feedforward), flown by the C++ callback controller.
+    `scenario`: the run's _core.Scenario (None without one); `gains`: the resolved [controller.<kind>]
+    gains. `gains` rows: dicts {name, rule (any, nonnegative, positive, sign, switch, positive_or_inf),
+    default (optional), doc}. A scenario may then choose kind = name.
+    """
 def register_plant_model(name: str, make: collections.abc.Callable, descriptor: dict, trim: collections.abc.Callable | None = None, variants: collections.abc.Sequence[str] = [], parameters: collections.abc.Sequence[dict] = [], description: str = '') -> None:
     """
     Registers a plant model built by the Python callable make(variant, parameters) -> Plant, with its descriptor as a dict (the keys plant_descriptor returns) and an optional trim(x) -> u. Use qsscontrol.register_plant_model, which also takes the typed descriptor.
@@ -1723,6 +1740,12 @@ def scenario_limits() -> dict:
     """
 def sensor_kinds() -> list[str]:
     ...
+def set_controller_kind_factory(name: str, make_law: collections.abc.Callable | None) -> None:
+    """
+    Supplies the factory of a registered kind (the core's "mpc", whose law is qsscontrol.mpc):
+    make_law(scenario, gains) -> (law, period) or (law, period, driven), as register_controller_kind.
+    None takes it away again (the kind is then refused at run time, as before).
+    """
 def simremus100_pid_gains() -> dict[str, float]:
     """
     SIMremus100.m's PID settings (PidAutopilotConfig.simremus100()) as pid gains.
