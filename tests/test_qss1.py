@@ -13,8 +13,9 @@ import pytest
 
 import qsscontrol as qc
 from qsscontrol import _core
-from qsscontrol.compare import npsauv_manoeuvre, run_controller
-from qsscontrol.validation import ScenarioError
+from qsscontrol.control.runs import run_controller
+from qsscontrol.studies.comparison import npsauv_manoeuvre
+from qsscontrol.scenario.schema import ScenarioError
 
 MODES = ["plant", "numerical"]
 
@@ -153,7 +154,7 @@ def test_a_sampled_controller_flies_the_manoeuvre_under_qss1_as_under_qss2(kind:
     for method in ("qss1", "qss2"):
         scenario = npsauv_manoeuvre()
         scenario.t_end = 60.0
-        scenario.quantum.method = method
+        scenario.method = method  # a core scenario: the key is flat there
         runs[method] = run_controller(scenario, kind)
     x1, x2 = runs["qss1"].x, runs["qss2"].x
     assert x1.shape == x2.shape and np.all(np.isfinite(x1))
