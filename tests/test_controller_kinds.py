@@ -68,16 +68,27 @@ def test_a_kind_registered_from_python_flies_in_the_core() -> None:
 
 
 def test_the_mpc_kind_takes_its_factory_from_python() -> None:
+    from qsscontrol.control.mpc_loop import register_mpc_kind
+
+    # qsscontrol.control.mpc_loop supplies it at import.
+    assert _core.controller_kind_info("mpc")["has_factory"]
     s = _short_paper("mpc")
-    with pytest.raises(ValueError, match="runs in Python"):
-        _core.run_scenario(s)
-    _core.set_controller_kind_factory("mpc", lambda scenario, gains: (Hold(), 1.0))
     try:
-        assert _core.controller_kind_info("mpc")["has_factory"]
+        _core.set_controller_kind_factory("mpc", None)
+        assert not _core.controller_kind_info("mpc")["has_factory"]
+        with pytest.raises(ValueError, match="runs in Python"):
+            _core.run_scenario(s)
+        _core.set_controller_kind_factory("mpc", lambda scenario, gains: (Hold(), 1.0))
         assert _core.run_scenario(s)["control_calculations"] == 6
     finally:
-        _core.set_controller_kind_factory("mpc", None)
-    assert not _core.controller_kind_info("mpc")["has_factory"]
+        register_mpc_kind()
+    assert _core.controller_kind_info("mpc")["has_factory"]
+
+
+def test_the_core_builds_the_tuned_mpc_from_its_registry() -> None:
+    pytest.importorskip("osqp")
+    raw = _core.run_scenario(_short_paper("mpc", t_end=2.0))
+    assert raw["control_calculations"] == 5  # every 0.5 s (the plan's step) over 2 s
 
 
 def test_a_descriptor_dict_carries_tuned_gains_and_rigid_body_data() -> None:

@@ -189,10 +189,12 @@ def test_mpc_scenario_flies_in_the_qss2_loop() -> None:
     # One plan every 0.2 s (the table's step), a command held between: 101 updates over 20 s.
     assert result.stats["control_calculations"] == 101
     assert result.t[-1] == 20.0 and np.all(np.isfinite(result.x))
-    # The core alone cannot run it (it needs Python) and says so by key.
-    with pytest.raises(_core.ScenarioValueError, match="qsscontrol.mpc") as caught:
-        _core.run_scenario(s.to_core())
-    assert caught.value.key_path == "controller.kind"
+    # The core alone builds the kind from its registry (the factory qsscontrol supplies), with
+    # the tuned design: the core scenario carries no [controller.mpc] table, so its plan is
+    # the tuned one of 0.5 s steps, 5 updates over 2 s.
+    core = s.to_core()
+    core.t_end = 2.0
+    assert _core.run_scenario(core)["control_calculations"] == 5
 
 
 def test_odc_settings_with_another_kind_warn() -> None:

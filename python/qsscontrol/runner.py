@@ -15,6 +15,7 @@ from .progress import ProgressCallback
 from .results.estimation import estimation_result
 from .results.run_result import RunResult
 from .scenario.scenario import Scenario, resolve_scenario
+from .scenario.schema import python_table
 from .scenario.validation import core_errors, core_scenario, mpc_config, validate
 from .simulation import memory_budget_bytes
 
@@ -51,7 +52,10 @@ def run(
         raise ValueError(f"chunks must be a positive integer, got {chunks!r}")
     scenario = resolve_scenario(scenario).scenario
     budget = memory_budget_bytes(memory_budget)
-    if scenario.controller.kind == "mpc":
+    # A kind whose settings are a Python table (the MPC's [controller.mpc]: lists the core
+    # scenario cannot carry) is built here from that table; every other kind, Python's
+    # registered laws included, the core builds from its registry.
+    if python_table(scenario.controller.kind):
         return _run_mpc(scenario, progress, chunks, memory_budget)
     # Python checks the types and shapes; the core checks every value once, as it builds the
     # run (before anything runs), and its refusal names the key.

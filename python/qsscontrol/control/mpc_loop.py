@@ -31,7 +31,7 @@ from .. import _core
 from .mpc import AutopilotRoles, MpcAutopilot, MpcConfig
 from .runs import ControllerRun, run_from_raw
 
-__all__ = ["MPC_TUNING", "mpc_config", "mpc_autopilot", "run_mpc", "require_osqp"]
+__all__ = ["MPC_TUNING", "mpc_config", "mpc_autopilot", "register_mpc_kind", "run_mpc", "require_osqp"]
 
 # The tuned design (scripts/tuning/mpc_design.py documents the sweep behind the depth weight, the
 # horizon and the pitch weight).
@@ -158,3 +158,22 @@ def run_mpc(scenario: Any, config: MpcConfig | None = None, *, memory_budget: in
     raw = _core.run_with_python_law(scenario, law, step, list(driven or []), memory_budget, True, "mpc",
                                     progress, chunks)
     return run_from_raw("mpc", raw, scenario, timed=True)
+
+
+def _make_mpc_law(scenario: Any, gains: Mapping[str, float]) -> tuple[MpcAutopilot, float]:
+    """The core's factory of the "mpc" kind: the tuned design for the scenario's plant, sampled
+    every step of its plan. The core's scenario holds no [controller.mpc] table (`qsscontrol.run`
+    flies a scenario's own table from Python), so `gains` is empty here."""
+    if scenario is None:
+        raise ValueError("mpc: the MPC law is built for a scenario's plant; none was given")
+    law = mpc_autopilot(scenario)
+    return law, float(law.config.step)
+
+
+def register_mpc_kind() -> None:
+    """Supplies the core's "mpc" kind with its law (done at import), so that the core's registry
+    can build it like any other kind (`_core.run_scenario`, a kind's flags say has_factory)."""
+    _core.set_controller_kind_factory("mpc", _make_mpc_law)
+
+
+register_mpc_kind()

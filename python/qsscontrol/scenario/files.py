@@ -27,9 +27,7 @@ from .._core import __version__
 from ..auv import INPUT_MEANINGS, STATE_MEANINGS
 from .estimation import dumps_estimation, read_estimation
 from .schema import (
-    CONTROLLER_TABLES,
     FULL_P_PATH,
-    GAIN_TABLES,
     INPUT_KEYS,
     LIST_PATHS,
     LISTS,
@@ -40,6 +38,8 @@ from .schema import (
     SECTIONS,
     STATE_KEYS,
     TOP_LEVEL_KEYS,
+    controller_tables as controller_table_kinds,
+    gain_tables,
     Field,
     Objective,
     PlantSpec,
@@ -171,7 +171,7 @@ class _Reader:
         self.state_names = [x["name"] for x in described["states"]]
         self.input_names = [u["name"] for u in described["inputs"]]
         section_keys = {name: [x.key for x in SCALARS if x.section == name] for name in SECTIONS}
-        section_keys["controller"] += ["P", *CONTROLLER_TABLES]
+        section_keys["controller"] += ["P", *controller_table_kinds()]
         for name in ("quantum", "horizon", "controller", "guidance", "envelope"):
             if name in data:
                 table = self.table(data[name], name, f"[{name}] with keys {', '.join(section_keys[name])}")
@@ -192,9 +192,10 @@ class _Reader:
         return s
 
     def controller_tables(self, table: dict[str, Any], s: ScenarioFields) -> None:
-        """[controller.pid] / [controller.smc] (gains, flattened: a [controller.pid.speed]
-        sub-table or a quoted "speed.kp" are the gain speed.kp) and [controller.mpc]."""
-        for kind in GAIN_TABLES:
+        """[controller.<kind>] of every kind with a gain table (pid, smc, any registered since;
+        gains, flattened: a [controller.pid.speed] sub-table or a quoted "speed.kp" are the gain
+        speed.kp) and [controller.mpc]."""
+        for kind in gain_tables():
             if kind not in table:
                 continue
             value = self.table(table[kind], f"controller.{kind}", f"[controller.{kind}] with gains such as "
@@ -205,7 +206,7 @@ class _Reader:
             for name in flat:
                 if name not in names:
                     self.fail(f"controller.{kind}.{name}", unknown(f"{kind} gain", name, names))
-            setattr(s.controller, kind, flat)
+            s.controller.set_table(kind, flat)
         if "mpc" in table:
             value = self.table(table["mpc"], "controller.mpc",
                                "[controller.mpc] with " + ", ".join(MPC_KEYS))
@@ -506,9 +507,9 @@ def _key(name: str) -> str:
 
 
 def controller_tables(s: ScenarioFields, out: list[str]) -> None:
-    """[controller.pid], [controller.smc], [controller.mpc]: only the keys the scenario sets."""
-    for kind in CONTROLLER_TABLES:
-        table = getattr(s.controller, kind)
+    """[controller.<kind>] (pid, smc, mpc, registered kinds): only the keys the scenario sets."""
+    for kind in controller_table_kinds():
+        table = s.controller.table(kind)
         if not table:
             continue
         out += ["", f"[controller.{kind}]"]

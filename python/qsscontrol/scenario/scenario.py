@@ -29,7 +29,6 @@ from .schema import (
     LIST_PATHS,
     LISTS,
     SCALARS,
-    GAIN_TABLES,
     Alias,
     ControllerSpec,
     EnvelopeSpec,
@@ -44,6 +43,7 @@ from .schema import (
     ReferenceChange,
     ScenarioError,
     Waypoint,
+    gain_tables,
     get_path,
     set_path,
     suggest,
@@ -122,8 +122,10 @@ class Scenario(OnlyFields):
 
     `controller` ([controller] kind and its [controller.<kind>] tables) says who flies it:
     `controller.kind` "odc" (the default), "pid" or "smc" (the C++ baselines, their gains in
-    `controller.pid` / `controller.smc` over the vehicle's tuned defaults) or "mpc"
-    (qsscontrol.control.mpc, its settings in `controller.mpc`); `controller.gains` is the chosen kind's.
+    `controller.pid` / `controller.smc` over the vehicle's tuned defaults), "mpc"
+    (qsscontrol.control.mpc, its settings in `controller.mpc`) or a kind registered since
+    (`_core.controller_kinds()`, its gains in `controller.registered[kind]`);
+    `controller.gains` is the chosen kind's.
     """
 
     plant: PlantSpec = field(default_factory=PlantSpec)
@@ -256,7 +258,7 @@ class Scenario(OnlyFields):
                 items.append(converted)
             set_path(core, path, items)
         # The core holds the chosen kind's gains only (the MPC's table stays in Python).
-        gains = self.controller.gains if self.controller.kind in GAIN_TABLES else {}
+        gains = self.controller.gains if self.controller.kind in gain_tables() else {}
         core.controller.gains = {str(k): float(v) for k, v in gains.items()}
         # Anything but an empty EstimationSpec goes through to_core's checks (a wrong type named there).
         if not isinstance(self.estimation, EstimationSpec) or self.estimation.enabled():
@@ -280,8 +282,8 @@ class Scenario(OnlyFields):
         for name, keys in LISTS.items():
             path, item_type, _ = LIST_PATHS[name]
             set_path(s, path, [item_type(**{key: getattr(item, key) for key in keys}) for item in get_path(core, path)])
-        if core.controller.kind in GAIN_TABLES:
-            setattr(s.controller, core.controller.kind, dict(core.controller.gains))
+        if core.controller.kind in gain_tables():
+            s.controller.set_table(core.controller.kind, dict(core.controller.gains))
         if core.estimation.enabled():
             s.estimation = _estimation_from_core(core.estimation, _core)
         return s
@@ -320,11 +322,10 @@ def plant_scenario(plant: PlantSpec) -> Scenario:
     another model the preset's run settings with the plant's own limits, rates, penalties and
     quanta (0.3 dq_rel times the state scales), the state at rest and no objectives (a file
     must give them) or events."""
-    if plant.model == "npsauv":
-        s = paper_scenario()
+    s = paper_scenario()
+    if plant.model == s.plant.model:  # the preset's own vehicle: the preset, with this variant
         s.plant = copy.deepcopy(plant)
         return s
-    s = paper_scenario()
     s.plant = PlantSpec(plant.model, plant.variant, dict(plant.parameters))
     described = plant_description(s.plant_config())
     states, inputs = described["states"], described["inputs"]

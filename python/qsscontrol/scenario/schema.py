@@ -7,8 +7,8 @@ the validator (the key it names in an error), the conversion to and from the C++
 can drift apart. The classes nest like the file: `plant`, `quantum`, `horizon`, `controller`,
 `guidance` and `envelope` are its tables (the C++ structure keeps the ODC settings, dq_rel and
 on_violation at its top level, which each field's core path says). This module imports nothing
-of the package: it is the bottom of the scenario layer (schema -> estimation, validation ->
-files -> scenario).
+of the package but the core, whose registry lists the controller kinds: it is the bottom of the
+scenario layer (schema -> estimation, validation -> files -> scenario).
 """
 
 from __future__ import annotations
@@ -20,6 +20,8 @@ import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any, Protocol
+
+from .. import _core
 
 
 class ScenarioError(ValueError):
@@ -231,12 +233,14 @@ class ControllerSpec(OnlyFields):
     """Which controller flies the scenario ([controller] kind), the tables of the baselines and
     the settings of objective directed control.
 
-    `kind`: "odc" (objective directed control, the default), "pid", "smc" (the C++ baselines,
-    controllers/controller_registry.hpp) or "mpc" (qsscontrol.control.mpc in Python). `pid` and `smc`
+    `kind`: one of the core's registry (`controller_kinds()`): "odc" (objective directed
+    control, the default), "pid", "smc" (the C++ baselines, controllers/controller_registry.hpp),
+    "mpc" (qsscontrol.control.mpc in Python) or a kind registered since. `pid` and `smc`
     hold the [controller.pid] / [controller.smc] gains a scenario sets (flat names such as
     "speed.kp", over the vehicle's tuned defaults); `mpc` the [controller.mpc] keys it sets
-    (MPC_KEYS). Every table may be given whatever the kind: `qsscontrol.compare` flies each
-    controller with its own table.
+    (MPC_KEYS); `registered` the gain tables of the other registered kinds, by kind. Every
+    table may be given whatever the kind: `qsscontrol.compare` flies each controller with its
+    own table.
     """
 
     kind: str = "odc"
@@ -249,16 +253,35 @@ class ControllerSpec(OnlyFields):
     boundary_layer: float = 0.5
     gradient: str = "predicted"
     envelope_guard: bool = True
+    registered: dict[str, dict[str, float]] = field(default_factory=dict)
 
     @property
     def gains(self) -> dict[str, Any]:
         """The table of the chosen kind (empty for "odc"); the same dict, so writable."""
-        table = getattr(self, self.kind, None) if self.kind in CONTROLLER_TABLES else None
-        return table if isinstance(table, dict) else {}
+        if self.kind not in controller_tables():
+            return {}
+        if self.kind in _OWN_FIELDS:
+            table = getattr(self, self.kind)
+            return table if isinstance(table, dict) else {}
+        return self.registered.setdefault(self.kind, {})
+
+    def table(self, kind: str) -> Any:
+        """The [controller.<kind>] table as held (a dict, unless a caller put something else)."""
+        return getattr(self, kind) if kind in _OWN_FIELDS else self.registered.get(kind, {})
+
+    def set_table(self, kind: str, table: dict[str, Any]) -> None:
+        if kind in _OWN_FIELDS:
+            setattr(self, kind, table)
+        else:
+            self.registered[kind] = table
 
     def tables(self) -> dict[str, dict[str, Any]]:
         """The non-empty tables by kind."""
-        return {kind: dict(getattr(self, kind)) for kind in CONTROLLER_TABLES if getattr(self, kind)}
+        return {kind: dict(self.table(kind)) for kind in controller_tables() if self.table(kind)}
+
+
+# The kinds whose table is a field of ControllerSpec; any other kind's is in `registered`.
+_OWN_FIELDS = ("pid", "smc", "mpc")
 
 
 @dataclass
@@ -303,11 +326,37 @@ class ScenarioFields(Protocol):
     def to_core(self) -> Any: ...
 
 
-# The sub-tables of [controller]: the baselines' gains (names from _core.controller_gain_names)
-# and the MPC's settings.
-GAIN_TABLES = ("pid", "smc")
-CONTROLLER_TABLES = (*GAIN_TABLES, "mpc")
-CONTROLLER_KINDS = ("odc", "pid", "smc", "mpc")
+# The controller kinds and the sub-tables of [controller] come from the core's registry, read at
+# each call, so that a kind registered after import (`_core.register_controller_kind`) is seen.
+def controller_kinds() -> tuple[str, ...]:
+    """The kinds a scenario may choose, in the registry's order."""
+    return tuple(_core.controller_kinds())
+
+
+def gain_tables() -> tuple[str, ...]:
+    """The kinds with a gain table the core checks and resolves ([controller.<kind>] of numbers)."""
+    return tuple(kind for kind in _core.controller_kinds() if _core.controller_gain_table(kind))
+
+
+def python_table(kind: str) -> bool:
+    """Whether a kind's settings are a Python table the core scenario cannot carry (the MPC's
+    [controller.mpc]: lists, OSQP's settings): such a kind runs from Python with that table."""
+    return kind in PYTHON_TABLES and bool(_core.controller_kind_info(kind)["needs_python"])
+
+
+def controller_tables() -> tuple[str, ...]:
+    """Every [controller.<kind>] sub-table a file may have: the gain tables, then Python's."""
+    return (*gain_tables(), *(kind for kind in PYTHON_TABLES if kind in _core.controller_kinds()))
+
+
+def __getattr__(name: str) -> tuple[str, ...]:
+    # The constants these functions replace, still importable (computed now).
+    computed = {"GAIN_TABLES": gain_tables, "CONTROLLER_TABLES": controller_tables,
+                "CONTROLLER_KINDS": controller_kinds}
+    if name in computed:
+        return computed[name]()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 # The ODC settings of [controller] and [horizon]: kept with another kind (compare flies ODC with
 # them) but without effect on a run of that kind, so a file that sets them with kind != "odc"
@@ -378,8 +427,8 @@ SCALARS: list[Field] = [
     Scalar("horizon", "length", "horizon.length", float, "s", "T of fixed and at_least; the shortest adaptive horizon"),
     Scalar("horizon", "max_length", "horizon.max_length", float, "s", "cap of the adaptive, literal and at_least horizons"),
     Scalar("controller", "kind", "controller.kind", str, "",
-           '"odc" (objective directed control), "pid", "smc" (C++ baselines) or "mpc" (qsscontrol.mpc); '
-           "gains in [controller.<kind>]"),
+           '"odc" (objective directed control), "pid", "smc" (C++ baselines), "mpc" (qsscontrol.mpc) '
+           "or a kind registered since (qsscontrol._core.controller_kinds()); gains in [controller.<kind>]"),
     Scalar("controller", "series_terms", "controller.series_terms", int, "-",
            "0: Gamma exact; N: the paper's series truncated at N terms (for comparison; not with adaptive)",
            "series_terms"),
@@ -473,6 +522,10 @@ MPC_KEYS: dict[str, Field] = keyed(
     Field("controller.mpc", "eps", "", "float", "", "OSQP eps_abs = eps_rel, > 0"),
     Field("controller.mpc", "max_iter", "", "int", "", "OSQP iterations per update"),
 )
+
+
+# The kinds whose settings table is Python's, with its keys.
+PYTHON_TABLES: dict[str, dict[str, Field]] = {"mpc": MPC_KEYS}
 
 
 # Arrays of tables ([[objectives]], ...). A file that has one replaces the preset's list. attr

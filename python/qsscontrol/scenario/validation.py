@@ -23,14 +23,15 @@ from ..control.mpc import MpcConfigError
 from ..control.mpc_loop import mpc_config as tuned_mpc_config
 from ..simulation import memory_budget_bytes
 from .schema import (
-    CONTROLLER_TABLES,
     FULL_P_PATH,
-    GAIN_TABLES,
     MPC_KEYS,
     LIST_PATHS,
     LISTS,
     PLANT_PARAMETERS_ATTR,
     SCALARS,
+    controller_tables,
+    gain_tables,
+    python_table,
     ControllerSpec,
     ScenarioError,
     ScenarioFields,
@@ -208,13 +209,19 @@ class _Types:
         c = self.s.controller
         if not isinstance(c, ControllerSpec):
             self.fail("controller", f"expected a qsscontrol.ControllerSpec, got {describe(c)}")
-        for kind in CONTROLLER_TABLES:
-            table = getattr(c, kind)
+        if not isinstance(c.registered, dict):
+            self.fail("controller.registered", f"expected a dict of gain tables by kind, got {describe(c.registered)}")
+        gains = gain_tables()
+        for kind in c.registered:
+            if kind not in gains:
+                self.fail(f"controller.{kind}", unknown("controller kind with a gain table", str(kind), list(gains)))
+        for kind in controller_tables():
+            table = c.table(kind)
             if not isinstance(table, dict):
                 self.fail(f"controller.{kind}", f"expected a dict of settings by name, got {describe(table)}")
             for name, value in table.items():
                 self.typed(f"controller.{kind}", name, str)
-                if kind in GAIN_TABLES:
+                if kind in gains:
                     self.typed(f"controller.{kind}.{name}", value, float)
                 elif name not in MPC_KEYS:
                     self.fail(f"controller.mpc.{name}", unknown("MPC setting", name, list(MPC_KEYS)))
@@ -246,12 +253,12 @@ def validate(scenario: ScenarioFields, source: str = "scenario", memory_budget: 
     with core_errors(source):
         _core.validate_scenario(core, budget)
         # The tables of the kinds not chosen (compare flies them): the same rules, by the core.
-        for kind in GAIN_TABLES:
-            table = getattr(scenario.controller, kind)
+        for kind in gain_tables():
+            table = scenario.controller.table(kind)
             if table and kind != scenario.controller.kind:
                 core.controller.kind, core.controller.gains = kind, {k: float(v) for k, v in table.items()}
                 _core.validate_scenario(core, budget)
-    if scenario.controller.kind == "mpc" or scenario.controller.mpc:
+    if python_table(scenario.controller.kind) or scenario.controller.mpc:
         mpc_config(scenario, source)
 
 
