@@ -14,7 +14,7 @@ if TYPE_CHECKING:  # what the lazy names below are, for type checkers and editor
     from ._core import (LinearPlant, LotkaVolterra, MemoryBudgetError, ModelDomainError, NpsAuv, Plant, PythonPlant,
                         Remus100, SimulationError, VanDerPol, __version__)
     from .plant_models import (EnvelopeRule, InputInfo, PlantDescription, PlantParameter, PlantRoles,
-                               ReferenceRange, StateInfo, register_plant_model)
+                               ReferenceRange, RigidBody, StateInfo, register_plant_model)
     from .results.analysis import gamma
     from .results.run_result import RunResult
     from .runner import PAPER_STATS, run
@@ -37,7 +37,8 @@ _LAZY = {
     "gamma": "results.analysis",
     "ComparisonResult": "studies.comparison", "compare": "studies.comparison",
     **{name: "plant_models" for name in ("EnvelopeRule", "InputInfo", "PlantDescription", "PlantParameter",
-                                          "PlantRoles", "ReferenceRange", "StateInfo", "register_plant_model")},
+                                          "PlantRoles", "ReferenceRange", "RigidBody", "StateInfo",
+                                          "register_plant_model")},
     "RunResult": "results.run_result",
     "PAPER_STATS": "runner", "run": "runner",
     **{name: "scenario.scenario" for name in ("GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec",
@@ -104,6 +105,7 @@ __all__ = [
     "PlantParameter",
     "PlantRoles",
     "ReferenceRange",
+    "RigidBody",
     "StateInfo",
     "register_plant_model",
     "SimulationError",

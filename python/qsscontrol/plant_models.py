@@ -26,15 +26,30 @@ import numpy as np
 from . import _core
 
 __all__ = [
+    "INPUT_MEANINGS",
+    "STATE_MEANINGS",
     "EnvelopeRule",
     "InputInfo",
     "PlantDescription",
     "PlantParameter",
     "PlantRoles",
     "ReferenceRange",
+    "RigidBody",
     "StateInfo",
     "register_plant_model",
 ]
+
+# What the conventional names of a marine vehicle's states and inputs mean (the SNAME notation
+# of a 6-DOF body, and the usual AUV actuators), for a file's comments and a figure's labels;
+# a name not here is shown as it is.
+STATE_MEANINGS = {
+    "u": "surge", "v": "sway", "w": "heave", "p": "roll rate", "q": "pitch rate", "r": "yaw rate",
+    "x": "north", "y": "east", "z": "depth (down)", "phi": "roll", "theta": "pitch", "psi": "yaw",
+}
+INPUT_MEANINGS = {
+    "delta_r": "rudder", "delta_s": "stern planes", "delta_b": "top-bottom bow planes",
+    "delta_bs": "starboard bow plane", "delta_bp": "port bow plane", "n": "propeller shaft speed",
+}
 
 Trim = Callable[[np.ndarray], Any]
 """trim(x) -> u: the inputs that hold the plant steady at the state x (array of n_inputs)."""
@@ -102,8 +117,23 @@ class PlantRoles:
 
 
 @dataclass(frozen=True)
+class RigidBody:
+    """A 6-DOF vehicle's rigid-body data: which of its states are u v w p q r x y z phi theta psi
+    (`six_dof_states`, 12 names in that order) and, optionally, its inverse mass matrix (6 rows
+    of 6 numbers, rigid body and added mass)."""
+
+    six_dof_states: Sequence[str]
+    inverse_mass_matrix: Sequence[Sequence[float]] | None = None
+
+
+@dataclass(frozen=True)
 class PlantDescription:
-    """What a plant says about itself (the C++ `PlantDescriptor`), with its optional trim."""
+    """What a plant says about itself (the C++ `PlantDescriptor`), with its optional trim.
+
+    `baseline_gains`: the vehicle's tuned gains per controller kind ({"pid": {"pitch_kp": 0.3,
+    ...}}, the names of `_core.controller_gain_table(kind)`), which a kind's gains without a
+    default of its own take (a kind without a set here cannot fly the vehicle unless the
+    scenario gives them all); `rigid_body`: its 6-DOF layout (RigidBody). Both optional."""
 
     states: Sequence[StateInfo]
     inputs: Sequence[InputInfo]
@@ -111,6 +141,8 @@ class PlantDescription:
     safe_envelope: Sequence[EnvelopeRule] = ()
     roles: PlantRoles = field(default_factory=PlantRoles)
     trim: Trim | None = None
+    baseline_gains: Mapping[str, Mapping[str, float]] | None = None
+    rigid_body: RigidBody | Mapping[str, Any] | None = None
 
 
 @dataclass(frozen=True)
@@ -149,6 +181,21 @@ def _descriptor_dict(descriptor: PlantDescription | Mapping[str, Any]) -> tuple[
             d[key] = [_as_dict(entry, f"descriptor.{key}[{i}]") for i, entry in enumerate(d[key])]
     if "roles" in d and d["roles"] is not None:
         d["roles"] = _as_dict(d["roles"], "descriptor.roles")
+    # Optional: left out rather than passed as None.
+    for key in ("baseline_gains", "rigid_body"):
+        if key in d and d[key] is None:
+            del d[key]
+    if isinstance(d.get("baseline_gains"), Mapping):
+        d["baseline_gains"] = {kind: dict(gains) if isinstance(gains, Mapping) else gains
+                               for kind, gains in d["baseline_gains"].items()}
+    if "rigid_body" in d:
+        body = _as_dict(d["rigid_body"], "descriptor.rigid_body")
+        if body.get("inverse_mass_matrix") is None:
+            body.pop("inverse_mass_matrix", None)
+        else:
+            body["inverse_mass_matrix"] = [list(row) for row in body["inverse_mass_matrix"]]
+        body["six_dof_states"] = list(body.get("six_dof_states", ()))
+        d["rigid_body"] = body
     return d, trim
 
 
