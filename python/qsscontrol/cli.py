@@ -18,6 +18,7 @@ from typing import Any, NoReturn
 
 import numpy as np
 
+from . import _core
 from ._core import __version__
 from ._core import ModelDomainError, SimulationError
 from .scenario.scenario import Scenario, ScenarioSpec, resolve_scenario
@@ -147,8 +148,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     crossing = None
     if not args.no_figures:
         figures += [p.name for p in all_figures(result, out)]
-    if not args.no_figures and scenario.plant.model == "npsauv":
-        # The paper's Fig. 4: Gamma[z, delta_s] of the NPS AUV II at its trim (the vehicle's own figure).
+    if not args.no_figures and scenario.plant.model == _core.paper_scenario().plant.model:
+        # The paper's Fig. 4: Gamma[z, delta_s] of the paper's vehicle at its trim (its own figure).
         taus = np.logspace(-2, 1.5, 400)
         values, crossing = gamma_z_stern(taus)
         figures.append(gamma_plot(taus, values, crossing, out / "gamma_z_stern.png",
@@ -208,16 +209,9 @@ def _per_f_alone(points: int = 20000, repeat: int = 5) -> float:
 
 def _per_f_visited(scenario: Scenario, x: np.ndarray, u: np.ndarray, repeat: int = 5) -> float | None:
     """Seconds per plain f of the scenario's plant at the states a run visited (fastest of
-    `repeat` vectorised passes); None for a plant model without a vectorised f here."""
-    from ._core import NpsAuv, Remus100
-
-    model = scenario.plant.model
-    p = scenario.plant.parameters
-    if model == "npsauv":
-        plant: Any = NpsAuv(scenario.plant.variant) if scenario.plant.variant else NpsAuv()
-    elif model == "remus100":
-        plant = Remus100(p.get("current_speed", 0.0), p.get("current_direction", 0.0), p.get("current_vertical", 0.0))
-    else:
+    `repeat` vectorised passes); None for a plant without a vectorised f (derivatives)."""
+    plant: Any = _core.make_plant(scenario.plant_config())  # as the run builds it, from the registry
+    if not hasattr(plant, "derivatives"):
         return None
     best = np.inf
     for _ in range(repeat):
@@ -305,12 +299,13 @@ def _cmd_plot(args: argparse.Namespace) -> int:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from .studies.comparison import KINDS, compare
+    from .studies.comparison import compare, controller_kinds
 
     names = [c.strip() for c in args.controllers.split(",") if c.strip()]
-    unknown = [c for c in names if c not in KINDS]
+    known = controller_kinds()
+    unknown = [c for c in names if c not in known]
     if unknown or not names:
-        raise ValueError(f"--controllers: unknown {unknown or 'empty list'}; known: {', '.join(KINDS)}")
+        raise ValueError(f"--controllers: unknown {unknown or 'empty list'}; known: {', '.join(known)}")
     spec = _scenario(args.scenario)
     out = Path(args.out) if args.out else Path("out") / f"compare_{spec.label.replace('/', '_')}"
     _check_out(out)
@@ -418,10 +413,13 @@ def parser() -> argparse.ArgumentParser:
     p.set_defaults(handler=_cmd_plot)
 
     p = commands.add_parser("compare", help="fly a scenario under several controllers; one table and overlays",
-                            description="Runs the scenario under each controller (odc, pid, smc in the same QSS2 "
-                                        "loop; mpc is listed as not in the loop yet) and writes compare.json, "
-                                        "compare.csv, compare.md and the overlay figures into DIR.")
+                            description="Runs the scenario under each controller in the same QSS2 loop (any kind "
+                                        "of the core's registry: odc, pid, smc, mpc and kinds registered from "
+                                        "Python) and writes compare.json, compare.csv, compare.md and the overlay "
+                                        "figures into DIR.")
     p.add_argument("scenario", help=scenario_help)
+    # The known kinds are checked when the command runs (the registry's, at that time), not
+    # here: building the parser must not load the core.
     p.add_argument("--controllers", default="odc,pid,smc", help="comma-separated kinds (default: odc,pid,smc)")
     p.add_argument("--out", metavar="DIR", help="output directory (default: out/compare_NAME)")
     p.add_argument("--no-figures", action="store_true", help="write the table only")

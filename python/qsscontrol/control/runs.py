@@ -47,7 +47,7 @@ class ControllerRun:
 
 def run_controller(scenario: Any, kind: str, gains: Mapping[str, float] | None = None,
                    memory_budget: int = 0) -> ControllerRun:
-    """One run of a `_core.Scenario` under controller `kind` ("odc", "pid", "smc").
+    """One run of a `_core.Scenario` under controller `kind` (any kind of the core's registry).
 
     Each control calculation is timed, except for ODC in a scenario with reallocations: these
     need the scenario's own ODC (not the timing wrapper), and its cost is then the profile's
@@ -75,6 +75,9 @@ def run_from_raw(kind: str, raw: Mapping[str, Any], scenario: Any, timed: bool) 
         "timed": timed,
         "waypoints": len(scenario.guidance.waypoints),
         "waypoint_reached_times": [float(v) for v in raw["waypoint_reached_times"]],
+        # The plant flown, so that a reader of the run finds its descriptor (units, angles, roles).
+        "plant": {"model": scenario.plant.model, "variant": scenario.plant.variant,
+                  "parameters": dict(scenario.plant.parameters)},
     }
     return ControllerRun(kind, np.asarray(raw["t"]), np.asarray(raw["x"]), np.asarray(raw["u"]),
                          np.asarray(raw["references"]), list(raw["reference_labels"]), list(raw["state_names"]),

@@ -41,6 +41,7 @@ from ..control.mpc_loop import mpc_config, run_mpc
 from ..control.runs import ControllerRun, run_controller, run_from_raw  # noqa: F401  (the comparison's names)
 from ..results.analysis import integrated_absolute_error
 from ..scenario.scenario import Scenario, resolve_scenario
+from ..scenario.schema import python_table
 from ..scenario.validation import validate
 from .comparison_metrics import (ENVELOPE_CRITERIA, HoldCriteria, HoldOutcome, actuator_metrics, energy_proxy,
                                  hold_outcome, tracking_metrics, wrap_angle)
@@ -48,12 +49,26 @@ from .comparison_metrics import (ENVELOPE_CRITERIA, HoldCriteria, HoldOutcome, a
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-KINDS = ("odc", "pid", "smc", "mpc")
-IN_LOOP = ("odc", "pid", "smc", "mpc")
 NOT_IN_LOOP: dict[str, str] = {}  # every kind is in the QSS2 loop now (mpc: a Python law, control/mpc_loop.py)
+
+
+def controller_kinds() -> tuple[str, ...]:
+    """The kinds compare can fly: the core's registry now (a kind registered later is seen)."""
+    return tuple(_core.controller_kinds())
+
+
+def __getattr__(name: str) -> tuple[str, ...]:
+    # KINDS and IN_LOOP, the lists these were, computed now: every registered kind flies in the loop.
+    if name in ("KINDS", "IN_LOOP"):
+        return controller_kinds()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
 # Reversals are counted above this change per sample (the settled loops' sampled-data wobble
 # would count hundreds otherwise; docs/baselines.md).
 REVERSAL_DEADBAND = 1e-4
+# The NPS AUV's attitude angles, for a run that does not say which plant it flew; a run of a
+# compare names its plant, whose descriptor then says which states are angles.
 ANGLES = ("phi", "theta", "psi")
 # Settling bands: 2 % of the step, with floors for a zero step (unit: band).
 BAND_FRACTION = 0.02
@@ -262,24 +277,44 @@ def _limits(scenario: Any) -> tuple[list[float], list[float]]:
     return lower, upper
 
 
+def _plant_of(run: ControllerRun) -> tuple[dict[str, dict[str, Any]], dict[str, Any]]:
+    """The descriptor's entry of each state of the run's plant (unit, angle) by name, and its
+    roles: from the plant the run names (run_from_raw records it); without one, the NPS AUV's
+    layout by the states' names."""
+    plant = run.stats.get("plant")
+    if plant:
+        d = _core.plant_descriptor(plant["model"], plant["variant"], dict(plant["parameters"]))
+        return {str(x["name"]): dict(x) for x in d["states"]}, dict(d["roles"])
+    states = {name: {"name": name, "unit": "", "angle": name in ANGLES} for name in run.state_names}
+    return states, {"depth": "z" if "z" in run.state_names else None,
+                    "heading": "psi" if "psi" in run.state_names else None}
+
+
+def _attitude(run: ControllerRun, states: Mapping[str, Mapping[str, Any]], roles: Mapping[str, Any]) -> list[str]:
+    """The attitude angles besides the heading (pitch, roll): the angle states that are not the
+    heading's, in the order theta, phi where those names are the plant's."""
+    angles = [name for name in run.state_names if states[name]["angle"] and name != roles.get("heading")]
+    return sorted(angles, key=lambda name: (name != "theta", name != "phi"))
+
+
 def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[float],
                 propeller: str = "n") -> dict[str, Any]:
     """The table's row for one run (compare_metrics on the samples)."""
+    states, roles = _plant_of(run)
     t = run.t
     span = float(t[-1] - t[0])
     row: dict[str, Any] = {"controller": run.name, "loop": "QSS2"}
     for i, label in enumerate(run.reference_labels):
         state = label.rsplit(".", 1)[1]
         y, r = run.state(state), run.references[:, i]
-        if state in ANGLES:
+        if states[state]["angle"]:
             y = r + wrap_angle(y - r)  # the short-way error, whichever branch y and r are on
         changes = np.nonzero(r[1:] != r[:-1])[0]
         k = int(changes[-1]) + 1 if len(changes) else 0
         step = abs(float(r[-1]) - float(y[k]))
         band = BAND_FRACTION * step if step > 0 else 0.0
         if band <= 0.0:
-            unit = {"u": "m/s", "z": "m", "x": "m", "y": "m"}.get(state, "rad" if state in ("phi", "theta", "psi") else "rad/s")
-            band = ZERO_STEP_BAND.get(unit, 1e-3)
+            band = ZERO_STEP_BAND.get(str(states[state]["unit"]), 1e-3)
         m = tracking_metrics(t[k:], y[k:], r[k:], band=band)
         row[f"{label}.iae"] = integrated_absolute_error(t, y, r)  # over the whole run, as run_metrics
         row[f"{label}.overshoot"] = m.overshoot
@@ -294,10 +329,10 @@ def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[floa
         row[f"{name}.reversals"] = a.rate_reversals
     if propeller in run.input_names:
         row["energy_proxy_s"] = energy_proxy(t, run.input(propeller))
-    row["min_depth_m"] = float(run.state("z").min()) if "z" in run.state_names else None
-    for state in ("theta", "phi"):
-        if state in run.state_names:
-            row[f"max_abs_{state}_rad"] = float(np.abs(run.state(state)).max())
+    depth = roles.get("depth")
+    row["min_depth_m"] = float(run.state(depth).min()) if depth in run.state_names else None
+    for state in _attitude(run, states, roles):
+        row[f"max_abs_{state}_rad"] = float(np.abs(run.state(state)).max())
     if run.stats.get("waypoints"):
         row["waypoints_reached"] = len(run.stats["waypoint_reached_times"])
         row["waypoints"] = run.stats["waypoints"]
@@ -328,8 +363,16 @@ def run_outcome(run: ControllerRun, criteria: HoldCriteria = ENVELOPE_CRITERIA) 
         r = _reference_of(run, state)
         return r if r is not None else run.state(state)  # no objective term: hold what it does
 
-    outcome = hold_outcome(run.t, run.state("z"), run.state("psi"), run.state("theta"), run.state("phi"),
-                           ref("z"), ref("psi"), criteria)
+    states, roles = _plant_of(run)
+    depth, heading = roles.get("depth"), roles.get("heading")
+    if depth not in run.state_names or heading not in run.state_names:
+        raise ValueError(f"run_outcome judges depth and heading: the plant has no depth or heading role "
+                         f"(its roles: {roles})")
+    # Pitch and roll: the other attitude angles (a plant without them holds none: zeros).
+    attitude = [run.state(name) for name in _attitude(run, states, roles)][:2]
+    attitude += [np.zeros_like(run.t)] * (2 - len(attitude))
+    outcome = hold_outcome(run.t, run.state(depth), run.state(heading), attitude[0], attitude[1],
+                           ref(depth), ref(heading), criteria)
     failed = list(outcome.failed)
     if run.stats.get("waypoints"):
         failed = [f for f in failed if f not in ("depth", "heading")]
@@ -360,9 +403,10 @@ def compare(scenario: Scenario | Any | str | Path,
               else {} if isinstance(scenario, _core.Scenario) else resolve_scenario(scenario).scenario.controller.tables())
     if isinstance(scenario, _core.Scenario):
         tables[scenario.controller.kind] = dict(scenario.controller.gains)
-    unknown = [c for c in controllers if c not in KINDS]
+    known = controller_kinds()
+    unknown = [c for c in controllers if c not in known]
     if unknown:
-        raise ValueError(f"controllers: unknown {unknown}; known: {', '.join(KINDS)}")
+        raise ValueError(f"controllers: unknown {unknown}; known: {', '.join(known)}")
     if not controllers:
         raise ValueError("controllers: name at least one")
     lower, upper = _limits(core)
@@ -374,8 +418,8 @@ def compare(scenario: Scenario | Any | str | Path,
             # A baseline has no actuator sets to reallocate: it flies the scenario without them.
             core.reallocations = []
         try:
-            if kind == "mpc":  # a Python law in the QSS2 loop (mpc_loop), its table over the tuned design
-                settings = {**tables.get("mpc", {}), **(gains or {}).get("mpc", {})}
+            if python_table(kind):  # a Python law in the QSS2 loop (mpc_loop), its table over the tuned design
+                settings = {**tables.get(kind, {}), **(gains or {}).get(kind, {})}
                 run = run_mpc(core, mpc_config(core, settings), memory_budget=memory_budget)
             else:
                 run = run_controller(core, kind, {**tables.get(kind, {}), **(gains or {}).get(kind, {})}, memory_budget)
