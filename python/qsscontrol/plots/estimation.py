@@ -9,7 +9,18 @@ from typing import Any
 
 import numpy as np
 
+from .. import _core
 from ..results.run_result import RunResult
+
+
+def _descriptor(result: RunResult) -> dict[str, Any]:
+    p = result.scenario.plant
+    return dict(_core.plant_descriptor(p.model, p.variant, dict(p.parameters)))
+
+
+def _angles(result: RunResult) -> set[str]:
+    """The run's plant's angle states (their errors wrap), from its descriptor."""
+    return {str(x["name"]) for x in _descriptor(result)["states"] if x["angle"]}
 
 
 def _pyplot() -> Any:
@@ -21,13 +32,18 @@ def _pyplot() -> Any:
     return plt
 
 
-def plot_estimate(result: RunResult, states: Sequence[str] = ("z", "psi", "u", "v"), path: str | Path | None = None,
+def plot_estimate(result: RunResult, states: Sequence[str] | None = None, path: str | Path | None = None,
                   window: tuple[float, float] | None = None) -> Any:
     """One panel per state: the truth, the estimate (the controller's model) with its 3-sigma
-    band (EKF runs) and the measurements of that state. Returns the figure; saves it to `path`."""
+    band (EKF runs) and the measurements of that state. `states`: default the plant's depth,
+    heading and surge states (its descriptor's roles). Returns the figure; saves it to `path`."""
     e = result.estimation
     if e is None:
         raise ValueError("the run has no separate truth (no estimation tables): nothing to plot")
+    if states is None:
+        roles = _descriptor(result)["roles"]
+        states = [str(roles[r]) for r in ("depth", "heading", "surge") if roles.get(r) in result.state_names]
+        states = states or list(result.state_names[:4])
     plt = _pyplot()
     fig, axes = plt.subplots(len(states), 1, figsize=(8, 2.2 * len(states)), sharex=True)
     axes = np.atleast_1d(axes)
@@ -67,7 +83,7 @@ def plot_tracking(runs: dict[str, RunResult], path: str | Path | None = None,
     for ax, (reference, state) in zip(axes, labels):
         for name, r in runs.items():
             error = r.state(state) - r.reference(reference)
-            if state in ("psi", "phi", "theta"):
+            if state in _angles(r):
                 error = np.angle(np.exp(1j * error))
             keep = r.t >= t_from
             ax.plot(r.t[keep], error[keep], lw=1.0, label=name)

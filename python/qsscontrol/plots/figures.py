@@ -21,6 +21,7 @@ from numpy.typing import NDArray  # noqa: E402
 
 from .. import _core  # noqa: E402
 from ..results.analysis import local_update_rate  # noqa: E402
+from ..plant_models import STATE_MEANINGS  # noqa: E402
 from ..results.run_result import RunResult  # noqa: E402
 
 REFERENCE: dict[str, Any] = {"ls": "--", "color": "k", "lw": 0.9}
@@ -44,31 +45,61 @@ def _reference_of(result: RunResult, state: str) -> NDArray[np.float64] | None:
     return None
 
 
+def _descriptor(result: RunResult) -> dict[str, Any]:
+    """The descriptor of the run's plant: which state is which (roles), units and angles, so that
+    a figure needs no vehicle's names."""
+    p = result.scenario.plant
+    return dict(_core.plant_descriptor(p.model, p.variant, dict(p.parameters)))
+
+
+def _role(result: RunResult, role: str) -> str | None:
+    """The state (or, for "thrust", the input) that plays `role` in the run's plant, or None."""
+    name = _descriptor(result)["roles"].get(role)
+    names = result.input_names if role == "thrust" else result.state_names
+    return str(name) if name in names else None
+
+
+def _none(ax: Any, what: str) -> None:
+    """An empty panel that says what the plant does not have."""
+    ax.text(0.5, 0.5, what, ha="center", va="center", transform=ax.transAxes)
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
 def speed_depth_figure(result: RunResult) -> Figure:
-    """Fig. 5: surge speed, and depth (normalised for a single depth step)."""
-    s = result.scenario
+    """Fig. 5: surge speed, and depth (normalised for a single depth step): the plant's surge and
+    depth states (its roles)."""
     t = result.t
     fig, (ax1, ax2) = plt.subplots(2, 1, sharex=True, figsize=(7, 5))
-    ax1.plot(t, result.state("u"), label="u")
-    u_ref = _reference_of(result, "u")
-    if u_ref is not None:
-        ax1.plot(t, u_ref, **REFERENCE, label="u_r")
-    ax1.set_ylabel("surge speed u [m/s]")
-    ax1.legend()
-    z, z_ref = result.state("z"), _reference_of(result, "z")
-    z0 = float(s.x0[result.state_names.index("z")])
+    surge, depth = _role(result, "surge"), _role(result, "depth")
+    if surge is None:
+        _none(ax1, "the plant has no surge state")
+    else:
+        ax1.plot(t, result.state(surge), label=surge)
+        u_ref = _reference_of(result, surge)
+        if u_ref is not None:
+            ax1.plot(t, u_ref, **REFERENCE, label=f"{surge}_r")
+        ax1.set_ylabel(f"surge speed {surge} [{result.state_unit(surge)}]")
+        ax1.legend()
+    if depth is None:
+        _none(ax2, "the plant has no depth state")
+        fig.suptitle("Fig. 5: surge speed and depth")
+        return fig
+    unit = result.state_unit(depth)
+    z, z_ref = result.state(depth), _reference_of(result, depth)
+    z0 = float(result.scenario.x0[result.state_names.index(depth)])
     # The paper normalises a single depth step; a moving reference is shown as it is.
     if z_ref is not None and np.all(z_ref == z_ref[0]) and z_ref[0] != z0:
-        ax2.plot(t, (z - z0) / (z_ref[0] - z0), label="(z - z0)/(z_r - z0)")
+        ax2.plot(t, (z - z0) / (z_ref[0] - z0), label=f"({depth} - {depth}0)/({depth}_r - {depth}0)")
         ax2.axhline(1.0, **REFERENCE, label="reference")
         ax2.set_ylabel("normalised depth [-]")
         title = "Fig. 5: surge speed and normalised depth"
     else:
-        ax2.plot(t, z, label="z")
+        ax2.plot(t, z, label=depth)
         if z_ref is not None:
-            ax2.plot(t, z_ref, **REFERENCE, label="z_r")
+            ax2.plot(t, z_ref, **REFERENCE, label=f"{depth}_r")
         ax2.invert_yaxis()
-        ax2.set_ylabel("depth z [m]")
+        ax2.set_ylabel(f"depth {depth} [{unit}]")
         title = "Fig. 5: surge speed and depth"
     ax2.set_xlabel("time [s]")
     ax2.legend()
@@ -77,17 +108,23 @@ def speed_depth_figure(result: RunResult) -> Figure:
 
 
 def attitude_figure(result: RunResult) -> Figure:
-    """Fig. 6: roll, pitch and yaw, each reference dashed in its colour."""
+    """Fig. 6: the plant's angles (roll, pitch and yaw on a 6-DOF vehicle: the states its
+    descriptor marks as angles), each reference dashed in its colour."""
     t = result.t
     fig, ax = plt.subplots(figsize=(7, 4))
-    for name, label in [("phi", "roll phi"), ("theta", "pitch theta"), ("psi", "yaw psi")]:
+    angles = [str(x["name"]) for x in _descriptor(result)["states"] if x["angle"] and x["name"] in result.state_names]
+    if not angles:
+        _none(ax, "the plant has no angle states")
+    for name in angles:
+        label = f"{STATE_MEANINGS[name]} {name}" if name in STATE_MEANINGS else name
         line = ax.plot(t, np.degrees(result.state(name)), label=label)[0]
         reference = _reference_of(result, name)
         if reference is not None:
             ax.plot(t, np.degrees(reference), ls="--", lw=0.9, color=line.get_color(), label=f"{name}_r")
     ax.set_xlabel("time [s]")
     ax.set_ylabel("angle [deg]")
-    ax.legend()
+    if angles:
+        ax.legend()
     ax.set_title("Fig. 6: angular position")
     return fig
 
@@ -129,7 +166,8 @@ def _plane_labels(result: RunResult) -> dict[str, str]:
 
 
 def planes_figure(result: RunResult) -> Figure:
-    """Fig. 7: the five plane deflections in degrees, with the stern plane's limits dotted.
+    """Fig. 7: the plane deflections (the inputs in rad) in degrees, with one plane's limits
+    dotted (the stern plane's where the plant has one).
 
     Every plane has its own line style, and the legend (outside the axes, on the right) says
     when one series equals another or stays constant, so none is hidden under another.
@@ -139,6 +177,9 @@ def planes_figure(result: RunResult) -> Figure:
     fig, ax = plt.subplots(figsize=(8.5, 4))
     labels = _plane_labels(result)
     planes = _planes(result)
+    if not planes:
+        _none(ax, "the plant has no inputs in rad")
+        return fig
     for k, name in enumerate(planes):
         ax.plot(t, np.degrees(result.input(name)), label=labels[name], **_plane_style(k, name))
     limited = "delta_s" if "delta_s" in planes else planes[0]
@@ -153,19 +194,30 @@ def planes_figure(result: RunResult) -> Figure:
 
 
 def propeller_figure(result: RunResult) -> Figure:
-    """The shaft speed n and the level the penalty pulls it towards."""
+    """The thrust input (the propeller's shaft speed) and the level the penalty pulls it towards."""
     s = result.scenario
     t = result.t
-    u_ref = _reference_of(result, "u")
     fig, ax = plt.subplots(figsize=(7, 3.5))
-    ax.plot(t, result.input("n"), label="n")
-    if s.guidance.waypoints and u_ref is not None and s.plant.model == "npsauv":
-        # The guidance presets n to the trim rpm of each leg's speed.
-        ax.plot(t, _core.NpsAuv.TRIM_RPM_PER_SPEED * u_ref, **REFERENCE, label="u_f (trim rpm for u_r)")
+    thrust, surge = _role(result, "thrust"), _role(result, "surge")
+    if thrust is None:
+        _none(ax, "the plant has no thrust input")
+        return fig
+    u_ref = _reference_of(result, surge) if surge is not None else None
+    ax.plot(t, result.input(thrust), label=thrust)
+    i = result.input_names.index(thrust)
+    if s.guidance.waypoints and u_ref is not None and surge is not None:
+        # The guidance presets the thrust to its trim for each leg's speed: the plant's trim at
+        # the start state with that surge speed, once per distinct speed.
+        p, x = s.plant, np.array(result.x[0], dtype=float)
+        trims = {}
+        for speed in np.unique(u_ref):
+            x[result.state_names.index(surge)] = speed
+            trims[float(speed)] = _core.plant_trim(p.model, x.tolist(), p.variant, dict(p.parameters))[i]
+        ax.plot(t, [trims[float(v)] for v in u_ref], **REFERENCE, label=f"u_f (trim {thrust} for {surge}_r)")
     else:
-        ax.axhline(s.u_f[result.input_names.index("n")], **REFERENCE, label="u_f (preset level)")
+        ax.axhline(s.u_f[i], **REFERENCE, label="u_f (preset level)")
     ax.set_xlabel("time [s]")
-    ax.set_ylabel("propeller speed n [rpm]")
+    ax.set_ylabel(f"{thrust} [{result.input_unit(thrust)}]")
     ax.legend()
     ax.set_title("Propeller speed")
     return fig
@@ -178,10 +230,18 @@ def paper_figures(result: RunResult, out: Path) -> list[Path]:
 
 
 def path_figure(result: RunResult) -> Figure:
-    """North-east plan view with waypoints and acceptance circles, and depth over time."""
+    """North-east plan view with waypoints and acceptance circles, and depth over time (the
+    plant's north, east and depth states, its roles)."""
     s = result.scenario
-    north, east, depth = result.state("x"), result.state("y"), result.state("z")
     fig, (plan, side) = plt.subplots(1, 2, figsize=(10, 4.5), gridspec_kw={"width_ratios": [1, 1.2]})
+    roles = {role: _role(result, role) for role in ("north", "east", "depth")}
+    if None in roles.values():
+        missing = ", ".join(role for role, name in roles.items() if name is None)
+        _none(plan, f"the plant has no {missing} state")
+        _none(side, "no path")
+        return fig
+    z_name = str(roles["depth"])
+    north, east, depth = (result.state(str(roles[r])) for r in ("north", "east", "depth"))
     plan.plot(east, north, label="path")
     if s.guidance.waypoints:  # the legs the guidance follows, from the start position
         plan.plot([east[0]] + [w.y for w in s.guidance.waypoints], [north[0]] + [w.x for w in s.guidance.waypoints],
@@ -202,15 +262,15 @@ def path_figure(result: RunResult) -> Figure:
     plan.set_title(f"Plan view, {title}")
     plan.legend(fontsize="small")
 
-    side.plot(result.t, depth, label="z")
-    z_ref = _reference_of(result, "z")
+    side.plot(result.t, depth, label=z_name)
+    z_ref = _reference_of(result, z_name)
     if z_ref is not None:
-        side.plot(result.t, z_ref, **REFERENCE, label="z_r")
+        side.plot(result.t, z_ref, **REFERENCE, label=f"{z_name}_r")
     for k, time in enumerate(result.waypoint_reached_times):
         side.axvline(time, **LIMIT, label="waypoint reached" if k == 0 else None)
     side.invert_yaxis()
     side.set_xlabel("time [s]")
-    side.set_ylabel("depth z [m]")
+    side.set_ylabel(f"depth {z_name} [{result.state_unit(z_name)}]")
     side.set_title("Depth")
     side.legend(fontsize="small")
     return fig
