@@ -239,12 +239,24 @@ def scenario_key_reference() -> str:
         out += [f"## [[{name}]]", "", "An array of tables; a file that has one replaces the preset's list.", "",
                 _key_table(fields.values()), ""]
     out += ["## [controller.mpc]", "", _key_table(schema.MPC_KEYS.values()), ""]
-    for kind in schema.GAIN_TABLES:
-        names = _core.controller_gain_names(kind)
-        tuned = {model: _core.controller_default_gains(kind, model) for model in ("npsauv", "remus100")}
-        out += [f"## [controller.{kind}]", "", f"The {kind.upper()} gains; any left out take the plant's tuned value.", "",
-                "| gain | npsauv | remus100 |", "| --- | --- | --- |"]
-        out += [f"| `{g}` | {tuned['npsauv'].get(g, '')} | {tuned['remus100'].get(g, '')} |" for g in names]
+    models = list(_core.plant_models())
+    for kind in schema.gain_tables():  # every registered kind with a gain table, from the core's registry
+        tuned: dict[str, dict[str, float]] = {}
+        for model in models:
+            try:
+                tuned[model] = _core.controller_default_gains(kind, model)
+            except ValueError:  # no tuned set for this vehicle: a scenario gives every gain
+                pass
+        info = _core.controller_kind_info(kind)
+        out += [f"## [controller.{kind}]", "",
+                f"{info['description']}. Any gain left out takes the table's default, or the plant's tuned value "
+                "where the default is the vehicle's.", "",
+                "| gain | rule | default | meaning | " + " | ".join(tuned) + " |",
+                "| --- | --- | --- | --- | " + " | ".join("---" for _ in tuned) + " |"]
+        for row in _core.controller_gain_table(kind):
+            default = "the vehicle's" if row["default"] is None else f"{row['default']:g}"
+            values = " | ".join(f"{tuned[m].get(row['name'], '')}" for m in tuned)
+            out.append(f"| `{row['name']}` | {_cell(row['rule_text'])} | {default} | {_cell(row['doc'])} | {values} |")
         out.append("")
     for table, fields in schema.ESTIMATION_TABLES.items():
         title = "[sensors.<name>]" if table == "sensors" else f"[{table}]"

@@ -24,7 +24,7 @@ import numpy as np
 
 from .. import _core
 from .._core import __version__
-from ..auv import INPUT_MEANINGS, STATE_MEANINGS
+from ..plant_models import INPUT_MEANINGS, STATE_MEANINGS
 from .estimation import dumps_estimation, read_estimation
 from .schema import (
     FULL_P_PATH,
@@ -517,11 +517,34 @@ def controller_tables(s: ScenarioFields, out: list[str]) -> None:
             rows = [(_key(k), _toml(table[k]), MPC_KEYS[k].help) for k in MPC_KEYS if k in table]
             rows += [(_key(k), _toml(v), "") for k, v in table.items() if k not in MPC_KEYS]
         else:
-            rows = [(_key(k), _toml(float(v)), "") for k, v in table.items()]
+            docs = gain_rows(kind)
+            rows = [(_key(k), _toml(float(v)), gain_help(docs[k]) if k in docs else "") for k, v in table.items()]
         out.extend(_aligned(rows))
     if not s.controller.tables():
-        out.append("# [controller.pid] / [controller.smc]: gains over the tuned defaults (names: "
-                   "qsscontrol._core.controller_gain_names(kind)); [controller.mpc]: qsscontrol.mpc settings")
+        # The same text whatever is registered, so that a file written reads the same later.
+        out.append("# [controller.<kind>]: the gains of a kind (pid, smc, ...) over the vehicle's tuned defaults "
+                   "(qsscontrol.scenario.files.gain_key_reference(kind) lists them); [controller.mpc]: "
+                   "qsscontrol.mpc settings")
+
+
+def gain_rows(kind: str) -> dict[str, dict[str, Any]]:
+    """The rows of a kind's gain table (the core's registry) by gain name, in the table's order."""
+    return {str(row["name"]): dict(row) for row in _core.controller_gain_table(kind)}
+
+
+def gain_help(row: dict[str, Any]) -> str:
+    """A gain's comment: what it is, its rule and its default (the vehicle's when the table has none)."""
+    default = "the vehicle's" if row["default"] is None else f"{float(row['default']):g}"
+    return f"{row['doc']}; {row['rule_text']}; default {default}"
+
+
+def gain_key_reference(kind: str) -> str:
+    """The keys of [controller.<kind>] as TOML comments, one a line, from the core's gain table of
+    the kind (any registered kind; ValueError for an unknown one)."""
+    rows = gain_rows(kind)
+    width = max((len(_key(name)) for name in rows), default=0)
+    lines = [f"#   {_key(name).ljust(width)}  {gain_help(row)}" for name, row in rows.items()]
+    return "\n".join([f"# [controller.{kind}]: {_core.controller_kind_info(kind)['description']}", *lines])
 
 
 PAPER_TOML_HEADER = """\
