@@ -19,7 +19,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import _core
-from ..auv import INPUT_NAMES, STATE_NAMES  # noqa: F401  (re-exported: older imports use them from here)
 from .estimation import EstimationSpec
 from .estimation import from_core as _estimation_from_core
 from .estimation import to_core as _estimation_to_core
@@ -54,6 +53,10 @@ __all__ = ["ControllerSpec", "EnvelopeSpec", "GuidanceSpec", "HorizonSpec", "Inp
            "QuantumSpec", "Reallocation", "ReferenceChange", "Scenario", "ScenarioSpec", "Waypoint", "load_scenario", "loads_scenario", "paper_scenario",
            "plant_scenario", "resolve_scenario", "scenario_names", "shipped_scenarios", "suggest"]
 
+# The paper preset's state and input names (older imports take them from here).
+_PAPER_PLANT = _core.paper_scenario().plant
+STATE_NAMES: list[str] = [str(x["name"]) for x in _core.plant_descriptor(_PAPER_PLANT.model, _PAPER_PLANT.variant)["states"]]
+INPUT_NAMES: list[str] = [str(u["name"]) for u in _core.plant_descriptor(_PAPER_PLANT.model, _PAPER_PLANT.variant)["inputs"]]
 HORIZON_POLICIES = ("adaptive", "literal", "fixed", "at_least")  # re-exported for older imports
 
 # The per-state and per-input vectors, as the core names them too.
@@ -258,7 +261,7 @@ class Scenario(OnlyFields):
                 items.append(converted)
             set_path(core, path, items)
         # The core holds the chosen kind's gains only (the MPC's table stays in Python).
-        gains = self.controller.gains if self.controller.kind in gain_tables() else {}
+        gains = self.controller.table(self.controller.kind) if self.controller.kind in gain_tables() else {}
         core.controller.gains = {str(k): float(v) for k, v in gains.items()}
         # Anything but an empty EstimationSpec goes through to_core's checks (a wrong type named there).
         if not isinstance(self.estimation, EstimationSpec) or self.estimation.enabled():

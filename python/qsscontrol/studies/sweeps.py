@@ -25,12 +25,13 @@ import os
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from .. import _core
 from .sweep_spec import PlannedRun, SweepPlan, SweepSpec, SweepSpecError, dumps_document, plan
 
 if TYPE_CHECKING:
@@ -629,6 +630,7 @@ def plot_sweep(path: str | Path, out: str | Path) -> list[Path]:
     varied: list[str] = list(meta.get("varied_keys", []))
     ok = frame[frame["status"] != "failed"]
     metrics = _metric_columns(ok, varied)
+    units = _plant_units(folder.path / "base_scenario.toml")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written: list[Path] = []
@@ -643,7 +645,7 @@ def plot_sweep(path: str | Path, out: str | Path) -> list[Path]:
     for ax, metric in zip(axes.flat, metrics):
         values = ok[metric].dropna().to_numpy(dtype=float)
         ax.hist(values, bins=min(30, max(5, int(np.sqrt(len(values))))), color="tab:blue")
-        ax.set_xlabel(_label(metric), fontsize=8)
+        ax.set_xlabel(_label(metric, units), fontsize=8)
         ax.set_ylabel("runs", fontsize=8)
         ax.tick_params(labelsize=7)
     for ax in list(axes.flat)[len(metrics):]:
@@ -666,7 +668,7 @@ def plot_sweep(path: str | Path, out: str | Path) -> list[Path]:
         for ax, metric in zip(axes.flat, metrics):
             ax.plot(positions, ok[metric].to_numpy(dtype=float), ".", markersize=4, alpha=0.7)
             ax.set_xlabel(key, fontsize=8)
-            ax.set_ylabel(_label(metric), fontsize=8)
+            ax.set_ylabel(_label(metric, units), fontsize=8)
             ax.tick_params(labelsize=7)
             if categorical:
                 ax.set_xticks(range(len(levels)), levels)
@@ -692,10 +694,27 @@ _UNITS = {"iae.": "unit s", "overshoot.": "unit", "settling_time.": "s", "final_
           "travel.": "unit", "time_at_limit.": "s"}
 
 
-def _label(metric: str) -> str:
-    """A metric's axis label with its unit: the state's or input's unit where it has one."""
-    from ..auv import INPUT_NAMES, INPUT_UNITS, STATE_NAMES, STATE_UNITS
+def _plant_units(base: Path) -> dict[str, str]:
+    """The unit of each state and input of the sweep's plant (its base scenario's, from the
+    plant's descriptor; the preset's plant when the file names none or cannot be read)."""
+    import tomllib
 
+    plant = _core.paper_scenario().plant
+    model, variant = plant.model, plant.variant
+    try:
+        table = tomllib.loads(base.read_text(encoding="utf-8")).get("plant", {})
+        if isinstance(table, dict) and table.get("model", model) != model:
+            model, variant = str(table["model"]), str(table.get("variant", ""))
+        elif isinstance(table, dict):
+            variant = str(table.get("variant", variant))
+        d = _core.plant_descriptor(model, variant)
+    except (OSError, ValueError, KeyError):
+        d = _core.plant_descriptor(plant.model, plant.variant)
+    return {str(e["name"]): str(e["unit"]) for e in [*d["states"], *d["inputs"]]}
+
+
+def _label(metric: str, units: Mapping[str, str]) -> str:
+    """A metric's axis label with its unit: the state's or input's unit (`units`) where it has one."""
     fixed = {"update_rate_hz": "Hz", "max_local_update_rate_hz": "Hz", "tau_median_s": "s",
              "control_calculations": "-", "events": "-", "f_evaluations": "-",
              "timing.wall_time_s": "s", "timing.real_time_factor": "-"}
@@ -704,12 +723,7 @@ def _label(metric: str) -> str:
     for prefix, unit in _UNITS.items():
         if metric.startswith(prefix):
             name = metric.rsplit(".", 1)[1]
-            if name in STATE_NAMES:
-                base = STATE_UNITS[STATE_NAMES.index(name)]
-            elif name in INPUT_NAMES:
-                base = INPUT_UNITS[INPUT_NAMES.index(name)]
-            else:
-                base = "-"
+            base = units.get(name) or "-"
             return f"{metric} [{unit.replace('unit', base)}]"
     return metric
 
