@@ -87,6 +87,8 @@ def test_the_mpc_kind_takes_its_factory_from_python() -> None:
 
 def test_the_core_builds_the_tuned_mpc_from_its_registry() -> None:
     pytest.importorskip("osqp")
+    import qsscontrol.control.mpc_loop  # noqa: F401  (supplies the factory at import)
+
     raw = _core.run_scenario(_short_paper("mpc", t_end=2.0))
     assert raw["control_calculations"] == 5  # every 0.5 s (the plan's step) over 2 s
 
