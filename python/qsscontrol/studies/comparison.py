@@ -233,6 +233,15 @@ def _objective(name: str, states: list[str], weights: list[float], references: l
     return spec
 
 
+def _cruising(model: str, speed: float, depth: float) -> NDArray[np.float64]:
+    """A start at rest but for the surge speed and the depth, placed by the plant's roles."""
+    d = _core.plant_descriptor(model)
+    names = [str(x["name"]) for x in d["states"]]
+    x0 = np.zeros(len(names))
+    x0[names.index(d["roles"]["surge"])], x0[names.index(d["roles"]["depth"])] = speed, depth
+    return x0
+
+
 def npsauv_manoeuvre(t_end: float = 300.0, sample_period: float = 0.1) -> Any:
     """The paper's objectives and actuator sets on the NPS AUV II (ODC has the bow planes too; the
     baselines drive rudder, stern plane and propeller only), but from 1.5 m/s trim rather than
@@ -240,9 +249,7 @@ def npsauv_manoeuvre(t_end: float = 300.0, sample_period: float = 0.1) -> Any:
     penalties, quanta and u_f left to the plant's descriptor. A `_core.Scenario`."""
     s = _core.paper_scenario()
     s.plant.model, s.plant.variant, s.plant.parameters = "npsauv", "", {}
-    x0 = np.zeros(12)
-    x0[0], x0[8] = 1.5, 10.0
-    s.x0 = x0
+    s.x0 = _cruising("npsauv", speed=1.5, depth=10.0)
     for name in ("u0", "rate_limit", "lower", "upper", "u_f", "dq_min"):
         setattr(s, name, np.zeros(0))
     s.P = np.zeros((0, 0))
@@ -257,6 +264,7 @@ def remus100_manoeuvre(t_end: float = 300.0, sample_period: float = 0.1) -> Any:
     pitch rate by delta_s."""
     s = npsauv_manoeuvre(t_end, sample_period)
     s.plant.model = "remus100"
+    s.x0 = _cruising("remus100", speed=1.5, depth=10.0)
     s.objectives = [
         _objective("speed", ["u"], [10.0], [1.5], ["n"]),
         _objective("heading", ["psi"], [2.0], [0.9], ["delta_r"]),
