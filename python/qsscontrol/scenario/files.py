@@ -24,12 +24,10 @@ import numpy as np
 
 from .. import _core
 from .._core import __version__
-from ..auv import INPUT_MEANINGS, STATE_MEANINGS
+from ..plant_models import INPUT_MEANINGS, STATE_MEANINGS
 from .estimation import dumps_estimation, read_estimation
 from .schema import (
-    CONTROLLER_TABLES,
     FULL_P_PATH,
-    GAIN_TABLES,
     INPUT_KEYS,
     LIST_PATHS,
     LISTS,
@@ -40,6 +38,8 @@ from .schema import (
     SECTIONS,
     STATE_KEYS,
     TOP_LEVEL_KEYS,
+    controller_tables as controller_table_kinds,
+    gain_tables,
     Field,
     Objective,
     PlantSpec,
@@ -171,7 +171,7 @@ class _Reader:
         self.state_names = [x["name"] for x in described["states"]]
         self.input_names = [u["name"] for u in described["inputs"]]
         section_keys = {name: [x.key for x in SCALARS if x.section == name] for name in SECTIONS}
-        section_keys["controller"] += ["P", *CONTROLLER_TABLES]
+        section_keys["controller"] += ["P", *controller_table_kinds()]
         for name in ("quantum", "horizon", "controller", "guidance", "envelope"):
             if name in data:
                 table = self.table(data[name], name, f"[{name}] with keys {', '.join(section_keys[name])}")
@@ -192,9 +192,10 @@ class _Reader:
         return s
 
     def controller_tables(self, table: dict[str, Any], s: ScenarioFields) -> None:
-        """[controller.pid] / [controller.smc] (gains, flattened: a [controller.pid.speed]
-        sub-table or a quoted "speed.kp" are the gain speed.kp) and [controller.mpc]."""
-        for kind in GAIN_TABLES:
+        """[controller.<kind>] of every kind with a gain table (pid, smc, any registered since;
+        gains, flattened: a [controller.pid.speed] sub-table or a quoted "speed.kp" are the gain
+        speed.kp) and [controller.mpc]."""
+        for kind in gain_tables():
             if kind not in table:
                 continue
             value = self.table(table[kind], f"controller.{kind}", f"[controller.{kind}] with gains such as "
@@ -205,7 +206,7 @@ class _Reader:
             for name in flat:
                 if name not in names:
                     self.fail(f"controller.{kind}.{name}", unknown(f"{kind} gain", name, names))
-            setattr(s.controller, kind, flat)
+            s.controller.set_table(kind, flat)
         if "mpc" in table:
             value = self.table(table["mpc"], "controller.mpc",
                                "[controller.mpc] with " + ", ".join(MPC_KEYS))
@@ -506,9 +507,9 @@ def _key(name: str) -> str:
 
 
 def controller_tables(s: ScenarioFields, out: list[str]) -> None:
-    """[controller.pid], [controller.smc], [controller.mpc]: only the keys the scenario sets."""
-    for kind in CONTROLLER_TABLES:
-        table = getattr(s.controller, kind)
+    """[controller.<kind>] (pid, smc, mpc, registered kinds): only the keys the scenario sets."""
+    for kind in controller_table_kinds():
+        table = s.controller.table(kind)
         if not table:
             continue
         out += ["", f"[controller.{kind}]"]
@@ -516,11 +517,34 @@ def controller_tables(s: ScenarioFields, out: list[str]) -> None:
             rows = [(_key(k), _toml(table[k]), MPC_KEYS[k].help) for k in MPC_KEYS if k in table]
             rows += [(_key(k), _toml(v), "") for k, v in table.items() if k not in MPC_KEYS]
         else:
-            rows = [(_key(k), _toml(float(v)), "") for k, v in table.items()]
+            docs = gain_rows(kind)
+            rows = [(_key(k), _toml(float(v)), gain_help(docs[k]) if k in docs else "") for k, v in table.items()]
         out.extend(_aligned(rows))
     if not s.controller.tables():
-        out.append("# [controller.pid] / [controller.smc]: gains over the tuned defaults (names: "
-                   "qsscontrol._core.controller_gain_names(kind)); [controller.mpc]: qsscontrol.mpc settings")
+        # The same text whatever is registered, so that a file written reads the same later.
+        out.append("# [controller.<kind>]: the gains of a kind (pid, smc, ...) over the vehicle's tuned defaults "
+                   "(qsscontrol.scenario.files.gain_key_reference(kind) lists them); [controller.mpc]: "
+                   "qsscontrol.mpc settings")
+
+
+def gain_rows(kind: str) -> dict[str, dict[str, Any]]:
+    """The rows of a kind's gain table (the core's registry) by gain name, in the table's order."""
+    return {str(row["name"]): dict(row) for row in _core.controller_gain_table(kind)}
+
+
+def gain_help(row: dict[str, Any]) -> str:
+    """A gain's comment: what it is, its rule and its default (the vehicle's when the table has none)."""
+    default = "the vehicle's" if row["default"] is None else f"{float(row['default']):g}"
+    return f"{row['doc']}; {row['rule_text']}; default {default}"
+
+
+def gain_key_reference(kind: str) -> str:
+    """The keys of [controller.<kind>] as TOML comments, one a line, from the core's gain table of
+    the kind (any registered kind; ValueError for an unknown one)."""
+    rows = gain_rows(kind)
+    width = max((len(_key(name)) for name in rows), default=0)
+    lines = [f"#   {_key(name).ljust(width)}  {gain_help(row)}" for name, row in rows.items()]
+    return "\n".join([f"# [controller.{kind}]: {_core.controller_kind_info(kind)['description']}", *lines])
 
 
 PAPER_TOML_HEADER = """\
