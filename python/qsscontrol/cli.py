@@ -246,7 +246,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     per_f_run = statistics.median(s["wall_time_s"] * s["qss2"] / s["f_evaluations"] for s in stats)
     per_control = statistics.median(s["wall_time_s"] * s["control"] / s["control_calculations"] for s in stats)
     per_f_alone = _per_f_alone()
-    # Issue 15's figure: the wall time per event in plain f at the states the run visited,
+    # The wall time per event in plain f at the states the run visited,
     # timed after each run in this process (the load cancels in the ratio).
     f_visited = [_per_f_visited(scenario, r.x, r.u) for r in results]
     feq_integrator = feq_event = None

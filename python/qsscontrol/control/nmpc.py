@@ -1,4 +1,4 @@
-"""Nonlinear MPC (issue 12, baseline 3, optional): multiple shooting on the plant's own equations,
+"""Nonlinear MPC (the third baseline, optional): multiple shooting on the plant's own equations,
 solved by IPOPT through CasADi. Needs the optional dependency casadi (`pip install 'qsscontrol[nmpc]'`).
 
 Decision variables: the states X_0..X_N and the inputs U_0..U_{N-1} of N shooting intervals of

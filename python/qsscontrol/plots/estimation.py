@@ -1,4 +1,4 @@
-"""Figures of a run with a separate truth (issue 13): truth, the estimate the controller's model
+"""Figures of a run with a separate truth: truth, the estimate the controller's model
 runs on with its 3-sigma band, and the measurements; tracking against the perfect-state run."""
 
 from __future__ import annotations

@@ -112,7 +112,7 @@ class Alias:
 
 
 # Compiled once per path: every run reads and writes each scenario field by its path (the
-# type checks, to_core), and splitting the strings each time was a tenth of the Python side.
+# type checks, to_core), and splitting the strings each time would cost a tenth of the Python side.
 @functools.lru_cache(maxsize=None)
 def _getter(path: str) -> Callable[[Any], Any]:
     return operator.attrgetter(path)
@@ -352,7 +352,7 @@ def controller_tables() -> tuple[str, ...]:
 
 
 def __getattr__(name: str) -> tuple[str, ...]:
-    # The constants these functions replace, still importable (computed now).
+    # GAIN_TABLES, CONTROLLER_TABLES and CONTROLLER_KINDS, importable as constants, computed when read.
     computed = {"GAIN_TABLES": gain_tables, "CONTROLLER_TABLES": controller_tables,
                 "CONTROLLER_KINDS": controller_kinds}
     if name in computed:
@@ -454,7 +454,7 @@ SCALARS: list[Field] = [
 ]
 SCALAR_BY_PATH = {s.path: s for s in SCALARS}
 
-# The deprecated flat attribute names of the fields that now nest (Scenario.horizon_length is
+# The deprecated flat attribute names of the fields that nest (Scenario.horizon_length is
 # Scenario.horizon.length).
 FLAT_ALIASES: dict[str, str] = {
     "plant_variant": "plant.variant",

@@ -43,7 +43,7 @@ from .schema import (
 __all__ = ["ScenarioError", "core_errors", "core_scenario", "describe", "is_integer", "is_number", "mpc_config",
            "suggest", "unknown", "validate"]
 
-# Re-exported for older imports: the bounds now live in the core (Horizon::kLongest and
+# Re-exported for importers of this module: the bounds live in the core (Horizon::kLongest and
 # kLongestCap in cpp/controller.hpp, ScenarioLimits in cpp/scenario_validation.hpp), which
 # publishes them; nothing here checks against them.
 _LIMITS = _core.scenario_limits()

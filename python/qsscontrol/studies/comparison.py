@@ -16,7 +16,7 @@ reads around it (the baselines' own update, and ODC's update through a timing wr
 result's profile (the share of the wall time in control calculations) is reported next to
 it as a check.
 
-`run_outcome(run, criteria)` judges a run by issue 12's pass/fail rules (comparison_metrics.HoldCriteria;
+`run_outcome(run, criteria)` judges a run by the pass/fail rules (comparison_metrics.HoldCriteria;
 a guided run by its waypoints); scripts/compare_matrix.py applies it to every scenario of the
 harness. A controller whose run stops with a SimulationError (the model's domain left, the
 envelope's "stop") gets a row with the error instead of a run; the others still fly.
@@ -49,16 +49,16 @@ from .comparison_metrics import (ENVELOPE_CRITERIA, HoldCriteria, HoldOutcome, a
 if TYPE_CHECKING:  # pragma: no cover
     import pandas
 
-NOT_IN_LOOP: dict[str, str] = {}  # every kind is in the QSS2 loop now (mpc: a Python law, control/mpc_loop.py)
+NOT_IN_LOOP: dict[str, str] = {}  # every kind is in the QSS2 loop (mpc: a Python law, control/mpc_loop.py)
 
 
 def controller_kinds() -> tuple[str, ...]:
-    """The kinds compare can fly: the core's registry now (a kind registered later is seen)."""
+    """The kinds compare can fly: the core's registry at the call (a kind registered later is seen)."""
     return tuple(_core.controller_kinds())
 
 
 def __getattr__(name: str) -> tuple[str, ...]:
-    # KINDS and IN_LOOP, the lists these were, computed now: every registered kind flies in the loop.
+    # KINDS and IN_LOOP, computed when read: every registered kind flies in the loop.
     if name in ("KINDS", "IN_LOOP"):
         return controller_kinds()
     raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,4 +1,4 @@
-"""Figures of merit for comparing controllers on the same scenario (issue 12).
+"""Figures of merit for comparing controllers on the same scenario.
 
 Everything works on sample arrays (times, a signal, its reference or its limits), so it serves a
 `RunResult`, a baseline's sampled-data run or a toolbox trajectory alike; `run_metrics` applies it
@@ -217,8 +217,9 @@ def wrap_angle(angle: ArrayLike) -> NDArray[np.float64]:
 
 @dataclass(frozen=True)
 class HoldCriteria:
-    """Pass/fail rules of a manoeuvre (issue 12's and the horizon issue's): depth and heading held
-    within their bands from a time on, never above the surface, pitch and roll within limits.
+    """Pass/fail rules of a manoeuvre (the paper-like manoeuvre's and the envelope cases'):
+    depth and heading held within their bands from a time on, never above the surface, pitch
+    and roll within limits.
 
     `depth_from` / `heading_from` are absolute times [s]; None means the last `hold` seconds of
     the run (the envelope cases' rule, tests/test_envelope.py)."""
@@ -232,9 +233,10 @@ class HoldCriteria:
     heading_from: float | None = None
 
 
-# Issue 12: depth within 0.5 m from 150 s, heading within 0.02 rad from 90 s, no surface breach.
+# The paper-like manoeuvre: depth within 0.5 m from 150 s, heading within 0.02 rad from 90 s,
+# no surface breach.
 PAPER_CRITERIA = HoldCriteria(depth_from=150.0, heading_from=90.0)
-# The horizon issue's envelope cases: both bands over the last 100 s of the run.
+# The envelope cases: both bands over the last 100 s of the run.
 ENVELOPE_CRITERIA = HoldCriteria()
 
 
