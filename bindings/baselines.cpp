@@ -1,4 +1,4 @@
-// Bindings of the baseline control laws (issue 12): the PID autopilots of SIMremus100.m and
+// Bindings of the baseline control laws: the PID autopilots of SIMremus100.m and
 // the sliding-mode autopilots of Healey and Lienard (1993), as sampled-data laws with numpy
 // in and out. The closed-loop wrapping (period, zero-order hold) is the controller
 // interface's job; these give Python the laws themselves, for tests and tuning scripts.

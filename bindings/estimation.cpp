@@ -1,4 +1,4 @@
-// Python binding of issue 13's estimation building blocks: the ocean current, the sensors, the
+// Python binding of the estimation building blocks: the ocean current, the sensors, the
 // continuous-discrete EKF and the C++ truth-plus-filter run the consistency tests drive.
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>

@@ -1,5 +1,5 @@
-// A Python control law as a sampled controller of the C++ QSS2 closed loop (issue 12: the MPC in
-// the comparison). The law is any object with the baselines' methods:
+// A Python control law as a sampled controller of the C++ QSS2 closed loop (the MPC in
+// the comparison runs as one). The law is any object with the baselines' methods:
 //   step(t, x, u) -> u_cmd        required; x, u: fresh float64 arrays (n,), (m,)
 //   set_references(depth, heading, speed), reset(x), set_speed_feedforward(rpm)   optional
 // It runs through CallbackController (cpp/controllers/callback_controller.hpp): the same

@@ -171,7 +171,7 @@ int bench(int runs) {
               range(unprofiled).first, range(unprofiled).second);
   std::printf("  CPU time per run                      %8.3f ms\n", 1e3 * cpu);
   std::printf("  plain f at the visited states         %.0f ns wall, %.0f ns CPU\n", 1e9 * per_f, 1e9 * per_f_cpu);
-  // Issue 15's figure: the time per integrator event in plain f evaluations.
+  // The time per integrator event in plain f evaluations.
   std::printf("  f-equivalents per integrator event    %8.1f\n", wall / integrator / per_f);
   std::printf("    the same in CPU time                %8.1f\n", cpu / integrator / per_f_cpu);
   std::printf("  f-equivalents per event               %8.1f\n", wall / events / per_f);

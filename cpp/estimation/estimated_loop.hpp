@@ -1,4 +1,4 @@
-// Truth and model apart (issue 13): the truth is a plant of its own (perturbed, in the current),
+// Truth and model apart: the truth is a plant of its own (perturbed, in the current),
 // integrated by classical RK4 at a fixed step; the controller's model is the closed loop's QSS2
 // simulation, whose events drive the controller. The sensors sample the truth; at every
 // measurement (or, for the "true" source, every true_period) the corrected state is injected into

@@ -114,7 +114,7 @@ class NpsAuv : public DualPlant<NpsAuv> {
   DependencyPattern dependency_pattern() const override;
 
   // Safe envelope: z >= 0 (no surface breach), |theta| <= 40 deg, |phi| <= 10 deg (the bounds
-  // of the envelope matrix of issue 10), u >= 0.3 m/s (the lower end of the speed range where
+  // of the envelope matrix), u >= 0.3 m/s (the lower end of the speed range where
   // the model is passively stable; the planes' forces go as u^2, so there they have 4 % of
   // their authority at 1.5 m/s). The limits are the constants below.
   std::vector<EnvelopeRule> safe_envelope() const override;

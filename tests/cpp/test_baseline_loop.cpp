@@ -1,6 +1,6 @@
 // The baseline laws as closed-loop controllers (cpp/controllers/baseline_controllers.hpp) and
 // the controller registry: configuration errors by key, the laws in the QSS2 loop on the
-// paper-like manoeuvre on both vehicles (issue 12's criteria), a stuck stern plane.
+// paper-like manoeuvre on both vehicles (the acceptance criteria), a stuck stern plane.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -68,7 +68,8 @@ TEST(ControllerRegistry, ErrorsNameTheKey) {
 
 class BaselineManoeuvre : public ::testing::TestWithParam<std::pair<std::string, std::string>> {};
 
-// Issue 12: depth within 0.5 m from 150 s, heading within 0.02 rad from 90 s, no surface breach.
+// The acceptance criteria: depth within 0.5 m from 150 s, heading within 0.02 rad from 90 s,
+// no surface breach.
 TEST_P(BaselineManoeuvre, MeetsTheCriteria) {
   const auto& [kind, model] = GetParam();
   const Scenario s = manoeuvre(model);

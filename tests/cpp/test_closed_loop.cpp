@@ -154,7 +154,7 @@ TEST(TestPlant, RegisteredAtRunTimeAndControlledByOdc) {
   ASSERT_EQ(r.state_names, (std::vector<std::string>{"v", "p"}));
   // The input starts at the trim of x0, F = c v0^2.
   EXPECT_EQ(r.u.front(), DragCart::kDrag * 0.25);
-  // Before the change, the speed settles at 2 m/s with F at its trim c v^2 = 2 N; after it at
+  // Before the speed reference changes, the speed settles at 2 m/s with F at its trim c v^2 = 2 N; after it at
   // 3 m/s with F = 4.5 N (the preset followed the speed reference through the trim).
   const std::size_t before = 119;  // sample period 0.5 s
   ASSERT_NEAR(r.t[before], 59.5, 1e-12);

@@ -1,4 +1,4 @@
-// Issue 13's building blocks: the ocean current against the analytic moments of its discretised
+// The estimation building blocks: the ocean current against the analytic moments of its discretised
 // Gauss-Markov process, the NPS AUV II in a current (zero current is npsauv.m bit for bit; a
 // uniform current is a Galilean change of frame; exact Jacobian), the sensors' noise, bias,
 // dropouts and configuration errors, and the EKF against closed-form Kalman recursions.

@@ -86,7 +86,7 @@ TEST(Gamma, ObjectiveRowsAreTheRowsOfEGamma) {
 }
 
 TEST(Gamma, TheSeriesIsFarOffAtLongHorizonsAndTheLadderIsNot) {
-  // The measurement: at trim, Gamma[z, delta_s] is 14.97 at 20 s; 12 terms give 95.
+  // Measured: at trim, Gamma[z, delta_s] is 14.97 at 20 s; 12 terms give 95.
   const NpsAuv plant;
   const auto point = operating_points()[2];
   const Matrix J = plant.jacobian(point.x, point.u);

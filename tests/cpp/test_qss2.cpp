@@ -98,7 +98,7 @@ TEST(Qss2, VanDerPolFirstOrderAccuracyAndSquareRootEventGrowth) {
 
 TEST(Qss2, LotkaVolterraMatchesQssSolver) {
   // qss-solver's QSS2: requantisations and its maximum errors in x1 and x2 over the run.
-  // Source: the project's issue 2 (test 3), the public qss-solver engine (QSS2, numerical
+  // Source: the public qss-solver engine (QSS2, numerical
   // derivatives) on x' = 0.1 x1 - 0.1 x1 x2, 0.1 x1 x2 - 0.1 x2 from (0.5, 0.5) to t = 300,
   // dQmin = 1e-6. The same numbers and tolerances as tests/test_qss2.py (reasons there).
   struct Case {
@@ -284,7 +284,7 @@ TEST(Qss2, ADivergingSolutionIsFollowedAndThenStopsWithAnError) {
   EXPECT_NEAR(sim.sampler().values()[0] / std::exp(250.0), 1.0, 0.25);
 }
 
-// ---- States whose derivative depends on no variable, or only on inputs (issue 9) --------
+// ---- States whose derivative depends on no variable, or only on inputs ----------------
 
 #include <cstdlib>
 
@@ -336,8 +336,8 @@ const Modes kEveryMode[] = {{JacobianMode::Plant, SecondDerivative::Directional}
 TEST(Qss2EmptyRows, FallingBodyMatchesItsClosedFormFromTheStart) {
   // Closed form: v = -g t, x = 100 - g t^2 / 2 ([21.52, -39.24] at t = 4 s). v' is constant,
   // so QSS2 follows v exactly (to rounding); x' = q_v with |q_v - v| <= dQ_v, so
-  // |x - x_exact| <= dQ_v t (the QSS error bound of an integrator chain). Before the fix v
-  // kept the slope 0 and the body hung at [100, 0].
+  // |x - x_exact| <= dQ_v t (the QSS error bound of an integrator chain). An engine that
+  // kept v's slope at 0 would leave the body hung at [100, 0].
   const double dq = 1e-3, t_end = 4.0;
   for (bool declared : {true, false})
     for (bool exact : {true, false})
@@ -399,7 +399,7 @@ TEST(Qss2EmptyRows, DoubleIntegratorDrivenByAnInputFollowsItsInputEvent) {
   }
 }
 
-// ---- The memory budget (issue 9) ------------------------------------------------------
+// ---- The memory budget ---------------------------------------------------------------
 
 TEST(MemoryBudget, RequestedSamplesBeyondTheBudgetAreRefusedBeforeTheRun) {
   auto plant = std::make_shared<VanDerPol>(1.0);

@@ -148,7 +148,7 @@ TEST(FreeResponse, DecayMatchesTheClosedForm) {
     for (int i = 0; i < 3; ++i) {
       const double a = A(i, i);
       const double exact = std::expm1(a * T) / a * v[i];
-      // 1e-12: 11 doublings to |A| T = 150 (the issue asks 1e-10 of the exact Gamma).
+      // 1e-12: 11 doublings to |A| T = 150 (the requirement is 1e-10 of the exact Gamma).
       EXPECT_NEAR(d[i], exact, 1e-12 * std::max(1.0, std::abs(exact))) << "T = " << T << ", i = " << i;
     }
   }
