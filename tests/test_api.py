@@ -1,4 +1,4 @@
-"""The Python API does what it looks like (issue 8.4-8.5): `run` by name or path, scenario fields
+"""The Python API does what it looks like: `run` by name or path, scenario fields
 only, exact `==` of results, docstrings everywhere public, xarray output."""
 
 from __future__ import annotations
@@ -38,7 +38,7 @@ def shipped(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 def test_run_takes_a_preset_name_a_path_string_and_a_path(tmp_path: Path) -> None:
-    """Guards issue 8.4: qc.run("paper") and qc.run("scenarios/box.toml") raised AttributeError."""
+    """qc.run takes a preset's name ("paper") and a path, as a string ("scenarios/box.toml") or a Path."""
     by_name = qc.run("paper")
     assert by_name.scenario == qc.paper_scenario()
     assert np.array_equal(by_name.x, qc.run(qc.paper_scenario()).x)
@@ -107,7 +107,7 @@ def test_an_unknown_name_lists_the_known_ones(shipped: Path) -> None:
     ids=["Scenario", "Objective", "ReferenceChange", "InputFault", "Reallocation", "Waypoint"],
 )
 def test_an_unknown_attribute_is_refused_with_a_did_you_mean(make, typo: str, field: str) -> None:
-    """Guards issue 8.4: `s.horizon_lenght = 2.0` added an attribute and left the field as it was."""
+    """`s.horizon_lenght = 2.0` is refused with a did-you-mean, not added as an attribute beside the field."""
     item = make()
     before = copy.deepcopy(item)
     with pytest.raises(AttributeError, match=rf"^{type(item).__name__} has no field '{typo}' \(did you mean '{field}'\?\)$"):
@@ -159,7 +159,7 @@ def result() -> qc.RunResult:
 
 
 def test_a_saved_result_loads_equal(result: qc.RunResult, tmp_path: Path) -> None:
-    """Guards issue 8.4: `r == RunResult.load(...)` raised "truth value of an array is ambiguous"."""
+    """`r == RunResult.load(...)` is a plain True, not "truth value of an array is ambiguous"."""
     assert result.waypoint_reached_times  # the lists take part in the comparison
     result.save(tmp_path)
     equal = result == qc.RunResult.load(tmp_path)
@@ -223,8 +223,8 @@ def _own_doc(obj: object) -> str:
 
 
 def test_every_public_name_has_a_docstring() -> None:
-    """Guards issue 8.4: ReferenceChange, ModelDomainError, SimulationError (and the public
-    methods of the Python classes) had none. Data (PAPER_STATS, __version__) is described in
+    """Every public name, ReferenceChange, ModelDomainError and SimulationError among them (and
+    the public methods of the Python classes), has a docstring. Data (PAPER_STATS, __version__) is described in
     the package docstring."""
     missing = []
     for name in qc.__all__:
@@ -260,7 +260,7 @@ def test_plot_and_analysis_functions_have_docstrings() -> None:
 
 
 def test_to_xarray_has_time_units_scenario_and_stats(result: qc.RunResult) -> None:
-    """Guards issue 8.5: there was no to_xarray. Units per variable, the scenario as TOML text
+    """to_xarray: units per variable, the scenario as TOML text
     that reads back equal, the statistics as plain attributes."""
     pytest.importorskip("xarray")
     data = result.to_xarray()

@@ -1,4 +1,4 @@
-"""The baselines as closed-loop controllers in the QSS2 loop (issue 12): the paper-like manoeuvre
+"""The baselines as closed-loop controllers in the QSS2 loop: the paper-like manoeuvre
 on both vehicles, and a stern plane stuck at 0 (who can reallocate)."""
 
 from __future__ import annotations

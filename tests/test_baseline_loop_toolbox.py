@@ -4,7 +4,7 @@ controller driver, commands held by the actuators' zero-order hold, the plant in
 instead of the script's RK4 at 0.05 s.
 
 tests/data/simremus100_euler.csv (the script run in Octave, see its README) is the reference:
-depth, pitch and heading within 2 % of the step sizes at every sample (issue 12). The control
+depth, pitch and heading within 2 % of the step sizes at every sample. The control
 law and its inputs are the same as in tests/test_baseline_pid.py (which reproduces the file to
 rounding under RK4), so what differs here is the integrator alone: QSS2's error at the quantum.
 """

@@ -4,7 +4,7 @@ Straight and level at 1.5 m/s and 10 m, then (t = 0) depth reference 30 m and he
 300 s; the compiled laws sampled at 20 Hz, each command rate-limited to the paper scenario's
 actuator rates (rudder 0.2 rad/s, stern plane 0.4 rad/s, n 1.2 rpm/s) and held over one RK4 step
 (scripts/tuning/baseline_common.py); the MPC plans every 0.2 s (scripts/tuning/mpc_design.py)
-and its command is held over four loop steps. Issue 12's criteria: depth within 0.5 m from 150 s, heading
+and its command is held over four loop steps. The acceptance criteria: depth within 0.5 m from 150 s, heading
 within 0.02 rad from 90 s, no surface breach.
 """
 

@@ -4,7 +4,7 @@ The loop is the script's (method 1, Euler angles): at t_k = k h, h = 0.05 s, the
 returns [delta_r, delta_s, n]; one RK4 step of remus100.m with that input held and the script's
 constant current gives x_{k+1}. z_ref = 10 m and psi_ref = 0 while t <= 200 s, then 30 m and
 -60 deg. The toolbox's own trajectory (tests/data/simremus100_euler.csv, every 4th step, see its
-README) must be reproduced within 2 % of the step sizes at every sample (issue 12).
+README) must be reproduced within 2 % of the step sizes at every sample.
 """
 
 from __future__ import annotations

@@ -44,7 +44,7 @@ def test_run_a_file_writes_results_figures_and_summary(tmp_path: Path) -> None:
     assert summary["stats"]["control_calculations"] > 0
     assert summary["analysis"]["waypoints"][0]["reached"]
     assert sorted(summary["files"]) == sorted(p.name for p in out.iterdir())
-    # The statistics, but not the paper's: this is not the paper's scenario (issue 8.6).
+    # The statistics, but not the paper's: this is not the paper's scenario.
     assert "paper" not in summary
     for text in ["control calculations", "mean update rate [Hz]", "real-time factor",
                  "split qss2/control/executor [%]", "waypoints reached: 2 of 4"]:
@@ -124,7 +124,7 @@ def test_scenario_file_that_is_not_utf8(tmp_path: Path) -> None:
 
 
 def test_plot_of_a_damaged_result(tmp_path: Path) -> None:
-    """Guards issue 9.6: `qsscontrol plot` on a damaged result is a one-line error naming the file."""
+    """`qsscontrol plot` on a damaged result is a one-line error naming the file."""
     s = qc.paper_scenario()
     s.t_end = 5.0
     npz, summary = qc.run(s).save(tmp_path / "run")
@@ -193,8 +193,8 @@ def test_documented_errors_are_one_line_with_status_2(monkeypatch: pytest.Monkey
 
 def test_a_genuine_bug_is_one_line_with_a_hint_and_debug_shows_the_traceback(
         monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
-    """Guards issue 9: an unexpected exception printed a traceback and exited 1; now one line
-    with status 2 and a hint to report it, the traceback only with --debug."""
+    """An unexpected exception is one line with status 2 and a hint to report it, not a
+    traceback; the traceback comes only with --debug."""
     from qsscontrol import cli as module
 
     def bug(args: object) -> int:
@@ -244,7 +244,7 @@ def _main(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str
 
 
 def test_no_figures_prints_only_what_it_wrote(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """Guards issue 8.6: `--no-figures` still printed "results, figures and summary.json written"."""
+    """`--no-figures` names only the files it wrote, no figures."""
     status, out, err = _main(capsys, "run", "paper", "--no-figures", "--out", str(tmp_path))
     assert status == 0 and err == ""
     assert out.strip().splitlines()[-1] == f"written to {tmp_path}: result.npz, result.json, scenario.toml, summary.json"
@@ -254,7 +254,7 @@ def test_no_figures_prints_only_what_it_wrote(tmp_path: Path, capsys: pytest.Cap
 
 def test_the_paper_comparison_is_for_the_paper_scenario_by_content(tmp_path: Path,
                                                                   capsys: pytest.CaptureFixture[str]) -> None:
-    """Guards issue 8.6: every run printed the paper's statistics beside its own. They appear
+    """The paper's statistics appear beside a run's own only
     for a scenario equal to the preset whatever its name, and not for one called "paper" that
     differs from it."""
     same = tmp_path / "same_as_paper.toml"
@@ -274,7 +274,7 @@ def test_the_paper_comparison_is_for_the_paper_scenario_by_content(tmp_path: Pat
 
 
 def test_plot_writes_beside_the_result_by_default(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    """Guards issue 8.6: `qsscontrol plot DIR` required --out."""
+    """`qsscontrol plot DIR` writes beside the result without --out."""
     s = qc.paper_scenario()
     s.t_end = 20.0
     qc.run(s).save(tmp_path / "run")
@@ -287,7 +287,7 @@ def test_plot_writes_beside_the_result_by_default(tmp_path: Path, capsys: pytest
 @pytest.mark.parametrize("where", ["a_file", "inside_a_file", "unwritable"])
 def test_out_is_checked_before_the_run(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                        monkeypatch: pytest.MonkeyPatch, where: str) -> None:
-    """Guards issue 9.6: `run --out` was checked only after the run, throwing the run away. A
+    """`run --out` is checked before the run, so a bad one throws no run away. A
     file, a path under a file or a folder that takes no file is refused before anything runs
     (an unwritable folder is simulated: root may write anywhere)."""
     from qsscontrol import cli as module
@@ -314,7 +314,7 @@ def test_out_is_checked_before_the_run(tmp_path: Path, capsys: pytest.CaptureFix
 
 def test_scenarios_lists_the_shipped_ones_and_run_takes_their_names(tmp_path: Path, capsys: pytest.CaptureFixture[str],
                                                                      monkeypatch: pytest.MonkeyPatch) -> None:
-    """Guards issue 8.3/8.4: `qsscontrol run box` needs the shipped files; `qsscontrol
+    """`qsscontrol run box` needs the shipped files; `qsscontrol
     scenarios` lists them with their first comment line. The package's folder is stood in
     for by a temporary one (the packaging puts the real files there)."""
     from qsscontrol.scenario import scenario as scenario_module

@@ -1,8 +1,8 @@
 """The comparison matrix (scripts/compare_matrix.py) on a selection of its cases: three envelope
 cases and the box under the PID and sliding-mode baselines in the QSS2 loop.
 
-The runs complete with the table's metrics; the cases found to fly meet the criteria (issue 12's
-and the horizon issue's: depth within 0.5 m and heading within 0.02 rad over the last 100 s, no
+The runs complete with the table's metrics; the cases found to fly meet the criteria (the paper-like
+manoeuvre's and the envelope cases': depth within 0.5 m and heading within 0.02 rad over the last 100 s, no
 surface breach, |theta| <= 40 deg, |phi| <= 10 deg; the box: every waypoint reached); the
 documented failures fail in the documented way (README "Controllers side by side"), so that a
 change to either shows. The overlay figures have one line per controller in every panel.

@@ -88,7 +88,7 @@ def _exact_gamma_z_stern(tau: float) -> float:
     x = np.zeros(12)
     x[0], x[8] = 1.1, 10.0
     inputs = np.zeros(6)
-    inputs[5] = 2500 * 1.1 / np.pi  # trim rpm: u = pi n / 2500 in steady straight flight (issue 4)
+    inputs[5] = 2500 * 1.1 / np.pi  # trim rpm: u = pi n / 2500 in steady straight flight
     A, B = qc.NpsAuv().jacobian(x, inputs)
     augmented = np.zeros((18, 18))
     augmented[:12, :12], augmented[:12, 12:] = A, B
@@ -97,7 +97,7 @@ def _exact_gamma_z_stern(tau: float) -> float:
 
 def test_gamma_z_stern_changes_sign_at_the_exact_crossing() -> None:
     exact = brentq(_exact_gamma_z_stern, 1.0, 2.5, xtol=1e-12)
-    # 1.59702 s: the exact crossing as issue 9 gives it (issue 4's analysis: "about 1.6 s").
+    # 1.59702 s: the exact crossing (an analysis of the linearised model gives "about 1.6 s").
     assert exact == pytest.approx(1.59702, abs=1e-4)
     # A positive stern plane (nose down) increases z (dives) only over horizons past it.
     assert _exact_gamma_z_stern(0.5 * exact) < 0 < _exact_gamma_z_stern(1.5 * exact)
@@ -122,7 +122,7 @@ def test_reallocation_after_stern_plane_failure(paper_run: qc.RunResult) -> None
 
     Catches reallocation made a no-op (cpp/scenario.cpp, the reallocation's time event): the
     depth objective starts with the stern plane alone, so the fault leaves it with no actuator
-    and only the reallocation brings the bow planes in (issue 4, test 5; the paper's section 3.3:
+    and only the reallocation brings the bow planes in (the paper's section 3.3:
     "Control set allocation ... can be changed dynamically with no overhead").
     """
     s = qc.paper_scenario()
@@ -136,7 +136,7 @@ def test_reallocation_after_stern_plane_failure(paper_run: qc.RunResult) -> None
     assert np.all(r.u[before][:, bow] == 0.0) and np.all(r.u_dot[before][:, bow] == 0.0)
     assert np.abs(r.u[after][:, bow]).max(axis=0).min() > np.radians(5)
     assert np.all(r.input("delta_s")[r.t >= 100.0] == 0.0)
-    # Depth is held with the bow planes alone to issue 4's criterion for the paper's run, 0.3 m
+    # Depth is held with the bow planes alone to the paper run's criterion, 0.3 m
     # over the last 100 s (measured 0.02-0.05 m over rounding-level changes of the start).
     z_ref = s.objective("depth").reference("z")
     assert np.abs(r.state("z") - z_ref)[r.t >= s.t_end - 100].max() < 0.3
@@ -172,7 +172,7 @@ def test_a_waypoint_speed_moves_the_propellers_preset_level() -> None:
 
     With the paper's P = 0.001 for n the penalty outweighs the speed objective and the
     propeller settles at its preset level u_f, so the vehicle keeps the leg's speed only if u_f
-    follows it: the trim rpm 2500 u / pi of 1.2 m/s (issue 4's steady-flight relation),
+    follows it: the trim rpm 2500 u / pi of 1.2 m/s (the steady-flight relation),
     954.93 rpm. Left at the preset's 1193.7 rpm (1.5 m/s) the vehicle would reach 1.47 m/s.
     """
     s = qc.paper_scenario()

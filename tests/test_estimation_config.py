@@ -1,4 +1,4 @@
-"""Issue 13's configuration errors name the key, and the NPS AUV II in a current is npsauv.m
+"""The estimation's configuration errors name the key, and the NPS AUV II in a current is npsauv.m
 when the current is zero (through the Python binding; the plain model is checked against the
 toolbox's values in tests/test_npsauv.py)."""
 

@@ -1,4 +1,4 @@
-"""Consistency of the continuous-discrete EKF (issue 13) over 50 seeded runs.
+"""Consistency of the continuous-discrete EKF over 50 seeded runs.
 
 The truth is the NPS AUV II at the paper's operating point (u = 1.1 m/s, z = 10 m, trim rpm,
 planes at zero) integrated by RK4 at 0.01 s with a Wiener process noise whose intensity is the

@@ -1,4 +1,4 @@
-"""Truth and model apart in the closed loop (issue 13): the truth is its own plant (perturbed, in a
+"""Truth and model apart in the closed loop: the truth is its own plant (perturbed, in a
 current, RK4), the sensors sample it and the EKF's estimate is injected into the controller's
 QSS2 model at every measurement. The scenario tables and their errors, seeds, and the paper's
 manoeuvre under the disturbed scenario with the EKF in the loop."""

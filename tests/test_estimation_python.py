@@ -81,7 +81,7 @@ def _read(text: str) -> qsscontrol.Scenario:
 
 # (the file's table text, the same mistake made in Python, the key named, the problem's words)
 BAD: list[tuple[str, Any, str, str]] = [
-    # A list where a mapping belongs (the example).
+    # A list where a mapping belongs.
     ("[truth]\ninput_bias = [0.0, -0.1]", lambda e: setattr(e, "truth", {"input_bias": [0.0, -0.1]}),
      "truth.input_bias", "expected a table"),
     ("truth = [1.0]", lambda e: setattr(e, "truth", [1.0]), "truth", "expected a table"),

@@ -1,4 +1,4 @@
-"""Fuzzing the scenario reader: any document either reads or raises ScenarioError (issue 9).
+"""Fuzzing the scenario reader: any document either reads or raises ScenarioError.
 
 Valid documents (the scenario files of the repository and a short one) are mutated: values
 replaced by wrong types, huge integers, NaN and infinities, nested garbage; keys removed or
@@ -208,7 +208,7 @@ def test_garbage_documents_read_or_raise_scenario_error(document: dict[str, Any]
     _read(dumps(document))
 
 
-# ------------------------------------------------------- the inputs that found bugs (issue 9)
+# --------------------------------------------------------------- the inputs that found bugs
 
 BUGS = {
     # OverflowError from float(int) in the reader, one key of each kind.

@@ -1,7 +1,7 @@
 """Gamma exact for every allowed horizon, the adaptive horizon rule, and angle handling.
 
 References: scipy.linalg.expm of the augmented matrix [[A, B], [0, 0]] (Gamma(tau) is its
-top-right block at tau), and bisection on it for the sign changes the issue measured.
+top-right block at tau), and bisection on it for the sign changes.
 """
 
 from __future__ import annotations
@@ -67,7 +67,7 @@ def test_objective_rows_of_gamma_are_exact() -> None:
 
 
 def test_the_series_the_controller_used_to_take_is_far_off_at_long_horizons() -> None:
-    # The issue's figures at trim (1.1 m/s): Gamma[z, delta_s] = 14.97 at 20 s, 29.5 at 30 s;
+    # The figures at trim (1.1 m/s): Gamma[z, delta_s] = 14.97 at 20 s, 29.5 at 30 s;
     # the 12-term series gives 95.0 and 14,054.
     A, B = PLANT.jacobian(*trim_point(1.1))
     for tau, exact in ((20.0, 14.97), (30.0, 29.5)):
@@ -95,7 +95,7 @@ DEPTH = ([Z, Q], [STERN, BOW_S, BOW_P])
 def test_the_stern_plane_takes_the_diving_sign_later_as_the_vehicle_slows(speed: float, crossing: float) -> None:
     A, B = PLANT.jacobian(*trim_point(speed))
     tau_c = sign_change(A, B, Z, STERN)
-    assert tau_c == pytest.approx(crossing, abs=0.01)  # the issue's measurements
+    assert tau_c == pytest.approx(crossing, abs=0.01)  # the measured crossings
     # The adaptive depth horizon: T = 1.8 s, or 1.125 tau_c once that is longer, rounded up to
     # the ladder step 1.8 / 32 s (never shorter than the sign change, never much longer).
     tau = _core.adaptive_horizons(A, B, [DEPTH[0]], [DEPTH[1]], 1.8, 60.0)[0]

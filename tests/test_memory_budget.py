@@ -1,9 +1,8 @@
-"""The memory budget of a run (issue 9): refused before it starts, stopped when it outgrows it.
+"""The memory budget of a run: refused before it starts, stopped when it outgrows it.
 
-Before, `simulate` had no bound at all (t_end = 1e12, or dq_min = 1e-300 with dq_rel = 0,
-recorded every event until the kernel killed the process) and a scenario's samples were held
-three times (C++ vectors, a copy in ScenarioRun::result(), numpy). The budgets here are tiny
-and set by the option, so each test runs in milliseconds.
+Without a bound, `simulate` with t_end = 1e12, or dq_min = 1e-300 with dq_rel = 0, would record
+every event until the kernel killed the process. The budgets here are tiny and set by the
+option, so each test runs in milliseconds.
 """
 
 from __future__ import annotations
@@ -59,7 +58,7 @@ def test_requested_samples_beyond_the_budget_are_refused_before_the_run() -> Non
 
 @pytest.mark.parametrize(("t_end", "dq_rel", "dq_min"), [(1e12, 1e-3, 1e-6), (10.0, 0.0, 1e-300)])
 def test_a_record_that_outgrows_the_budget_stops_the_run(t_end: float, dq_rel: float, dq_min: float) -> None:
-    """The issue's two cases: an endless run, and a vanishing quantum, sampled at every event."""
+    """Two cases: an endless run, and a vanishing quantum, sampled at every event."""
     with pytest.raises(qc.MemoryBudgetError, match=r"outgrew its memory budget of 1 MB at t = .*sample_times"):
         qc.simulate(qc.VanDerPol(1.0), [2.0, 0.0], t_end, dq_rel=dq_rel, dq_min=dq_min, memory_budget=10**6)
 

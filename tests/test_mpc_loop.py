@@ -1,7 +1,7 @@
 """A Python control law in the C++ QSS2 closed loop (CallbackController, run_with_python_law), and
 the LTV MPC flown through it (mpc_loop.run_mpc).
 
-References: issue 12's criteria on the paper-like manoeuvre (depth within 0.5 m from 150 s, heading
+References: the acceptance criteria on the paper-like manoeuvre (depth within 0.5 m from 150 s, heading
 within 0.02 rad from 90 s, no surface breach); the C++ PID adapter (the same law through the
 callback must give the same trajectory, bitwise); the rate-limited zero-order hold's exact
 recursion for a constant command.
@@ -207,7 +207,7 @@ def test_mpc_in_the_qss2_loop_meets_the_criteria(vehicle: str) -> None:
 
 def test_mpc_flies_the_papers_own_manoeuvre_from_its_file() -> None:
     """The paper's start (scenarios/paper.toml: 1.1 m/s, n ramping to the 1.5 m/s trim) under
-    `[controller] kind = "mpc"` with the tuned design: issue 12's criteria. (A 2 s plan failed
+    `[controller] kind = "mpc"` with the tuned design: the acceptance criteria. (A 2 s plan fails
     here, 8.8 m off from 150 s: the reason for the 5 s plan, scripts/tuning/mpc_design.py.)"""
     pytest.importorskip("osqp")
     s = qc.Scenario.from_toml(Path(__file__).resolve().parents[1] / "scenarios" / "paper.toml")

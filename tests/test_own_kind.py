@@ -69,7 +69,7 @@ def _file(tmp_path: Path, table: str) -> Path:
 def test_the_registry_is_the_package_s_kind_list() -> None:
     assert KIND in schema.controller_kinds() and KIND in schema.gain_tables()
     assert KIND in comparison.controller_kinds() and KIND in comparison.KINDS
-    assert KIND in schema.CONTROLLER_TABLES  # the old constant, computed when read
+    assert KIND in schema.CONTROLLER_TABLES  # the module-level constant, computed when read
 
 
 def test_a_registered_kind_flies_from_a_toml_file(tmp_path: Path) -> None:

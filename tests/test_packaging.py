@@ -52,8 +52,8 @@ def test_committed_data_file_matches_its_readme_entry(name: str) -> None:
 
 
 def test_no_test_reads_outside_the_repository() -> None:
-    # The reference data used to be read from the shared folder beside the checkout; a clone
-    # has none. (The path is assembled so that this file does not name it.)
+    # No test reads reference data from a shared folder beside the checkout: a clone has
+    # none. (The path is assembled so that this file does not name it.)
     outside = "../" + "shared"
     offenders = [str(p.relative_to(REPO)) for folder in ("tests", "cpp") for p in (REPO / folder).rglob("*")
                  if p.suffix in {".py", ".cpp", ".hpp", ".txt"} and outside in p.read_text(encoding="utf-8")]
@@ -76,7 +76,7 @@ def test_metadata_has_the_spdx_licence_and_the_licence_file() -> None:
     meta = importlib.metadata.metadata("qsscontrol")
     assert meta["License-Expression"] == "MIT"
     assert meta.get_all("License-File") == ["LICENSE"]
-    assert "License" not in meta  # the old table form is gone
+    assert "License" not in meta  # not the table form
     files = importlib.metadata.distribution("qsscontrol").files or []
     licence = [f for f in files if f.name == "LICENSE"]
     assert len(licence) == 1

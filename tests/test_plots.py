@@ -105,9 +105,9 @@ def paper_run() -> qc.RunResult:
 
 
 def test_fig7_shows_every_plane_and_says_which_coincide(paper_run: qc.RunResult) -> None:
-    """Guards issue 8.6: in fig. 7 delta_bs was drawn exactly under delta_bp in the same style
-    and could not be seen. In the paper's run the two side bow planes move together and the
-    top-bottom plane never moves: the legend says so, and every plane has its own style."""
+    """Fig. 7 shows every plane, though delta_bs runs exactly under delta_bp. In the paper's
+    run the two side bow planes move together and the top-bottom plane never moves: the legend
+    says so, and every plane has its own style."""
     from qsscontrol.plots.figures import planes_figure
 
     assert np.array_equal(paper_run.input("delta_bs"), paper_run.input("delta_bp"))  # the case in point
@@ -126,7 +126,7 @@ def test_fig7_shows_every_plane_and_says_which_coincide(paper_run: qc.RunResult)
 
 
 def test_fig7_legend_is_off_the_data(paper_run: qc.RunResult) -> None:
-    """Guards issue 8.6: fig. 7's legend covered data (inside the axes, over the lines)."""
+    """Fig. 7's legend covers no data (it is outside the axes, off the lines)."""
     from qsscontrol.plots.figures import planes_figure
 
     fig = planes_figure(paper_run)
@@ -143,7 +143,7 @@ def test_fig7_legend_is_off_the_data(paper_run: qc.RunResult) -> None:
 
 
 def test_every_angle_in_the_figures_is_in_degrees(box_short: qc.RunResult) -> None:
-    """Guards issue 8.6: fig. 6 showed radians, fig. 7 degrees. No axis or legend of any figure
+    """Figs. 6 and 7 both show degrees. No axis or legend of any figure
     says rad; fig. 6 draws the states converted (the result keeps radians)."""
     from qsscontrol.plots.figures import build_figures, gamma_figure
 
@@ -203,9 +203,9 @@ def test_gamma_series_limit_is_where_the_12_term_series_leaves_1_percent() -> No
 
 
 def test_gamma_figure_shows_the_sign_change_and_the_valid_range() -> None:
-    """Guards issue 8.6: gamma_z_stern.png ran its linear y axis to 27,000, so the sign change
-    at 1.6 s (values of about 1e-4 m/deg) was a flat line. Now the values at 1 s and 2 s lie
-    far apart on the axis, the crossing is drawn, and the valid tau range is shaded."""
+    """gamma_z_stern.png shows the sign change at 1.6 s (values of about 1e-4 m/deg), which a
+    linear y axis to 27,000 would flatten to a line: the values at 1 s and 2 s lie far apart on
+    the axis, the crossing is drawn, and the valid tau range is shaded."""
     from qsscontrol.results.analysis import gamma_series_limit, gamma_z_stern_exact
     from qsscontrol.plots.figures import gamma_figure
 

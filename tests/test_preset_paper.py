@@ -3,7 +3,7 @@
 Source: /work/shared/paper/objective-directed-control-auv.txt, section 4 (eq. 22 and the
 paragraph after it: input order, +-20 deg, 0..1500 rpm), section 4.1 (objectives, actuator
 sets, rate limits, P) and section 4.2 (the manoeuvre: dive 20 m, turn 0.9 rad, 1.1 -> 1.5 m/s).
-The start at trim and u_f = the trim rpm of u_r are issue 4's reading of the paper's
+The start at trim and u_f = the trim rpm of u_r are this preset's reading of the paper's
 "straight level flight" and "feed-forward term" (u = pi n / 2500 in steady straight flight).
 """
 
@@ -72,7 +72,7 @@ def test_the_manoeuvre_and_its_start_are_the_papers(source: str, s: qc.Scenario)
     assert s.objective("depth").reference("z") == x0["z"] + DIVE
     assert s.objective("depth").reference("q") == 0.0
     assert s.t_end == 300.0  # the paper's figures 5-7 span 300 s
-    # Planes at zero; n at the trim rpm of 1.1 m/s, u_f at that of 1.5 m/s (issue 4).
+    # Planes at zero; n at the trim rpm of 1.1 m/s, u_f at that of 1.5 m/s.
     np.testing.assert_array_equal(s.u0[:5], 0.0)
     assert s.u0[5] == pytest.approx(2500 * U_START / np.pi, rel=1e-15)
     np.testing.assert_array_equal(s.u_f[:5], 0.0)

@@ -1,4 +1,4 @@
-"""A plant written in Python in the closed loop (issue 11, item 5).
+"""A plant written in Python in the closed loop.
 
 A linear plant registered twice, as the C++ `LinearPlant` and as a `PythonPlant` with the same f
 and exact Jacobian, runs the same ODC scenario to the same events and states; a nonlinear
@@ -138,8 +138,8 @@ def test_python_plant_gives_the_cpp_plants_run(linear_models: tuple[str, str]) -
     for key in ("t", "x", "u", "u_dot", "horizon", "objective_values"):
         np.testing.assert_array_equal(cpp[key], py[key], err_msg=key)
     # And it is a controlled run: the position reaches its first reference (steady state p = 1 with
-    # F = K p, the trim, which is also the preset u_f) over the 5 s before the change. After the
-    # change to -0.5 the preset stays at the first trim (p is no surge role, so no feed-forward)
+    # F = K p, the trim, which is also the preset u_f) over the 5 s before the reference changes.
+    # After the change to -0.5 the preset stays at the first trim (p is no surge role, so no feed-forward)
     # and the penalty on F - u_f leaves an offset toward it: the position goes most of the way.
     t, x, u = cpp["t"], cpp["x"], cpp["u"]
     window = (t >= 15.0) & (t <= 20.0)

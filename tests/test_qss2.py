@@ -50,9 +50,8 @@ def test_van_der_pol_convergence() -> None:
 
 
 # 3. Lotka-Volterra against the public qss-solver engine (QSS2, numerical derivatives).
-# Source of these numbers: the project's issue 2 ("Foundation: the build, the event executor
-# and a validated QSS2 engine", test 3), which gives qss-solver's requantisations (both states
-# together) and its maximum errors over the run against a tight reference, for
+# The numbers are qss-solver's requantisations (both states together) and its maximum errors
+# over the run against a tight reference, for
 # x' = 0.1 x1 - 0.1 x1 x2, 0.1 x1 x2 - 0.1 x2 from (0.5, 0.5), t_end = 300, dQmin = 1e-6.
 QSS_SOLVER_LV = {
     # dq_rel: (requantisations, max error x1, max error x2)
@@ -100,7 +99,7 @@ def test_held_jacobian_second_derivative_is_the_papers_literal_scheme(lotka_volt
     error = np.abs(r.x - lotka_volterra_reference(r.t).T).max(axis=0)
     # The same number of events as qss-solver (3416; measured 3418) within the tolerance above...
     assert r.requantizations == pytest.approx(3416, rel=COUNT_TOLERANCE)
-    # ...but past qss-solver's errors by more than issue 2's 1.5x (measured 1.66x, 1.64x: the
+    # ...but past qss-solver's errors by more than 1.5x (measured 1.66x, 1.64x: the
     # finding that made the current-point curvature the default), and still of their order.
     ratio = error / np.array([4.7e-4, 6.0e-4])
     assert np.all(ratio > 1.5) and np.all(ratio < 2.0), ratio

@@ -1,8 +1,8 @@
 """QSS2 on plants whose states depend on no variable, or on inputs only, against closed forms.
 
-Issue 9: a state whose derivative depends on nothing (an empty row of the dependency pattern)
-never got its slope, not even at t = 0, in every Jacobian mode: `xdot = 1` stayed at x = 0 and
-a falling body hung in the air, with no error. Each test below failed before the fix.
+A state whose derivative depends on nothing (an empty row of the dependency pattern) still gets
+its slope, from t = 0 and in every Jacobian mode: an engine that missed it would leave `xdot = 1`
+at x = 0 and a falling body hung in the air, with no error. Each test below catches that.
 
 The error bounds are those of QSS on an integrator chain: a state whose derivative is
 piecewise constant is followed exactly (to rounding); a state whose derivative is another
@@ -33,7 +33,7 @@ def _falling_body_jacobian(x: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np
 
 @pytest.mark.parametrize(("jacobian", "second"), MODES)
 def test_constant_rate_reaches_t(jacobian: str, second: str) -> None:
-    """x' = 1 from 0: x(t) = t (x(10) = 0 before the fix)."""
+    """x' = 1 from 0: x(t) = t (x(10) = 0 if the slope is missed)."""
     plant = qc.PythonPlant(lambda x, u: np.array([1.0]), 1)
     r = qc.simulate(plant, [0.0], 10.0, dq_rel=0.0, dq_min=1e-3, sample_times=[0.0, 2.5, 10.0],
                     jacobian=jacobian, second_derivative=second)
@@ -61,7 +61,7 @@ def test_falling_body_sampled_at_every_event(jacobian: str, second: str) -> None
     plant = qc.PythonPlant(lambda x, u: np.array([x[1], -G]), 2)
     r = qc.simulate(plant, [100.0, 0.0], 4.0, dq_rel=0.0, dq_min=1e-3, jacobian=jacobian, second_derivative=second)
     assert r.t[-1] == 4.0
-    assert r.requantizations > 0  # v crosses its quantum 39 times: 0 events before the fix
+    assert r.requantizations > 0  # v crosses its quantum 39 times: 0 events if its slope is missed
     np.testing.assert_allclose(r.x[-1, 1], -G * 4.0, atol=1e-12)
     assert abs(r.x[-1, 0] - (100.0 - 8.0 * G)) <= 4e-3
 

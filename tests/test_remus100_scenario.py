@@ -1,4 +1,4 @@
-"""scenarios/remus100.toml: REMUS 100 under objective directed control (issue 11, item 4)."""
+"""scenarios/remus100.toml: REMUS 100 under objective directed control."""
 
 from __future__ import annotations
 

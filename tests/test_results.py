@@ -41,7 +41,7 @@ def eventful_run() -> qc.RunResult:
 
 
 def test_to_pandas_has_plain_column_names_and_units_in_attrs(paper_run: qc.RunResult) -> None:
-    """Guards issue 8.5: plain column names (units were inside them: "z [m]"), units in attrs."""
+    """Plain column names (not "z [m]"), the units in attrs."""
     frame = paper_run.to_pandas()
     assert frame.index.name == "t"
     assert np.array_equal(frame.index.to_numpy(), paper_run.t)
@@ -206,7 +206,7 @@ def _record(npz: Path) -> None:
          "counts_float", "objective_dropped"],
 )
 def test_load_refuses_damaged_arrays(short_run: qc.RunResult, tmp_path: Path, damage, expected: str) -> None:
-    """Guards issue 9.6: damaged arrays that still pass the .json's checksum (it is recorded
+    """Damaged arrays that still pass the .json's checksum (it is recorded
     again after the damage) are refused by their own checks, naming the .npz; without the
     recorded checksum the same damage is refused as a mismatched pair."""
     npz, summary = short_run.save(tmp_path / "run")
@@ -275,9 +275,9 @@ def _cut_scenario(meta: dict) -> None:
 )
 def test_load_refuses_a_damaged_json_that_still_parses(short_run: qc.RunResult, tmp_path: Path, change,
                                                        expected: str) -> None:
-    """Guards issue 9.6: a .json that parses but no longer describes its arrays loaded (and
-    `qsscontrol plot` then crashed); now every field's type and shape is checked, and the
-    error names the file."""
+    """A .json that parses but does not describe its arrays is refused (rather than loaded, for
+    `qsscontrol plot` to crash on): every field's type and shape is checked, and the error
+    names the file."""
     npz, summary = short_run.save(tmp_path / "run")
     _edit_json(summary, change)
     with pytest.raises(ValueError) as error:
@@ -287,7 +287,7 @@ def test_load_refuses_a_damaged_json_that_still_parses(short_run: qc.RunResult, 
 
 
 def test_load_of_a_deeply_nested_json_is_a_clear_error(tmp_path: Path) -> None:
-    """Guards issue 9.6: JSON nested 100,000 deep raised RecursionError out of `load`."""
+    """JSON nested 100,000 deep is a ValueError naming the file, not a RecursionError out of `load`."""
     summary = tmp_path / "run.json"
     summary.write_text("[" * 100_000 + "]" * 100_000)
     (tmp_path / "run.npz").write_bytes(b"")
@@ -336,9 +336,9 @@ def other_run() -> qc.RunResult:
 
 def test_a_crash_between_the_two_renames_leaves_a_pair_load_refuses(short_run: qc.RunResult, other_run: qc.RunResult,
                                                                     tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Guards issue 9.3: `save` replaced result.npz and then wrote result.json, so a crash in
-    between left new arrays beside the old JSON, and `load` took them as one result (201
-    samples against a JSON saying 101). The crash is simulated by an os.replace that fails on
+    """`save` replaces result.npz and then result.json; a crash in between leaves new arrays
+    beside the old JSON, which `load` refuses rather than take as one result (201 samples
+    against a JSON saying 101). The crash is simulated by an os.replace that fails on
     its second call (the .json's rename)."""
     from qsscontrol.results import run_result as results
 
@@ -363,9 +363,8 @@ def test_a_crash_between_the_two_renames_leaves_a_pair_load_refuses(short_run: q
 
 def test_a_save_killed_while_writing_leaves_the_previous_result(short_run: qc.RunResult, other_run: qc.RunResult,
                                                                 tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Guards issue 9.3: `save` wrote result.npz in place, so a save killed mid-write left the
-    previous result at 0 bytes. Now the arrays go to a temporary first: the old pair stays
-    whole and loads equal to what was saved."""
+    """A save killed mid-write leaves the previous result, not one at 0 bytes: the arrays go to
+    a temporary first, so the old pair stays whole and loads equal to what was saved."""
     from qsscontrol.results import run_result as results
 
     short_run.save(tmp_path)
@@ -395,7 +394,7 @@ def test_saved_files_get_the_usual_permissions(short_run: qc.RunResult, tmp_path
 
 
 def test_a_truncated_npz_is_refused(short_run: qc.RunResult, tmp_path: Path) -> None:
-    """Guards issue 9.3: a .npz cut short (a copy or a download stopped half way) is refused by
+    """A .npz cut short (a copy or a download stopped half way) is refused by
     the checksum, naming the file."""
     npz, _ = short_run.save(tmp_path / "run")
     npz.write_bytes(npz.read_bytes()[: npz.stat().st_size // 2])
@@ -404,7 +403,7 @@ def test_a_truncated_npz_is_refused(short_run: qc.RunResult, tmp_path: Path) -> 
 
 
 def test_a_swapped_json_is_refused(short_run: qc.RunResult, other_run: qc.RunResult, tmp_path: Path) -> None:
-    """Guards issue 9.3: the .json of another result beside an .npz (copied over it) is refused,
+    """The .json of another result beside an .npz (copied over it) is refused,
     although both files are whole and of the same format."""
     npz, _ = short_run.save(tmp_path / "a" / "run")
     _, other_summary = other_run.save(tmp_path / "b" / "run")
@@ -435,15 +434,15 @@ def test_term_response_of_the_paper_depth_step(paper_run: qc.RunResult) -> None:
     assert depth.start == 10.0 and depth.target == 30.0 and depth.unit == "m"
     # Lower bound from physics, not from the run: the last 19 m of the dive (to within the 1 m
     # band) cannot go faster than u sin(theta) with u <= 1.5 m/s and |theta| <= 40 deg (the safe
-    # envelope), 19.7 s. Upper: within 1 m by 150 s, implied by issue 10's outcome (within
-    # 0.3 m from 150 s).
+    # envelope), 19.7 s. Upper: within 1 m by 150 s, implied by the paper run's outcome
+    # (within 0.3 m from 150 s).
     assert 19.0 / (1.5 * np.sin(np.radians(40.0))) < depth.settling_time < 150.0
     # A regression guard, not a reference: the default dives past the reference by 2.13 m
     # (10.7 % of the step; 1.03 m with the fixed 1.8 s horizon, README's outcome table); 2.5 m
     # flags a change of the dive of more than about 0.4 m.
     assert 0.0 < depth.overshoot < 2.5
     assert depth.overshoot_percent == pytest.approx(100 * depth.overshoot / 20.0)
-    # Issue 10's outcome: within 0.16 m over the last 100 s, so at 300 s too.
+    # The paper run's outcome (README's outcome table): within 0.16 m over the last 100 s, so at 300 s too.
     assert abs(depth.final_error) < 0.16
     assert depth.iae == pytest.approx(iae_per_term(paper_run)["depth.z"])
     heading = term_response(paper_run, "heading.psi", band=0.02)
@@ -503,7 +502,7 @@ def _paths(value, prefix=()):
 
 
 def test_load_of_randomly_damaged_json_raises_only_value_error(short_run: qc.RunResult, tmp_path: Path) -> None:
-    """A sweep beside the targeted cases above (issue 9.6): whatever one value of the .json is
+    """A sweep beside the targeted cases above: whatever one value of the .json is
     replaced by (or removed), `load` raises ValueError naming the file, never TypeError,
     KeyError, IndexError or anything from deeper down. The only damage it cannot see is a
     statistic replaced by another number (the statistics are not checksummed; entries beyond

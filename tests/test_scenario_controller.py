@@ -1,6 +1,6 @@
 """The controller is part of the scenario: `[controller] kind = "pid"` with its own gains table
 flies from a file through `run`, the command line and `compare`; bad configuration is named by
-its key path; the tables round-trip. Criteria are issue 12's (as tests/test_baseline_loop.py):
+its key path; the tables round-trip. The criteria are those of tests/test_baseline_loop.py:
 depth within 0.5 m of 30 m from 150 s, heading within 0.02 rad of 0.9 rad from 90 s, no surface
 breach."""
 

@@ -161,7 +161,7 @@ def test_an_old_flat_name_warns_and_reads_and_writes_the_nested_field() -> None:
     with pytest.warns(DeprecationWarning, match="use Scenario.controller.boundary_layer"):
         assert s.boundary_layer == 0.25
     assert qc.Scenario.from_toml_string(s.to_toml_string()).controller.boundary_layer == 0.25
-    # The old flat dict form maps to the nested fields too (without a warning: no attribute was used).
+    # The flat dict form maps to the nested fields too (without a warning: no attribute was used).
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         assert qc.Scenario.from_core({"boundary_layer": 0.3, "dq_rel": 2e-3}).controller.boundary_layer == 0.3

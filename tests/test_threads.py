@@ -1,8 +1,8 @@
-"""One `_core.ScenarioRun` used from two threads at once (issue 9).
+"""One `_core.ScenarioRun` used from two threads at once.
 
-`advance` releases the GIL, so before the guard two threads stepped the same executor
-together: garbage states, hangs, or an Eigen assertion in a Debug build. Now the second
-caller gets a RuntimeError at once and the run it did not touch stays correct.
+`advance` releases the GIL, so without a guard two threads would step the same executor
+together: garbage states, hangs, or an Eigen assertion in a Debug build. The second caller
+gets a RuntimeError at once and the run it did not touch stays correct.
 """
 
 from __future__ import annotations

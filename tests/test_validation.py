@@ -206,7 +206,7 @@ def test_run_takes_any_integer_count_of_chunks() -> None:
     assert reached == pytest.approx([5.0 / 3, 10.0 / 3, 5.0])
 
 
-# ------------------------------------------------------ bounds on a run's cost (issue 9)
+# -------------------------------------------------------------- bounds on a run's cost
 
 def _with_waypoints(period: float) -> qc.Scenario:
     s = qc.paper_scenario()
