@@ -3,7 +3,7 @@
 Every figure is a ratio against a baseline measured in the same process, so that the load of
 a shared machine cancels as far as it can:
 - f-equivalents: (wall time / events) / (time of one plain f at the states the run visited,
-  vectorised), per integrator event and per event of either kind (issue 15's target: 8 per
+  vectorised), per integrator event and per event of either kind (the target: 8 per
   integrator event on the paper's manoeuvre);
 - the profile split QSS2 model updates / controller / executor (the in-process Profile clocks);
 - Python against the core: `qsscontrol.run` end to end (scenario in, arrays out) against the
@@ -144,9 +144,9 @@ CONFIGURATIONS: list[tuple[str, dict[str, Any]]] = [
       "controller.series_terms": 4}),
     ("series of 4 terms, literal horizon, bang-bang",
      {"horizon.policy": "literal", "controller.boundary_layer": 0.0, "controller.series_terms": 4}),
-    # The controller of 8a71d99, on which issue 15 measured 24 f per integrator event (the
-    # same 17,355 events): the series of 12 terms at a fixed 1.8 s, bang-bang, E at x_bar.
-    ("issue 15's: series 12, fixed 1.8 s, bang-bang, E at x_bar",
+    # The reference configuration the 8 f target is set against (the same 17,355 events): the
+    # series of 12 terms at a fixed 1.8 s, bang-bang, E at x_bar.
+    ("reference: series 12, fixed 1.8 s, bang-bang, E at x_bar",
      {"horizon.policy": "fixed", "horizon.length": 1.8, "controller.boundary_layer": 0.0,
       "controller.series_terms": 12, "controller.gradient": "current", "controller.envelope_guard": False}),
 ]

@@ -1,5 +1,5 @@
 """Benchmark (not a test): QSS2 requantisations per second on Van der Pol, dQrel = 1e-4, and
-the cost of one transition on Lotka-Volterra, dQrel = 1e-5 over 30,000 s (issue 15's target 2:
+the cost of one transition on Lotka-Volterra, dQrel = 1e-5 over 30,000 s (the target:
 below qss-solver's cost on the same run; `bench/bench_qss_solver.sh` builds qss-solver and
 alternates the two on this machine).
 

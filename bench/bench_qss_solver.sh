@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Benchmark (not a test): our QSS2 engine against qss-solver's (CIFASIS) on the same machine,
 # Lotka-Volterra der(x1) = 0.1 x1 - 0.1 x1 x2, der(x2) = 0.1 x1 x2 - 0.1 x2, x(0) = (0.5, 0.5),
-# 30,000 s, dQrel 1e-5, dQmin 1e-6 (issue 15, target 2).
+# 30,000 s, dQrel 1e-5, dQmin 1e-6.
 #
 #   QSS_SOLVER_SRC=/path/to/qss-solver bash bench/bench_qss_solver.sh   [ROUNDS=5] [PYTHON=...]
 #

@@ -1,4 +1,4 @@
-"""Regenerates docs/estimation_*.png (issue 13): `.venv/bin/python docs/estimation_figures.py`."""
+"""Regenerates docs/estimation_*.png: `.venv/bin/python docs/estimation_figures.py`."""
 
 from __future__ import annotations
 

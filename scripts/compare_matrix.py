@@ -1,4 +1,4 @@
-"""The comparison matrix of issue 12: every scenario of the harness under every controller.
+"""The comparison matrix: every scenario of the harness under every controller.
 
     .venv/bin/python scripts/compare_matrix.py [--out out/compare_matrix] [--controllers odc,pid,smc]
                                                 [--cases paper,box,...] [--figures paper,box] [--no-csv]
@@ -11,9 +11,9 @@ baselines' stern channel is lost, nothing takes over). Each is flown by qsscontr
 the same QSS2 loop; mpc is added when compare runs it in the loop (not while it is marked
 NOT_IN_LOOP).
 
-Criteria (compare_metrics): the paper's manoeuvre, on both vehicles and stuck, issue 12's (depth
-within 0.5 m from 150 s, heading within 0.02 rad from 90 s); the envelope cases the horizon
-issue's (both bands over the last 100 s); the box every waypoint reached. All: never above the
+Criteria (compare_metrics): the paper's manoeuvre, on both vehicles and stuck, depth
+within 0.5 m from 150 s and heading within 0.02 rad from 90 s; the envelope cases both bands
+over the last 100 s; the box every waypoint reached. All: never above the
 surface, |theta| <= 40 deg, |phi| <= 10 deg, no safe-envelope violation.
 
 Writes matrix.csv, matrix.md (the full table and the envelope summary) and, for --figures, the

@@ -1,4 +1,4 @@
-"""The figures of the README's "Steady state" section (issue 10, point 6).
+"""The figures of the README's "Steady state" section.
 
 docs/limit_cycle_vs_quantum.png: over [600 s, 3600 s] of the paper's run extended, the depth
 error's amplitude and the planes' motion against the quantum, for the paper's slope rule

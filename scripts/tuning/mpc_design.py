@@ -12,7 +12,7 @@ with 2 s of plan the MPC barely dives below 1.5 m/s (the planes' effect on depth
 through pitch, as the cube of the time: over 2 s it is too small to pay for the plane weight; at
 0.9 m/s it pitches 0.4 deg and stays 28 m short of a 30 m dive), and it fails the paper's
 manoeuvre (8.8 m off from 150 s). 25 steps of 0.2 s fly it (0.14 m) but cost 24 times as much per
-update (27 ms against 1.1 ms); 10 steps of 0.5 s fly it too (0.37 m from 150 s) at the old cost,
+update (27 ms against 1.1 ms); 10 steps of 0.5 s fly it too (0.37 m from 150 s) at 1.1 ms,
 but pitch REMUS 100 to 41.3 deg, past its 40 deg envelope; a pitch weight of 5 keeps it at
 37.6 deg (1: 41.4) and brings the paper's run to 0.22 m from 150 s and 0.011 rad from 90 s. That
 plan chatters, though: the stern plane travels 73 rad in the paper's 300 s (NPS AUV II), swinging
