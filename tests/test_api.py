@@ -65,8 +65,13 @@ def test_shipped_scenarios_are_described_by_their_first_comment(shipped: Path) -
     described = scenario_module.describe_scenarios()
     assert list(described) == ["paper", "box", "envelope/slow_start"]
     assert described["envelope/slow_start"] == "A slow start: 60 s at the preset."
-    first = next(line for line in (SCENARIOS / "box.toml").read_text().splitlines() if line.startswith("#"))
-    assert described["box"] == first.lstrip("#").strip()
+    # A sentence that runs over two comment lines is described whole, up to its full stop.
+    (shipped / "two_lines.toml").write_text("# The first sentence runs\n# over two lines. A second one.\nt_end = 1.0\n")
+    assert scenario_module.describe_scenarios()["two_lines"] == "The first sentence runs over two lines."
+    assert described["box"] == "The box: four legs of 150 m at 20-30 m depth under waypoint guidance (ALOS)."
+    # A title line stands alone when the text below it begins a sentence of its own.
+    (shipped / "titled.toml").write_text("# A title\n# The text begins here.\nt_end = 1.0\n")
+    assert scenario_module.describe_scenarios()["titled"] == "A title"
 
 
 def test_without_shipped_files_only_the_preset_has_a_name(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -1,7 +1,7 @@
 """Plant models registered from Python, so that a closed-loop scenario can run them.
 
 `register_plant_model(name, make, descriptor)` puts a model into the C++ plant registry: a
-scenario with `plant_model = name` (the C++ `Scenario.plant.model`) then builds its plant by
+scenario with `[plant] model = name` (`Scenario.plant.model`) then builds its plant by
 calling `make(variant, parameters)` and reads its names, limits, penalties, quanta, trim,
 reference ranges, safe envelope and roles from the descriptor, exactly as for the built-in
 NPS AUV II and REMUS 100. The plant may be a `PythonPlant` (every f and Jacobian call crosses
@@ -209,7 +209,7 @@ def register_plant_model(
     description: str = "",
     trim: Trim | None = None,
 ) -> None:
-    """Registers a plant model that scenarios can choose with `plant_model = name`.
+    """Registers a plant model that scenarios can choose with `[plant] model = name`.
 
     `make(variant, parameters)` returns the plant (a `PythonPlant` or a bound C++ plant) for a
     variant (the first of `variants` by default, "" when there are none) and the parameters

@@ -340,8 +340,8 @@ def gamma_figure(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | Non
                  series_limit: float | None = None, exact: np.ndarray | None = None) -> Figure:
     """Gamma[z, delta_s](tau) at trim, in m/deg: its sign decides whether the stern plane dives.
 
-    `gamma_z_ds` is the truncated series the law uses (in m/rad, as computed), `exact` the
-    untruncated Gamma (dashed), `series_limit` the longest tau for which the series holds
+    `gamma_z_ds` is the paper's 12-term series (in m/rad, as computed), `exact` the untruncated
+    Gamma (dashed), which the default law uses (`controller.series_terms = 0`), `series_limit` the longest tau for which the series holds
     (analysis.gamma_series_limit: the valid range is shaded). The y axis is symmetric-log, so
     the values of about 1e-4 m/deg around the sign change show beside the large ones.
     """
@@ -350,9 +350,9 @@ def gamma_figure(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | Non
     if series_limit is not None:
         ax.axvspan(float(taus[0]), min(series_limit, float(taus[-1])), color="C2", alpha=0.12, lw=0,
                    label=f"valid tau: the 12-term series within 1 % of exact (tau <= {series_limit:.1f} s)")
-    ax.plot(taus, np.asarray(gamma_z_ds) * per_degree, color="C0", label="12-term series (what the law uses)")
+    ax.plot(taus, np.asarray(gamma_z_ds) * per_degree, color="C0", label="the paper's 12-term series")
     if exact is not None:
-        ax.plot(taus, np.asarray(exact) * per_degree, color="k", ls="--", lw=0.9, label="exact (untruncated)")
+        ax.plot(taus, np.asarray(exact) * per_degree, color="k", ls="--", lw=0.9, label="exact (what the default law uses)")
     ax.axhline(0.0, color="k", lw=0.6)
     if crossing is not None:
         ax.axvline(crossing, ls=":", color="r", lw=1.2,

@@ -51,12 +51,14 @@ _MOST_JSON_DEPTH = 20
 
 @dataclass(eq=False)
 class RunResult:
-    """A closed-loop run sampled every `scenario.sample_period` (exact QSS2 polynomials).
+    """A closed-loop run sampled every `scenario.sample_period` (the integrator's exact polynomials).
 
-    x (len(t), 12) states, u / u_dot (len(t), 6) inputs and their slopes, horizon the tau of
-    the last control calculation before each sample, objective_values (len(t), objectives),
-    references (len(t), terms) labelled "objective.state", waypoint_index the active waypoint
-    (-1 without guidance; len(waypoints) once all are reached). Angles in rad, n in rpm.
+    x (len(t), n) states and u / u_dot (len(t), m) inputs and their slopes, in the plant's order
+    (`state_names`, `input_names`; n = 12 and m = 6 for the NPS AUV II, m = 3 for REMUS 100),
+    horizon the tau of the last control calculation before each sample, objective_values
+    (len(t), objectives), references (len(t), terms) labelled "objective.state", waypoint_index
+    the active waypoint (-1 without guidance; len(waypoints) once all are reached). Units are the
+    plant descriptor's (`state_unit`, `input_unit`): angles in rad.
 
     `a == b` is True when every array (shape, dtype and values; NaN equal to NaN only where
     both have one) and every other field is exactly equal.

@@ -427,7 +427,7 @@ def scenario_names() -> list[str]:
 
 
 def describe_scenarios() -> dict[str, str]:
-    """Name -> what it is (the first comment line of its file), for every name `run` takes."""
+    """Name -> what it is (the first sentence of its file's opening comment), for every name `run` takes."""
     files = shipped_scenarios()
     described = {PRESET_NAME: _PRESET_DESCRIPTION}
     for name, entry in files.items():
@@ -437,19 +437,31 @@ def describe_scenarios() -> dict[str, str]:
 
 
 def _first_comment(entry: Traversable) -> str:
+    """The comment before the first key, as a title: its first line when that line stands alone
+    (the next one begins a sentence of its own, or is an empty comment), else its first sentence
+    over as many lines as it runs."""
     try:
         text = entry.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as error:
         return f"(unreadable: {error})"
+    words: list[str] = []
     for line in text.splitlines():
         stripped = line.strip()
-        if stripped.startswith("#"):
-            comment = stripped.lstrip("#").strip()
-            if comment:
-                return comment
-        elif stripped:
-            break  # the first comment must come before the first key
-    return ""
+        if not stripped.startswith("#"):
+            if stripped or words:
+                break  # the comment must come before the first key; a blank line ends it
+            continue
+        comment = stripped.lstrip("#").strip()
+        if not comment:
+            if words:
+                break
+            continue
+        if words and comment[0].isupper() and not words[-1].endswith((",", ";", ":")):
+            break  # a title line, the text below it begins anew
+        words.append(comment)
+    paragraph = " ".join(words)
+    end = paragraph.find(". ")
+    return paragraph[: end + 1] if end >= 0 else paragraph
 
 
 @dataclass(frozen=True)
