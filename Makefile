@@ -29,8 +29,8 @@ system-deps:
 	@echo "==> Debian packages (scripts/system-deps.sh)"
 	@bash scripts/system-deps.sh
 
-# The environment comes from the committed lock (requirements/*.txt, written by `make lock`):
-# build.txt holds the build tools, test.txt everything the venv has (build tools, the package's
+# The environment comes from the committed lock (requirements/requirements-*.txt, written by `make lock`):
+# requirements-build.txt holds the build tools, requirements-test.txt everything the venv has (build tools, the package's
 # dependencies, its test and docs extras), each at one exact version, so that a venv made on any day
 # is the same. LOCK=off takes the newest release of everything instead (`make test-latest`).
 LOCK ?= on
@@ -38,12 +38,12 @@ LOCK ?= on
 PACKAGE_BUILD_DIR ?= build/{wheel_tag}
 PIP_INSTALL := $(PY) scripts/pip_progress.py $(VENV)/install.log --
 ifeq ($(LOCK),on)
-BUILD_REQUIREMENTS := -r requirements/build.txt
-DEPENDENCY_REQUIREMENTS := -r requirements/test.txt
+BUILD_REQUIREMENTS := -r requirements/requirements-build.txt
+DEPENDENCY_REQUIREMENTS := -r requirements/requirements-test.txt
 PACKAGE_INSTALL := --no-deps
 else
-BUILD_REQUIREMENTS := --upgrade -r requirements/build.in
-DEPENDENCY_REQUIREMENTS := --upgrade --upgrade-strategy eager -r requirements/build.in
+BUILD_REQUIREMENTS := --upgrade -r requirements/requirements-build.in
+DEPENDENCY_REQUIREMENTS := --upgrade --upgrade-strategy eager -r requirements/requirements-build.in
 PACKAGE_INSTALL := --upgrade --upgrade-strategy eager
 endif
 
@@ -54,13 +54,13 @@ $(VENV)/.created: | system-deps
 
 # The build requirements live in the venv (pyproject.toml's [build-system] list plus CMake and
 # Ninja), so that the package builds without pip's isolated environment.
-$(VENV)/.build-deps: $(VENV)/.created requirements/build.txt Makefile
-	@echo "==> installing the build tools ($(if $(filter on,$(LOCK)),requirements/build.txt,newest releases))"
+$(VENV)/.build-deps: $(VENV)/.created requirements/requirements-build.txt Makefile
+	@echo "==> installing the build tools ($(if $(filter on,$(LOCK)),requirements/requirements-build.txt,newest releases))"
 	$(PIP_INSTALL) $(BUILD_REQUIREMENTS)
 	touch $@
 
-$(VENV)/.dependencies: $(VENV)/.build-deps requirements/test.txt
-	@echo "==> installing the dependencies ($(if $(filter on,$(LOCK)),requirements/test.txt,newest releases))"
+$(VENV)/.dependencies: $(VENV)/.build-deps requirements/requirements-test.txt
+	@echo "==> installing the dependencies ($(if $(filter on,$(LOCK)),requirements/requirements-test.txt,newest releases))"
 	$(PIP_INSTALL) $(DEPENDENCY_REQUIREMENTS)
 	touch $@
 
@@ -80,7 +80,7 @@ $(VENV)/.werror-$(WERROR): $(VENV)/.created
 	rm -f $(VENV)/.werror-*
 	touch $@
 
-# Writes the lock anew from requirements/build.in and pyproject.toml (the newest releases that
+# Writes the lock anew from requirements/requirements-build.in and pyproject.toml (the newest releases that
 # fit), with pip-tools in a venv of its own. Then `make test` in a fresh clone checks it.
 LOCK_VENV := build/lock-venv
 PIP_COMPILE := $(LOCK_VENV)/bin/pip-compile -q --upgrade --allow-unsafe --strip-extras \
@@ -90,10 +90,10 @@ lock:
 	rm -rf $(LOCK_VENV)
 	$(PYTHON) -m venv $(LOCK_VENV)
 	$(LOCK_VENV)/bin/python -m pip install -q pip-tools
-	@echo "==> requirements/build.txt"
-	$(PIP_COMPILE) -o requirements/build.txt requirements/build.in
-	@echo "==> requirements/test.txt"
-	$(PIP_COMPILE) --extra test --extra docs -o requirements/test.txt requirements/build.in pyproject.toml
+	@echo "==> requirements/requirements-build.txt"
+	$(PIP_COMPILE) -o requirements/requirements-build.txt requirements/requirements-build.in
+	@echo "==> requirements/requirements-test.txt"
+	$(PIP_COMPILE) --extra test --extra docs -o requirements/requirements-test.txt requirements/requirements-build.in pyproject.toml
 
 # The whole test command in a venv of its own that takes the newest release of everything (no
 # lock): for the day the lock is refreshed. Not part of `make test`.

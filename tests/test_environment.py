@@ -14,7 +14,7 @@ ROOT = Path(__file__).resolve().parents[1]
 REQUIREMENTS = ROOT / "requirements"
 PIN = re.compile(r"^([A-Za-z0-9][A-Za-z0-9._-]*)==([^\s;#]+)")
 
-if not (REQUIREMENTS / "test.txt").is_file():
+if not (REQUIREMENTS / "requirements-test.txt").is_file():
     pytest.skip("needs the source checkout (requirements/)", allow_module_level=True)
 
 from packaging.requirements import Requirement  # noqa: E402  (after the skip: packaging is a build tool)
@@ -40,10 +40,10 @@ def test_pins_parses_a_lock_line_and_ignores_comments(tmp_path: Path) -> None:
 
 
 def test_the_test_lock_holds_the_build_lock() -> None:
-    build, test = pins(REQUIREMENTS / "build.txt"), pins(REQUIREMENTS / "test.txt")
-    assert build, "requirements/build.txt pins nothing"
+    build, test = pins(REQUIREMENTS / "requirements-build.txt"), pins(REQUIREMENTS / "requirements-test.txt")
+    assert build, "requirements/requirements-build.txt pins nothing"
     differing = {name: (version, test.get(name)) for name, version in build.items() if test.get(name) != version}
-    assert not differing, f"build.txt and test.txt disagree (build, test): {differing}; run `make lock`"
+    assert not differing, f"requirements-build.txt and requirements-test.txt disagree (build, test): {differing}; run `make lock`"
 
 
 def test_every_requirement_of_pyproject_is_locked_inside_its_range() -> None:
@@ -54,13 +54,13 @@ def test_every_requirement_of_pyproject_is_locked_inside_its_range() -> None:
         *project["project"]["optional-dependencies"]["test"],
         *project["project"]["optional-dependencies"]["docs"],
     ]
-    locked = pins(REQUIREMENTS / "test.txt")
+    locked = pins(REQUIREMENTS / "requirements-test.txt")
     problems = []
     for text in wanted:
         requirement = Requirement(text)
         name = canonicalize_name(requirement.name)
         if name not in locked:
-            problems.append(f"{text}: not in requirements/test.txt")
+            problems.append(f"{text}: not in requirements/requirements-test.txt")
         elif not requirement.specifier.contains(Version(locked[name]), prereleases=True):
             problems.append(f"{text}: locked at {locked[name]}")
     assert not problems, "; ".join(problems) + " (run `make lock`)"
@@ -70,7 +70,7 @@ def test_the_makefile_venv_has_exactly_the_locked_versions() -> None:
     venv = (ROOT / ".venv").resolve()
     if Path(sys.prefix).resolve() != venv:
         pytest.skip(f"runs in the Makefile's locked venv ({venv}), not in {sys.prefix}")
-    locked = pins(REQUIREMENTS / "test.txt")
+    locked = pins(REQUIREMENTS / "requirements-test.txt")
     installed = {
         canonicalize_name(dist.metadata["Name"]): dist.version
         for dist in metadata.distributions()
@@ -79,4 +79,4 @@ def test_the_makefile_venv_has_exactly_the_locked_versions() -> None:
     wrong = {name: (installed.get(name), version) for name, version in locked.items() if installed.get(name) != version}
     extra = sorted(set(installed) - set(locked))
     assert not wrong, f"installed vs locked: {wrong}"
-    assert not extra, f"installed but not in requirements/test.txt: {extra}"
+    assert not extra, f"installed but not in requirements/requirements-test.txt: {extra}"
