@@ -336,56 +336,52 @@ ControllerKind odc_kind() {
   return k;
 }
 
-ControllerKind pid_kind() {
+// A sampled baseline's kind (PID, SMC): its law's config from the resolved gains and the
+// plant's descriptor, flown by its closed-loop adapter on the inputs the config drives.
+template <class Autopilot, class MakeConfig, class DrivenInputs>
+ControllerKind sampled_baseline_kind(const char* name, const char* description, std::vector<GainRow> gains,
+                                     MakeConfig make_config, DrivenInputs driven_inputs) {
   ControllerKind k;
-  k.name = "pid";
-  k.description = "PID autopilots in the structure of SIMremus100.m (heading, depth, speed)";
-  k.gains = gain_rows(pid_gain_table());
-  k.make = [](const ControllerRequest& r) -> ControllerFactory {
+  k.name = name;
+  k.description = description;
+  k.gains = std::move(gains);
+  k.make = [name, make_config, driven_inputs](const ControllerRequest& r) -> ControllerFactory {
     const PlantDescriptor d = describe_plant(r.plant);
-    return [resolved = r.gains, d, times = r.times](Integrator& integrator, Actuators& actuators,
-                                                   const StateSource& source, const ControllerConfig& config)
-               -> std::unique_ptr<ClosedLoopController> {
+    return [name, make_config, driven_inputs, resolved = r.gains, d, times = r.times](
+               Integrator& integrator, Actuators& actuators, const StateSource& source,
+               const ControllerConfig& config) -> std::unique_ptr<ClosedLoopController> {
       const SampledStart s = sampled_start(d, integrator, config);
-      const PidAutopilotConfig c = pid_config(resolved, d, config.rate_limit, s.initial_rpm, s.feedforward);
-      std::vector<int> driven = {c.indices.rudder, c.indices.stern};
-      if (c.indices.propeller >= 0) driven.push_back(c.indices.propeller);
-      auto pid = std::make_unique<PidController>("pid", PidAutopilot(c), integrator, actuators, source, d.roles,
-                                                 std::move(driven), s.depth, s.heading, s.speed, times);
-      pid->mirror_references(config.objectives);
-      return pid;
+      const auto c = make_config(resolved, d, config.rate_limit, s.initial_rpm, s.feedforward);
+      auto controller = std::make_unique<SampledBaseline<Autopilot>>(
+          name, Autopilot(c), integrator, actuators, source, d.roles, driven_inputs(c), s.depth, s.heading, s.speed,
+          times);
+      controller->mirror_references(config.objectives);
+      return controller;
     };
   };
-  k.check = [](const Gains& g, const PlantDescriptor& d, const Vector& rate_limit, double initial, double preset) {
-    pid_config(g, d, rate_limit, initial, preset);
-  };
+  k.check = [make_config](const Gains& g, const PlantDescriptor& d, const Vector& rate_limit, double initial,
+                          double preset) { make_config(g, d, rate_limit, initial, preset); };
   return k;
 }
 
+ControllerKind pid_kind() {
+  return sampled_baseline_kind<PidAutopilot>(
+      "pid", "PID autopilots in the structure of SIMremus100.m (heading, depth, speed)", gain_rows(pid_gain_table()),
+      pid_config, [](const PidAutopilotConfig& c) {
+        std::vector<int> driven = {c.indices.rudder, c.indices.stern};
+        if (c.indices.propeller >= 0) driven.push_back(c.indices.propeller);
+        return driven;
+      });
+}
+
 ControllerKind smc_kind() {
-  ControllerKind k;
-  k.name = "smc";
-  k.description = "sliding-mode autopilots after Healey and Lienard (1993), steering and diving";
-  k.gains = gain_rows(smc_gain_table());
-  k.make = [](const ControllerRequest& r) -> ControllerFactory {
-    const PlantDescriptor d = describe_plant(r.plant);
-    return [resolved = r.gains, d, times = r.times](Integrator& integrator, Actuators& actuators,
-                                                   const StateSource& source, const ControllerConfig& config)
-               -> std::unique_ptr<ClosedLoopController> {
-      const SampledStart s = sampled_start(d, integrator, config);
-      const SmcAutopilotConfig c = smc_config(resolved, d, config.rate_limit, s.initial_rpm, s.feedforward);
-      std::vector<int> driven = {c.steering.input, c.diving.input};
-      if (c.propeller >= 0) driven.push_back(c.propeller);
-      auto smc = std::make_unique<SmcController>("smc", SmcAutopilot(c), integrator, actuators, source, d.roles,
-                                                 std::move(driven), s.depth, s.heading, s.speed, times);
-      smc->mirror_references(config.objectives);
-      return smc;
-    };
-  };
-  k.check = [](const Gains& g, const PlantDescriptor& d, const Vector& rate_limit, double initial, double preset) {
-    smc_config(g, d, rate_limit, initial, preset);
-  };
-  return k;
+  return sampled_baseline_kind<SmcAutopilot>(
+      "smc", "sliding-mode autopilots after Healey and Lienard (1993), steering and diving",
+      gain_rows(smc_gain_table()), smc_config, [](const SmcAutopilotConfig& c) {
+        std::vector<int> driven = {c.steering.input, c.diving.input};
+        if (c.propeller >= 0) driven.push_back(c.propeller);
+        return driven;
+      });
 }
 
 // Python's MPC: known to the core (a scenario may choose it, validation knows it), flown through
