@@ -212,7 +212,8 @@ void bind_estimation(py::module_& m) {
       .def_readwrite("P0", &EstimatorConfig::P0)
       .def_readwrite("Q", &EstimatorConfig::Q)
       .def_readwrite("max_step", &EstimatorConfig::max_step)
-      .def_readwrite("true_period", &EstimatorConfig::true_period);
+      .def_readwrite("true_period", &EstimatorConfig::true_period)
+      .def_readwrite("injection", &EstimatorConfig::injection);
   py::class_<EstimationSettings>(m, "EstimationSettings",
                                  "[truth], [current], [sensors.<name>] and [estimator] of a scenario.")
       .def(py::init<>())
@@ -251,5 +252,6 @@ py::dict estimation_record_to_dict(EstimationRecord&& r) {
   out["nis_dimension"] = take(std::move(r.nis_dimension));
   out["truth_steps"] = r.truth_steps;
   out["injections"] = r.injections;
+  out["requantised"] = r.requantised;
   return out;
 }

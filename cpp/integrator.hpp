@@ -72,6 +72,14 @@ class Integrator {
   // correction injected into a controller's model). Observers are not told. Default: not
   // supported (std::logic_error).
   virtual void reset_states(double time, const double* x);
+  // Moves every state to x[i] at `time` (the executor's now) without restarting the
+  // integrator: a state whose new value leaves the band of its quantum around its quantised
+  // trajectory is requantised there, as an integrator event would (its Jacobian column and its
+  // dependents' slopes are refreshed); every other state keeps its quantised trajectory, so f
+  // and the held Jacobian stay what the events made them, and only its next event time moves.
+  // Returns how many states were requantised. Observers are not told. Default: reset_states
+  // (every state requantised).
+  virtual int correct_states(double time, const double* x);
 
   // df/dz, z = [x; u], as the integrator holds it: A = leftCols(n), B = rightCols(m).
   virtual const Matrix& jacobian() const = 0;
@@ -96,6 +104,11 @@ class Integrator {
 
 inline void Integrator::reset_states(double, const double*) {
   throw std::logic_error("this integrator cannot reset its states");
+}
+
+inline int Integrator::correct_states(double time, const double* x) {
+  reset_states(time, x);
+  return n_states();
 }
 
 }  // namespace qsscontrol

@@ -141,19 +141,35 @@ def test_bad_configuration_names_the_key(change: str, key: str, message: str) ->
 
 
 def test_an_unperturbed_truth_follows_the_paper_run() -> None:
-    # Truth = the model's plant, by RK4 at 0.01 s, its state injected every 0.05 s: the truth's
-    # trajectory is the QSS2 run's to within the loop's quantisation (dQ = 3 cm at 30 m depth),
-    # which a wrong input (timing, order, a missed ramp) would not be. The fixed horizon: the
-    # adaptive one reads the held Jacobian, which every injection refreshes (README).
-    fixed = "t_end = 150.0\n[horizon]\npolicy = \"fixed\"\n"
-    plain = qc_run(fixed)
-    truth = qc_run(fixed + "[truth]\ndamping_scale = 1.0\n")
+    # Truth = the model's plant, by RK4 at 0.01 s, its state injected every 0.05 s over the whole
+    # manoeuvre under the default settings: the truth's trajectory is the QSS2 run's to within
+    # the loop's quantisation (dQ = 3 cm at 30 m depth), which a wrong input (timing, order, a
+    # missed ramp) would not be. The injection moves the states without requantising those it
+    # leaves inside their band, so the held Jacobian (and with it the adaptive horizon) stays
+    # what the events made it.
+    plain = qc_run("")
+    truth = qc_run("[truth]\ndamping_scale = 1.0\n")
     assert truth.estimation is not None and truth.estimation.source == "true"
-    assert np.abs(truth.state("z") - plain.state("z")).max() < 0.2
-    assert np.abs(truth.state("psi") - plain.state("psi")).max() < 0.01
-    # A stern-plane bias of 0.02 rad in the truth moves its depth by far more.
-    biased = qc_run(fixed + "[truth]\ninput_bias = { delta_s = 0.02 }\n")
-    assert np.abs(biased.state("z") - plain.state("z")).max() > 0.5
+    assert truth.estimation.injections == 5999
+    assert np.abs(truth.state("z") - plain.state("z")).max() < 0.1
+    assert np.abs(truth.state("psi") - plain.state("psi")).max() < 0.005
+    # Most injections leave every state in its band: far fewer requantisations than states
+    # injected.
+    assert truth.estimation.requantised < 0.05 * 12 * truth.estimation.injections
+    # A stern-plane bias of 0.02 rad in the truth moves its depth by more than three times the
+    # tolerance above: the comparison tells a faithful loop from a disturbed one.
+    biased = qc_run("t_end = 150.0\n[truth]\ninput_bias = { delta_s = 0.02 }\n")
+    assert np.abs(biased.state("z") - plain.state("z")[: len(biased.t)]).max() > 0.3
+
+
+def test_injection_reset_requantises_every_state_at_every_injection() -> None:
+    reset = qc_run('t_end = 20.0\n[truth]\ndamping_scale = 1.0\n[estimator]\ninjection = "reset"\n')
+    assert reset.estimation is not None
+    assert reset.estimation.injections == 399
+    assert reset.estimation.requantised == 12 * reset.estimation.injections
+    with pytest.raises(ScenarioError, match="unknown injection") as error:
+        _scenario('t_end = 10.0\n[estimator]\ninjection = "restart"\n').validate()
+    assert error.value.key == "estimator.injection"
 
 
 def qc_run(text: str) -> qsscontrol.RunResult:

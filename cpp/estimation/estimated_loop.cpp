@@ -148,11 +148,24 @@ PlantConfig truth_plant_config(const PlantConfig& config, const EstimationSettin
 
 }  // namespace
 
+EstimateSource source_from_name(const std::string& name) {
+  if (name == "true") return EstimateSource::True;
+  if (name == "ekf") return EstimateSource::Ekf;
+  if (name == "raw") return EstimateSource::Raw;
+  throw std::invalid_argument("estimator.source: unknown source '" + name + "'; known sources: true, ekf, raw");
+}
+
+Injection injection_from_name(const std::string& name) {
+  if (name == "correct") return Injection::Correct;
+  if (name == "reset") return Injection::Reset;
+  throw std::invalid_argument("estimator.injection: unknown injection '" + name + "'; known: correct, reset");
+}
+
 void validate_estimation(const EstimationSettings& s, const PlantConfig& plant, const PlantDescriptor& d) {
   if (!s.enabled()) return;
   const std::string& source = s.estimator.source;
-  if (source != "true" && source != "ekf" && source != "raw")
-    throw std::invalid_argument("estimator.source: unknown source '" + source + "'; known sources: true, ekf, raw");
+  source_from_name(source);
+  injection_from_name(s.estimator.injection);
   check_positive(s.truth.step, "truth.step", "s");
   check_positive(s.estimator.true_period, "estimator.true_period", "s");
   check_positive(s.estimator.max_step, "estimator.max_step", "s");
@@ -187,15 +200,8 @@ EstimatedLoop::EstimatedLoop(const EstimationSettings& settings, const PlantConf
       record_(record), truth_plant_(truth_plant_config(plant_config, settings), settings.truth),
       truth_source_(*this), h_(settings.truth.step), true_period_(settings.estimator.true_period) {
   const std::string& source = settings.estimator.source;
-  if (source == "true") {
-    source_ = Source::True;
-  } else if (source == "ekf") {
-    source_ = Source::Ekf;
-  } else if (source == "raw") {
-    source_ = Source::Raw;
-  } else {
-    throw std::invalid_argument("estimator.source: unknown source '" + source + "'; known sources: true, ekf, raw");
-  }
+  source_ = source_from_name(source);
+  reset_on_injection_ = injection_from_name(settings.estimator.injection) == Injection::Reset;
   check_positive(h_, "truth.step", "s");
   check_positive(true_period_, "estimator.true_period", "s");
   if (settings.has_current) {
@@ -265,6 +271,7 @@ void EstimatedLoop::on_event(int slot, double time) {
   }
   record_.truth_steps = k_;
   record_.injections = injections_;
+  record_.requantised = requantised_;
 }
 
 void EstimatedLoop::inputs_at(double time, double* u) const {
@@ -326,7 +333,12 @@ void EstimatedLoop::Truth::rate(double time, double* xdot) const {
 }
 
 void EstimatedLoop::inject(double time, const Eigen::VectorXd& x) {
-  model_.reset_states(time, x.data());
+  if (reset_on_injection_) {
+    model_.reset_states(time, x.data());
+    requantised_ += n_;
+  } else {
+    requantised_ += model_.correct_states(time, x.data());
+  }
   controller_.update(time);
 }
 

@@ -2,8 +2,9 @@
 // integrated by classical RK4 at a fixed step; the controller's model is the closed loop's QSS2
 // simulation, whose events drive the controller. The sensors sample the truth; at every
 // measurement (or, for the "true" source, every true_period) the corrected state is injected into
-// the model's integrators (Integrator::reset_states requantises them there) and the controller
-// recomputes. See docs/estimation.md, "Truth and model in the closed loop".
+// the model's integrators (Integrator::correct_states requantises there only the states it takes
+// out of their quantum band) and the controller recomputes. See docs/estimation.md, "Truth and
+// model in the closed loop".
 #pragma once
 
 #include <functional>
@@ -52,6 +53,14 @@ class PerturbedPlant {
   mutable Eigen::VectorXd u_, x0_, f0_;
 };
 
+// What corrects the model ([estimator] source) and how the correction enters its integrators
+// ([estimator] injection); the names as the scenario file spells them.
+enum class EstimateSource { True, Ekf, Raw };
+enum class Injection { Correct, Reset };
+// The enum for a name; std::invalid_argument naming the key and the known names otherwise.
+EstimateSource source_from_name(const std::string& name);
+Injection injection_from_name(const std::string& name);
+
 class EstimatedLoop final : public Component {
  public:
   // `model` is the controller's QSS2 simulation (started at x0), `model_plant` its plant and
@@ -87,7 +96,7 @@ class EstimatedLoop final : public Component {
 
  private:
   enum Slot : int { kTruthStep = 0, kMeasurement = 1, kInjectTrue = 2 };
-  enum class Source { True, Ekf, Raw };
+  using Source = EstimateSource;
   void truth_step(double time);
   void rk4(double h, const Eigen::VectorXd& x, Eigen::VectorXd& out) const;
   void inputs_at(double time, double* u) const;  // the truth's inputs (the stored ramps)
@@ -107,7 +116,8 @@ class EstimatedLoop final : public Component {
   Truth truth_source_;
   int id_ = -1;
   double h_, true_period_;
-  std::int64_t k_ = 0, injections_ = 0;
+  std::int64_t k_ = 0, injections_ = 0, requantised_ = 0;
+  bool reset_on_injection_ = false;
   // The committed truth x_k at t_k and the ramps of the inputs read there.
   double t_k_ = 0.0, t0_ = 0.0;
   Eigen::VectorXd x_k_, x_next_, u_k_, udot_k_;

@@ -40,6 +40,11 @@ struct EstimatorConfig {
   std::vector<double> Q;   // process-noise density diagonal (unit^2/s), one per state, or empty
   double max_step = 0.02;  // s, the EKF's RK4 substep
   double true_period = 0.05;  // s, source "true": the truth is injected this often
+  // How an estimate enters the model's integrators: "correct" moves the states and requantises
+  // only those it takes out of their quantum band (Integrator::correct_states), so the held
+  // Jacobian stays what the events made it; "reset" requantises every state and refreshes the
+  // whole Jacobian at each injection (Integrator::reset_states), as a fresh start would.
+  std::string injection = "correct";
 };
 
 struct EstimationSettings {
@@ -68,6 +73,7 @@ struct EstimationRecord {
   std::vector<double> update_times, nis;
   std::vector<int> nis_dimension;
   std::int64_t truth_steps = 0, injections = 0;
+  std::int64_t requantised = 0;  // states requantised by the injections, summed over them
 };
 
 }  // namespace qsscontrol::estimation

@@ -75,6 +75,13 @@ QssCore::QssCore(const char* method, const char* label, std::shared_ptr<const Pl
   events_per_state_.assign(n_, 0);
 }
 
+void QssCore::check_finite_states(const char* operation, const double* x) const {
+  for (int i = 0; i < n_; ++i)
+    if (!std::isfinite(x[i]))
+      throw std::invalid_argument(std::string(label_) + "::" + operation + ": x[" + std::to_string(i) + "] (" +
+                                  plant_->state_names()[i] + ") is not finite");
+}
+
 void QssCore::mark_everything() {
   changed_.clear();
   affected_.clear();

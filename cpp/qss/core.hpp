@@ -146,6 +146,10 @@ class QssCore : public Component, public Integrator {
     if (log_events_) log_event(time, EventKind::Input, k);
   }
 
+  // Fails (std::invalid_argument, naming `operation`, e.g. "reset_states", the index and the
+  // state) unless every x[i] is finite: a reset or a correction given NaN.
+  void check_finite_states(const char* operation, const double* x) const;
+
   // Runs a plant call, adding the time and the state to a ModelDomainError.
   template <class Call>
   void call_plant(const double* z, Call&& call) {
@@ -209,6 +213,29 @@ class QssCore : public Component, public Integrator {
   [[noreturn]] void no_input(int k) const;
   [[noreturn]] void non_finite_input(int k, double time) const;
   [[noreturn]] void rethrow_with_state(const ModelDomainError& error, const double* z) const;
+};
+
+// The loops over every state that each method's Integrator overrides are the same over the
+// method's own inline state(), state_derivative() and quantised(): written once, here. The
+// method derives from QssStateLoops<itself> and is final, so the calls bind statically.
+template <class Method>
+class QssStateLoops : public QssCore {
+ public:
+  void states(double t, double* out) const override {
+    for (int i = 0; i < n_; ++i) out[i] = self().state(i, t);
+  }
+  void state_derivatives(double t, double* out) const override {
+    for (int i = 0; i < n_; ++i) out[i] = self().state_derivative(i, t);
+  }
+  void quantised_states(double t, double* out) const override {
+    for (int i = 0; i < n_; ++i) out[i] = self().quantised(i, t);
+  }
+
+ protected:
+  using QssCore::QssCore;
+
+ private:
+  const Method& self() const { return static_cast<const Method&>(*this); }
 };
 
 }  // namespace qsscontrol

@@ -19,7 +19,7 @@ double time_to_quantum(double a, double b, double dq) {
 
 Qss1::Qss1(std::shared_ptr<const Plant> plant, Executor& executor, const Vector& x0, const Vector& u0,
            const QssOptions& options)
-    : QssCore("qss1", "Qss1", std::move(plant), executor, x0, u0, options) {
+    : QssStateLoops("qss1", "Qss1", std::move(plant), executor, x0, u0, options) {
   const double t0 = executor_.now();
   tx_.assign(n_, t0);
   x0_.assign(x0.data(), x0.data() + n_);
@@ -31,16 +31,22 @@ Qss1::Qss1(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
   refresh(t0);
 }
 
-void Qss1::states(double t, double* out) const {
-  for (int i = 0; i < n_; ++i) out[i] = state(i, t);
-}
-
-void Qss1::state_derivatives(double t, double* out) const {
-  for (int i = 0; i < n_; ++i) out[i] = state_derivative(i, t);
-}
-
-void Qss1::quantised_states(double t, double* out) const {
-  for (int i = 0; i < n_; ++i) out[i] = quantised(i, t);
+int Qss1::correct_states(double time, const double* x) {
+  check_finite_states("correct_states", x);
+  int requantised = 0;
+  for (int i = 0; i < n_; ++i) {
+    advance_state(i, time);
+    x0_[i] = x[i];
+    if (std::abs(x[i] - q_[i]) >= dq_[i] * kBandTolerance) {
+      dq_[i] = quantum_at(i, x[i]);
+      q_[i] = x[i];
+      changed_.push_back(i);
+      ++requantised;
+    }
+  }
+  if (requantised > 0) refresh(time);
+  for (int i = 0; i < n_; ++i) reschedule(i, time);
+  return requantised;
 }
 
 void Qss1::advance_state(int i, double time) {
@@ -85,10 +91,7 @@ void Qss1::set_inputs(double time, const std::vector<int>& inputs, const double*
 }
 
 void Qss1::reset_states(double time, const double* x) {
-  for (int i = 0; i < n_; ++i)
-    if (!std::isfinite(x[i]))
-      throw std::invalid_argument("Qss1::reset_states: x[" + std::to_string(i) + "] (" + plant_->state_names()[i] +
-                                  ") is not finite");
+  check_finite_states("reset_states", x);
   for (int i = 0; i < n_; ++i) {
     tx_[i] = time;
     x0_[i] = q_[i] = x[i];

@@ -12,7 +12,7 @@
 
 namespace qsscontrol {
 
-class Qss1 final : public QssCore {
+class Qss1 final : public QssStateLoops<Qss1> {
  public:
   Qss1(std::shared_ptr<const Plant> plant, Executor& executor, const Vector& x0, const Vector& u0,
        const QssOptions& options);
@@ -23,13 +23,11 @@ class Qss1 final : public QssCore {
   void set_inputs(double time, const std::vector<int>& inputs, const double* values,
                   const double* slopes) override;
   void reset_states(double time, const double* x) override;
+  int correct_states(double time, const double* x) override;
 
   double state(int i, double t) const override { return x0_[i] + x1_[i] * (t - tx_[i]); }
-  void states(double t, double* out) const override;
   double state_derivative(int i, double) const override { return x1_[i]; }
-  void state_derivatives(double t, double* out) const override;
   double quantised(int i, double) const override { return q_[i]; }
-  void quantised_states(double t, double* out) const override;
 
  private:
   void refresh(double time);

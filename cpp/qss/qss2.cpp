@@ -75,7 +75,7 @@ double time_to_band(double a, double b, double c, double dq) {
 
 Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector& x0,
            const Vector& u0, const QssOptions& options)
-    : QssCore("qss2", "Qss2", std::move(plant), executor, x0, u0, options) {
+    : QssStateLoops("qss2", "Qss2", std::move(plant), executor, x0, u0, options) {
   second_derivative_ = options.second_derivative;
   const double t0 = executor_.now();
   tx_.assign(n_, t0);
@@ -104,10 +104,7 @@ Qss2::Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector&
 }
 
 void Qss2::reset_states(double time, const double* x) {
-  for (int i = 0; i < n_; ++i)
-    if (!std::isfinite(x[i]))
-      throw std::invalid_argument("Qss2::reset_states: x[" + std::to_string(i) + "] (" +
-                                  plant_->state_names()[i] + ") is not finite");
+  check_finite_states("reset_states", x);
   // As the constructor: flat trajectories at x, quanta from x, every column and every
   // integrator refreshed.
   for (int i = 0; i < n_; ++i) {
@@ -120,16 +117,29 @@ void Qss2::reset_states(double time, const double* x) {
   refresh(time);
 }
 
-void Qss2::states(double t, double* out) const {
-  for (int i = 0; i < n_; ++i) out[i] = state(i, t);
-}
-
-void Qss2::state_derivatives(double t, double* out) const {
-  for (int i = 0; i < n_; ++i) out[i] = state_derivative(i, t);
-}
-
-void Qss2::quantised_states(double t, double* out) const {
-  for (int i = 0; i < n_; ++i) out[i] = quantised(i, t);
+int Qss2::correct_states(double time, const double* x) {
+  check_finite_states("correct_states", x);
+  int requantised = 0;
+  for (int i = 0; i < n_; ++i) {
+    advance_state(i, time);
+    x0_[i] = x[i];
+    const double q = quantised(i, time);
+    if (std::abs(x[i] - q) >= dq_[i] * kBandTolerance) {
+      // Out of its band: what an integrator event at this value would do.
+      dq_[i] = quantum_at(i, x[i]);
+      q0_[i] = x[i];
+      q1_[i] = x1_[i];
+      changed_.push_back(i);
+      ++requantised;
+    } else {
+      q0_[i] = q;  // the same quantised trajectory, anchored at `time` as reschedule expects
+    }
+    tq_[i] = time;
+  }
+  if (requantised > 0) refresh(time);
+  // Every state's distance to its band moved with its correction.
+  for (int i = 0; i < n_; ++i) reschedule(i, time);
+  return requantised;
 }
 
 void Qss2::advance_state(int i, double time) {

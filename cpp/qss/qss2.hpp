@@ -18,7 +18,7 @@ using Qss2Observer = IntegratorObserver;
 
 // Final, so that calls through a Qss2& (the engine's own tests) bind statically; the
 // simulation and the closed loop hold it as an Integrator (methods.hpp).
-class Qss2 final : public QssCore {
+class Qss2 final : public QssStateLoops<Qss2> {
  public:
   Qss2(std::shared_ptr<const Plant> plant, Executor& executor, const Vector& x0,
        const Vector& u0, const QssOptions& options);
@@ -35,6 +35,10 @@ class Qss2 final : public QssCore {
   // trajectories, bit for bit, as a Qss2 constructed at that time with x and the inputs'
   // values (when the input slopes are zero; otherwise the ramps continue).
   void reset_states(double time, const double* x) override;
+  // Every state to x at `time`, requantising only the states it takes out of their band
+  // (Integrator::correct_states). The corrected states keep their slopes: f has not moved for
+  // a state whose quantised trajectory did not.
+  int correct_states(double time, const double* x) override;
 
   // For a controller that changes input slopes right after every integrator event: the
   // integrator event's plant pass then also evaluates every input column at that operating
@@ -48,12 +52,9 @@ class Qss2 final : public QssCore {
     const double tau = t - tx_[i];
     return x0_[i] + (x1_[i] + x2_[i] * tau) * tau;
   }
-  void states(double t, double* out) const override;
   // Its time derivative at t.
   double state_derivative(int i, double t) const override { return x1_[i] + 2.0 * x2_[i] * (t - tx_[i]); }
-  void state_derivatives(double t, double* out) const override;
   double quantised(int i, double t) const override { return q0_[i] + q1_[i] * (t - tq_[i]); }
-  void quantised_states(double t, double* out) const override;
   double quantised_slope(int i) const { return q1_[i]; }
 
  private:

@@ -4,8 +4,11 @@
 // dropouts and configuration errors, and the EKF against closed-form Kalman recursions.
 #include <gtest/gtest.h>
 
+#include <unsupported/Eigen/MatrixFunctions>
+
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -655,6 +658,133 @@ TEST(Qss2Reset, ResetThenTheTrajectoryIsAFreshQss2StartedThere) {
   std::vector<double> bad(12, 0.0);
   bad[3] = std::nan("");
   EXPECT_NE(error_of([&] { a.reset_states(t2, bad.data()); }).find("x[3] (p) is not finite"), std::string::npos);
+}
+
+namespace {
+
+// A QSS2 model of the NPS AUV II run to t1 = 5 s of a dive and turn (the fixture of the reset test).
+struct CorrectedModel {
+  std::shared_ptr<NpsAuv> plant = std::make_shared<NpsAuv>();
+  Executor executor;
+  std::unique_ptr<Qss2> model;
+  static constexpr double t1 = 5.0;
+  CorrectedModel() {
+    Vector x0 = Vector::Zero(12);
+    x0[0] = 1.1;
+    x0[8] = 10.0;
+    Vector u0 = Vector::Zero(6);
+    u0[NpsAuv::kRudder] = 0.05;
+    u0[NpsAuv::kSternPlanes] = 0.03;
+    u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(1.2);
+    Qss2Options options;
+    options.dq_rel = Vector::Constant(12, 1e-3);
+    options.dq_min = NpsAuv::default_dq_min(1e-3);
+    model = std::make_unique<Qss2>(plant, executor, x0, u0, options);
+    while (executor.step(t1)) {
+    }
+    executor.set_now(t1);
+  }
+  Vector states() const {
+    Vector x(12);
+    model->states(t1, x.data());
+    return x;
+  }
+  Vector quantised() const {
+    Vector q(12);
+    model->quantised_states(t1, q.data());
+    return q;
+  }
+};
+
+}  // namespace
+
+TEST(Qss2Correct, ACorrectionInsideEveryBandKeepsTheQuantisedTrajectoriesAndTheJacobian) {
+  CorrectedModel m;
+  const Vector q = m.quantised(), x = m.states();
+  const Matrix jacobian = m.model->jacobian(), points = m.model->jacobian_points();
+  const auto evaluations = m.model->f_evaluations();
+  // Halfway between each state and its quantised value: inside its band by construction.
+  const Vector corrected = 0.5 * (x + q);
+  EXPECT_EQ(m.model->correct_states(m.t1, corrected.data()), 0);
+  EXPECT_EQ(m.states(), corrected);
+  EXPECT_EQ(m.quantised(), q);
+  EXPECT_EQ(m.model->jacobian(), jacobian);
+  EXPECT_EQ(m.model->jacobian_points(), points);
+  EXPECT_EQ(m.model->f_evaluations(), evaluations);
+  // The next event is where the corrected trajectory reaches its band: later than t1, and the
+  // states' slopes are the same (f did not move).
+  EXPECT_GT(m.executor.next_time(), m.t1);
+  Vector rate(12);
+  m.model->state_derivatives(m.t1, rate.data());
+  for (int i = 0; i < 12; ++i) EXPECT_EQ(rate[i], m.model->state_derivative(i, m.t1));
+}
+
+TEST(Qss2Correct, AStateTakenOutOfItsBandIsRequantisedAndOnlyItsColumnRefreshed) {
+  CorrectedModel m;
+  const Vector q = m.quantised();
+  const Matrix points = m.model->jacobian_points();
+  const auto evaluations = m.model->f_evaluations();
+  Vector corrected = q;
+  const int depth = 8;
+  corrected[depth] = q[depth] + 3.0 * m.model->quantum(depth);
+  EXPECT_EQ(m.model->correct_states(m.t1, corrected.data()), 1);
+  EXPECT_EQ(m.model->quantised(depth, m.t1), corrected[depth]);
+  EXPECT_EQ(m.model->f_evaluations(), evaluations + 1);
+  const Matrix& now = m.model->jacobian_points();
+  for (int k = 0; k < now.cols(); ++k) {
+    if (k == depth) continue;
+    EXPECT_EQ(now.col(k), points.col(k)) << "column " << k;
+  }
+  // Column z's operating point is the quantised state with z moved, at the present inputs.
+  EXPECT_EQ(now(depth, depth), corrected[depth]);
+  // The exact df/dz there (the plant's own Jacobian at that point).
+  Vector u(6);
+  for (int k = 0; k < 6; ++k) u[k] = m.model->input(k, m.t1);
+  Vector z_point = now.col(depth).head(12);
+  const Matrix exact = m.plant->jacobian(z_point, u);
+  EXPECT_TRUE(m.model->jacobian().col(depth).isApprox(exact.col(depth), 1e-12));
+  std::vector<double> bad(12, 0.0);
+  bad[2] = std::nan("");
+  EXPECT_NE(error_of([&] { m.model->correct_states(m.t1, bad.data()); }).find("correct_states: x[2] (w) is not finite"),
+            std::string::npos);
+}
+
+TEST(Qss2Correct, ALinearSystemGoesOnFromTheCorrectedStateWithinTheKofmanBound) {
+  // x' = A x with eigenvalues -1 and -2: after a correction the error against the exact
+  // solution from the corrected state stays within |V| |V^-1| dQ, as from a start (the
+  // quantisation error is at most dQ whether or not a state was requantised).
+  Matrix A(2, 2);
+  A << 0, 1, -2, -3;
+  Matrix V(2, 2);
+  V << 1, 1, -1, -2;
+  const double dq = 1e-3;
+  const Vector bound = V.cwiseAbs() * V.inverse().cwiseAbs() * Vector::Constant(2, dq);
+  Qss2Options options;
+  options.dq_rel = Vector::Zero(2);
+  options.dq_min = Vector::Constant(2, dq);
+  for (const double shift : {0.3 * dq, 5.0 * dq, 0.4}) {
+    Executor executor;
+    Vector x0(2);
+    x0 << 1.0, 0.0;
+    Qss2 model(std::make_shared<LinearPlant>(A, Matrix(2, 0)), executor, x0, Vector(), options);
+    const double t1 = 1.0;
+    while (executor.step(t1)) {
+    }
+    executor.set_now(t1);
+    Vector corrected(2);
+    model.states(t1, corrected.data());
+    corrected[0] += shift;
+    corrected[1] -= 0.5 * shift;
+    model.correct_states(t1, corrected.data());
+    for (int k = 1; k <= 40; ++k) {
+      const double t = t1 + 0.1 * k;
+      while (executor.step(t)) {
+      }
+      const Vector exact = (A * (t - t1)).exp() * corrected;
+      for (int i = 0; i < 2; ++i)
+        ASSERT_LE(std::abs(model.state(i, t) - exact[i]), bound[i]) << "shift " << shift << " t " << t;
+    }
+  }
 }
 
 TEST(BiasAugmentation, MeasurementModelAndPaddedExactJacobian) {

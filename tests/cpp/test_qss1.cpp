@@ -172,3 +172,30 @@ TEST(Qss1, ResetStatesStartsAfreshAtTheGivenState) {
   }
   EXPECT_EQ(first.state(0, 1.5), second.state(0, 1.5));
 }
+
+TEST(Qss1, CorrectStatesRequantisesOnlyOutsideTheBandAndFollowsTheClosedForm) {
+  // x' = -x: inside the band the quantised value stays, so x' = -q stays and the state ramps
+  // from the corrected value; outside, q jumps to it and the decay goes on from there.
+  Executor a;
+  QssOptions options;
+  options.dq_rel = Vector::Zero(1);
+  options.dq_min = Vector::Constant(1, 1e-3);
+  Qss1 model(decay(1.0), a, Vector::Ones(1), Vector(), options);
+  while (a.step(0.5)) {
+  }
+  a.set_now(0.5);
+  const double q = model.quantised(0, 0.5);
+  const double inside = q + 0.4e-3;
+  EXPECT_EQ(model.correct_states(0.5, &inside), 0);
+  EXPECT_EQ(model.quantised(0, 0.5), q);
+  EXPECT_EQ(model.state_derivative(0, 0.5), -q);
+  // The next event: where inside - q t reaches q - 1e-3 (the band's lower edge).
+  EXPECT_NEAR(a.next_time() - 0.5, (inside - (q - 1e-3)) / q, 1e-12);
+  const double outside = 0.7;
+  EXPECT_EQ(model.correct_states(0.5, &outside), 1);
+  EXPECT_EQ(model.quantised(0, 0.5), outside);
+  while (a.step(1.5)) {
+  }
+  // QSS1 of x' = -x keeps |x - exact| within dQ (the bound of the scalar decay).
+  EXPECT_NEAR(model.state(0, 1.5), outside * std::exp(-1.0), 1e-3);
+}

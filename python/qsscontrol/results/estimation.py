@@ -32,6 +32,7 @@ class EstimationResult:
     nis_dimension: NDArray[np.int32]
     truth_steps: int
     injections: int
+    requantised: int  # states requantised by the injections, summed over them
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, EstimationResult):
@@ -71,6 +72,7 @@ def estimation_result(raw: dict[str, Any] | None) -> EstimationResult | None:
         nis_dimension=np.asarray(raw["nis_dimension"]),
         truth_steps=int(raw["truth_steps"]),
         injections=int(raw["injections"]),
+        requantised=int(raw["requantised"]),
     )
 
 
@@ -92,7 +94,7 @@ def to_files(e: EstimationResult) -> tuple[dict[str, NDArray[Any]], dict[str, An
     """The record as (the .npz's arrays by member name, the .json's "estimation" object)."""
     arrays = {PREFIX + name: np.asarray(getattr(e, name)) for name in ARRAYS}
     meta = {"source": e.source, "sensor_names": list(e.sensor_names), "truth_steps": int(e.truth_steps),
-            "injections": int(e.injections)}
+            "injections": int(e.injections), "requantised": int(e.requantised)}
     return arrays, meta
 
 
@@ -106,7 +108,7 @@ def from_files(meta: Any, arrays: dict[str, NDArray[Any]], samples: int, n_state
     result (`samples` sample times, `n_states` states); ValueError naming the file otherwise."""
     if not isinstance(meta, dict):
         raise ValueError(f"{summary}: 'estimation' must be an object, got {type(meta).__name__}")
-    for key in ("source", "sensor_names", "truth_steps", "injections"):
+    for key in ("source", "sensor_names", "truth_steps", "injections", "requantised"):
         if key not in meta:
             raise ValueError(f"{summary}: estimation: missing {key!r} (is it damaged? `RunResult.save` writes it)")
     if meta["source"] not in SOURCES:
@@ -114,7 +116,7 @@ def from_files(meta: Any, arrays: dict[str, NDArray[Any]], samples: int, n_state
     names = meta["sensor_names"]
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
         raise ValueError(f"{summary}: estimation.sensor_names must be an array of strings, got {names!r}")
-    for key in ("truth_steps", "injections"):
+    for key in ("truth_steps", "injections", "requantised"):
         if not _integer(meta[key]):
             raise ValueError(f"{summary}: estimation.{key} must be a non-negative integer, got {meta[key]!r}")
     for name, kind in ARRAYS.items():
@@ -143,4 +145,4 @@ def from_files(meta: Any, arrays: dict[str, NDArray[Any]], samples: int, n_state
         if values.size and (values.min() < 0 or values.max() >= bound):
             raise ValueError(f"{npz}: array {PREFIX + name!r} holds an index outside 0..{bound - 1}")
     return EstimationResult(source=meta["source"], sensor_names=list(names), truth_steps=meta["truth_steps"],
-                            injections=meta["injections"], **a)
+                            injections=meta["injections"], requantised=meta["requantised"], **a)

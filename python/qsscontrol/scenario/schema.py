@@ -607,6 +607,9 @@ ESTIMATOR_KEYS: dict[str, Field] = keyed(
     Field("estimator", "Q", "", "floats", "", "the EKF's process-noise density diagonal [unit^2/s], one or per state"),
     Field("estimator", "max_step", "", "float", "", "the EKF's RK4 substep [s]"),
     Field("estimator", "true_period", "", "float", "", 'source "true": how often the true state is injected [s]'),
+    Field("estimator", "injection", "", "str", "",
+          '"correct" (requantise only the states an injection takes out of their quantum band) or '
+          '"reset" (requantise every state, refresh the whole Jacobian)'),
     Field("estimator", "seed", "", "seed", "", "the sensors' random seed"),
 )
 # The estimation tables in the file's order; [sensors.<name>] holds one SENSOR_KEYS table per sensor.
