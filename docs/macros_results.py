@@ -613,8 +613,275 @@ def envelope() -> dict[str, Any]:
     return out
 
 
+
+# ------------------------------------------------------------------------------ the baselines
+
+VEHICLES = ("npsauv", "remus100")
+DEADBAND = 1e-4  # rad: reversals below it are the settled loops' sampled-data wobble (comparison.REVERSAL_DEADBAND)
+
+
+@group
+def baseline_toolbox_rk4() -> dict[str, Any]:
+    """tests/test_baseline_pid.py's run: the compiled PID in SIMremus100.m's loop against the file."""
+    test = _test_module("test_baseline_pid")
+    toolbox, ours = test._toolbox(), test._closed_loop()
+    keep = slice(None, None, test.KEEP_EVERY) if len(toolbox["t"]) > len(ours["z"]) else slice(None)
+    out: dict[str, Any] = {"samples": len(toolbox["t"]), "t_end": float(toolbox["t"][-1])}
+    for name in ("z", "theta", "psi", "delta_s", "delta_r", "n", "z_d", "psi_d"):
+        error = ours[name] - toolbox[name][keep]
+        out[name] = float(np.abs(_wrap(error) if name in ("psi", "psi_d") else error).max())
+    return out
+
+
+@group
+def baseline_design() -> dict[str, Any]:
+    pid = _tuning_module("pid_design")
+    out: dict[str, Any] = {}
+    for name in VEHICLES:
+        d = pid.design(name)
+        out[f"{name}_n_trim"], out[f"{name}_K"], out[f"{name}_T"] = d.n_trim, d.nomoto_gain, d.nomoto_time
+        out[f"{name}_Kd"], out[f"{name}_a_qq"] = d.heading_kd, d.pitch_model[0]
+    omega, zeta = pid.PITCH_OMEGA["npsauv"], pid.PITCH_ZETA
+    claim(-out["remus100_a_qq"] > 2 * zeta * omega + omega / 10, "REMUS's pitch damping exceeds 2 zeta w + w/10 at 0.8 rad/s")
+    return out
+
+
+@functools.cache
+def _rk4_run(kind: str, vehicle: str, depth_integral: bool = False) -> Any:
+    common = _tuning_module("baseline_common")
+    manoeuvre = _test_module("test_baseline_manoeuvre").MANOEUVRE
+    if kind == "mpc":
+        law = _tuning_module("mpc_design").autopilot(vehicle)
+    elif kind == "pid":
+        pid = _tuning_module("pid_design")
+        config = pid.config(pid.design(vehicle))
+        if depth_integral:
+            config.depth_integral_time = 100.0  # the toolbox's T_z
+        law = _core.PidAutopilot(config)
+    else:
+        smc = _tuning_module("smc_design")
+        law = _core.SmcAutopilot(smc.config(smc.design(vehicle)))
+    v = common.vehicle(vehicle)
+    return v, manoeuvre, common.simulate(v, law, manoeuvre)
+
+
+def _rk4_metrics(kind: str, vehicle: str, depth_integral: bool = False) -> dict[str, Any]:
+    from qsscontrol.studies import comparison_metrics as cm
+
+    v, m, run = _rk4_run(kind, vehicle, depth_integral)
+    t, z, psi = run.t, run.x[:, 8], run.x[:, 11]
+    depth = cm.tracking_metrics(t, z, m.depth0 + m.depth_step, band=0.5)
+    heading = cm.tracking_metrics(t, np.unwrap(psi), m.heading, band=0.02)
+    planes = {k: cm.actuator_metrics(t, run.u[:, i], -v.plane_limit, v.plane_limit, deadband=DEADBAND)
+              for k, i in (("rudder", v.rudder), ("stern", v.stern))}
+    n = run.u[:, v.propeller]
+    return {"depth": depth, "heading": heading, "planes": planes, "energy": cm.energy_proxy(t, n),
+            "pitch": float(np.abs(run.x[:, 10]).max()), "n_low": float(n.min()), "n_high": float(n.max()),
+            "reversals_raw": [cm.rate_reversals(run.u[:, i]) for i in (v.rudder, v.stern)]}
+
+
+def rk4_baseline_table() -> str:
+    """The paper-like manoeuvre in the RK4 loop (tests/test_baseline_manoeuvre.py), each law on each vehicle."""
+    lines = ["| law | vehicle | depth settles (0.5 m) s | depth overshoot m | depth IAE m s | heading settles (0.02 rad) s "
+             "| heading overshoot rad | heading IAE rad s | rudder travel rad / at limit s / reversals "
+             "| stern travel / at limit / reversals | energy proxy s | max abs pitch rad |",
+             "| --- |" + " --- |" * 11]
+    for kind in ("pid", "smc", "mpc"):
+        for vehicle in VEHICLES:
+            f = _rk4_metrics(kind, vehicle)
+            d, h = f["depth"], f["heading"]
+            planes = [f"{p.travel:.3f} / {p.time_at_limits:.1f} / {p.rate_reversals}" for p in f["planes"].values()]
+            lines.append(f"| {kind} | {vehicle} | {d.settling_time:.2f} | {d.overshoot:.3f} | {d.iae:.1f} | "
+                         f"{h.settling_time:.2f} | {h.overshoot:.4f} | {h.iae:.2f} | {planes[0]} | {planes[1]} | "
+                         f"{f['energy']:.1f} | {f['pitch']:.3f} |")
+    return "\n".join(lines)
+
+
+@group
+def baseline_rk4() -> dict[str, Any]:
+    f = {(k, v): _rk4_metrics(k, v) for k in ("pid", "smc", "mpc") for v in VEHICLES}
+    raw = [r for (k, _), m in f.items() if k != "mpc" for r in m["reversals_raw"]]
+    out: dict[str, Any] = {"reversals_raw": f"{min(raw)} to {max(raw)}"}
+    out["pid_pitch"] = max(np.degrees(f["pid", v]["pitch"]) for v in VEHICLES)
+    out["smc_pitch"] = max(np.degrees(f["smc", v]["pitch"]) for v in VEHICLES)
+    claim(all(f["pid", v]["depth"].settling_time < f["smc", v]["depth"].settling_time for v in VEHICLES),
+          "the PID reaches depth sooner than the SMC")
+    claim(all(f["smc", v]["heading"].settling_time < f["pid", v]["heading"].settling_time for v in VEHICLES),
+          "the SMC turns faster")
+    smc_r = f["smc", "remus100"]["heading"]
+    out["smc_remus_heading_overshoot"], out["smc_remus_heading_settles"] = smc_r.overshoot, smc_r.settling_time
+    mpc_r, mpc_n = f["mpc", "remus100"], f["mpc", "npsauv"]
+    out["mpc_remus_settles"] = mpc_r["depth"].settling_time
+    stern = mpc_r["planes"]["stern"]
+    out.update(mpc_stern_travel=stern.travel, mpc_stern_reversals=stern.rate_reversals, mpc_stern_at_limit=stern.time_at_limits,
+               mpc_nps_overshoot=mpc_n["depth"].overshoot)
+    claim(all(mpc_r["depth"].settling_time < f[k, "remus100"]["depth"].settling_time for k in ("pid", "smc"))
+          and all(stern.travel > f[k, "remus100"]["planes"]["stern"].travel for k in ("pid", "smc")),
+          "the MPC reaches depth fastest on REMUS 100 and works its stern plane hardest")
+    for v in VEHICLES:
+        out[f"mpc_{v}_n"] = f"{f['mpc', v]['n_low']:.0f}-{f['mpc', v]['n_high']:.0f} rpm"
+    for v in VEHICLES:  # the toolbox's depth integral (T_z = 100 s) against none
+        on, off = _rk4_metrics("pid", v, True)["depth"], f["pid", v]["depth"]
+        out[f"integral_{v}_overshoot"], out[f"integral_{v}_settles"] = on.overshoot, on.settling_time
+        out[f"no_integral_{v}_settles"] = off.settling_time
+        claim(on.overshoot > off.overshoot and on.settling_time > off.settling_time, "the depth integral winds up")
+    out["no_integral_settles"] = _span([f["pid", v]["depth"].settling_time for v in VEHICLES], ".0f")
+    out["no_integral_overshoot"] = max(f["pid", v]["depth"].overshoot for v in VEHICLES)
+    return out
+
+
+TOOLBOX_QUANTA = (1e-2, 1e-3, 1e-4, 1e-5)
+
+
+@functools.cache
+def _toolbox_qss2(dq_rel: float) -> dict[str, float]:
+    test = _test_module("test_baseline_loop_toolbox")
+    start = time.perf_counter()
+    errors = test.max_errors(dq_rel)
+    return {**errors, "wall": time.perf_counter() - start}
+
+
+def toolbox_qss2_table() -> str:
+    """SIMremus100.m's loop under QSS2 (tests/test_baseline_loop_toolbox.py) against the quantum."""
+    lines = ["| dq_rel | depth m | pitch rad | heading rad | wall s (1400 s, this build's machine) |", "| --- | --- | --- | --- | --- |"]
+    for dq in TOOLBOX_QUANTA:
+        e = _toolbox_qss2(dq)
+        label = f"{dq:.0e}".replace("e-0", "e-") + (" (the test)" if dq == 1e-4 else "")
+        lines.append(f"| {label} | {e['z']:.1e} | {e['theta']:.1e} | {e['psi']:.1e} | {e['wall']:.2f} |")
+    return "\n".join(lines)
+
+
+@group
+def baseline_toolbox_qss2() -> dict[str, Any]:
+    test = _test_module("test_baseline_loop_toolbox")
+    data = np.loadtxt(DATA / "simremus100_euler.csv", delimiter=",", skiprows=1)
+    theta_span = float(np.abs(data[:, test.COLUMNS.index("theta")]).max())
+    bands = {"z": 0.02 * 10.0, "psi": 0.02 * math.radians(60.0), "theta": 0.02 * theta_span}
+    e = _toolbox_qss2(1e-4)
+    out: dict[str, Any] = {"updates": e["updates"], "band_z": bands["z"], "band_psi": bands["psi"],
+                           "band_theta": bands["theta"], "theta_span": math.degrees(theta_span),
+                           "inside": min(bands[k] / e[k] for k in bands)}
+    fine = [_toolbox_qss2(dq) for dq in TOOLBOX_QUANTA]
+    claim(all(a["z"] > b["z"] and a["theta"] > b["theta"] for a, b in zip(fine, fine[1:])),
+          "depth and pitch errors shrink with the quantum")
+    out["heading_floor"] = fine[-1]["psi"]
+    # The toolbox file's own RK4 error: the same law under RK4 at a step of 0.05 s / 8.
+    rk4 = _test_module("test_baseline_pid")
+    plant, law = _core.Remus100(*rk4.CURRENT), _core.PidAutopilot(_core.PidAutopilotConfig.simremus100())
+    x = np.zeros(12)
+    x[0], x[11] = 1.0, math.atan2(200.0, -20.0)
+    law.reset(x)
+    substeps = 8
+    log = np.empty((len(range(0, rk4.STEPS, rk4.KEEP_EVERY)), 3))
+    for k in range(rk4.STEPS):
+        t = k * rk4.H
+        law.set_references(*((30.0, math.radians(-60.0)) if t > 200.0 else (10.0, 0.0)))
+        u = law.step(t, x)
+        if k % rk4.KEEP_EVERY == 0:
+            log[k // rk4.KEEP_EVERY] = x[[8, 10, 11]]
+        for _ in range(substeps):
+            x = rk4._rk4(plant, x, u, rk4.H / substeps)
+    reference = data[:, [test.COLUMNS.index(c) for c in ("z", "theta", "psi")]]
+    file_error = np.abs(reference - log)
+    file_error[:, 2] = np.abs(_wrap(reference[:, 2] - log[:, 2]))
+    out["file_z"], out["file_theta"], out["file_psi"] = (float(v) for v in file_error.max(axis=0))
+    claim(out["file_psi"] > 0.5 * out["heading_floor"], "the heading floor is the toolbox's own RK4 error")
+    return out
+
+
+
+@functools.cache
+def _compare(vehicle: str) -> Any:
+    """The manoeuvre in the QSS2 loop under every kind (qsscontrol.studies.comparison)."""
+    from qsscontrol.studies import comparison
+
+    manoeuvre = comparison.npsauv_manoeuvre() if vehicle == "npsauv" else comparison.remus100_manoeuvre()
+    return qc.compare(manoeuvre, controllers=["odc", "pid", "smc", "mpc"]).table()
+
+
+def qss2_baseline_table() -> str:
+    lines = ["| vehicle | controller | depth IAE m s | overshoot m | settles s | heading IAE rad s | overshoot rad | settles s "
+             "| rudder travel rad | stern travel rad / at limit s / reversals | updates |", "| --- |" + " --- |" * 10]
+    for vehicle in VEHICLES:
+        t = _compare(vehicle)
+        for kind in ("odc", "pid", "smc"):
+            r = t.loc[kind]
+            lines.append(f"| {vehicle} | {kind} | {r['depth.z.iae']:.1f} | {r['depth.z.overshoot']:.2g} | {r['depth.z.settling_s']:.1f} | "
+                         f"{r['heading.psi.iae']:.2f} | {r['heading.psi.overshoot']:.2g} | {r['heading.psi.settling_s']:.1f} | "
+                         f"{r['delta_r.travel']:.2f} | {r['delta_s.travel']:.2f} / {r['delta_s.at_limits_s']:.1f} / "
+                         f"{int(r['delta_s.reversals'])} | {int(r['updates'])} |")
+    return "\n".join(lines)
+
+
+def mpc_qss2_table() -> str:
+    lines = ["| vehicle | depth IAE m s / overshoot m / settles s | heading IAE rad s / overshoot rad / settles s "
+             "| stern travel rad / at limit s / reversals | updates |", "| --- | --- | --- | --- | --- |"]
+    for vehicle in VEHICLES:
+        r = _compare(vehicle).loc["mpc"]
+        lines.append(f"| {vehicle} | {r['depth.z.iae']:.1f} / {r['depth.z.overshoot']:.2g} / {r['depth.z.settling_s']:.1f} | "
+                     f"{r['heading.psi.iae']:.2f} / {r['heading.psi.overshoot']:.2g} / {r['heading.psi.settling_s']:.1f} | "
+                     f"{r['delta_s.travel']:.2f} / {r['delta_s.at_limits_s']:.1f} / {int(r['delta_s.reversals'])} | "
+                     f"{int(r['updates'])} |")
+    return "\n".join(lines)
+
+
+@group
+def baseline_qss2() -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for vehicle in VEHICLES:
+        t = _compare(vehicle)
+        energy = t["energy_proxy_s"]
+        out[f"{vehicle}_energy"] = float(energy[["odc", "pid", "smc"]].mean())
+        claim(np.ptp(energy[["odc", "pid", "smc"]]) < 0.01 * energy["pid"], "the energy proxy is the same for all")
+        for kind in ("pid", "smc"):  # the two loops agree on the baselines' figures
+            rk4 = _rk4_metrics(kind, vehicle)
+            claim(abs(t.loc[kind, "depth.z.iae"] - rk4["depth"].iae) < 0.02 * rk4["depth"].iae,
+                  "the baselines' figures agree with the RK4 loop's")
+    paper = qc.compare("paper", controllers=["odc", "pid", "smc"]).table()
+    for kind in ("odc", "pid", "smc"):
+        out[f"paper_{kind}_depth"] = float(paper.loc[kind, "depth.z.settling_s"])
+        out[f"paper_{kind}_heading"] = float(paper.loc[kind, "heading.psi.settling_s"])
+    out["paper_odc_overshoot"] = float(paper.loc["odc", "depth.z.overshoot"])
+    out["paper_pid_stern_limit"] = float(paper.loc["pid", "delta_s.at_limits_s"])
+    # The stern plane stuck at 0 from 5 s (tests/test_baseline_loop.py's runs).
+    stuck = _test_module("test_baseline_loop").stuck.__wrapped__()
+    for kind, run in stuck.items():
+        out[f"stuck_{kind}"] = float(run.state("z")[-1])
+    claim(out["stuck_odc"] > max(out["stuck_pid"], out["stuck_smc"]), "ODC gets deepest with the stern plane stuck")
+    claim(np.abs(stuck["odc"].input("delta_bs")[stuck["odc"].t >= 10.0]).min() > 0.3, "|delta_bs| > 0.3 rad from 10 s")
+    return out
+
+
+@group
+def baseline_mpc() -> dict[str, Any]:
+    """What each part of the MPC design buys, in the QSS2 loop (scripts/tuning/mpc_design.py's reasons)."""
+    from dataclasses import replace
+
+    from qsscontrol.control.mpc_loop import MPC_TUNING, mpc_config, run_mpc
+    from qsscontrol.studies import comparison
+
+    out: dict[str, Any] = {"horizon": MPC_TUNING["horizon"], "step": MPC_TUNING["step"],
+                           "pitch_weight": MPC_TUNING["state_weights"]["theta"], "change_weight": MPC_TUNING["plane_rate_weight"]}
+    remus = comparison.remus100_manoeuvre()
+    tuned = mpc_config(remus)
+    theta = [s["name"] for s in _core.plant_descriptor("remus100")["states"]].index("theta")
+    weights = list(tuned.state_weights)
+    weights[theta] = 0.0
+    out["remus_pitch_unweighted"] = float(np.degrees(np.abs(run_mpc(remus, replace(tuned, state_weights=weights)).state("theta")).max()))
+    out["remus_pitch"] = float(np.degrees(_compare("remus100").loc["mpc", "max_abs_theta_rad"]))
+    paper, _ = comparison.core_scenario("paper")
+    chatter = run_mpc(paper, replace(mpc_config(paper), rate_weights=[0.0] * len(mpc_config(paper).rate_weights)))
+    out["paper_travel_unweighted"] = float(np.sum(np.abs(np.diff(chatter.input("delta_s")))))
+    short = replace(mpc_config(paper), step=0.2)
+    run = run_mpc(paper, short)
+    out["short_paper_error"] = float(np.abs(run.state("z")[run.t >= 150.0] - 30.0).max())
+    claim(out["remus_pitch_unweighted"] > 40.0 > out["remus_pitch"], "without the pitch weight REMUS 100 pitches past 40 deg")
+    return out
+
+
 def define_env(env: Any) -> None:
     """Registers `result` and the tables (called from docs/macros.py's define_env)."""
     env.macro(result)
-    for table in (envelope_table, steady_hour_table):
+    for table in (envelope_table, steady_hour_table, rk4_baseline_table, toolbox_qss2_table,
+                  qss2_baseline_table, mpc_qss2_table):
         env.macro(table)
