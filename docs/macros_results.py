@@ -82,6 +82,11 @@ def _tuning_module(name: str) -> Any:
     return __import__(name)
 
 
+def _sci(value: float) -> str:
+    """1e-3 rather than 0.001: how the pages write a quantum."""
+    return f"{value:.0e}".replace("e-0", "e-")
+
+
 def _wrap(angle: Any) -> Any:
     return np.angle(np.exp(1j * np.asarray(angle)))
 
@@ -746,7 +751,7 @@ def toolbox_qss2_table() -> str:
     lines = ["| dq_rel | depth m | pitch rad | heading rad | wall s (1400 s, this build's machine) |", "| --- | --- | --- | --- | --- |"]
     for dq in TOOLBOX_QUANTA:
         e = _toolbox_qss2(dq)
-        label = f"{dq:.0e}".replace("e-0", "e-") + (" (the test)" if dq == 1e-4 else "")
+        label = _sci(dq) + (" (the test)" if dq == 1e-4 else "")
         lines.append(f"| {label} | {e['z']:.1e} | {e['theta']:.1e} | {e['psi']:.1e} | {e['wall']:.2f} |")
     return "\n".join(lines)
 
@@ -879,9 +884,153 @@ def baseline_mpc() -> dict[str, Any]:
     return out
 
 
+
+# ------------------------------------------------------------------------------ the vehicles
+
+TOOLBOX_TO_PAPER = [0, 1, 2, 4, 3, 5]  # npsauv.m's inputs r, s, b, bp, bs, n -> the paper's order
+STATE_SCALES = np.array([1, 1, 1, 0.1, 0.1, 0.1, 10, 10, 10, 1, 1, 1])  # NpsAuv.state_scales(), the tests' floors
+
+
+def _slope(x: Iterable[float], y: Iterable[float]) -> float:
+    return float(np.polyfit(np.log(list(x)), np.log(list(y)), 1)[0])
+
+
+@group
+def npsauv_reference() -> dict[str, Any]:
+    data = np.loadtxt(DATA / "npsauv_xdot.csv", delimiter=",", skiprows=1)
+    x, u, xdot = data[:, :12], data[:, 12:18][:, TOOLBOX_TO_PAPER], data[:, 18:30]
+    plant = qc.NpsAuv()
+    out: dict[str, Any] = {"points": len(data),
+                           "xdot": float((np.abs(plant.derivatives(x, u) - xdot) / np.maximum(1.0, np.abs(xdot))).max())}
+    # The open-loop run under RK4 at 1e-3 s (tests/cpp/test_npsauv.cpp) against the toolbox's ode45.
+    run = np.loadtxt(DATA / "npsauv_openloop.csv", delimiter=",", skiprows=1)
+    t, reference, inputs = run[:, 0], run[:, 1:13], run[0, 13:19][TOOLBOX_TO_PAPER]
+    h, state, worst = 1e-3, reference[0].copy(), 0.0
+    for k in range(1, len(t)):
+        for _ in range(int(round((t[k] - t[k - 1]) / h))):
+            k1 = plant.derivatives(state, inputs)
+            k2 = plant.derivatives(state + 0.5 * h * k1, inputs)
+            k3 = plant.derivatives(state + 0.5 * h * k2, inputs)
+            state = state + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + plant.derivatives(state + h * k3, inputs))
+        worst = max(worst, float((np.abs(state - reference[k]) / np.maximum(1.0, np.abs(reference[k]))).max()))
+    out["rk4"] = worst
+    # The gate: no cross-flow at all when v = w = 0 exactly, even with r turning.
+    gate = np.zeros(12)
+    gate[0], gate[5] = 1.1, 0.1
+    trim = analysis.trim_point(1.1)[1]
+    out["gate_rdot"] = float(plant.derivatives(gate, trim)[5])
+    gate[1] = 1e-12
+    out["gate_rdot_v"] = float(plant.derivatives(gate, trim)[5])
+    return out
+
+
+NPS_QUANTA = (1e-3, 3e-4, 1e-4, 3e-5, 1e-5)
+
+
+@functools.cache
+def _npsauv_open_loop() -> list[dict[str, Any]]:
+    """tests/test_npsauv.py's runs: the open-loop reference run under QSS2 per quantum."""
+    run = np.loadtxt(DATA / "npsauv_openloop.csv", delimiter=",", skiprows=1)
+    t, reference, inputs = run[:, 0], run[:, 1:13], run[0, 13:19][TOOLBOX_TO_PAPER]
+    rows = []
+    for dq in NPS_QUANTA:
+        r = qc.simulate(qc.NpsAuv(), reference[0], t[-1], dq_rel=dq, dq_min=dq * 1e-3 * STATE_SCALES, u0=inputs, sample_times=t)
+        errors = np.abs(r.x - reference).max(axis=0)
+        rows.append({"dq": dq, "count": r.requantizations, "rate": r.requantizations / t[-1], "errors": errors})
+    return rows
+
+
+def npsauv_quanta_table() -> str:
+    names = qc.NpsAuv().state_names
+    lines = ["| dq_rel | requantisations | per simulated second | max error (any state) | error z [m] | error psi [rad] |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for row in _npsauv_open_loop():
+        e = row["errors"]
+        lines.append(f"| {_sci(row['dq'])} | {row['count']} | {row['rate']:.0f} | {e.max():.1e} ({names[int(e.argmax())]}) | "
+                     f"{e[Z]:.1e} | {e[11]:.1e} |")
+    return "\n".join(lines)
+
+
+@group
+def npsauv_quanta() -> dict[str, Any]:
+    rows = _npsauv_open_loop()
+    return {"error_slope": _slope(NPS_QUANTA, [r["errors"].max() for r in rows]),
+            "count_slope": _slope(NPS_QUANTA, [r["count"] for r in rows])}
+
+
+@group
+def remus100_model() -> dict[str, Any]:
+    data = np.loadtxt(DATA / "remus100_xdot.csv", delimiter=",", skiprows=1)
+    x, u, current, xdot = data[:, :12], data[:, 12:15], data[:, 15:18], data[:, 18:30]
+    got = np.array([qc.Remus100(*c).derivatives(xi, ui) for xi, ui, c in zip(x, u, current)])
+    out: dict[str, Any] = {"points": len(data), "with_current": int(np.any(current != 0.0, axis=1).sum()),
+                           "xdot": float((np.abs(got - xdot) / np.maximum(np.abs(xdot), 1e-9)).max())}
+    M = np.asarray(qc.Remus100().mass_matrix)
+    out["M15"], out["M24"] = float(M[0, 4]), float(M[1, 3])
+    out["M_diagonal"] = ", ".join(f"{v:.6g}" for v in np.diag(M))
+    descriptor = _core.plant_descriptor("remus100")
+    out["top_speed"] = next(r["upper"] for r in descriptor["reference_ranges"] if r["state"] == "u")
+    top = np.zeros(12)
+    top[0] = out["top_speed"]
+    claim(abs(qc.Remus100().derivatives(top, [0.0, 0.0, qc.Remus100.SHAFT_SPEED_LIMIT])[0]) < 1e-9,
+          "the top speed is where 1525 rpm holds the surge speed")
+    out["trim_15"] = _remus_trim(1.5)
+    return out
+
+
+def _remus_trim(speed: float) -> float:
+    x = np.zeros(12)
+    x[0] = speed
+    return float(_core.plant_trim("remus100", x.tolist())[2])
+
+
+def remus100_trim_table() -> str:
+    speeds = (0.5, 1.0, 1.5, 2.0, 2.5)
+    return "\n".join(["| u (m/s) | " + " | ".join(f"{u:g}" for u in speeds) + " |", "| --- |" + " --- |" * len(speeds),
+                      "| trim n (rpm) | " + " | ".join(f"{_remus_trim(u):.1f}" for u in speeds) + " |"])
+
+
+REMUS_QUANTA = (1e-3, 1e-4, 1e-5)
+
+
+@functools.cache
+def _remus100_open_loop() -> list[dict[str, Any]]:
+    """tests/test_remus100.py's runs: the toolbox's open-loop run with current under QSS2 per quantum."""
+    run = np.loadtxt(DATA / "remus100_openloop.csv", delimiter=",", skiprows=1)
+    t, reference = run[:, 0], run[:, 1:13]
+    inputs = np.deg2rad([5.0, 3.0, 0.0]) + np.array([0.0, 0.0, 1300.0])
+    plant = qc.Remus100(current_speed=0.5, current_direction=np.deg2rad(30.0))
+    rows = []
+    for dq in REMUS_QUANTA:
+        r = qc.simulate(plant, reference[0], t[-1], dq_rel=dq, dq_min=1e-3 * dq * STATE_SCALES, u0=inputs, sample_times=t)
+        rows.append({"dq": dq, "count": r.requantizations, "errors": np.abs(r.x - reference).max(axis=0),
+                     "x_end": float(reference[-1, 6])})
+    return rows
+
+
+def remus100_open_loop_table() -> str:
+    names = qc.Remus100().state_names
+    lines = ["| dq_rel | requantisations | worst error (state) | z (m) | psi (rad) | u (m/s) |", "| --- | --- | --- | --- | --- | --- |"]
+    for row in _remus100_open_loop():
+        e = row["errors"]
+        lines.append(f"| {_sci(row['dq'])} | {row['count']} | {e.max():.2e} ({names[int(e.argmax())]}) | {e[Z]:.1e} | "
+                     f"{e[11]:.1e} | {e[0]:.1e} |")
+    return "\n".join(lines)
+
+
+@group
+def remus100_open_loop() -> dict[str, Any]:
+    rows = _remus100_open_loop()
+    names = qc.Remus100().state_names
+    worst = {names[int(r["errors"].argmax())] for r in rows}
+    claim(worst == {"x"}, "the worst state is the north position x")
+    return {"slope": _slope(REMUS_QUANTA, [r["errors"].max() for r in rows]), "x_end": rows[0]["x_end"]}
+
+
 def define_env(env: Any) -> None:
     """Registers `result` and the tables (called from docs/macros.py's define_env)."""
     env.macro(result)
     for table in (envelope_table, steady_hour_table, rk4_baseline_table, toolbox_qss2_table,
-                  qss2_baseline_table, mpc_qss2_table):
+                  qss2_baseline_table, mpc_qss2_table, npsauv_quanta_table, remus100_trim_table,
+                  remus100_open_loop_table):
         env.macro(table)
