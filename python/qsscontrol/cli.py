@@ -164,6 +164,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if crossing is not None:
         summary["gamma_z_stern_sign_change_s"] = crossing
     summary["analysis"] = summarize(result)
+    outcome = result.outcome()
+    summary["outcome"] = outcome.to_dict()
     files.append("summary.json")
     summary["files"] = sorted(files + figures)
     (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
@@ -178,10 +180,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
               + ", ".join("-" if leg["max_m"] is None else f"{leg['max_m']:.1f} / {leg['rms_m']:.1f}" for leg in legs))
     for line in envelope_warnings(result.stats):
         print(line, file=sys.stderr)
+    for line in outcome.lines():
+        print(line)
     written = ", ".join(files)
     if figures:
         written += f" and {len(figures)} figures ({', '.join(figures)})"
     print(f"written to {out}: {written}")
+    if args.check and not outcome.ok:
+        print(f"{spec.label}: check failed: an objective did not settle or the safe envelope was left",
+              file=sys.stderr)
+        return 1
     return 0
 
 
@@ -395,6 +403,9 @@ def parser() -> argparse.ArgumentParser:
     p.add_argument("scenario", help=scenario_help)
     p.add_argument("--out", metavar="DIR", help="output directory (default: out/NAME, NAME the scenario's)")
     p.add_argument("--no-figures", action="store_true", help="write results and summary only")
+    p.add_argument("--check", action="store_true",
+                   help="exit with status 1 when an objective did not settle within its [outcome] band or the "
+                        "safe envelope was left")
     p.set_defaults(handler=_cmd_run)
 
     p = commands.add_parser("bench", help="time a scenario over several runs",
@@ -447,7 +458,8 @@ def parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """The command line; returns the exit status (0, 2 for any error, 130 on Ctrl-C)."""
+    """The command line; returns the exit status (0; 1 for `run --check` when the run failed its objectives
+    or left the safe envelope; 2 for any error; 130 on Ctrl-C)."""
     args = parser().parse_args(argv)
     debug = bool(getattr(args, "debug", False))
     prefix = f"qsscontrol {args.command}: error: "

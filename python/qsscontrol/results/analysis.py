@@ -10,10 +10,11 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from .. import _core
 from .run_result import RunResult
+from .signals import integrated_absolute_error, last_step, overshoot, settling_time
 
 
 def gamma(A: NDArray[np.float64], B: NDArray[np.float64], tau: float, terms: int | None = None) -> NDArray[np.float64]:
@@ -119,37 +120,7 @@ def gamma_z_stern_exact(taus: NDArray[np.float64], u: float = 1.1) -> NDArray[np
     return np.array([gamma_exact(A, B, float(tau))[8, 1] for tau in taus])
 
 
-# ------------------------------------------------------------------------------ signals
-
-
-def settling_time(t: ArrayLike, y: ArrayLike, target: ArrayLike, band: float) -> float | None:
-    """The time from which |y - target| <= band holds to the end of the record; None if never.
-
-    `target` may be a number or an array (a reference that moves).
-    """
-    t, error = np.asarray(t, dtype=float), np.abs(np.asarray(y, dtype=float) - np.asarray(target, dtype=float))
-    outside = np.nonzero(error > band)[0]
-    if len(outside) == 0:
-        return float(t[0])
-    if outside[-1] == len(t) - 1:
-        return None
-    return float(t[outside[-1] + 1])
-
-
-def overshoot(y: ArrayLike, start: float, target: float) -> float:
-    """How far y goes beyond `target` in the direction of the step from `start` (>= 0)."""
-    y = np.asarray(y, dtype=float)
-    direction = np.sign(target - start)
-    if direction == 0:
-        return 0.0
-    return float(max(0.0, np.max(direction * (y - target))))
-
-
-def integrated_absolute_error(t: ArrayLike, y: ArrayLike, target: ArrayLike) -> float:
-    """Integral of |y - target| dt over the record (trapezoidal rule on the samples)."""
-    t = np.asarray(t, dtype=float)
-    error = np.abs(np.asarray(y, dtype=float) - np.asarray(target, dtype=float))
-    return float(np.sum(0.5 * (error[1:] + error[:-1]) * np.diff(t)))
+# ------------------------------------------------------------------------------ terms
 
 
 # Bands for a step of zero size (the term only regulates), by unit.
@@ -181,8 +152,7 @@ def term_response(result: RunResult, label: str, band: float | None = None) -> T
     """Settling time (to `band`, default 2 % of the step or a small floor), overshoot and IAE."""
     state = label.rsplit(".", 1)[1]
     y, r = result.state(state), result.reference(label)
-    changes = np.nonzero(r[1:] != r[:-1])[0]
-    k = int(changes[-1]) + 1 if len(changes) else 0
+    k = last_step(r)
     start, target = float(y[k]), float(r[-1])
     unit = result.state_unit(state)
     step = abs(target - start)

@@ -35,6 +35,8 @@ from .estimation import EstimationResult
 
 if TYPE_CHECKING:
     import pandas
+
+    from .outcome import RunOutcome
     import xarray
 
 FORMAT = "qsscontrol-result"
@@ -212,6 +214,14 @@ class RunResult:
                 os.replace(summary_temp, summary)
         _sync_folder(npz.parent)
         return npz, summary
+
+    def outcome(self) -> RunOutcome:
+        """Whether each objective settled (its terms within their bands over the last
+        `scenario.outcome.hold` seconds), with settling time, overshoot and final error per term,
+        and whether the safe envelope was kept (results.outcome)."""
+        from .outcome import run_outcome
+
+        return run_outcome(self)
 
     def summary(self, arrays_file: str | None = None) -> dict[str, Any]:
         """Everything but the sampled arrays, as plain JSON-ready values."""

@@ -34,6 +34,7 @@ from .schema import (
     MPC_KEYS,
     ODC_ONLY_PATHS,
     SCALAR_BY_PATH,
+    SCALAR_TABLES,
     SCALARS,
     SECTIONS,
     STATE_KEYS,
@@ -172,7 +173,7 @@ class _Reader:
         self.input_names = [u["name"] for u in described["inputs"]]
         section_keys = {name: [x.key for x in SCALARS if x.section == name] for name in SECTIONS}
         section_keys["controller"] += ["P", *controller_table_kinds()]
-        for name in ("quantum", "horizon", "controller", "guidance", "envelope"):
+        for name in SCALAR_TABLES[1:]:  # [plant] is read above
             if name in data:
                 table = self.table(data[name], name, f"[{name}] with keys {', '.join(section_keys[name])}")
                 self.known_keys(table, section_keys[name], f"{name}.")
@@ -440,7 +441,7 @@ def dumps_scenario(s: ScenarioFields, header: str | None = None) -> str:
 
     out.append("")
     scalars(None)
-    for section in ("plant", "quantum", "horizon", "controller", "guidance", "envelope"):
+    for section in SCALAR_TABLES:
         out += ["", f"[{section}]"]
         scalars(section)
         if section == "controller":

@@ -31,6 +31,7 @@ from .schema import (
     Alias,
     ControllerSpec,
     EnvelopeSpec,
+    OutcomeSpec,
     GuidanceSpec,
     HorizonSpec,
     InputFault,
@@ -49,7 +50,7 @@ from .schema import (
 )
 from .validation import validate, plant_description, plant_models
 
-__all__ = ["ControllerSpec", "EnvelopeSpec", "GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec",
+__all__ = ["ControllerSpec", "EnvelopeSpec", "OutcomeSpec", "GuidanceSpec", "HorizonSpec", "InputFault", "Objective", "PlantSpec",
            "QuantumSpec", "Reallocation", "ReferenceChange", "Scenario", "ScenarioSpec", "Waypoint", "load_scenario", "loads_scenario", "paper_scenario",
            "plant_scenario", "resolve_scenario", "scenario_names", "shipped_scenarios", "suggest"]
 
@@ -107,7 +108,8 @@ class Scenario(OnlyFields):
     ([quantum]: dq_rel), `horizon` ([horizon]: policy, length, max_length), `controller`
     ([controller]: kind, series_terms, boundary_layer, gradient, envelope_guard and the
     [controller.<kind>] tables), `guidance` ([guidance] and [[waypoints]]: waypoints,
-    acceptance_radius, lookahead, period, crab_gain) and `envelope` ([envelope]: on_violation).
+    acceptance_radius, lookahead, period, crab_gain), `envelope` ([envelope]: on_violation) and
+    `outcome` ([outcome]: the bands and the hold time by which RunResult.outcome() judges a run).
     The per-state and per-input arrays (x0, dq_min from [states]; u0, lower, upper, rate_limit,
     u_f, P from [inputs]) and the arrays of tables are its own fields. The flat names of before
     (schema.FLAT_ALIASES: horizon_length, waypoints, dq_rel, boundary_layer,
@@ -150,6 +152,7 @@ class Scenario(OnlyFields):
     reallocations: list[Reallocation] = field(default_factory=list)
     guidance: GuidanceSpec = field(default_factory=GuidanceSpec)
     envelope: EnvelopeSpec = field(default_factory=EnvelopeSpec)
+    outcome: OutcomeSpec = field(default_factory=OutcomeSpec)
     profile: bool = True
     # [controller]: kind, the ODC settings and the [controller.pid], [controller.smc],
     # [controller.mpc] tables.
@@ -240,8 +243,8 @@ class Scenario(OnlyFields):
         # wrapper, with a keep-alive, at every attribute read.
         tables: dict[str, Any] = {"": core}
         for scalar in SCALARS:
-            if scalar.attr.startswith("plant."):
-                continue  # plant_config() above
+            if scalar.attr.startswith("plant.") or not scalar.in_core:
+                continue  # plant_config() above; the Python layer's own settings
             table_path, _, name = scalar.core_path.rpartition(".")
             table = tables.get(table_path)
             if table is None:
@@ -280,7 +283,7 @@ class Scenario(OnlyFields):
             setattr(s, name, np.array(getattr(core, name), dtype=float))
         s.P = np.array(core.P, dtype=float)
         for scalar in SCALARS:
-            if not scalar.attr.startswith("plant."):
+            if not scalar.attr.startswith("plant.") and scalar.in_core:
                 set_path(s, scalar.attr, _CONVERT[scalar.kind](get_path(core, scalar.core_path)))
         for name, keys in LISTS.items():
             path, item_type, _ = LIST_PATHS[name]

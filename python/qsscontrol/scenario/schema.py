@@ -293,6 +293,24 @@ class EnvelopeSpec(OnlyFields):
     on_violation: str = "warn"
 
 
+@dataclass
+class OutcomeSpec(OnlyFields):
+    """The [outcome] table: when a run counts as having reached its objectives.
+
+    An objective term (a state and its reference) has settled when its error stays within its
+    band over the last `hold` seconds of the run. The band follows the state's unit in the plant
+    descriptor: `length_band` for m, `angle_band` for rad (on the wrapped error), `speed_band`
+    for m/s, `rate_band` for rad/s and `band` for any other unit. RunResult.outcome() applies it.
+    """
+
+    hold: float = 100.0
+    length_band: float = 0.1
+    angle_band: float = 0.01
+    speed_band: float = 0.05
+    rate_band: float = 0.01
+    band: float = 0.01
+
+
 class ScenarioFields(Protocol):
     """What the reader, the writer and the checks (files.py, validation.py) use of a scenario:
     the fields of the Scenario class (scenario.py) and its two conversions to the core. Named
@@ -319,6 +337,7 @@ class ScenarioFields(Protocol):
     reallocations: list[Reallocation]
     guidance: GuidanceSpec
     envelope: EnvelopeSpec
+    outcome: OutcomeSpec
     profile: bool
     controller: ControllerSpec
     estimation: Any
@@ -394,6 +413,7 @@ class Field:
     help: str
     core: str = ""
     required: bool = False
+    in_core: bool = True  # False: a setting of the Python layer only, which the core scenario lacks
 
     @property
     def core_path(self) -> str:
@@ -451,7 +471,20 @@ SCALARS: list[Field] = [
     Scalar("envelope", "on_violation", "envelope.on_violation", str, "",
            '"warn" (record; the command line warns), "stop" (error at the first violation) or "ignore"',
            "on_violation"),
+    Scalar("outcome", "hold", "outcome.hold", float, "s",
+           "an objective term has settled when its error stays within its band over the run's last hold seconds",
+           in_core=False),
+    Scalar("outcome", "length_band", "outcome.length_band", float, "m", "the band of a state in m (depth, ...)",
+           in_core=False),
+    Scalar("outcome", "angle_band", "outcome.angle_band", float, "rad",
+           "the band of a state in rad (heading, ...), on the wrapped error", in_core=False),
+    Scalar("outcome", "speed_band", "outcome.speed_band", float, "m/s", "the band of a state in m/s (speed, ...)",
+           in_core=False),
+    Scalar("outcome", "rate_band", "outcome.rate_band", float, "rad/s", "the band of a state in rad/s", in_core=False),
+    Scalar("outcome", "band", "outcome.band", float, "", "the band of a state in any other unit", in_core=False),
 ]
+# The tables of single values in the file's order.
+SCALAR_TABLES = ("plant", "quantum", "horizon", "controller", "guidance", "envelope", "outcome")
 SCALAR_BY_PATH = {s.path: s for s in SCALARS}
 
 # The deprecated flat attribute names of the fields that nest (Scenario.horizon_length is

@@ -11,6 +11,7 @@ scenario's source.
 from __future__ import annotations
 
 import json
+import math
 import numbers
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -176,6 +177,12 @@ class _Types:
         s = self.s
         for scalar in SCALARS:
             self.typed(scalar.path, get_path(s, scalar.attr), scalar.kind)
+            if not scalar.in_core:
+                # The core never sees these ([outcome]'s bands and hold time), so their value rule
+                # is checked here: each is a positive length of time or band.
+                value = float(get_path(s, scalar.attr))
+                if not (math.isfinite(value) and value > 0.0):
+                    self.fail(scalar.path, f"must be a finite number > 0{_unit_suffix(scalar.unit)}, got {value!r}")
         parameters = get_path(s, PLANT_PARAMETERS_ATTR)
         if not isinstance(parameters, dict):
             self.fail("plant", f"expected the plant's parameters as a dict of numbers, got {describe(parameters)}")
@@ -227,6 +234,10 @@ class _Types:
                     self.fail(f"controller.mpc.{name}", unknown("MPC setting", name, list(MPC_KEYS)))
                 elif value is not None:
                     self.typed(f"controller.mpc.{name}", value, MPC_KEYS[name].kind)
+
+
+def _unit_suffix(unit: str) -> str:
+    return f" [{unit}]" if unit else ""
 
 
 def core_scenario(scenario: ScenarioFields, source: str = "scenario") -> Any:

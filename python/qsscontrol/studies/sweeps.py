@@ -106,6 +106,13 @@ def run_metrics(result: Any) -> dict[str, Any]:
         row[key] = int(result.stats[key])
     row["timing.wall_time_s"] = float(result.stats["wall_time_s"])
     row["timing.real_time_factor"] = float(result.stats["real_time_factor"])
+    # The run's verdict by its scenario's [outcome] bands (RunResult.outcome).
+    outcome = result.outcome()
+    row["settled"] = bool(all(t.settled for t in outcome.terms))
+    for name in outcome.objectives:
+        row[f"settled.{name}"] = outcome.settled(name)
+    for t in outcome.terms:
+        row[f"late_error.{t.label}"] = t.late_error
     return row
 
 
