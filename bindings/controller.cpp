@@ -268,6 +268,7 @@ void bind_scenario(py::module_& m) {
             s.gradient = named(name, "gradient point", kGradientPoints, parse_gradient);
           })
       .def_readwrite("envelope_guard", &Scenario::envelope_guard)
+      .def_readwrite("guard_lookahead", &Scenario::guard_lookahead)
       .def_readwrite("t_end", &Scenario::t_end)
       .def_readwrite("sample_period", &Scenario::sample_period)
       .def_property("reference_changes", copied(&Scenario::reference_changes), assigned(&Scenario::reference_changes))

@@ -145,6 +145,7 @@ ControllerConfig controller_config(const Scenario& s, const Plant& plant) {
   config.boundary_layer = s.boundary_layer;
   config.gradient = s.gradient;
   config.envelope_guard = s.envelope_guard;
+  config.guard_lookahead = s.guard_lookahead;
   config.horizon = s.horizon;
   return config;
 }

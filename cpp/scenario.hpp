@@ -84,6 +84,7 @@ struct Scenario {
   ControllerConfig::Gradient gradient = ControllerConfig::Gradient::Predicted;
   // The plant's safe envelope as a constraint on the slopes (ControllerConfig::envelope_guard).
   bool envelope_guard = true;
+  double guard_lookahead = ControllerConfig::kDefaultGuardLookahead;
   double t_end = 300.0;
   double sample_period = 0.1;
   std::vector<ReferenceChange> reference_changes;

@@ -157,6 +157,10 @@ class Checker {
     if (s_.series_terms > 0 && h.policy == Horizon::Policy::Adaptive)
       fail("controller.series_terms",
            "the adaptive horizon needs the exact Gamma: set series_terms = 0 or choose another horizon.policy");
+    finite("controller.guard_lookahead", s_.guard_lookahead);
+    if (!ControllerConfig::valid_guard_lookahead(s_.guard_lookahead))
+      fail("controller.guard_lookahead", "expected 1 to 1e6 (multiples of each input's horizon), got " +
+                                             fmt(s_.guard_lookahead));
     finite("controller.boundary_layer", s_.boundary_layer);
     if (!(s_.boundary_layer >= 0 && s_.boundary_layer <= ControllerConfig::kWidestBoundaryLayer))
       fail("controller.boundary_layer", "expected 0 (bang-bang) to " + fmt(ControllerConfig::kWidestBoundaryLayer) +

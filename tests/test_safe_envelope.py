@@ -146,3 +146,65 @@ def test_the_checks_change_nothing_in_the_run(literal_run: qc.RunResult) -> None
     quiet = qc.run(_literal("ignore"))
     assert np.array_equal(quiet.x, literal_run.x) and np.array_equal(quiet.u, literal_run.u)
     assert quiet.stats["control_calculations"] == literal_run.stats["control_calculations"]
+
+
+# Climbs to 1 m below the surface and fast starts into deep dives, at speeds up to each vehicle's
+# fastest manoeuvre, under the default settings: the run must stay inside the plant's safe
+# envelope (no surface breach, |theta| <= 40 deg, |phi| <= 10 deg) by the run's own record and
+# by the samples.
+def _nps_manoeuvre(z0: float, z_r: float, speed: float) -> qc.Scenario:
+    s = qc.paper_scenario()
+    s.x0[0] = speed
+    s.x0[8] = z0
+    s.u0[5] = s.u_f[5] = qc._core.NpsAuv.trim_rpm(speed)
+    s.objective("speed").references = [speed]
+    s.objective("heading").references = [0.0]
+    s.objective("depth").references = [z_r, 0.0]
+    s.t_end = 150.0
+    return s
+
+
+def _remus_manoeuvre(z0: float, z_r: float, speed: float) -> qc.Scenario:
+    from qsscontrol.scenario.scenario import load_scenario, shipped_scenarios
+
+    s = load_scenario(shipped_scenarios()["remus100"])
+    s.x0[0] = speed
+    s.x0[8] = z0
+    s.objective("speed").references = [speed]
+    s.objective("depth").references = [z_r, 0.0]
+    s.t_end = 150.0
+    return s
+
+
+GUARD_CASES = [("npsauv", z0, 1.0, u) for z0 in (6.0, 20.0, 40.0) for u in (1.2, 1.5, 1.88)] + \
+              [("npsauv", 1.0, 60.0, 1.88), ("remus100", 1.0, 80.0, 2.0)] + \
+              [("remus100", z0, 1.0, u) for z0 in (5.0, 40.0) for u in (1.0, 2.0)]
+
+
+@pytest.mark.parametrize(("vehicle", "z0", "z_r", "speed"), GUARD_CASES)
+def test_the_guard_keeps_climbs_and_fast_dives_inside_the_envelope(vehicle: str, z0: float, z_r: float,
+                                                                  speed: float) -> None:
+    make = _nps_manoeuvre if vehicle == "npsauv" else _remus_manoeuvre
+    r = qc.run(make(z0, z_r, speed))
+    assert r.stats["envelope_violations"] == []
+    assert r.state("z").min() >= 0.0
+    assert np.abs(r.state("theta")).max() <= math.radians(40.0)
+    assert np.abs(r.state("phi")).max() <= math.radians(10.0)
+
+
+def test_a_guard_that_looks_one_horizon_ahead_lets_a_fast_climb_break_the_surface() -> None:
+    # What the lookahead is for: predicting only over the stern plane's own horizon, the turn
+    # back comes too late to stop a 1.5 m/s climb from 20 m to 1 m below the surface.
+    s = _nps_manoeuvre(20.0, 1.0, 1.5)
+    s.controller.guard_lookahead = 1.0
+    r = qc.run(s)
+    assert r.state("z").min() < 0.0
+    assert any("surface" in v["rule"] for v in r.stats["envelope_violations"])
+
+
+def test_guard_lookahead_below_one_names_its_key() -> None:
+    s = qc.paper_scenario()
+    s.controller.guard_lookahead = 0.5
+    with pytest.raises(qc.ScenarioError, match="expected 1 to 1e6") as error:
+        s.validate()
+    assert error.value.key == "controller.guard_lookahead"

@@ -178,6 +178,9 @@ void OdcController::validate(const Integrator& integrator, const ControllerConfi
     fail("series_terms must be 0 (exact Gamma) or lie in 1..200");
   if (config.series_terms > 0 && config.horizon.policy == Horizon::Policy::Adaptive)
     fail("the adaptive horizon needs the exact Gamma (series_terms = 0)");
+  if (!ControllerConfig::valid_guard_lookahead(config.guard_lookahead))
+    fail("guard_lookahead must lie in [1, 1e6] (multiples of each input's horizon), got " +
+         std::to_string(config.guard_lookahead));
   if (!(config.boundary_layer >= 0.0 && config.boundary_layer <= ControllerConfig::kWidestBoundaryLayer))
     fail("boundary_layer must lie in [0, " + std::to_string(static_cast<int>(ControllerConfig::kWidestBoundaryLayer)) +
          "]");

@@ -56,6 +56,15 @@ struct ControllerConfig {
   // guarded state is the largest (at least half the largest of any input) turns at its rate
   // bound back toward the envelope when the free response after its tau leaves it.
   bool envelope_guard = false;
+  // How far ahead the guard predicts, in multiples of each input's horizon (>= 1; with the
+  // adaptive horizon, up to its max_length; the other policies predict at their common tau).
+  double guard_lookahead = kDefaultGuardLookahead;
+  // Chosen over climbs to 1 m below the surface from 6-40 m at 1.2-1.88 m/s (NPS AUV II) and
+  // 1.0-2.0 m/s (REMUS 100): none breaks the surface from 6 on, with margin at 8
+  // (docs/controllers.md, "The safe envelope").
+  static constexpr double kDefaultGuardLookahead = 8.0;
+  // The rule of guard_lookahead, for the controller's and the scenario's checks.
+  static bool valid_guard_lookahead(double value) { return value >= 1.0 && value <= 1e6; }
 };
 ControllerConfig::Gradient gradient_point(const std::string& name);
 const char* gradient_point_name(ControllerConfig::Gradient point);

@@ -132,11 +132,18 @@ void OdcController::compute_envelope_directions() {
   std::fill(guard_direction_.begin(), guard_direction_.end(), 0);
   if (guards_.empty()) return;
   const Matrix& J = qss_.jacobian();
+  // The guard looks guard_lookahead horizons ahead, as far as the ladder reaches (the adaptive
+  // grid's max_length): an input's own horizon is the time its effect takes to show, but
+  // undoing a motion toward the edge (a climb's pitch) takes several of them.
+  const std::uint64_t reach = std::uint64_t{1} << ladder_.levels();
   for (const Guard& guard : guards_) {
     double largest = 0.0;
     for (const auto& set : config_.actuator_sets)
       for (int i : set) {
-        ladder_.row_at(guard.row, multiples_[i], row_scratch_.data());
+        const double ahead = config_.guard_lookahead * static_cast<double>(multiples_[i]);
+        const std::uint64_t multiple =
+            ahead >= static_cast<double>(reach) ? reach : std::max<std::uint64_t>(1, static_cast<std::uint64_t>(ahead));
+        ladder_.row_at(guard.row, multiple, row_scratch_.data());
         const double* b = J.data() + static_cast<std::size_t>(n_ + i) * n_;
         guard_effect_[i] = row_scratch_.dot(Eigen::Map<const Vector>(b, n_));
         guard_predicted_[i] = x_now_[unit_states_[guard.row]] + row_scratch_.dot(state_rate_);

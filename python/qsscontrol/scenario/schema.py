@@ -255,6 +255,7 @@ class ControllerSpec(OnlyFields):
     boundary_layer: float = 0.5
     gradient: str = "predicted"
     envelope_guard: bool = True
+    guard_lookahead: float = 8.0  # the core's ControllerConfig::kDefaultGuardLookahead
     registered: dict[str, dict[str, float]] = field(default_factory=dict)
 
     @property
@@ -383,7 +384,7 @@ def __getattr__(name: str) -> tuple[str, ...]:
 # them) but without effect on a run of that kind, so a file that sets them with kind != "odc"
 # gets a warning.
 ODC_ONLY_PATHS = ("controller.series_terms", "controller.boundary_layer", "controller.gradient",
-                  "controller.envelope_guard", "horizon.policy", "horizon.length", "horizon.max_length")
+                  "controller.envelope_guard", "controller.guard_lookahead", "horizon.policy", "horizon.length", "horizon.max_length")
 
 
 # ------------------------------------------------------------------------------ the table
@@ -463,6 +464,9 @@ SCALARS: list[Field] = [
            '"predicted" (E where the free response is after tau) or "current" (at x_bar, eq. 10)', "gradient"),
     Scalar("controller", "envelope_guard", "controller.envelope_guard", bool, "",
            "an input turns back toward the plant's safe envelope when the prediction leaves it", "envelope_guard"),
+    Scalar("controller", "guard_lookahead", "controller.guard_lookahead", float, "-",
+           "how far ahead the guard predicts, in multiples of each input's horizon (>= 1; adaptive horizon)",
+           "guard_lookahead"),
     Scalar("guidance", "acceptance_radius", "guidance.acceptance_radius", float, "m", "switching circle (3-D): the next leg begins inside it, or once past the waypoint"),
     Scalar("guidance", "lookahead", "guidance.lookahead", float, "m", "ALOS look-ahead distance Delta along the leg"),
     Scalar("guidance", "period", "guidance.period", float, "s", "the references are updated this often"),
