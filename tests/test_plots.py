@@ -230,3 +230,48 @@ def test_gamma_figure_shows_the_sign_change_and_the_valid_range() -> None:
         assert x0 == taus[0] and x1 == pytest.approx(limit, rel=1e-12)
     finally:
         plt.close(fig)
+
+
+ESTIMATED = """
+t_end = 10.0
+
+[current]
+speed = 0.3
+direction = 2.47
+
+[sensors.depth]
+[sensors.ahrs]
+[sensors.gyro]
+[sensors.dvl]
+
+[estimator]
+source = "ekf"
+seed = 7
+"""
+
+
+def test_estimation_figures_have_units_and_show_angles_in_degrees(tmp_path: Path) -> None:
+    """plot_estimate and plot_tracking label every axis with its unit (the plant's descriptor's)
+    and draw the heading in degrees, the truth as it is otherwise."""
+    from qsscontrol.plots.estimation import plot_estimate, plot_tracking
+
+    ekf = qc.run(qc.Scenario.from_toml_string(ESTIMATED, "estimated.toml"))
+    perfect = ekf.scenario.copy()
+    perfect.estimation.estimator = {**(perfect.estimation.estimator or {}), "source": "true"}
+    figures = [plot_estimate(ekf, ("z", "psi", "u"), tmp_path / "estimate.png"),
+               plot_tracking({"EKF": ekf, "perfect state": qc.run(perfect)}, tmp_path / "tracking.png")]
+    try:
+        estimate, tracking = figures
+        assert [ax.get_ylabel() for ax in estimate.axes] == ["z [m]", "psi [deg]", "u [m/s]"]
+        assert [ax.get_ylabel() for ax in tracking.axes] == ["z - z_r [m]", "psi - psi_r [deg]"]
+        truth = {ax.get_ylabel(): next(line for line in ax.get_lines() if line.get_label() == "truth")
+                 for ax in estimate.axes}
+        assert np.array_equal(truth["psi [deg]"].get_ydata(), np.degrees(ekf.state("psi")))
+        assert np.array_equal(truth["z [m]"].get_ydata(), ekf.state("z"))
+        for fig in figures:
+            _check_units_and_references("estimation", fig)
+        assert (tmp_path / "estimate.png").stat().st_size > 10_000
+        assert (tmp_path / "tracking.png").stat().st_size > 10_000
+    finally:
+        for fig in figures:
+            plt.close(fig)

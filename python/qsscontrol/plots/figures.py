@@ -23,18 +23,11 @@ from .. import _core  # noqa: E402
 from ..results.analysis import local_update_rate  # noqa: E402
 from ..plant_models import STATE_MEANINGS  # noqa: E402
 from ..results.run_result import RunResult  # noqa: E402
+from .common import angle_states, descriptor, save  # noqa: E402
 
 REFERENCE: dict[str, Any] = {"ls": "--", "color": "k", "lw": 0.9}
 LIMIT: dict[str, Any] = {"ls": ":", "color": "0.5", "lw": 0.8}
 DPI = 120
-
-
-def _save(fig: Figure, path: Path, dpi: int = DPI) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
-    plt.close(fig)
-    return path
 
 
 def _reference_of(result: RunResult, state: str) -> NDArray[np.float64] | None:
@@ -45,16 +38,17 @@ def _reference_of(result: RunResult, state: str) -> NDArray[np.float64] | None:
     return None
 
 
-def _descriptor(result: RunResult) -> dict[str, Any]:
-    """The descriptor of the run's plant: which state is which (roles), units and angles, so that
-    a figure needs no vehicle's names."""
-    p = result.scenario.plant
-    return dict(_core.plant_descriptor(p.model, p.variant, dict(p.parameters)))
+def _with_reference(ax: Any, result: RunResult, state: str) -> None:
+    """The state's samples, and its reference dashed where an objective term has one."""
+    ax.plot(result.t, result.state(state), label=state)
+    reference = _reference_of(result, state)
+    if reference is not None:
+        ax.plot(result.t, reference, **REFERENCE, label=f"{state}_r")
 
 
 def _role(result: RunResult, role: str) -> str | None:
     """The state (or, for "thrust", the input) that plays `role` in the run's plant, or None."""
-    name = _descriptor(result)["roles"].get(role)
+    name = descriptor(result)["roles"].get(role)
     names = result.input_names if role == "thrust" else result.state_names
     return str(name) if name in names else None
 
@@ -75,10 +69,7 @@ def speed_depth_figure(result: RunResult) -> Figure:
     if surge is None:
         _none(ax1, "the plant has no surge state")
     else:
-        ax1.plot(t, result.state(surge), label=surge)
-        u_ref = _reference_of(result, surge)
-        if u_ref is not None:
-            ax1.plot(t, u_ref, **REFERENCE, label=f"{surge}_r")
+        _with_reference(ax1, result, surge)
         ax1.set_ylabel(f"surge speed {surge} [{result.state_unit(surge)}]")
         ax1.legend()
     if depth is None:
@@ -95,9 +86,7 @@ def speed_depth_figure(result: RunResult) -> Figure:
         ax2.set_ylabel("normalised depth [-]")
         title = "Fig. 5: surge speed and normalised depth"
     else:
-        ax2.plot(t, z, label=depth)
-        if z_ref is not None:
-            ax2.plot(t, z_ref, **REFERENCE, label=f"{depth}_r")
+        _with_reference(ax2, result, depth)
         ax2.invert_yaxis()
         ax2.set_ylabel(f"depth {depth} [{unit}]")
         title = "Fig. 5: surge speed and depth"
@@ -112,7 +101,7 @@ def attitude_figure(result: RunResult) -> Figure:
     descriptor marks as angles), each reference dashed in its colour."""
     t = result.t
     fig, ax = plt.subplots(figsize=(7, 4))
-    angles = [str(x["name"]) for x in _descriptor(result)["states"] if x["angle"] and x["name"] in result.state_names]
+    angles = angle_states(result)
     if not angles:
         _none(ax, "the plant has no angle states")
     for name in angles:
@@ -223,10 +212,24 @@ def propeller_figure(result: RunResult) -> Figure:
     return fig
 
 
+def _writer(build: Callable[[RunResult], Figure]) -> Callable[..., Path]:
+    """The function `NAME_plot(result, path, dpi=DPI)` of a builder `NAME_figure(result)`: it
+    writes the figure to `path` (PNG) and returns the path."""
+    def write(result: RunResult, path: Path, dpi: int = DPI) -> Path:
+        return save(build(result), path, dpi)
+
+    write.__name__ = write.__qualname__ = build.__name__.removesuffix("_figure") + "_plot"
+    write.__doc__ = f"Writes {build.__name__}(result) to `path` (PNG); returns the path."
+    return write
+
+
+def _write_figures(result: RunResult, out: Path, builders: dict[str, Callable[[RunResult], Figure]]) -> list[Path]:
+    return [save(build(result), Path(out) / name, DPI) for name, build in builders.items()]
+
+
 def paper_figures(result: RunResult, out: Path) -> list[Path]:
     """Writes fig5_speed_depth.png, fig6_attitude.png, fig7_planes.png, propeller.png."""
-    out = Path(out)
-    return [_save(build(result), out / name) for name, build in PAPER_FIGURES.items()]
+    return _write_figures(result, out, PAPER_FIGURES)
 
 
 def path_figure(result: RunResult) -> Figure:
@@ -262,10 +265,7 @@ def path_figure(result: RunResult) -> Figure:
     plan.set_title(f"Plan view, {title}")
     plan.legend(fontsize="small")
 
-    side.plot(result.t, depth, label=z_name)
-    z_ref = _reference_of(result, z_name)
-    if z_ref is not None:
-        side.plot(result.t, z_ref, **REFERENCE, label=f"{z_name}_r")
+    _with_reference(side, result, z_name)
     for k, time in enumerate(result.waypoint_reached_times):
         side.axvline(time, **LIMIT, label="waypoint reached" if k == 0 else None)
     side.invert_yaxis()
@@ -276,9 +276,7 @@ def path_figure(result: RunResult) -> Figure:
     return fig
 
 
-def path_plot(result: RunResult, path: Path, dpi: int = DPI) -> Path:
-    """Writes path_figure(result) to `path` (PNG); returns the path."""
-    return _save(path_figure(result), Path(path), dpi)
+path_plot = _writer(path_figure)
 
 
 def horizon_figure(result: RunResult) -> Figure:
@@ -312,9 +310,7 @@ def horizon_figure(result: RunResult) -> Figure:
     return fig
 
 
-def horizon_plot(result: RunResult, path: Path) -> Path:
-    """Writes horizon_figure(result) to `path` (PNG); returns the path."""
-    return _save(horizon_figure(result), Path(path))
+horizon_plot = _writer(horizon_figure)
 
 
 def objectives_figure(result: RunResult) -> Figure:
@@ -331,9 +327,7 @@ def objectives_figure(result: RunResult) -> Figure:
     return fig
 
 
-def objectives_plot(result: RunResult, path: Path) -> Path:
-    """Writes objectives_figure(result) to `path` (PNG); returns the path."""
-    return _save(objectives_figure(result), Path(path))
+objectives_plot = _writer(objectives_figure)
 
 
 def gamma_figure(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None,
@@ -372,7 +366,7 @@ def gamma_figure(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | Non
 def gamma_plot(taus: np.ndarray, gamma_z_ds: np.ndarray, crossing: float | None, out: Path,
                series_limit: float | None = None, exact: np.ndarray | None = None) -> Path:
     """Writes gamma_figure(...) to `out` (PNG); returns the path."""
-    return _save(gamma_figure(taus, gamma_z_ds, crossing, series_limit, exact), Path(out))
+    return save(gamma_figure(taus, gamma_z_ds, crossing, series_limit, exact), out, DPI)
 
 
 # File name -> builder, in the order the files are written.
@@ -397,5 +391,4 @@ def build_figures(result: RunResult) -> dict[str, Figure]:
 
 def all_figures(result: RunResult, out: Path) -> list[Path]:
     """Every figure of a run into `out`: figs 5-7, propeller, path, horizon, objectives."""
-    out = Path(out)
-    return [_save(build(result), out / name) for name, build in FIGURES.items()]
+    return _write_figures(result, out, FIGURES)
