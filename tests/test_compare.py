@@ -86,6 +86,35 @@ def test_save_writes_json_table_and_figures(nps: qsscontrol.ComparisonResult, tm
     assert [r["controller"] for r in data["rows"]] == ["odc", "pid", "smc", "mpc"]
 
 
+def test_overlays_label_units_and_draw_angles_in_degrees(nps: qsscontrol.ComparisonResult) -> None:
+    """The overlays name each panel's state or input with its unit (the plant's descriptor's):
+    angles, and inputs in rad, in degrees, the propeller in its rpm; the data drawn converted."""
+    import matplotlib.pyplot as plt
+
+    figures = nps.figures()
+    remus = compare(remus100_manoeuvre(t_end=20.0), controllers=["pid"]).figures()
+    try:
+        states = figures["compare_states.png"].axes
+        assert [ax.get_ylabel() for ax in states] == ["depth z [m]", "heading psi [deg]", "speed u [m/s]",
+                                                      "pitch theta [deg]", "roll phi [deg]"]
+        assert states[-1].get_xlabel() == "t [s]"
+        odc = next(line for line in states[1].get_lines() if line.get_label() == "odc")
+        assert np.array_equal(odc.get_ydata(), np.degrees(nps.runs["odc"].state("psi")))
+        references = [line for line in states[1].get_lines() if str(line.get_label()).endswith("reference")]
+        assert references and all(line.get_linestyle() == "--" for line in references)
+        assert all(line.get_ydata()[-1] == pytest.approx(np.degrees(0.9)) for line in references)
+        inputs = figures["compare_inputs.png"].axes
+        assert [ax.get_ylabel() for ax in inputs] == ["delta_r [deg]", "delta_s [deg]", "delta_b [deg]",
+                                                      "delta_bs [deg]", "delta_bp [deg]", "n [rpm]"]
+        pid = next(line for line in inputs[1].get_lines() if line.get_label() == "pid")
+        assert np.array_equal(pid.get_ydata(), np.degrees(nps.runs["pid"].input("delta_s")))
+        assert [ax.get_ylabel() for ax in remus["compare_inputs.png"].axes] == ["delta_r [deg]", "delta_s [deg]",
+                                                                                "n [rpm]"]
+    finally:
+        for fig in [*figures.values(), *remus.values()]:
+            plt.close(fig)
+
+
 def test_cli_compare(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     toml = tmp_path / "short.toml"
     toml.write_text("t_end = 20.0\n")

@@ -141,7 +141,7 @@ def test_figures_one_line_per_controller(flown: dict, tmp_path: Path) -> None:
         refs = [line for line in ax.get_lines() if "reference" in line.get_label()]
         assert len(refs) == 1 and refs[0].get_linestyle() == "--", ax.get_ylabel()
     inputs = figures["compare_inputs.png"].axes
-    assert [ax.get_ylabel() for ax in inputs] == result.runs["pid"].input_names
+    assert [ax.get_ylabel().split()[0] for ax in inputs] == result.runs["pid"].input_names
     for ax in inputs:
         assert [line.get_label() for line in ax.get_lines()] == list(BASELINES)
     paths = result.plot(tmp_path)

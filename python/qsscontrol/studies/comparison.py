@@ -39,6 +39,7 @@ from numpy.typing import NDArray
 from .. import _core
 from ..control.mpc_loop import mpc_config, run_mpc
 from ..control.runs import ControllerRun, run_controller, run_from_raw  # noqa: F401  (the comparison's names)
+from ..plant_models import STATE_MEANINGS
 from ..results.analysis import integrated_absolute_error
 from ..scenario.scenario import Scenario, resolve_scenario
 from ..scenario.schema import python_table
@@ -105,10 +106,12 @@ class ComparisonResult:
 
     def figures(self) -> dict[str, Any]:
         """The overlay figures by file name (matplotlib Figures, not yet saved): compare_states.png
-        (depth, heading, speed, pitch, roll) and compare_inputs.png (every actuator), one colour
-        per controller; references dashed: one black line when every controller had the same,
-        else each controller's own (guidance follows each vehicle's position) in its colour.
-        matplotlib is imported here only."""
+        (the plant's depth, heading and surge speed, then its other attitude angles: pitch and
+        roll on an AUV) and compare_inputs.png (every actuator), one colour per controller;
+        references dashed: one black line when every controller had the same, else each
+        controller's own (guidance follows each vehicle's position) in its colour. Names, units
+        and which states are angles come from the plant's descriptor; angles, and inputs in rad,
+        are drawn in degrees (the runs keep radians). matplotlib is imported here only."""
         import matplotlib
 
         matplotlib.use("Agg")
@@ -118,45 +121,42 @@ class ComparisonResult:
         if not runs:
             return {}
         colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+        states, inputs, roles = _plant_of(runs[0])
         out: dict[str, Any] = {}
-        panels = [("z", "depth z [m]"), ("psi", "heading psi [rad]"), ("u", "speed u [m/s]"),
-                  ("theta", "pitch theta [rad]"), ("phi", "roll phi [rad]")]
-        panels = [p for p in panels if p[0] in runs[0].state_names]
+        panels = [(name, f"{role} {name}") for role, name in (("depth", roles.get("depth")),
+                                                              ("heading", roles.get("heading")),
+                                                              ("speed", roles.get("surge")))
+                  if name in runs[0].state_names]
+        panels += [(name, f"{STATE_MEANINGS.get(name, 'angle')} {name}") for name in _attitude(runs[0], states, roles)]
         fig, axes = plt.subplots(len(panels), 1, figsize=(9, 2.2 * len(panels)), sharex=True, squeeze=False)
         for ax, (name, label) in zip(axes[:, 0], panels):
+            scale, unit = _shown(str(states[name]["unit"]), bool(states[name]["angle"]))
             for k, run in enumerate(runs):
-                ax.plot(run.t, run.state(name), color=colours[k % len(colours)], label=run.name, lw=1.2)
+                ax.plot(run.t, scale * run.state(name), color=colours[k % len(colours)], label=run.name, lw=1.2)
             refs = [(run, _reference_of(run, name)) for run in runs]
             if refs[0][1] is not None:
                 same = all(r is not None and len(r) == len(refs[0][1]) and np.array_equal(r, refs[0][1])
                            for _, r in refs)
                 if same:
-                    ax.plot(runs[0].t, refs[0][1], "k--", lw=0.9, label="reference")
+                    ax.plot(runs[0].t, scale * refs[0][1], "k--", lw=0.9, label="reference")
                 else:
                     for k, (run, r) in enumerate(refs):
                         if r is not None:
-                            ax.plot(run.t, r, "--", color=colours[k % len(colours)], lw=0.8,
+                            ax.plot(run.t, scale * r, "--", color=colours[k % len(colours)], lw=0.8,
                                     label=f"{run.name} reference")
-            ax.set_ylabel(label)
-            ax.grid(alpha=0.3)
-        axes[0, 0].legend(loc="best", fontsize=7)
-        axes[-1, 0].set_xlabel("t [s]")
-        if panels[0][0] == "z":
-            axes[0, 0].invert_yaxis()  # depth down
-        fig.suptitle(self.scenario, fontsize=9)
-        fig.tight_layout()
+            ax.set_ylabel(f"{label} [{unit}]")
+            if name == roles.get("depth"):
+                ax.invert_yaxis()  # depth down
+        _finish(fig, axes[:, 0], self.scenario)
         out["compare_states.png"] = fig
-        inputs = runs[0].input_names
-        fig, axes = plt.subplots(len(inputs), 1, figsize=(9, 1.9 * len(inputs)), sharex=True, squeeze=False)
-        for ax, name in zip(axes[:, 0], inputs):
+        names = runs[0].input_names
+        fig, axes = plt.subplots(len(names), 1, figsize=(9, 1.9 * len(names)), sharex=True, squeeze=False)
+        for ax, name in zip(axes[:, 0], names):
+            scale, unit = _shown(str(inputs.get(name, {}).get("unit", "")), False)
             for k, run in enumerate(runs):
-                ax.plot(run.t, run.input(name), color=colours[k % len(colours)], label=run.name, lw=1.2)
-            ax.set_ylabel(name)
-            ax.grid(alpha=0.3)
-        axes[0, 0].legend(loc="best", fontsize=7)
-        axes[-1, 0].set_xlabel("t [s]")
-        fig.suptitle(self.scenario, fontsize=9)
-        fig.tight_layout()
+                ax.plot(run.t, scale * run.input(name), color=colours[k % len(colours)], label=run.name, lw=1.2)
+            ax.set_ylabel(f"{name} [{unit}]")
+        _finish(fig, axes[:, 0], self.scenario)
         out["compare_inputs.png"] = fig
         return out
 
@@ -207,6 +207,25 @@ def _fmt(value: Any) -> str:
             return "-"
         return f"{value:.4g}"
     return str(value)
+
+
+def _shown(unit: str, angle: bool) -> tuple[float, str]:
+    """The factor and unit a value is drawn in: angles (an angle state, or an input in rad) in
+    degrees, anything else in its own unit ("-" for none)."""
+    if angle or unit == "rad":
+        return 180.0 / math.pi, "deg"
+    return 1.0, unit or "-"
+
+
+def _finish(fig: Any, axes: Any, title: str) -> None:
+    """The overlays' common frame: a grid on each panel, the legend in the top one, the time axis
+    under the lowest, the scenario's name as the title."""
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=7)
+    axes[-1].set_xlabel("t [s]")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
 
 
 def _reference_of(run: ControllerRun, state: str) -> NDArray[np.float64] | None:
@@ -285,17 +304,18 @@ def _limits(scenario: Any) -> tuple[list[float], list[float]]:
     return lower, upper
 
 
-def _plant_of(run: ControllerRun) -> tuple[dict[str, dict[str, Any]], dict[str, Any]]:
-    """The descriptor's entry of each state of the run's plant (unit, angle) by name, and its
-    roles: from the plant the run names (run_from_raw records it); without one, the NPS AUV's
-    layout by the states' names."""
+def _plant_of(run: ControllerRun) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, Any]], dict[str, Any]]:
+    """The descriptor's entry of each state (unit, angle) and each input (unit, limits) of the
+    run's plant by name, and its roles: from the plant the run names (run_from_raw records it);
+    without one, the NPS AUV's layout by the states' names, and no units."""
     plant = run.stats.get("plant")
     if plant:
         d = _core.plant_descriptor(plant["model"], plant["variant"], dict(plant["parameters"]))
-        return {str(x["name"]): dict(x) for x in d["states"]}, dict(d["roles"])
+        return ({str(x["name"]): dict(x) for x in d["states"]}, {str(x["name"]): dict(x) for x in d["inputs"]},
+                dict(d["roles"]))
     states = {name: {"name": name, "unit": "", "angle": name in ANGLES} for name in run.state_names}
-    return states, {"depth": "z" if "z" in run.state_names else None,
-                    "heading": "psi" if "psi" in run.state_names else None}
+    return states, {}, {"depth": "z" if "z" in run.state_names else None,
+                        "heading": "psi" if "psi" in run.state_names else None}
 
 
 def _attitude(run: ControllerRun, states: Mapping[str, Mapping[str, Any]], roles: Mapping[str, Any]) -> list[str]:
@@ -308,7 +328,7 @@ def _attitude(run: ControllerRun, states: Mapping[str, Mapping[str, Any]], roles
 def metrics_row(run: ControllerRun, lower: Sequence[float], upper: Sequence[float],
                 propeller: str = "n") -> dict[str, Any]:
     """The table's row for one run (compare_metrics on the samples)."""
-    states, roles = _plant_of(run)
+    states, _, roles = _plant_of(run)
     t = run.t
     span = float(t[-1] - t[0])
     row: dict[str, Any] = {"controller": run.name, "loop": "QSS2"}
@@ -371,7 +391,7 @@ def run_outcome(run: ControllerRun, criteria: HoldCriteria = ENVELOPE_CRITERIA) 
         r = _reference_of(run, state)
         return r if r is not None else run.state(state)  # no objective term: hold what it does
 
-    states, roles = _plant_of(run)
+    states, _, roles = _plant_of(run)
     depth, heading = roles.get("depth"), roles.get("heading")
     if depth not in run.state_names or heading not in run.state_names:
         raise ValueError(f"run_outcome judges depth and heading: the plant has no depth or heading role "
