@@ -443,6 +443,18 @@ def test_command_line_sweep_and_plot(tmp_path: Path, capsys: pytest.CaptureFixtu
     assert sorted(p.name for p in (out / "figures").iterdir()) == names
 
 
+def test_a_varied_keys_axis_names_its_unit() -> None:
+    """The vs_KEY figures' x axis: the schema's unit of a scenario key, the plant's of a state's
+    or input's, none where neither says (an objective's reference)."""
+    from qsscontrol.studies.sweeps import _key_label, _plant_units
+
+    units = _plant_units(Path("no such base.toml"))  # the preset's plant
+    assert [_key_label(key, units) for key in ("horizon.length", "quantum.dq_rel", "t_end", "states.z.initial",
+                                               "inputs.delta_s.rate_limit", "objectives[1].references[0]")] == [
+        "horizon.length [s]", "quantum.dq_rel [-]", "t_end [s]", "states.z.initial [m]",
+        "inputs.delta_s.rate_limit [rad/s]", "objectives[1].references[0]"]
+
+
 def test_ctrl_c_on_the_command_line_keeps_whole_batches_and_the_rerun_finishes(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     import subprocess

@@ -667,7 +667,7 @@ def plot_sweep(path: str | Path, out: str | Path) -> list[Path]:
             positions = x.to_numpy(dtype=float)
         for ax, metric in zip(axes.flat, metrics):
             ax.plot(positions, ok[metric].to_numpy(dtype=float), ".", markersize=4, alpha=0.7)
-            ax.set_xlabel(key, fontsize=8)
+            ax.set_xlabel(_key_label(key, units), fontsize=8)
             ax.set_ylabel(_label(metric, units), fontsize=8)
             ax.tick_params(labelsize=7)
             if categorical:
@@ -711,6 +711,26 @@ def _plant_units(base: Path) -> dict[str, str]:
     except (OSError, ValueError, KeyError):
         d = _core.plant_descriptor(plant.model, plant.variant)
     return {str(e["name"]): str(e["unit"]) for e in [*d["states"], *d["inputs"]]}
+
+
+# The per-state and per-input keys whose unit is the state's or input's own ("rate_limit": per second).
+_ITEM_UNITS = {"initial": "unit", "dq_min": "unit", "lower": "unit", "upper": "unit", "u_f": "unit",
+               "rate_limit": "unit/s"}
+
+
+def _key_label(key: str, units: Mapping[str, str]) -> str:
+    """A varied key's axis label with its unit where the schema or the plant gives one:
+    "horizon.length [s]", "states.z.initial [m]"; any other key as it is."""
+    from ..scenario import schema
+
+    parts = key.split(".")
+    unit = ""
+    if len(parts) == 3 and parts[0] in ("states", "inputs") and parts[2] in _ITEM_UNITS:
+        unit = _ITEM_UNITS[parts[2]].replace("unit", units.get(parts[1]) or "-") if parts[1] in units else ""
+    elif len(parts) <= 2:
+        section, name = (None, parts[0]) if len(parts) == 1 else (parts[0], parts[1])
+        unit = next((f.unit for f in schema.SCALARS if f.section == section and f.key == name), "")
+    return f"{key} [{unit}]" if unit else key
 
 
 def _label(metric: str, units: Mapping[str, str]) -> str:
