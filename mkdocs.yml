@@ -40,6 +40,10 @@ markdown_extensions:
   - pymdownx.snippets:
       base_path: ["."]
       check_paths: true
+# The figures and the comparison matrix page, made by the repository's scripts while the site is
+# built (docs/hooks/generated.py; into build/docs-generated, none of them in git).
+hooks:
+  - docs/hooks/generated.py
 plugins:
   - search
   # Tables of figures computed from the package while the site is built (docs/macros.py).
@@ -63,5 +67,7 @@ validation:
   absolute_links: warn
   unrecognized_links: warn
   not_found: warn
+# The hook's and the macros' sources, and the bytecode Python caches beside them.
 exclude_docs: |
   *.py
+  __pycache__/

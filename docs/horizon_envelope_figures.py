@@ -1,9 +1,13 @@
-"""Writes docs/horizon_paper.png, docs/horizon_slow.png and docs/envelope.png, and prints the
-README's envelope table. Run from the repository root: .venv/bin/python docs/horizon_envelope_figures.py
+"""The adaptive horizon over the paper's run and a slow run (horizon_paper.png, horizon_slow.png)
+and the envelope grid (envelope.png) of docs/paper-results.md; prints the page's envelope table.
+The docs build runs it (docs/hooks/generated.py):
+
+    .venv/bin/python docs/horizon_envelope_figures.py --out DIR
 """
 
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -43,7 +47,7 @@ def horizon_figure(scenario: qc.Scenario, title: str, path: Path) -> None:
     bottom.axhline(scenario.objective("depth").reference("z"), ls="--", color="k", lw=0.9, label="z_r")
     bottom.axhline(0.0, color="0.5", lw=0.6)
     bottom.invert_yaxis()
-    bottom.set_ylabel("depth z [m] (down)")
+    bottom.set_ylabel("depth z (down) [m]")
     bottom.set_xlabel("t [s]")
     bottom.legend(fontsize=8)
     fig.tight_layout()
@@ -65,7 +69,7 @@ def envelope_figure(path: Path) -> list[tuple[str, float | None, float | None, f
         outside = np.nonzero(~inside)[0]
         settled = 0.0 if len(outside) == 0 else (float(r.t[outside[-1] + 1]) if outside[-1] + 1 < len(r.t) else None)
         ax.plot(r.t, dz, lw=0.9, label="z - z_r [m]")
-        ax.plot(r.t, 10 * dpsi, lw=0.9, label="10 (psi - psi_r) [rad]")
+        ax.plot(r.t, np.degrees(dpsi), lw=0.9, label="psi - psi_r [deg]")
         ax.axhspan(-DEPTH_BAND, DEPTH_BAND, color="0.85")
         ax.axvline(r.t[-1] - 100.0, ls="--", color="k", lw=0.7)
         ax.set_ylim(-6, 6)
@@ -74,11 +78,13 @@ def envelope_figure(path: Path) -> list[tuple[str, float | None, float | None, f
                      color="firebrick" if failed else "k")
         ax.tick_params(labelsize=7)
         ax.set_xlabel("t [s]", fontsize=7)
+        ax.set_ylabel("error [m], [deg]", fontsize=7)
         rows.append((case, settled, r.t[-1], outcome, failed))
     for ax in list(axes.flat)[len(CASES):]:
         ax.axis("off")
     axes.flat[0].legend(fontsize=7, loc="upper right")
-    fig.suptitle("Envelope: depth and heading errors (band: 0.5 m; dashed: the last 100 s, which must hold)")
+    fig.suptitle(f"Envelope: depth and heading errors (shaded: the depth band {DEPTH_BAND:g} m; heading band "
+                 f"{np.degrees(HEADING_BAND):.2f} deg; dashed: the last 100 s, which must hold)")
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)
@@ -86,11 +92,14 @@ def envelope_figure(path: Path) -> list[tuple[str, float | None, float | None, f
 
 
 def main() -> None:
-    docs = ROOT / "docs"
-    horizon_figure(qc.paper_scenario(), "Adaptive horizon over the paper's run", docs / "horizon_paper.png")
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=ROOT / "out" / "horizon_envelope_figures")
+    out = parser.parse_args().out
+    out.mkdir(parents=True, exist_ok=True)
+    horizon_figure(qc.paper_scenario(), "Adaptive horizon over the paper's run", out / "horizon_paper.png")
     slow = qc.Scenario.from_toml(ROOT / "scenarios/envelope/slow_dive_turn.toml")
-    horizon_figure(slow, "Adaptive horizon over a slow run (0.7 m/s, u_r 0.8 m/s, dive and turn)", docs / "horizon_slow.png")
-    rows = envelope_figure(docs / "envelope.png")
+    horizon_figure(slow, "Adaptive horizon over a slow run (0.7 m/s, u_r 0.8 m/s, dive and turn)", out / "horizon_slow.png")
+    rows = envelope_figure(out / "envelope.png")
     print("| case | settled (depth 0.5 m, heading 0.02 rad) | run | max pitch / roll | min z | outcome |")
     print("| --- | --- | --- | --- | --- | --- |")
     for case, settled, t_end, o, failed in rows:

@@ -7,12 +7,15 @@ docs/steady_state_3600s.png: the two rules over the whole hour and a 100 s close
 It also prints the least damped eigenvalues of the loop linearised at the run's end point with
 the slope rule inside its layer, u_dot = -c / kappa, for the gradient at x_bar and predicted.
 
-    .venv/bin/python scripts/steady_state_figures.py [--out docs]   (about a minute)
+    .venv/bin/python scripts/steady_state_figures.py [--out DIR]   (about half a minute)
+
+The docs build runs it (docs/hooks/generated.py).
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
 from pathlib import Path
 
 import matplotlib
@@ -34,6 +37,12 @@ T_END, SETTLED = 3600.0, 600.0
 
 
 def run(boundary_layer: float, gradient: str, scale: float = 1.0) -> qc.RunResult:
+    return _run(boundary_layer, gradient, scale)
+
+
+# The quantum figure, the hour-long figure and the eigenvalues share runs: each is flown once.
+@functools.cache
+def _run(boundary_layer: float, gradient: str, scale: float) -> qc.RunResult:
     s = qc.paper_scenario()
     s.t_end = T_END
     s.controller.boundary_layer, s.controller.gradient = boundary_layer, gradient
@@ -152,7 +161,7 @@ def linear_loop_eigenvalues(boundary_layer: float = 0.5, tau: float = 1.8) -> No
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent.parent / "docs")
+    parser.add_argument("--out", type=Path, default=Path(__file__).resolve().parent.parent / "out" / "steady_state")
     args = parser.parse_args()
     args.out.mkdir(parents=True, exist_ok=True)
     linear_loop_eigenvalues()
