@@ -232,30 +232,14 @@ def test_gamma_figure_shows_the_sign_change_and_the_valid_range() -> None:
         plt.close(fig)
 
 
-ESTIMATED = """
-t_end = 10.0
-
-[current]
-speed = 0.3
-direction = 2.47
-
-[sensors.depth]
-[sensors.ahrs]
-[sensors.gyro]
-[sensors.dvl]
-
-[estimator]
-source = "ekf"
-seed = 7
-"""
-
-
 def test_estimation_figures_have_units_and_show_angles_in_degrees(tmp_path: Path) -> None:
     """plot_estimate and plot_tracking label every axis with its unit (the plant's descriptor's)
     and draw the heading in degrees, the truth as it is otherwise."""
+    from test_estimation_python import SHORT_EKF  # 8 s of the preset in a current, EKF, a DVL dropout
+
     from qsscontrol.plots.estimation import plot_estimate, plot_tracking
 
-    ekf = qc.run(qc.Scenario.from_toml_string(ESTIMATED, "estimated.toml"))
+    ekf = qc.run(qc.Scenario.from_toml_string(SHORT_EKF, "estimated.toml"))
     perfect = ekf.scenario.copy()
     perfect.estimation.estimator = {**(perfect.estimation.estimator or {}), "source": "true"}
     figures = [plot_estimate(ekf, ("z", "psi", "u"), tmp_path / "estimate.png"),
