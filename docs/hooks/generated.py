@@ -7,13 +7,13 @@ build/docs-generated/. Its outputs join the site at the docs-relative paths the 
 so the pages' Markdown names them as if they were files in docs/; none is in git.
 
 A producer runs again only when one of its outputs is missing, one of its inputs changed after
-its last run began (its scripts, the scenario and sweep files, the qsscontrol package the build
-imports) or its declaration below changed, so a second build of an unchanged tree reuses the
-figures of the first.
-Producers run side by side, one per core. A producer that fails, or does not write an output it
-declares, stops the build; a page that links to an image no producer declares fails the strict
-build (mkdocs' link validation), and tests/test_docs_generated.py checks the same without a
-build.
+its last run began (its scripts, the scenario files, a sweep's spec, the qsscontrol package the
+build imports) or its declaration below changed, so a second build of an unchanged tree reuses
+the figures of the first. Producers run side by side, one per core.
+
+A producer that fails, or does not write an output it declares, stops the build; a page that
+links to an image no producer declares fails the strict build (mkdocs' link validation), and
+tests/test_docs_generated.py checks the same without a build.
 """
 
 from __future__ import annotations

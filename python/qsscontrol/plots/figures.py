@@ -244,7 +244,7 @@ def path_figure(result: RunResult) -> Figure:
         _none(side, "no path")
         return fig
     z_name = str(roles["depth"])
-    north, east, depth = (result.state(str(roles[r])) for r in ("north", "east", "depth"))
+    north, east = (result.state(str(roles[r])) for r in ("north", "east"))
     plan.plot(east, north, label="path")
     if s.guidance.waypoints:  # the legs the guidance follows, from the start position
         plan.plot([east[0]] + [w.y for w in s.guidance.waypoints], [north[0]] + [w.x for w in s.guidance.waypoints],
