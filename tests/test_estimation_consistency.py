@@ -30,6 +30,9 @@ DURATION = 60.0
 DROPOUT = (20.0, 40.0)
 # Recovery after the DVL returns: sigma_u back within 10 % of its value before the dropout.
 RECOVERY_TIME = 1.0  # s (5 DVL samples)
+# The least share of the times inside the 95 % bounds: 95 % expected, the times being correlated.
+NEES_INSIDE = 0.9
+NIS_INSIDE = 0.93
 
 
 def _config(seed: int) -> "_core.FilterRunConfig":
@@ -86,8 +89,7 @@ def test_average_nees_within_chi_square_bounds(runs: list) -> None:
     inside = _inside(anees, np.full(anees.shape, n))
     print(f"ANEES: mean {anees.mean():.3f} (n = {n}), inside the 95 % bounds at "
           f"{inside.mean():.1%} of {anees.size} times")
-    # 95 % expected; the times are correlated, so allow a few more outside.
-    assert inside.mean() >= 0.9
+    assert inside.mean() >= NEES_INSIDE
     lower = stats.chi2.ppf(0.025, RUNS * n) / RUNS
     upper = stats.chi2.ppf(0.975, RUNS * n) / RUNS
     assert lower <= anees.mean() <= upper
@@ -108,7 +110,7 @@ def test_nis_within_chi_square_bounds(runs: list) -> None:
     assert lo <= total <= hi
     inside = _inside(nis.mean(axis=0), dims)
     print(f"ensemble NIS inside its 95 % bounds at {inside.mean():.1%} of {times.size} update times")
-    assert inside.mean() >= 0.93
+    assert inside.mean() >= NIS_INSIDE
 
 
 def test_recovers_after_the_dvl_dropout(runs: list) -> None:
@@ -143,24 +145,33 @@ def test_seeded_runs_are_bit_identical_and_seeds_differ() -> None:
     assert not np.array_equal(a.errors, c.errors)
 
 
+# Bias random walks of the run with estimated biases, per sensor kind.
+BIAS_WALKS = {
+    "depth": 1e-3,  # m/sqrt(s): 5 mm over 30 s
+    "gyro": 1e-5,  # rad/s/sqrt(s): 5e-5 rad/s over 30 s, ~ the white noise
+}
+BIAS_DURATION = 30.0  # s: keeps the module's run time near 20 s
+
+
+def _bias_config(seed: int) -> "_core.FilterRunConfig":
+    """_config with BIAS_WALKS on their sensors and the biases estimated as extra states."""
+    cfg = _config(seed)
+    sensors = cfg.sensors.sensors
+    for s in sensors:
+        if s.kind in BIAS_WALKS:
+            s.bias_walk = [BIAS_WALKS[s.kind]]
+    cfg.sensors = _core.SensorSuiteConfig(sensors, seed=1000 + seed)
+    cfg.estimate_biases = True
+    cfg.bias_P0 = 1e-8
+    cfg.duration = BIAS_DURATION
+    return cfg
+
+
 def test_consistent_with_estimated_sensor_biases() -> None:
     """The same scenario with bias random walks on the depth sensor and the gyros, the biases
     estimated as extra states (their Q the walks' intensities): NEES over 16 states and NIS."""
     plant = _core.NpsAuv()
-    results = []
-    for seed in range(RUNS):
-        cfg = _config(seed)
-        sensors = cfg.sensors.sensors
-        for s in sensors:
-            if s.kind == "depth":
-                s.bias_walk = [1e-3]  # m/sqrt(s): 5 mm over 30 s
-            if s.kind == "gyro":
-                s.bias_walk = [1e-5]  # rad/s/sqrt(s): 5e-5 rad/s over 30 s, ~ the white noise
-        cfg.sensors = _core.SensorSuiteConfig(sensors, seed=1000 + seed)
-        cfg.estimate_biases = True
-        cfg.bias_P0 = 1e-8
-        cfg.duration = 30.0  # keeps the module's run time near 20 s
-        results.append(_core.run_filter(plant, cfg))
+    results = [_core.run_filter(plant, _bias_config(seed)) for seed in range(RUNS)]
     n = results[0].state_dimension
     assert n == 16 and results[0].state_names[12:] == ["bias.depth.z", "bias.gyro.p", "bias.gyro.q", "bias.gyro.r"]
     anees = np.array([r.nees for r in results]).mean(axis=0)
@@ -171,5 +182,5 @@ def test_consistent_with_estimated_sensor_biases() -> None:
     lo, hi = stats.chi2.ppf(0.025, dof), stats.chi2.ppf(0.975, dof)
     print(f"with biases: ANEES mean {anees.mean():.3f} (n = {n}), inside at {inside.mean():.1%}; "
           f"NIS total {total:.0f} in [{lo:.0f}, {hi:.0f}]")
-    assert inside.mean() >= 0.9
+    assert inside.mean() >= NEES_INSIDE
     assert lo <= total <= hi
