@@ -152,9 +152,11 @@ CONFIGURATIONS: list[tuple[str, dict[str, Any]]] = [
 ]
 
 
-def configurations(runs: int) -> None:
-    """f-equivalents per integrator event of the paper's manoeuvre under CONFIGURATIONS."""
+def configurations(runs: int) -> list[dict[str, Any]]:
+    """f-equivalents per integrator event of the paper's manoeuvre under CONFIGURATIONS; printed,
+    and returned as one dict per configuration (label, medians, the last run's stats)."""
     print(f"paper under other controller settings ({runs} runs each, median; wall time):")
+    out: list[dict[str, Any]] = []
     for label, changes in CONFIGURATIONS:
         scenario = resolve_scenario("paper").scenario
         for path, value in changes.items():
@@ -171,6 +173,8 @@ def configurations(runs: int) -> None:
         feq, qss2, control = (statistics.median(r[k] for r in rows) for k in range(3))
         print(f"  {label:58s} {feq:5.1f} f per integrator event ({s['integrator_events']} of them), "
               f"qss2/control {100 * qss2:.0f}/{100 * control:.0f} %")
+        out.append({"label": label, "feq_integrator": feq, "qss2": qss2, "control": control, "stats": s})
+    return out
 
 
 def main(runs: int = 9, python_only: bool = False) -> None:
