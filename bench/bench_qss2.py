@@ -38,7 +38,9 @@ def best_of(runs: int, fn):
     return min(results, key=lambda r: r[0])
 
 
-def main() -> None:
+def van_der_pol() -> dict[str, float]:
+    """The Van der Pol figures: requantisations, final error, the best wall times of the C++
+    plant, of the Python plant and of DOP853 tuned to the same final error, and that rtol."""
     reference = solve_ivp(rhs, [0, T_END], X0, method="DOP853", rtol=1e-13, atol=1e-15).y[:, -1]
 
     def cpp():
@@ -56,29 +58,38 @@ def main() -> None:
 
     wall_py, r_py = best_of(1, python_plant)
 
-    # scipy tuned so its final error matches QSS2's: loosen rtol until the error reaches it.
-    rtol = 1e-12
-    while True:
+    # scipy tuned to QSS2's final error: rtol tightened by halves from 1e-2 until its final
+    # error is no larger (from the loose end: the loose solves are the cheap ones).
+    rtol = 1e-2
+    while rtol > 1e-13:
         sol = solve_ivp(rhs, [0, T_END], X0, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
-        if np.abs(sol.y[:, -1] - reference).max() >= error or rtol > 1e-2:
+        if np.abs(sol.y[:, -1] - reference).max() <= error:
             break
-        rtol *= 2
+        rtol /= 2
     def scipy_run():
         start = time.perf_counter()
         solve_ivp(rhs, [0, T_END], X0, method="DOP853", rtol=rtol, atol=rtol * 1e-2)
         return time.perf_counter() - start, None
 
     wall_scipy, _ = best_of(5, scipy_run)
-    n = r_cpp.requantizations
-    print(f"Van der Pol mu=1, t_end={T_END}, dq_rel={DQ}: {n} requantisations, final error {error:.2e}")
+    return {"requantizations": r_cpp.requantizations, "python_requantizations": r_py.requantizations,
+            "error": float(error), "wall_cpp": wall_cpp, "wall_python": wall_py, "wall_scipy": wall_scipy,
+            "rtol": rtol}
+
+
+def main() -> None:
+    v = van_der_pol()
+    n, wall_cpp, wall_py, wall_scipy = v["requantizations"], v["wall_cpp"], v["wall_python"], v["wall_scipy"]
+    print(f"Van der Pol mu=1, t_end={T_END}, dq_rel={DQ}: {n} requantisations, final error {v['error']:.2e}")
     print(f"  C++ plant from Python : {n / wall_cpp:12.3e} requantisations/s  ({wall_cpp * 1e3:8.2f} ms)")
-    print(f"  Python plant          : {r_py.requantizations / wall_py:12.3e} requantisations/s  ({wall_py * 1e3:8.2f} ms)")
-    print(f"  scipy DOP853 rtol={rtol:.1e}: {wall_scipy * 1e3:8.2f} ms for the same final error")
+    print(f"  Python plant          : {v['python_requantizations'] / wall_py:12.3e} requantisations/s  ({wall_py * 1e3:8.2f} ms)")
+    print(f"  scipy DOP853 rtol={v['rtol']:.1e}: {wall_scipy * 1e3:8.2f} ms for the same final error")
     print(f"  ratios: Python plant / C++ = {wall_py / wall_cpp:.0f}x, scipy / C++ = {wall_scipy / wall_cpp:.1f}x")
 
 
-def lotka_volterra(runs: int = 7) -> None:
-    """ns per transition (the core's own wall time / requantisations), median and minimum."""
+def lotka_volterra(runs: int = 7) -> tuple[int, float, float]:
+    """ns per transition (the core's own wall time / requantisations), median and minimum: printed,
+    and returned as (transitions, median, fastest) with the times in seconds."""
     dq = 1e-5
     per: list[float] = []
     for _ in range(runs):
@@ -87,6 +98,7 @@ def lotka_volterra(runs: int = 7) -> None:
     per.sort()
     print(f"Lotka-Volterra, t_end=30000, dq_rel={dq}: {r.requantizations} transitions, "
           f"{1e9 * per[len(per) // 2]:.1f} ns per transition (median of {runs}; fastest {1e9 * per[0]:.1f} ns)")
+    return r.requantizations, per[len(per) // 2], per[0]
 
 
 # One Lotka-Volterra run in a fresh process (argv[1]: a folder to import qsscontrol from, or "").
