@@ -10,6 +10,7 @@ site, and say so.
 from __future__ import annotations
 
 import functools
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -274,3 +275,6 @@ def define_env(env: Any) -> None:
     env.macro(box_waypoints)
     env.macro(box_cross_track_table)
     env.macro(scenario_key_reference)
+    sys.path.insert(0, str(Path(__file__).resolve().parent))  # docs/, for its sibling macro modules
+    import macros_guides
+    macros_guides.define_env(env)
