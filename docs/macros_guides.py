@@ -166,13 +166,14 @@ def shipped(name: str) -> Any:
 def _core_default(table_name: str, key: str) -> Any:
     from qsscontrol import _core
 
-    config = {"truth": _core.TruthConfig, "current": _core.OceanCurrentConfig,
-              "estimator": _core.EstimatorConfig, "ekf": _core.EkfConfig}[table_name]()
+    config = {"truth": _core.TruthConfig, "current": _core.OceanCurrentConfig, "estimator": _core.EstimatorConfig,
+              "ekf": _core.EkfConfig, "sensors": _core.SensorSuiteConfig}[table_name]()
     return getattr(config, key)
 
 
 def estimation_default(table_name: str, key: str) -> str:
-    """The core's default of an estimation table's key, as the pages print it."""
+    """The core's default of an estimation table's key, as the pages print it (`sensors`: the
+    suite's, e.g. its seed)."""
     value = _core_default(table_name, key)
     if isinstance(value, float):
         return f"{value:g}"
@@ -386,6 +387,8 @@ def estimation_loop() -> dict[str, str]:
     stern_limit = float(paper.scenario.upper[paper.input_names.index("delta_s")])
     require(np.allclose(injected.horizon[1:], shortest), "with injection the adaptive horizon stays at its shortest")
     require(paper.horizon[dive].max() > 1.3 * shortest, "the preset's horizon grows during the dive")
+    rates = [_core.default_sensor(t.get("kind", name)).rate for name, t in pd.estimation.sensors.items()]
+    out["inject_hz"] = f"{min(1.0 / period, max(rates)):g}"
     out.update(
         true_period=f"{period:g}", shortest=f"{shortest:g}", preset_horizon=span(paper.horizon[dive], 2),
         preset_horizon_max=fixed(paper.horizon[dive].max(), 0), injected_stern=span(stern, 2),
@@ -971,7 +974,8 @@ def mpc_design_runs() -> dict[str, str]:
 
     cm = matrix()["module"]
     short = {"horizon": 10, "step": 0.2}
-    out: dict[str, str] = {"short_plan": f"{short['horizon'] * short['step']:g}"}
+    out: dict[str, str] = {"short_plan": f"{short['horizon'] * short['step']:g}", "short_steps": str(short["horizon"]),
+                           "short_step": f"{short['step']:g}"}
     for name, criteria in (("paper", cm.PAPER_CRITERIA), ("slow_dive_30", cm.ENVELOPE_CRITERIA)):
         path = SCENARIOS / ("paper.toml" if name == "paper" else f"envelope/{name}.toml")
         result = compare(path, controllers=["mpc"], gains={"mpc": short})
@@ -1122,6 +1126,13 @@ BAD_FILES = (
     '[[waypoints]]\nx = 100.0\ny = 0.0\nz = -2.0\n',
     '[[objectives]]\nname = "speed"\nstates = ["u"]\nreferences = [2.5]\nactuators = ["n"]\n',
 )
+
+
+def result_format() -> str:
+    """The format version RunResult.save writes."""
+    from qsscontrol.results.run_result import FORMAT_VERSION
+
+    return str(FORMAT_VERSION)
 
 
 def scenario_errors() -> str:
@@ -1412,7 +1423,7 @@ MACROS: tuple[Callable[..., Any], ...] = (
     paper_bench, import_times, qss2_bench, npsauv_bench, python_side,
     mpc_tuning, callback_overhead, toolbox_pid, compare_table, compare_claims, matrix_table, matrix_claims,
     mpc_design_runs, scenario_controllers, sweep_specs, sweep_throughput,
-    scenario_errors, scenario_bounds, gamma_figures, box_figures, envelope_figures,
+    result_format, scenario_errors, scenario_bounds, gamma_figures, box_figures, envelope_figures,
     remus100_toolbox, memory_figures, record_once, lotka_volterra_qss_solver, python_plant_cost, test_suite,
 )
 
