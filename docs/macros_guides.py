@@ -626,26 +626,17 @@ def npsauv_bench() -> dict[str, str]:
 
 @functools.cache
 def python_side() -> dict[str, str]:
-    """What the Python run does around the core: a scenario's copy, the plant's sizes."""
+    """What the Python run does around the core: a scenario's copy, the plant's sizes (median CPU
+    time of 200 calls, bench_paper.py's median_cpu)."""
     from qsscontrol import _core
 
+    median_cpu = repo_module("bench/bench_paper.py").median_cpu
     s = qc.paper_scenario()
     plant = s.to_core().plant
-    copy_s = statistics.median(_timed_many(s.copy, 200))
-    sizes = statistics.median(_timed_many(lambda: _core.validate_plant_config(plant), 200))
-    descriptor = statistics.median(_timed_many(lambda: _core.plant_descriptor(plant.model, plant.variant,
-                                                                              dict(plant.parameters)), 200))
-    return Figures({"copy_us": f"{1e6 * copy_s:.0f}", "sizes_us": f"{1e6 * sizes:.0f}", "descriptor_us": f"{1e6 * descriptor:.0f}"})
-
-
-def _timed_many(call: Callable[[], Any], n: int) -> list[float]:
-    call()
-    out = []
-    for _ in range(n):
-        started = time.perf_counter()
-        call()
-        out.append(time.perf_counter() - started)
-    return out
+    copy_s = median_cpu(s.copy, 200)
+    sizes = median_cpu(lambda: _core.validate_plant_config(plant), 200)
+    descriptor = median_cpu(lambda: _core.plant_descriptor(plant.model, plant.variant, dict(plant.parameters)), 200)
+    return Figures(copy_us=f"{1e6 * copy_s:.0f}", sizes_us=f"{1e6 * sizes:.0f}", descriptor_us=f"{1e6 * descriptor:.0f}")
 
 
 # ----------------------------------------------------------------------------------- controllers
