@@ -10,7 +10,7 @@ figure of the day. Each computation is cached for one build.
 Times depend on the machine: they are measured here, with short runs, on the machine that builds
 the site, and given as ratios against a baseline measured in the same call where the text
 compares. Where a sentence of a page rests on a computed figure (one controller tracks best, a
-filter is overconfident), `require` checks it and fails the build when it no longer holds.
+filter is overconfident), `require` checks it and fails the build when it does not hold.
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ SCENARIOS = REPO / "scenarios"
 # ---------------------------------------------------------------------------------------- helpers
 
 class ClaimError(RuntimeError):
-    """A sentence of the documentation that the computed figures no longer support."""
+    """A sentence of the documentation that the computed figures do not support."""
 
 
 class Figures(dict):  # type: ignore[type-arg]
@@ -57,7 +57,7 @@ def require(condition: Any, claim: str) -> None:
     """Fails the build (mkdocs-macros' on_error_fail) when `condition` is false: `claim` names
     the sentence to correct."""
     if not condition:
-        raise ClaimError(f"the documentation says {claim!r}, which the computed figures no longer support")
+        raise ClaimError(f"the documentation says {claim!r}, which the computed figures do not support")
 
 
 def num(x: float, digits: int = 2) -> str:
@@ -197,7 +197,7 @@ SENSOR_CLASSES = {
 
 def _sensor_checks(kind: str, sensor: Any) -> tuple[str, str]:
     """The white noise and bias walk cells of one kind, each with the derivation from the class
-    above; raises when the core's default no longer is what the derivation gives."""
+    above; raises when the core's default is not what the derivation gives."""
     noise, walk = list(sensor.noise_std), list(sensor.bias_walk)
     deg = math.pi / 180.0
     expected = {
@@ -1292,7 +1292,7 @@ def memory_figures() -> dict[str, str]:
     except qc.MemoryBudgetError as error:
         sample = int(re.search(r"samples of (\d+) bytes", str(error)).group(1))  # type: ignore[union-attr]
     else:
-        raise ClaimError("a 1 kB budget no longer refuses the preset")
+        raise ClaimError("a 1 kB budget does not refuse the preset")
     started = time.perf_counter()
     try:
         qc.simulate(qc.VanDerPol(1.0), [2.0, 0.0], 1e12, dq_rel=1e-3, dq_min=1e-6, memory_budget=10**6)
@@ -1301,7 +1301,7 @@ def memory_figures() -> dict[str, str]:
         found = re.search(r"\(([\d.]+) kB recorded\): a sample of (\d+) bytes", str(error))
         stopped = float(found.group(1)) * 1e3 / int(found.group(2))  # type: ignore[union-attr]
     else:
-        raise ClaimError("a 1 MB budget no longer stops an endless run")
+        raise ClaimError("a 1 MB budget does not stop an endless run")
     return Figures(budget=f"{physical / 4 / 1e9:.2f} GB", physical=f"{physical / 1e9:.0f} GB", sample=str(sample),
                    stopped=count(stopped), stop_ms=fixed(1e3 * seconds, 0))
 
