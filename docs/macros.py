@@ -275,6 +275,10 @@ def define_env(env: Any) -> None:
     env.macro(box_waypoints)
     env.macro(box_cross_track_table)
     env.macro(scenario_key_reference)
-    sys.path.insert(0, str(Path(__file__).resolve().parent))  # mkdocs-macros loads this file by path: docs/ is not on sys.path
+    # mkdocs-macros loads this file by path: its folder, docs/, is not on sys.path for the siblings.
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    import macros_guides
     import macros_results
+
     macros_results.define_env(env)
+    macros_guides.define_env(env)
