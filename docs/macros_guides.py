@@ -376,35 +376,42 @@ def estimation_loop() -> dict[str, str]:
                halved_position=num(diff[:, [names.index("x"), names.index("y")]].max()),
                halved_rest=num(diff[:, angles_velocities].max(), 1))
     require(diff[:, names.index("z")].max() < 0.01, "the RK4 local error at the truth's step is far below the sensors' noise")
-    # The unperturbed truth, its true state injected: the adaptive horizon and the preset.
+    # The unperturbed truth, its true state injected: corrected (the default) and reset.
     injected = qc.run(scenario("[truth]\ndamping_scale = 1.0\n"))
+    reset = qc.run(scenario('[truth]\ndamping_scale = 1.0\n[estimator]\ninjection = "reset"\n'))
     period = _core_default("estimator", "true_period")
     sparse = qc.run(scenario("[truth]\ndamping_scale = 1.0\n[estimator]\ntrue_period = 5.0\n"))
     dz = np.abs(injected.state("z") - paper.state("z"))
+    dpsi = np.abs(injected.state("psi") - paper.state("psi"))
+    dz_reset = np.abs(reset.state("z") - paper.state("z"))
     shortest = paper.scenario.horizon.length
     dive = (paper.t >= 10.0) & (paper.t <= 20.0)
-    stern = np.abs(injected.input("delta_s")[dive])
+    stern = np.abs(reset.input("delta_s")[dive])
     stern_limit = float(paper.scenario.upper[paper.input_names.index("delta_s")])
-    require(np.allclose(injected.horizon[1:], shortest), "with injection the adaptive horizon stays at its shortest")
+    e = injected.estimation
+    share = e.requantised / (len(injected.state_names) * e.injections)
+    require(dz.max() < 0.1 and dpsi.max() < 0.005, "the corrected perfect state keeps the preset's path")
+    require(np.allclose(reset.horizon[1:], shortest), "with reset injection the adaptive horizon stays at its shortest")
     require(paper.horizon[dive].max() > 1.3 * shortest, "the preset's horizon grows during the dive")
+    require(reset.estimation.requantised == len(reset.state_names) * reset.estimation.injections,
+            "reset requantises every state at every injection")
+    require(dz_reset.max() > 10 * dz.max(), "reset leaves the preset's path by far more than the correction")
     rates = [_core.default_sensor(t.get("kind", name)).rate for name, t in pd.estimation.sensors.items()]
     out["inject_hz"] = f"{min(1.0 / period, max(rates)):g}"
     out.update(
         true_period=f"{period:g}", shortest=f"{shortest:g}", preset_horizon=span(paper.horizon[dive], 2),
-        preset_horizon_max=fixed(paper.horizon[dive].max(), 0), injected_stern=span(stern, 2),
+        preset_horizon_max=fixed(paper.horizon[dive].max(), 0), reset_stern=span(stern, 2),
         stern_limit=f"{stern_limit:.2f}",
-        injected_depth=num(dz.max()), injected_at=f"{paper.t[np.argmax(dz)]:.0f}",
+        injected_depth=num(dz.max()), injected_heading=num(dpsi.max()),
+        requantised_percent=fixed(100.0 * share, 1),
+        reset_depth=num(dz_reset.max()), reset_at=f"{paper.t[np.argmax(dz_reset)]:.0f}",
         sparse_depth=num(np.abs(sparse.state("z") - paper.state("z")).max(), 1),
     )
-    require(stern.max() < 0.75 * stern_limit, "with injection the stern plane acts less than the preset's, at its limit")
-    # The test's runs (tests/test_estimation_loop.py): the fixed horizon, 150 s.
-    fixed_h = "t_end = 150.0\n[horizon]\npolicy = \"fixed\"\n"
-    plain = qc.run(scenario(fixed_h))
-    truth = qc.run(scenario(fixed_h + "[truth]\ndamping_scale = 1.0\n"))
-    biased = qc.run(scenario(fixed_h + "[truth]\ninput_bias = { delta_s = 0.02 }\n"))
-    out.update(fixed_depth=num(np.abs(truth.state("z") - plain.state("z")).max(), 1),
-               fixed_heading=num(np.abs(truth.state("psi") - plain.state("psi")).max(), 1),
-               biased_depth=num(np.abs(biased.state("z") - plain.state("z")).max(), 1))
+    require(stern.max() < 0.75 * stern_limit, "with reset injection the stern plane acts less than the preset's")
+    # The test's stern-plane bias (tests/test_estimation_loop.py): 150 s.
+    plain = qc.run(scenario("t_end = 150.0\n"))
+    biased = qc.run(scenario("t_end = 150.0\n[truth]\ninput_bias = { delta_s = 0.02 }\n"))
+    out.update(biased_depth=num(np.abs(biased.state("z") - plain.state("z")).max(), 1))
     # The DVL dropout under the EKF: sigma_u before, at the end, and back within 10 %.
     for name, key in (("paper_disturbed", "pd"), ("remus100_current", "rc")):
         r = estimation_run(name, "ekf")
@@ -933,8 +940,9 @@ def matrix_claims() -> dict[str, str]:
                 "the baselines overshoot far less than ODC")
     fast = [n for n in names if facts[n]["u_r"] >= 1.5]
     peak = lambda k, key: max(env[(n, k)][key] for n in fast)  # noqa: E731
-    require(peak("odc", "max_pitch_deg") > float(out["pitch_limit"]) - 1.5 and peak("odc", "max_roll_deg") > float(out["roll_limit"]) - 1.0,
-            "ODC rides the pitch and roll limits at 1.5-1.8 m/s")
+    require(peak("odc", "max_pitch_deg") >= max(peak("pid", "max_pitch_deg"), peak("smc", "max_pitch_deg"))
+            and peak("odc", "max_pitch_deg") <= float(out["pitch_limit"]) and peak("odc", "max_roll_deg") <= float(out["roll_limit"]),
+            "ODC pitches hardest at 1.5-1.8 m/s, within the limits the guard holds")
     out["fast_odc"] = f"{peak('odc', 'max_pitch_deg'):.0f} / {peak('odc', 'max_roll_deg'):.0f}"
     out["fast_pid"] = f"{peak('pid', 'max_pitch_deg'):.0f} / {peak('pid', 'max_roll_deg'):.0f}"
     out["fast_smc"] = f"{peak('smc', 'max_pitch_deg'):.0f} / {peak('smc', 'max_roll_deg'):.0f}"
@@ -1407,8 +1415,42 @@ def test_suite() -> dict[str, str]:
                    fuzz_tests=str(tests), fuzz_examples=str(fuzz.EXAMPLES), fuzz_3000=count(tests * 3000))
 
 # The macros the pages call.
+# ------------------------------------------------------------------------------------ outcome, guard
+
+def outcome_default(key: str) -> str:
+    """A default of the [outcome] table, as the schema has it."""
+    return f"{getattr(qc.paper_scenario().outcome, key):g}"
+
+
+@functools.cache
+def run_verdict(name: str) -> str:
+    """The verdict lines `qsscontrol run` prints for a shipped scenario (RunResult.outcome)."""
+    return "\n".join(shipped(name).outcome().lines())
+
+
+@functools.cache
+def guard_climbs() -> dict[str, str]:
+    """The guard's test matrix (tests/test_safe_envelope.py): climbs to 1 m below the surface and
+    fast dives on both vehicles, under the defaults and with a guard that looks one horizon ahead."""
+    cases_module = repo_module("tests/test_safe_envelope.py")
+    lowest, breaches, one_ahead = math.inf, 0, 0
+    for vehicle, z0, z_r, speed in cases_module.GUARD_CASES:
+        make = cases_module._nps_manoeuvre if vehicle == "npsauv" else cases_module._remus_manoeuvre
+        s = make(z0, z_r, speed)
+        r = qc.run(s)
+        breaches += bool(r.stats["envelope_violations"])
+        if z_r < z0:
+            lowest = min(lowest, float(r.state("z").min()))
+        s.controller.guard_lookahead = 1.0
+        one_ahead += bool(qc.run(s).stats["envelope_violations"])
+    require(breaches == 0, "no case of the guard's matrix leaves the envelope under the defaults")
+    require(one_ahead > 0, "a guard that looks one horizon ahead lets some case leave the envelope")
+    return {"cases": str(len(cases_module.GUARD_CASES)), "breaches": str(breaches), "one_ahead": str(one_ahead),
+            "lowest": f"{lowest:.2f}", "lookahead": f"{qc.paper_scenario().controller.guard_lookahead:g}"}
+
+
 MACROS: tuple[Callable[..., Any], ...] = (
-    machine, measured_on, require,
+    machine, measured_on, require, run_verdict, guard_climbs, outcome_default,
     estimation_default, estimator_default_scale, sensor_defaults_table, filter_consistency, estimation_loop,
     estimation_tracking_table, estimation_cost_table, estimation_events_ratio,
     paper_bench, import_times, qss2_bench, npsauv_bench, python_side,

@@ -604,7 +604,10 @@ def envelope() -> dict[str, Any]:
         out[f"paper_{key}_min_z"] = o.shallowest
         out[f"default_{key}_error"] = default[case][1].depth_error
         out[f"default_{key}_min_z"] = default[case][1].shallowest
-    claim(out["paper_climb_min_z"] < 0.0 <= out["default_climb_min_z"], "the paper's rule breaks the surface in fast_turn_climb")
+    claim(0.0 <= out["paper_climb_min_z"] and 0.0 <= out["default_climb_min_z"],
+          "the envelope guard keeps the paper's rule below the surface in fast_turn_climb")
+    claim(out["paper_climb_swing"] > 2.0 * out["default_climb_error"],
+          "the paper's rule swings in fast_turn_climb where the default settles")
     failing = [c for c in cases if series[c][1].failed()]
     out["series_failing"] = len(failing)
     out["series_climbing"] = _names(c for c in failing if series[c][1].shallowest < 0.0)

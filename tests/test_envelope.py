@@ -134,12 +134,18 @@ def test_without_the_envelope_guard_the_fast_dives_pitch_past_40_deg() -> None:
     assert failed == {"speed_1.5": (True, False), "speed_1.8": (True, True)}
 
 
-def test_the_guarded_fast_dive_rides_the_pitch_limit() -> None:
-    # With the guard the stern plane turns back whenever the free response after its horizon
-    # passes 40 deg: the dive at 1.8 m/s reaches the limit and stays within it.
+def test_the_guarded_fast_dive_stays_inside_the_pitch_limit() -> None:
+    # With the guard the stern plane turns back whenever the free response guard_lookahead
+    # horizons ahead passes 40 deg: the dive at 1.8 m/s stays inside the limit, with a margin
+    # that grows with the lookahead (one horizon ahead, the dive rides the limit itself).
     _, r, outcome = fly("speed_1.8")
-    assert np.radians(39.0) < outcome.pitch <= MAX_PITCH
+    assert outcome.pitch <= MAX_PITCH
     assert r.stats["envelope_violations"] == []
+    s = qc.Scenario.from_toml(ENVELOPE / "speed_1.8.toml")
+    s.controller.guard_lookahead = 1.0
+    near = qc.run(s)
+    assert np.radians(39.0) < np.abs(near.state("theta")).max() <= MAX_PITCH
+    assert outcome.pitch < np.abs(near.state("theta")).max()
 
 
 @pytest.mark.parametrize(("text", "message"), [("[controller]\nenvelope_guard = 1\n", "expected true or false"),
