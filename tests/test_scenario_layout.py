@@ -180,7 +180,9 @@ def test_the_table_covers_every_field_of_the_core_structure() -> None:
     # Every attribute of the bound C++ Scenario is converted by the table (or is a vector, P
     # or the plant), so a field added in C++ and not in schema.py fails here.
     core_fields = {name for name in dir(_core.Scenario()) if not name.startswith("_")}
-    scalar_roots = {scalar.core_path.split(".")[0] for scalar in SCALARS}
+    # The Python layer's own settings ([outcome]) are not the core's.
+    scalar_roots = {scalar.core_path.split(".")[0] for scalar in SCALARS if scalar.in_core}
+    assert {scalar.section for scalar in SCALARS if not scalar.in_core} == {"outcome"}
     list_roots = {path.split(".")[0] for path, _, _ in LIST_PATHS.values()}
     vectors = {"x0", "u0", "rate_limit", "lower", "upper", "u_f", "dq_min", "P"}
     # estimation: the [truth], [current], [sensors.<name>], [estimator] tables (estimation_config.py)
