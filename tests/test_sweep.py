@@ -254,6 +254,13 @@ def hand_built(index: int) -> qc.Scenario:
     return s
 
 
+def same(stored: Any, expected: float | None) -> bool:
+    """A table entry against the analysis's figure: None (a term that never settles) is stored as NaN."""
+    if expected is None:
+        return stored is None or (isinstance(stored, float) and math.isnan(stored))
+    return bool(stored == expected)
+
+
 def comparable(frame: object) -> dict[str, np.ndarray]:
     """Every column but the wall-clock ones; numbers as their bits, so equality is bit for bit."""
     out = {}
@@ -282,14 +289,22 @@ def test_rows_are_the_runs_they_name(serial_table: object) -> None:
         result = qc.run(hand_built(index))
         assert row["seed"] == run_seed(11, index)
         assert row["quantum.dq_rel"] == hand_built(index).quantum.dq_rel
+        # Every metric column holds the figure its name gives, from the analysis of the run.
         for label in result.reference_labels:
             term = analysis.term_response(result, label)
             assert row[f"iae.{label}"] == term.iae
             assert row[f"overshoot.{label}"] == term.overshoot
-        usage = analysis.actuator_usage(result)
-        assert row["travel.delta_s"] == usage["delta_s"].travel
-        assert row["control_calculations"] == result.stats["control_calculations"]
-        assert row["update_rate_hz"] == result.stats["mean_update_rate_hz"]
+            assert same(row[f"settling_time.{label}"], term.settling_time), label
+            assert row[f"final_error.{label}"] == term.final_error
+        for name, usage in analysis.actuator_usage(result).items():
+            assert row[f"travel.{name}"] == usage.travel
+            assert row[f"time_at_limit.{name}"] == usage.time_at_limit
+        updates = analysis.control_update_stats(result)
+        assert row["update_rate_hz"] == result.stats["mean_update_rate_hz"] == updates["mean_update_rate_hz"]
+        assert row["max_local_update_rate_hz"] == updates["max_local_update_rate_hz"]
+        assert row["tau_median_s"] == updates["tau_median_s"]
+        for key in ("control_calculations", "events", "f_evaluations"):
+            assert row[key] == result.stats[key], key
 
 
 @pytest.mark.parametrize("backend", ["processes", "threads"])
