@@ -116,6 +116,39 @@ TEST(Baselines, PidAntiWindupHoldsThePitchIntegral) {
   EXPECT_LT(u_free[1], c.stern_limit);
 }
 
+// The same for the heading integrator: with the reference model at rest (psi_ref = psi_d = 0)
+// the law is delta_r = -1.24 e - 0.06 int e (the toolbox form above); a 0.5 rad heading error
+// asks for -0.62 rad, beyond the rudder's 0.349 rad. Conditional integration holds int e there,
+// the toolbox's law winds it up to 10 h 0.5; back at e = 0.01 the two differ by 0.06 times that.
+TEST(Baselines, PidAntiWindupHoldsTheHeadingIntegral) {
+  const PidAutopilotConfig c = PidAutopilotConfig::simremus100();
+  PidAutopilotConfig held = c;
+  held.anti_windup = true;
+  PidAutopilot free_law(c), aw_law(held);
+  auto x = level(1.5, 10.0, 0.0);
+  free_law.reset(x.data());
+  aw_law.reset(x.data());
+  free_law.set_references(10.0, 0.0);
+  aw_law.set_references(10.0, 0.0);
+  std::array<double, 3> u_free{}, u_aw{};
+  x[11] = 0.5;
+  const int steps = 10;
+  for (int k = 0; k < steps; ++k) {
+    free_law.step(k * c.period, x.data(), u_free.data());
+    aw_law.step(k * c.period, x.data(), u_aw.data());
+    EXPECT_DOUBLE_EQ(u_free[0], -c.rudder_limit);
+    EXPECT_DOUBLE_EQ(u_aw[0], -c.rudder_limit);
+  }
+  EXPECT_EQ(aw_law.heading_reference(), 0.0);  // the reference model stayed at rest
+  x[11] = 0.01;
+  free_law.step(steps * c.period, x.data(), u_free.data());
+  aw_law.step(steps * c.period, x.data(), u_aw.data());
+  const double integral = steps * c.period * 0.5;
+  // 1e-14: the rounding of ssa (psi + pi) times 1.24.
+  EXPECT_NEAR(u_aw[0], -1.24 * 0.01, 1e-14);
+  EXPECT_NEAR(u_free[0], -1.24 * 0.01 - 0.06 * integral, 1e-14);
+}
+
 TEST(Baselines, PidSpeedLoopLandsOnTarget) {
   PidAutopilotConfig c;
   c.speed.initial = 1000.0;
