@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Break the controller on purpose, one change at a time, and report which test catches each.
+"""Break the code on purpose, one change at a time, and report which test catches each.
 
     .venv/bin/python scripts/mutations.py            # every mutation, a table at the end
     .venv/bin/python scripts/mutations.py --list     # the mutations, without running anything
@@ -8,18 +8,21 @@
 The current commit (HEAD; uncommitted changes are not included) is cloned into a scratch
 folder, built once with CMake (the Python module, the GoogleTest executable and
 qsscontrol_paper in one build folder), and the whole suite is run: the GoogleTest executable,
-`qsscontrol_paper --check` and pytest (with the clone's package on PYTHONPATH, the worktree's
-.venv interpreter for numpy, scipy and pytest). That baseline must pass. Then each mutation,
-a small textual patch of one source file defined below, is applied, the build folder is
-rebuilt (incrementally: one or two objects and the links), the suite is run again and the
-file restored. A mutation that no test catches is reported as SURVIVED.
+`qsscontrol_paper --check` and pytest (with the clone's package on PYTHONPATH, ahead of any
+installed copy, and the repository's .venv interpreter for numpy, scipy and pytest; a checkout
+without a .venv, such as a git worktree, uses the interpreter that runs this script). That
+baseline must pass. Then each mutation, a small textual patch of one source file (C++ or
+Python) defined below, is applied, the build folder is rebuilt (incrementally: one or two
+objects and the links), the suite is run again and the file restored. The two C++ stages
+cannot see a Python file, so a Python mutation runs pytest alone. A mutation that no test
+catches is reported as SURVIVED.
 
 By default a mutation's run stops at the first test that fails (`--all` runs everything and
-lists every failing test). Not part of `make test` or CI: a run takes about 15 minutes on
-two shared cores, most of it the first build and the baseline (`make mutations` runs it). Use it
-when a file named below changes, and add a mutation here for any new way of being wrong that the
-tests should notice; tests/test_mutations.py checks that every mutation's text still occurs
-exactly once in its file, so that a refactor cannot silently disarm one.
+lists every failing test). Not part of `make test` or CI: a run takes about half an hour on
+two shared cores (`make mutations` runs it). Use it when a file named below changes, and add a
+mutation here for any new way of being wrong that the tests should notice; tests/test_mutations.py
+checks that every mutation's text still occurs exactly once in its file, so that a refactor
+cannot silently disarm one. `markdown_table()` is the list as the documentation shows it.
 """
 
 from __future__ import annotations
@@ -44,15 +47,20 @@ class Mutation:
     path: str  # source file, relative to the repository
     old: str  # must occur exactly once
     new: str
+    # Test files pytest runs first, where a catching test is expected: a stopping run then need
+    # not wait for the files before them. The rest of pytest still runs when these pass.
+    first: tuple[str, ...] = ()
 
 
 MUTATIONS = [
+    # The ODC controller and its assembly.
     Mutation(
         "reallocation_noop",
         "reallocation made a no-op",
         "cpp/closed_loop.cpp",
         "      odc->set_actuator_sets(sets);\n",
         "      (void)sets;  // mutation: the new allocation is dropped\n",
+        first=("tests/test_controller.py",),
     ),
     Mutation(
         "at_least_is_fixed",
@@ -74,6 +82,7 @@ MUTATIONS = [
         "cpp/guidance.cpp",
         "    controller_.set_preset(roles_.thrust, preset_);\n",
         "",
+        first=("tests/test_controller.py",),
     ),
     Mutation(
         "factorial_wrong_from_third_term",
@@ -96,7 +105,133 @@ MUTATIONS = [
         "  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * weights_[i] * error(i, x);\n",
         "  for (std::size_t i = 0; i < states_.size(); ++i) E[states_[i]] += 2.0 * error(i, x);\n",
     ),
+    # Estimation: the EKF and the loop that injects its estimate.
+    Mutation(
+        "covariance_one_sided",
+        "the EKF's covariance propagated as A P + Q (the P A^T half dropped)",
+        "cpp/estimation/ekf.cpp",
+        "  Pdot += Pdot.transpose().eval();\n",
+        "",
+    ),
+    Mutation(
+        "joseph_without_gain_noise",
+        "the Joseph-form update without its K R K^T term",
+        "cpp/estimation/ekf.cpp",
+        "  P_ = IKH * P_ * IKH.transpose() + K * m.r.asDiagonal() * K.transpose();\n",
+        "  P_ = IKH * P_ * IKH.transpose();\n",
+    ),
+    Mutation(
+        "first_channel_not_in_h",
+        "a measurement's first channel left out of H (the update skipped for it)",
+        "cpp/estimation/sensors.cpp",
+        "  for (int i = 0; i < size(); ++i) {\n    out(i, states[i]) = 1.0;\n",
+        "  for (int i = 1; i < size(); ++i) {\n    out(i, states[i]) = 1.0;\n",
+    ),
+    Mutation(
+        "estimate_not_injected",
+        "the EKF's correction not injected (the model keeps its own prediction)",
+        "cpp/estimation/estimated_loop.cpp",
+        "      inject_ = ekf_->state();\n",
+        "      inject_ = x_model_;\n",
+        first=("tests/test_estimation_loop.py",),
+    ),
+    # The baselines: the PID and sliding-mode autopilots.
+    Mutation(
+        "pid_pitch_integral_dropped",
+        "the pitch PID's integral term dropped",
+        "cpp/controllers/pid_autopilot.cpp",
+        "  const double stern_raw = -c.pitch_kp * ssa(theta - theta_d_) - c.pitch_kd * q - c.pitch_ki * theta_int_;\n",
+        "  const double stern_raw = -c.pitch_kp * ssa(theta - theta_d_) - c.pitch_kd * q;\n",
+    ),
+    Mutation(
+        "pid_heading_windup_reversed",
+        "the heading integrator's anti-windup holding the wrong way (it winds up at the rudder limit)",
+        "cpp/controllers/pid_autopilot.cpp",
+        "  if (!hold_integrator(c.anti_windup, rudder_raw, c.rudder_limit, -e_psi)) psi_int_ = psi_int_ + h * e_psi;\n",
+        "  if (!hold_integrator(c.anti_windup, rudder_raw, c.rudder_limit, e_psi)) psi_int_ = psi_int_ + h * e_psi;\n",
+    ),
+    Mutation(
+        "smc_boundary_layer_ignored",
+        "the SMC boundary layer ignored: sign(sigma) instead of tanh(sigma / phi)",
+        "cpp/controllers/smc_autopilot.cpp",
+        "std::tanh(s / ch.phi)",
+        "(s > 0.0 ? 1.0 : (s < 0.0 ? -1.0 : 0.0))",
+    ),
+    Mutation(
+        "smc_feedback_sign",
+        "the SMC state feedback k^T x_tilde added instead of subtracted",
+        "cpp/controllers/smc_autopilot.cpp",
+        "ch.input_trim - feedback",
+        "ch.input_trim + feedback",
+    ),
+    # Waypoint guidance.
+    Mutation(
+        "acceptance_radius_ignored",
+        "the acceptance radius ignored (a leg ends only once its waypoint is passed)",
+        "cpp/guidance.cpp",
+        "    if (!waypoint_reached(leg, distance, config_.acceptance_radius)) break;\n",
+        "    if (!waypoint_reached(leg, distance, 0.0)) break;\n",
+        first=("tests/test_waypoints.py",),
+    ),
+    Mutation(
+        "lookahead_is_acceptance_radius",
+        "the line of sight's look-ahead distance taken from the acceptance radius",
+        "cpp/guidance.cpp",
+        "      alos_(config_.lookahead, config_.crab_gain) {\n",
+        "      alos_(config_.acceptance_radius, config_.crab_gain) {\n",
+        first=("tests/test_waypoints.py",),
+    ),
+    Mutation(
+        "switching_distance_level",
+        "the distance to the waypoint taken level (its depth left out)",
+        "cpp/guidance.cpp",
+        "    const double distance = std::sqrt((w.x - x) * (w.x - x) + (w.y - y) * (w.y - y) + (w.z - z) * (w.z - z));\n",
+        "    const double distance = std::hypot(w.x - x, w.y - y);\n",
+        first=("tests/test_waypoints.py",),
+    ),
+    # Sweeps: the plan of the runs and the table's columns.
+    Mutation(
+        "run_seed_reused",
+        "every run of a sweep given run 0's seed",
+        "python/qsscontrol/studies/sweep_spec.py",
+        "        seed = run_seed(spec.seed, index)\n",
+        "        seed = run_seed(spec.seed, 0)\n",
+        first=("tests/test_sweep.py",),
+    ),
+    Mutation(
+        "replicas_share_draws",
+        "the replicas of a grid point drawing the same random values (seeded by the point, not the run)",
+        "python/qsscontrol/studies/sweep_spec.py",
+        "                rng = np.random.default_rng(run_seed_sequence(self.seed, index))\n",
+        "                rng = np.random.default_rng(run_seed_sequence(self.seed, index // self.runs))\n",
+        first=("tests/test_sweep.py",),
+    ),
+    Mutation(
+        "grid_axis_dropped",
+        "the number of grid points from the last grid key alone (the other axes dropped)",
+        "python/qsscontrol/studies/sweep_spec.py",
+        "            count *= len(values)\n",
+        "            count = len(values)\n",
+        first=("tests/test_sweep.py",),
+    ),
+    Mutation(
+        "metric_columns_swapped",
+        "the settling time and the final error stored in each other's columns",
+        "python/qsscontrol/studies/sweeps.py",
+        '        row[f"settling_time.{label}"] = term.settling_time\n        row[f"final_error.{label}"] = term.final_error\n',
+        '        row[f"settling_time.{label}"] = term.final_error\n        row[f"final_error.{label}"] = term.settling_time\n',
+        first=("tests/test_sweep.py",),
+    ),
 ]
+
+
+def markdown_table() -> str:
+    """The mutations as a Markdown table (name, way of being wrong, file), for the docs."""
+    lines = ["| mutation | way of being wrong | file |", "| --- | --- | --- |"]
+    for m in MUTATIONS:
+        lines.append(f"| `{m.name}` | {m.description.replace('|', chr(92) + '|')} | `{m.path}` |")
+    return "\n".join(lines)
+
 
 BUILD_TARGETS = ["_core", "qsscontrol_tests", "qsscontrol_paper"]
 TIMEOUT = {"gtest": 600, "paper": 600, "pytest": 1200}  # [s]; a hang counts as caught
@@ -156,12 +291,45 @@ class Scratch:
                 link.symlink_to(module)
         return done
 
-    def suite(self, every: bool = True) -> list[str]:
+    def suite(self, every: bool = True, cpp: bool = True, first: tuple[str, ...] = ()) -> list[str]:
         """Names of the tests that fail, in the order they ran (GoogleTest, paper, pytest).
 
         With every=False the run stops at the first stage that fails, and pytest at its first
-        failure: the first catching test is the same, the run much shorter.
+        failure: the first catching test is the same, the run much shorter; pytest then runs the
+        files `first` before the others. With cpp=False only pytest runs (a mutated Python file
+        is invisible to the two C++ stages).
         """
+        failed: list[str] = []
+        if cpp:
+            failed += self.cpp_stages(every)
+        if failed and not every:
+            return failed
+        if every or not first:
+            return failed + self.pytest(["tests"], every)
+        failed += self.pytest(list(first), every)
+        if failed:
+            return failed
+        return self.pytest([f"--ignore={path}" for path in first] + ["tests"], every)
+
+    def pytest(self, targets: list[str], every: bool) -> list[str]:
+        options = [] if every else ["-x"]
+        # The packaging tests check an installed wheel; the clone's package is only on
+        # PYTHONPATH, and they test nothing of the controller.
+        options.append("--ignore=tests/test_packaging.py")
+        try:
+            pytest = run([str(self.python), "-m", "pytest", "-q", "-rfE", "-p", "no:cacheprovider", *options, *targets],
+                         self.clone, self.test_env, TIMEOUT["pytest"])
+        except subprocess.TimeoutExpired:
+            return ["pytest (timed out)"]
+        names = re.findall(r"^(?:FAILED|ERROR) (\S+)", pytest.stdout, re.MULTILINE)
+        failed = [f"pytest: {n}" for n in dict.fromkeys(names)]
+        # 5: no test collected (every test of `targets` deselected) is no failure.
+        if pytest.returncode not in (0, 1, 5) and not names:
+            failed.append(f"pytest (exit {pytest.returncode}): {pytest.stdout[-500:]}{pytest.stderr[-500:]}")
+        return failed
+
+    def cpp_stages(self, every: bool) -> list[str]:
+        """The GoogleTest executable, then `qsscontrol_paper --check` (skipped after a failure unless every)."""
         failed: list[str] = []
         try:
             gtest = run([str(self.build / "tests" / "cpp" / "qsscontrol_tests"), "--gtest_brief=1"], self.clone,
@@ -180,21 +348,6 @@ class Scratch:
                 failed.append("ctest: qsscontrol_paper --check")
         except subprocess.TimeoutExpired:
             failed.append("ctest: qsscontrol_paper --check (timed out)")
-        if failed and not every:
-            return failed
-        try:
-            options = [] if every else ["-x"]
-            # The packaging tests check an installed wheel; the clone's package is only on
-            # PYTHONPATH, and they test nothing of the controller.
-            options.append("--ignore=tests/test_packaging.py")
-            pytest = run([str(self.python), "-m", "pytest", "-q", "-rfE", "-p", "no:cacheprovider", *options, "tests"],
-                         self.clone, self.test_env, TIMEOUT["pytest"])
-            names = re.findall(r"^(?:FAILED|ERROR) (\S+)", pytest.stdout, re.MULTILINE)
-            failed += [f"pytest: {n}" for n in dict.fromkeys(names)]
-            if pytest.returncode not in (0, 1) and not names:
-                failed.append(f"pytest (exit {pytest.returncode}): {pytest.stdout[-500:]}{pytest.stderr[-500:]}")
-        except subprocess.TimeoutExpired:
-            failed.append("pytest (timed out)")
         return failed
 
     def check_imports_the_clone(self) -> None:
@@ -243,7 +396,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.list:
         for m in MUTATIONS:
-            print(f"{m.name:34} {m.path:20} {m.description}")
+            print(f"{m.name:32} {m.path:40} {m.description}")
         return 0
     chosen = MUTATIONS
     if args.only:
@@ -259,7 +412,8 @@ def main(argv: list[str] | None = None) -> int:
         print("mutations: uncommitted changes are not included (the clone is of HEAD)", file=sys.stderr)
     python = repo / ".venv" / "bin" / "python"
     if not python.exists():
-        sys.exit("mutations: no .venv in the repository; run `make install` first")
+        # A git worktree without a venv of its own: the interpreter that runs this script.
+        python = Path(sys.executable)
 
     shared: Path | None = args.shared or repo.parent / "shared"
     if args.shared is not None and not (args.shared / "reference").is_dir():
@@ -293,7 +447,7 @@ def main(argv: list[str] | None = None) -> int:
                 if built.returncode != 0:
                     outcome = Outcome(m.name, m.description, "build failed", [built.stdout[-300:]])
                 else:
-                    failed = scratch.suite(every=args.all)
+                    failed = scratch.suite(every=args.all, cpp=not m.path.endswith(".py"), first=m.first)
                     outcome = Outcome(m.name, m.description, "caught" if failed else "SURVIVED", failed)
                 restore(scratch, m)
             outcome.seconds = time.monotonic() - t0

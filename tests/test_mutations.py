@@ -29,7 +29,8 @@ def load() -> ModuleType:
     return module
 
 
-MUTATIONS = load().MUTATIONS
+SCRIPT_MODULE = load()
+MUTATIONS = SCRIPT_MODULE.MUTATIONS
 
 
 def test_the_mutations_have_distinct_names() -> None:
@@ -45,3 +46,15 @@ def test_the_mutation_applies_to_exactly_one_place(mutation: object) -> None:
     count = text.count(mutation.old)  # type: ignore[attr-defined]
     assert count == 1, f"{mutation.name}: its text occurs {count} times in {mutation.path}"  # type: ignore[attr-defined]
     assert mutation.new != mutation.old  # type: ignore[attr-defined]
+    for first in mutation.first:  # type: ignore[attr-defined]
+        assert (ROOT / first).is_file(), f"{mutation.name}: no test file {first}"  # type: ignore[attr-defined]
+
+
+def test_the_markdown_table_has_one_row_per_mutation() -> None:
+    lines = SCRIPT_MODULE.markdown_table().splitlines()
+    assert lines[0] == "| mutation | way of being wrong | file |"
+    rows = lines[2:]
+    assert len(rows) == len(MUTATIONS)
+    for row, mutation in zip(rows, MUTATIONS):
+        assert row.startswith(f"| `{mutation.name}` | ") and row.endswith(f" | `{mutation.path}` |")
+        assert row.count(" | ") == 2  # a | in a description is escaped, not a column of its own
