@@ -32,6 +32,7 @@ import json
 import os
 import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -394,6 +395,9 @@ def main(argv: list[str] | None = None) -> int:
                         help="a folder with reference/ for the tests that read it (default: ../shared beside the "
                              "repository, when it exists; the suite's own data is in tests/data)")
     args = parser.parse_args(argv)
+    # The Ctrl-C tests send SIGINT to their subprocesses; started in the background (`&`, nohup)
+    # this process would hand them SIGINT ignored, and they would fail on an unmutated tree.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     if args.list:
         for m in MUTATIONS:
             print(f"{m.name:32} {m.path:40} {m.description}")
