@@ -140,7 +140,7 @@ bench: install test-cpp
 	else echo "(QSS_SOLVER_SRC not set: the comparison with qss-solver, bench/bench_qss_solver.sh, skipped)"; fi
 
 # Each mutation of scripts/mutations.py applied to a scratch clone of HEAD, the suite run against
-# it; the table says which test catches each (about 15 minutes and more; not part of `make test`).
+# it; the table says which test catches each (about 20 minutes on 2 cores; not part of `make test`).
 mutations: install
 	$(PY) scripts/mutations.py
 

@@ -18,11 +18,12 @@ cannot see a Python file, so a Python mutation runs pytest alone. A mutation tha
 catches is reported as SURVIVED.
 
 By default a mutation's run stops at the first test that fails (`--all` runs everything and
-lists every failing test). Not part of `make test` or CI: a run takes about half an hour on
-two shared cores (`make mutations` runs it). Use it when a file named below changes, and add a
-mutation here for any new way of being wrong that the tests should notice; tests/test_mutations.py
-checks that every mutation's text still occurs exactly once in its file, so that a refactor
-cannot silently disarm one. `markdown_table()` is the list as the documentation shows it.
+lists every failing test). Not part of `make test` or CI: a run takes about 20 minutes on two
+shared cores, 5 of them the first build (ccache warm) and the baseline (`make mutations` runs
+it). Use it when a file named below changes, and add a mutation here for any new way of being
+wrong that the tests should notice; tests/test_mutations.py checks that every mutation's text
+still occurs exactly once in its file, so that a refactor cannot silently disarm one.
+`markdown_table()` is the list as the documentation shows it.
 """
 
 from __future__ import annotations
