@@ -10,6 +10,7 @@ site, and say so.
 from __future__ import annotations
 
 import functools
+import importlib.util
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -282,3 +283,10 @@ def define_env(env: Any) -> None:
 
     macros_results.define_env(env)
     macros_guides.define_env(env)
+    # The mutation table of the development page, from the harness's own list (scripts/ is no package).
+    spec = importlib.util.spec_from_file_location(
+        "mutations_script", Path(__file__).resolve().parents[1] / "scripts" / "mutations.py")
+    assert spec is not None and spec.loader is not None
+    mutations = sys.modules.setdefault(spec.name, importlib.util.module_from_spec(spec))  # dataclasses look their module up
+    spec.loader.exec_module(mutations)
+    env.macro(mutations.markdown_table, "mutation_table")

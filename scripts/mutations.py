@@ -224,6 +224,30 @@ MUTATIONS = [
         '        row[f"settling_time.{label}"] = term.final_error\n        row[f"final_error.{label}"] = term.settling_time\n',
         first=("tests/test_sweep.py",),
     ),
+    Mutation(
+        "correction_requantises_every_state",
+        "an estimate's correction requantises every state, in its band or not",
+        "cpp/qss/qss2.cpp",
+        "    if (std::abs(x[i] - q) >= dq_[i] * kBandTolerance) {\n",
+        "    if (std::abs(x[i] - q) >= 0.0) {  // mutation: every state requantised\n",
+        first=("tests/test_estimation_loop.py",),
+    ),
+    Mutation(
+        "guard_looks_one_horizon_ahead",
+        "the envelope guard's lookahead ignored (one horizon ahead)",
+        "cpp/controllers/odc/odc_solve.cpp",
+        "        const double ahead = config_.guard_lookahead * static_cast<double>(multiples_[i]);\n",
+        "        const double ahead = static_cast<double>(multiples_[i]);  // mutation\n",
+        first=("tests/test_safe_envelope.py",),
+    ),
+    Mutation(
+        "outcome_angle_not_wrapped",
+        "a run's verdict on an angle taken without wrapping its error",
+        "python/qsscontrol/results/outcome.py",
+        "        if unit == \"rad\":\n            error = _wrapped(error)\n",
+        "",
+        first=("tests/test_outcome.py",),
+    ),
 ]
 
 
