@@ -541,6 +541,12 @@ class Scenario:
     def faults(self, arg1: collections.abc.Sequence[InputFault]) -> None:
         ...
     @property
+    def guard_lookahead(self) -> float:
+        ...
+    @guard_lookahead.setter
+    def guard_lookahead(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def lower(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @lower.setter
@@ -1565,6 +1571,7 @@ class EstimatorConfig:
     """
     The [estimator] table: the state source and the EKF.
     """
+    injection: str
     source: str
     def __init__(self) -> None:
         ...
