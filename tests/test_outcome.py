@@ -143,3 +143,15 @@ def test_run_check_exits_non_zero_when_an_objective_did_not_settle(tmp_path: Pat
     # Without --check the same run exits 0 and still prints its verdict.
     assert main(["run", str(path), "--no-figures", "--out", str(tmp_path / "bad2")]) == 0
     assert "depth: NOT settled" in capsys.readouterr().out
+
+
+def test_a_run_shorter_than_the_hold_is_judged_over_the_whole_run() -> None:
+    s = qsscontrol.paper_scenario()
+    s.t_end = 20.0
+    r = qsscontrol.run(s)
+    outcome = r.outcome()
+    assert outcome.hold == pytest.approx(20.0)
+    depth = next(t for t in outcome.terms if t.label == "depth.z")
+    assert depth.late_error == pytest.approx(float(np.abs(r.state("z") - r.reference("depth.z")).max()))
+    assert not depth.settled
+    assert "over the whole run (20 s)" in next(line for line in outcome.lines() if line.startswith("depth:"))

@@ -51,9 +51,10 @@ class TermOutcome:
 
 @dataclass(frozen=True)
 class RunOutcome:
-    hold: float  # [s]
+    hold: float  # [s] the window judged: the scenario's hold, or the whole run when it is shorter
     terms: tuple[TermOutcome, ...]
     envelope_violations: tuple[dict[str, Any], ...]  # the run's stats["envelope_violations"]
+    whole_run: bool = False  # the run was no longer than the scenario's hold
 
     @property
     def objectives(self) -> dict[str, tuple[TermOutcome, ...]]:
@@ -87,7 +88,8 @@ class RunOutcome:
             else:
                 off = ", ".join(f"{t.state} {_amount(t.late_error, t.unit)} off (band {_amount(t.band, t.unit, 'g')})"
                                 for t in terms if not t.settled)
-                out.append(f"{name}: NOT settled: {off} over the last {self.hold:g} s")
+                window = f"the whole run ({self.hold:g} s)" if self.whole_run else f"the last {self.hold:g} s"
+                out.append(f"{name}: NOT settled: {off} over {window}")
         if self.envelope_kept:
             out.append("envelope: kept")
         else:
@@ -119,8 +121,9 @@ def run_outcome(result: Any) -> RunOutcome:
     """The verdict of a run (a RunResult, which imports this module) by its scenario's [outcome]
     settings."""
     spec = result.scenario.outcome
-    hold = float(spec.hold)
     t = result.t
+    duration = float(t[-1] - t[0])
+    hold = min(float(spec.hold), duration)
     late = t >= t[-1] - hold
     terms = []
     for label in result.reference_labels:
@@ -139,4 +142,5 @@ def run_outcome(result: Any) -> RunOutcome:
             settling_time=settling_time(t, error, 0.0, band), late_error=late_error,
             overshoot=overshoot(y[k:], float(y[k]), float(reference[-1])), final_error=float(error[-1]),
         ))
-    return RunOutcome(hold, tuple(terms), tuple(result.stats.get("envelope_violations", [])))
+    return RunOutcome(hold, tuple(terms), tuple(result.stats.get("envelope_violations", [])),
+                      whole_run=float(spec.hold) >= duration)
