@@ -573,11 +573,18 @@ def paper_bench() -> dict[str, str]:
     return Figures(out)
 
 
+def _child_env() -> dict[str, str]:
+    """The environment of a fresh process that imports the qsscontrol this build imports (the
+    installed package, or a source tree put first on PYTHONPATH), wherever that is."""
+    here = str(Path(qc.__file__).resolve().parents[1])
+    return {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (here, os.environ.get("PYTHONPATH", "")) if p)}
+
+
 @functools.cache
 def import_times() -> dict[str, str]:
     """`python -X importtime`: `import qsscontrol` and `import numpy` in fresh processes, 3 each."""
     def cumulative(module: str) -> float:
-        env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (str(REPO / "python"), os.environ.get("PYTHONPATH", "")) if p)}
+        env = _child_env()
         err = subprocess.run([sys.executable, "-X", "importtime", "-c", f"import {module}"], env=env,
                              capture_output=True, text=True, check=True).stderr
         line = [row for row in err.splitlines() if row.rstrip().endswith(f"| {module}")][-1]
@@ -1331,7 +1338,7 @@ def record_once() -> dict[str, str]:
         "r = qc.run(s, memory_budget=2**31)\n"
         "size = sum(a.nbytes for a in (r.t, r.x, r.u, r.u_dot, r.horizon, r.objective_values, r.references))\n"
         "print(len(r.t), size, peak() - before)\n")
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in (str(REPO / "python"), os.environ.get("PYTHONPATH", "")) if p)}
+    env = _child_env()
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, check=True).stdout
     samples, size, grew = (int(v) for v in out.split())
     require(grew < 1.5 * size, "the record is held once, not copied")
