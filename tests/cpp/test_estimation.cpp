@@ -609,18 +609,30 @@ TEST(EstimatedState, ServesTheEstimateAlongItsRate) {
 
 #include "qss2.hpp"
 
+namespace {
+
+// The start of a dive and turn of the NPS AUV II, for a QSS2 model that an estimate corrects.
+struct DiveStart {
+  Vector x0 = Vector::Zero(12), u0 = Vector::Zero(6);
+  Qss2Options options;
+  DiveStart() {
+    x0[0] = 1.1;
+    x0[8] = 10.0;
+    u0[NpsAuv::kRudder] = 0.05;
+    u0[NpsAuv::kSternPlanes] = 0.03;
+    u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(1.2);
+    options.dq_rel = Vector::Constant(12, 1e-3);
+    options.dq_min = NpsAuv::default_dq_min(1e-3);
+  }
+};
+
+}  // namespace
+
 TEST(Qss2Reset, ResetThenTheTrajectoryIsAFreshQss2StartedThere) {
   auto plant = std::make_shared<NpsAuv>();
-  Vector x0 = Vector::Zero(12);
-  x0[0] = 1.1;
-  x0[8] = 10.0;
-  Vector u0 = Vector::Zero(6);
-  u0[NpsAuv::kRudder] = 0.05;
-  u0[NpsAuv::kSternPlanes] = 0.03;
-  u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(1.2);
-  Qss2Options options;
-  options.dq_rel = Vector::Constant(12, 1e-3);
-  options.dq_min = NpsAuv::default_dq_min(1e-3);
+  const DiveStart start;
+  const Vector &x0 = start.x0, &u0 = start.u0;
+  const Qss2Options& options = start.options;
   const double t1 = 5.0, t2 = 15.0;
 
   Executor ea;
@@ -662,24 +674,15 @@ TEST(Qss2Reset, ResetThenTheTrajectoryIsAFreshQss2StartedThere) {
 
 namespace {
 
-// A QSS2 model of the NPS AUV II run to t1 = 5 s of a dive and turn (the fixture of the reset test).
+// The dive's QSS2 model run to t1 = 5 s (as in the reset test).
 struct CorrectedModel {
   std::shared_ptr<NpsAuv> plant = std::make_shared<NpsAuv>();
   Executor executor;
   std::unique_ptr<Qss2> model;
   static constexpr double t1 = 5.0;
   CorrectedModel() {
-    Vector x0 = Vector::Zero(12);
-    x0[0] = 1.1;
-    x0[8] = 10.0;
-    Vector u0 = Vector::Zero(6);
-    u0[NpsAuv::kRudder] = 0.05;
-    u0[NpsAuv::kSternPlanes] = 0.03;
-    u0[NpsAuv::kShaftSpeed] = NpsAuv::trim_rpm(1.2);
-    Qss2Options options;
-    options.dq_rel = Vector::Constant(12, 1e-3);
-    options.dq_min = NpsAuv::default_dq_min(1e-3);
-    model = std::make_unique<Qss2>(plant, executor, x0, u0, options);
+    const DiveStart start;
+    model = std::make_unique<Qss2>(plant, executor, start.x0, start.u0, start.options);
     while (executor.step(t1)) {
     }
     executor.set_now(t1);
