@@ -68,8 +68,8 @@ class Integrator {
                           const double* slopes) = 0;
 
   // Sets every state to x[i] at `time` (the executor's now) and requantises all of them there,
-  // as a fresh integrator started at (time, x) with the present inputs would (an estimator's
-  // correction injected into a controller's model). Observers are not told. Default: not
+  // as a fresh integrator started at (time, x) with the present inputs would (a restart at an
+  // estimate: `[estimator] injection = "reset"`). Observers are not told. Default: not
   // supported (std::logic_error).
   virtual void reset_states(double time, const double* x);
   // Moves every state to x[i] at `time` (the executor's now) without restarting the
@@ -77,8 +77,9 @@ class Integrator {
   // trajectory is requantised there, as an integrator event would (its Jacobian column and its
   // dependents' slopes are refreshed); every other state keeps its quantised trajectory, so f
   // and the held Jacobian stay what the events made them, and only its next event time moves.
-  // Returns how many states were requantised. Observers are not told. Default: reset_states
-  // (every state requantised).
+  // Returns how many states were requantised. Observers are not told. An estimator's
+  // correction enters a controller's model this way by default. Default: reset_states (every
+  // state requantised).
   virtual int correct_states(double time, const double* x);
 
   // df/dz, z = [x; u], as the integrator holds it: A = leftCols(n), B = rightCols(m).
