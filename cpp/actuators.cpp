@@ -32,8 +32,8 @@ Actuators::Actuators(Integrator& integrator, ActuatorLimits limits)
   }
   failed_.assign(m_, 0);
   one_.assign(1, 0);
-  // Stops are controller events (the kind the ODC's own stops had), so event counts by kind
-  // are those of before the actuators became a component of their own.
+  // Stops are controller events: an input that reaches its limit is the controller's doing, and
+  // counts with the controller's events by kind.
   id_ = integrator.executor().attach(*this, EventKind::Controller, m_);
 }
 

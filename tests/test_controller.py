@@ -168,7 +168,7 @@ def test_reallocation_without_a_fault_frees_the_input_it_removes() -> None:
 
 
 def test_a_waypoint_speed_moves_the_propellers_preset_level() -> None:
-    """Catches a waypoint's speed no longer moving n's u_f (cpp/guidance.cpp).
+    """Catches a waypoint's speed that does not move n's u_f (cpp/guidance.cpp).
 
     With the paper's P = 0.001 for n the penalty outweighs the speed objective and the
     propeller settles at its preset level u_f, so the vehicle keeps the leg's speed only if u_f

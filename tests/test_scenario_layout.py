@@ -150,8 +150,8 @@ def test_the_scenario_nests_like_the_file_and_the_flat_names_still_work() -> Non
 
 
 def test_an_old_flat_name_warns_and_reads_and_writes_the_nested_field() -> None:
-    # [controller] boundary_layer is s.controller.boundary_layer, as in the file; the flat name
-    # of before still works, pointing at the new place.
+    # [controller] boundary_layer is s.controller.boundary_layer, as in the file; the deprecated
+    # flat name works too, pointing at the nested place.
     s = qc.paper_scenario()
     with pytest.warns(DeprecationWarning, match=r"Scenario\.boundary_layer is deprecated: use "
                                                 r"Scenario\.controller\.boundary_layer") as caught:

@@ -111,7 +111,7 @@ class Scenario(OnlyFields):
     acceptance_radius, lookahead, period, crab_gain), `envelope` ([envelope]: on_violation) and
     `outcome` ([outcome]: the bands and the hold time by which RunResult.outcome() judges a run).
     The per-state and per-input arrays (x0, dq_min from [states]; u0, lower, upper, rate_limit,
-    u_f, P from [inputs]) and the arrays of tables are its own fields. The flat names of before
+    u_f, P from [inputs]) and the arrays of tables are its own fields. The deprecated flat names
     (schema.FLAT_ALIASES: horizon_length, waypoints, dq_rel, boundary_layer,
     envelope_on_violation, ...) still read and write the nested fields, with a
     DeprecationWarning.
@@ -273,7 +273,7 @@ class Scenario(OnlyFields):
 
     @classmethod
     def from_core(cls, core: Any) -> Scenario:
-        """The inverse of `to_core`; also takes the plain dict of before (flat keys, "plant_variant")."""
+        """The inverse of `to_core`; also takes a plain dict with the flat keys ("plant_variant", ...)."""
         if isinstance(core, dict):
             return cls._from_flat_dict(core)
         s = cls()
@@ -305,7 +305,7 @@ class Scenario(OnlyFields):
                 value = [items[key](**item) for item in value]
             elif isinstance(value, np.ndarray) or key in _VECTORS:
                 value = np.array(value, dtype=float)
-            # The dict's flat names are the fields' of before: straight to the nested field, without
+            # The dict's flat names are the deprecated aliases: straight to the nested field, without
             # the deprecation warning (the caller did not use a flat attribute).
             set_path(s, FLAT_ALIASES.get(key, key), value)  # an unknown key raises AttributeError
         return s
