@@ -75,8 +75,9 @@ class Integrator {
   // Moves every state to x[i] at `time` (the executor's now) without restarting the
   // integrator: a state whose new value leaves the band of its quantum around its quantised
   // trajectory is requantised there, as an integrator event would (its Jacobian column and its
-  // dependents' slopes are refreshed); every other state keeps its quantised trajectory, so f
-  // and the held Jacobian stay what the events made them, and only its next event time moves.
+  // dependents' slopes are refreshed); every other state keeps its quantised trajectory, so the
+  // held Jacobian's other columns stay what the events made them, f changes only where it reads
+  // a requantised state, and the state's next event time moves.
   // Returns how many states were requantised. Observers are not told. An estimator's
   // correction enters a controller's model this way by default. Default: reset_states (every
   // state requantised).

@@ -5,7 +5,9 @@ manoeuvre under the disturbed scenario with the EKF in the loop."""
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -203,3 +205,16 @@ def test_the_safe_envelope_is_checked_on_the_truth() -> None:
     first = below[0]
     assert result.t[first - 1] < v["time"] <= result.t[first]
     assert np.all(result.x[: first, z] >= 0)
+
+
+def test_a_result_file_without_the_requantised_count_loads(tmp_path: Path) -> None:
+
+    r = qc_run("t_end = 5.0\n[truth]\ndamping_scale = 1.0\n")
+    npz, meta = r.save(tmp_path / "run")
+    data = json.loads(meta.read_text())
+    assert data["estimation"]["requantised"] == r.estimation.requantised
+    del data["estimation"]["requantised"]
+    meta.write_text(json.dumps(data))
+    back = qsscontrol.RunResult.load(tmp_path / "run")
+    assert back.estimation is not None and back.estimation.requantised is None
+    assert back.estimation.injections == r.estimation.injections

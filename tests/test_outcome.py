@@ -155,3 +155,13 @@ def test_a_run_shorter_than_the_hold_is_judged_over_the_whole_run() -> None:
     assert depth.late_error == pytest.approx(float(np.abs(r.state("z") - r.reference("depth.z")).max()))
     assert not depth.settled
     assert "over the whole run (20 s)" in next(line for line in outcome.lines() if line.startswith("depth:"))
+
+
+def test_a_run_that_does_not_check_its_envelope_says_so(remus: qsscontrol.RunResult) -> None:
+    s = copy.deepcopy(remus.scenario)
+    s.envelope.on_violation = "ignore"
+    s.t_end = 20.0
+    outcome = qsscontrol.run(s).outcome()
+    assert not outcome.envelope_checked
+    assert outcome.lines()[-1] == 'envelope: not checked ([envelope] on_violation = "ignore")'
+    assert outcome.to_dict()["envelope_checked"] is False

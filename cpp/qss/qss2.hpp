@@ -36,8 +36,8 @@ class Qss2 final : public QssStateLoops<Qss2> {
   // values (when the input slopes are zero; otherwise the ramps continue).
   void reset_states(double time, const double* x) override;
   // Every state to x at `time`, requantising only the states it takes out of their band
-  // (Integrator::correct_states). The corrected states keep their slopes: f has not moved for
-  // a state whose quantised trajectory did not.
+  // (Integrator::correct_states). A state keeps its slope unless it depends on a requantised
+  // one: f_j moves only with the quantised values it reads.
   int correct_states(double time, const double* x) override;
 
   // For a controller that changes input slopes right after every integrator event: the

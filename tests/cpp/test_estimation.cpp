@@ -706,6 +706,8 @@ TEST(Qss2Correct, ACorrectionInsideEveryBandKeepsTheQuantisedTrajectoriesAndTheJ
   const Vector q = m.quantised(), x = m.states();
   const Matrix jacobian = m.model->jacobian(), points = m.model->jacobian_points();
   const auto evaluations = m.model->f_evaluations();
+  Vector rate_before(12);
+  m.model->state_derivatives(m.t1, rate_before.data());
   // Halfway between each state and its quantised value: inside its band by construction.
   const Vector corrected = 0.5 * (x + q);
   EXPECT_EQ(m.model->correct_states(m.t1, corrected.data()), 0);
@@ -715,11 +717,11 @@ TEST(Qss2Correct, ACorrectionInsideEveryBandKeepsTheQuantisedTrajectoriesAndTheJ
   EXPECT_EQ(m.model->jacobian_points(), points);
   EXPECT_EQ(m.model->f_evaluations(), evaluations);
   // The next event is where the corrected trajectory reaches its band: later than t1, and the
-  // states' slopes are the same (f did not move).
+  // states' slopes are those before the correction (f did not move).
   EXPECT_GT(m.executor.next_time(), m.t1);
   Vector rate(12);
   m.model->state_derivatives(m.t1, rate.data());
-  for (int i = 0; i < 12; ++i) EXPECT_EQ(rate[i], m.model->state_derivative(i, m.t1));
+  EXPECT_EQ(rate, rate_before);
 }
 
 TEST(Qss2Correct, AStateTakenOutOfItsBandIsRequantisedAndOnlyItsColumnRefreshed) {

@@ -57,7 +57,8 @@ struct ControllerConfig {
   // bound back toward the envelope when the free response after its tau leaves it.
   bool envelope_guard = false;
   // How far ahead the guard predicts, in multiples of each input's horizon (>= 1; with the
-  // adaptive horizon, up to its max_length; the other policies predict at their common tau).
+  // adaptive horizon, up to the top of its grid, the longest doubling of length within
+  // max_length; the other policies' ladders end at their common tau, which caps it there).
   double guard_lookahead = kDefaultGuardLookahead;
   // Chosen over climbs to 1 m below the surface from 6-40 m at 1.2-1.88 m/s (NPS AUV II) and
   // 1.0-2.0 m/s (REMUS 100): none breaks the surface from 6 on, with margin at 8

@@ -32,7 +32,9 @@ class EstimationResult:
     nis_dimension: NDArray[np.int32]
     truth_steps: int
     injections: int
-    requantised: int  # states requantised by the injections, summed over them
+    # States requantised by the injections, summed over them; None for a result file written
+    # without that count.
+    requantised: int | None
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, EstimationResult):
@@ -94,7 +96,8 @@ def to_files(e: EstimationResult) -> tuple[dict[str, NDArray[Any]], dict[str, An
     """The record as (the .npz's arrays by member name, the .json's "estimation" object)."""
     arrays = {PREFIX + name: np.asarray(getattr(e, name)) for name in ARRAYS}
     meta = {"source": e.source, "sensor_names": list(e.sensor_names), "truth_steps": int(e.truth_steps),
-            "injections": int(e.injections), "requantised": int(e.requantised)}
+            "injections": int(e.injections),
+            **({"requantised": int(e.requantised)} if e.requantised is not None else {})}
     return arrays, meta
 
 
@@ -108,7 +111,7 @@ def from_files(meta: Any, arrays: dict[str, NDArray[Any]], samples: int, n_state
     result (`samples` sample times, `n_states` states); ValueError naming the file otherwise."""
     if not isinstance(meta, dict):
         raise ValueError(f"{summary}: 'estimation' must be an object, got {type(meta).__name__}")
-    for key in ("source", "sensor_names", "truth_steps", "injections", "requantised"):
+    for key in ("source", "sensor_names", "truth_steps", "injections"):
         if key not in meta:
             raise ValueError(f"{summary}: estimation: missing {key!r} (is it damaged? `RunResult.save` writes it)")
     if meta["source"] not in SOURCES:
@@ -117,7 +120,7 @@ def from_files(meta: Any, arrays: dict[str, NDArray[Any]], samples: int, n_state
     if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
         raise ValueError(f"{summary}: estimation.sensor_names must be an array of strings, got {names!r}")
     for key in ("truth_steps", "injections", "requantised"):
-        if not _integer(meta[key]):
+        if key in meta and not _integer(meta[key]):
             raise ValueError(f"{summary}: estimation.{key} must be a non-negative integer, got {meta[key]!r}")
     for name, kind in ARRAYS.items():
         if PREFIX + name not in arrays:
@@ -145,4 +148,4 @@ def from_files(meta: Any, arrays: dict[str, NDArray[Any]], samples: int, n_state
         if values.size and (values.min() < 0 or values.max() >= bound):
             raise ValueError(f"{npz}: array {PREFIX + name!r} holds an index outside 0..{bound - 1}")
     return EstimationResult(source=meta["source"], sensor_names=list(names), truth_steps=meta["truth_steps"],
-                            injections=meta["injections"], requantised=meta["requantised"], **a)
+                            injections=meta["injections"], requantised=meta.get("requantised"), **a)

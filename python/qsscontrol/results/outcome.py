@@ -55,6 +55,7 @@ class RunOutcome:
     terms: tuple[TermOutcome, ...]
     envelope_violations: tuple[dict[str, Any], ...]  # the run's stats["envelope_violations"]
     whole_run: bool = False  # the run was no longer than the scenario's hold
+    envelope_checked: bool = True  # False under [envelope] on_violation = "ignore": nothing recorded
 
     @property
     def objectives(self) -> dict[str, tuple[TermOutcome, ...]]:
@@ -69,6 +70,8 @@ class RunOutcome:
 
     @property
     def envelope_kept(self) -> bool:
+        """No violation recorded; a run that did not check its envelope ("ignore") counts as kept,
+        and its verdict line says it was not checked."""
         return not self.envelope_violations
 
     @property
@@ -90,7 +93,9 @@ class RunOutcome:
                                 for t in terms if not t.settled)
                 window = f"the whole run ({self.hold:g} s)" if self.whole_run else f"the last {self.hold:g} s"
                 out.append(f"{name}: NOT settled: {off} over {window}")
-        if self.envelope_kept:
+        if not self.envelope_checked:
+            out.append('envelope: not checked ([envelope] on_violation = "ignore")')
+        elif self.envelope_kept:
             out.append("envelope: kept")
         else:
             rules = sorted({str(v["rule"]) for v in self.envelope_violations})
@@ -106,6 +111,7 @@ class RunOutcome:
             "objectives": {name: self.settled(name) for name in self.objectives},
             "terms": {t.label: asdict(t) for t in self.terms},
             "envelope_kept": self.envelope_kept,
+            "envelope_checked": self.envelope_checked,
         }
 
 
@@ -143,4 +149,5 @@ def run_outcome(result: Any) -> RunOutcome:
             overshoot=overshoot(y[k:], float(y[k]), float(reference[-1])), final_error=float(error[-1]),
         ))
     return RunOutcome(hold, tuple(terms), tuple(result.stats.get("envelope_violations", [])),
-                      whole_run=float(spec.hold) >= duration)
+                      whole_run=float(spec.hold) >= duration,
+                      envelope_checked=result.scenario.envelope.on_violation != "ignore")

@@ -177,9 +177,9 @@ class _Types:
         s = self.s
         for scalar in SCALARS:
             self.typed(scalar.path, get_path(s, scalar.attr), scalar.kind)
-            if not scalar.in_core:
-                # The core never sees these ([outcome]'s bands and hold time), so their value rule
-                # is checked here: each is a positive length of time or band.
+            if scalar.section == "outcome":
+                # The core never sees [outcome] (bands and hold time), so its value rule is checked
+                # here: each is a positive length of time or band.
                 value = float(get_path(s, scalar.attr))
                 if not (math.isfinite(value) and value > 0.0):
                     self.fail(scalar.path, f"must be a finite number > 0{_unit_suffix(scalar.unit)}, got {value!r}")
