@@ -12,7 +12,7 @@ REPO = Path(__file__).resolve().parent.parent
 REFERENCE_DIR = REPO / "tests" / "data"
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture
 def reference_dir() -> Path:
     if not REFERENCE_DIR.is_dir():
         pytest.fail(f"reference data not found at {REFERENCE_DIR} (tests/data of the checkout)")
